@@ -1,0 +1,255 @@
+"""The paper's Bezier QP (section III), and a time-scaled variant that fixes its equal-duration flaw.
+
+Takes the region path's safe regions in order (``HPolyhedron``), a start and a goal (each a point or an
+``HPolyhedron``), optionally the linear path's waypoints; gives a :class:`SmoothPath`.
+
+One Bezier curve per region, every control point inside its region (so the curve is, by the convex hull
+property), C0/C1/C2 at the joints, the first control point at/in the start, the last at/in the goal.
+Objective ``k_S * integral |d^4 x|^2 + k_L * integral |dx|^2`` (the length term by Gauss-Legendre
+quadrature of the squared speed, as the paper; with enough nodes it is exact). Both terms are built exactly
+from Bernstein Gram and difference matrices, as one matrix cost and one matrix constraint of a Drake
+``MathematicalProgram`` (no symbolic expressions, no sampling), and solved by an open QP solver.
+
+Variants:
+    ``paper``: every segment has unit duration in the curve parameter (what the paper did).
+    ``time_scaled``: segment i lasts ``T_i`` proportional to the linear path's i-th segment length (mean 1),
+    and continuity, snap and speed are taken in time, so long and short segments are treated fairly.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+from pydrake.geometry.optimization import HPolyhedron
+from pydrake.solvers import MathematicalProgram, SolverOptions
+
+from drake_mapp.trajectory.common import (
+    BezierSegment,
+    Endpoint,
+    SmoothPath,
+    bernstein_values,
+    check_inputs,
+    derivative_matrix,
+    end_derivative_rows,
+    failed_path,
+    make_solver,
+    squared_derivative_integral_matrix,
+)
+
+VARIANTS = ("paper", "time_scaled")
+
+
+@dataclass(frozen=True, kw_only=True)
+class BezierOptions:
+    """Options of :func:`solve_bezier_path` (defaults: the paper's)."""
+
+    variant: str = "paper"
+    """``paper`` (unit durations in the curve parameter) or ``time_scaled`` (durations from the linear path)."""
+    degree: int | tuple[int, ...] = 4
+    """Bezier degree, one for all segments or one per segment; must be at least ``continuity + 1``."""
+    k_snap: float = 20.0
+    """Weight of the integral of squared snap."""
+    k_length: float = 1.0
+    """Weight of the length term (integral of squared speed)."""
+    continuity: int = 2
+    """Derivatives continuous at the joints (2: C2, continuous curvature)."""
+    quadrature_points: int = 20
+    """Gauss-Legendre nodes of the length term (the paper: 20)."""
+    durations: tuple[float, ...] | None = None
+    """Explicit segment durations (overrides the variant's choice)."""
+    min_duration_fraction: float = 0.2
+    """time_scaled: no segment shorter than this fraction of the mean duration (keeps the QP well scaled)."""
+    solver: str = "clarabel"
+    """Any Drake QP solver by name: clarabel, osqp, scs, gurobi, mosek."""
+    solver_options: tuple[tuple[str, object], ...] = ()
+
+    def degrees(self, count: int) -> tuple[int, ...]:
+        if isinstance(self.degree, int):
+            return (self.degree,) * count
+        if len(self.degree) != count:
+            raise ValueError(f"degree lists {len(self.degree)} degrees for {count} segments")
+        return tuple(self.degree)
+
+
+def segment_durations(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpoint,
+                      waypoints: np.ndarray | None, options: BezierOptions) -> np.ndarray:
+    """The durations the variant uses: ones (paper), or linear-path lengths scaled to mean 1 (time_scaled)."""
+    count = len(regions)
+    if options.durations is not None:
+        durations = np.asarray(options.durations, dtype=float)
+        if durations.shape != (count,) or np.any(durations <= 0):
+            raise ValueError(f"durations must be {count} positive numbers")
+        return durations
+    if options.variant == "paper":
+        return np.ones(count)
+    if waypoints is None:
+        waypoints = _guess_waypoints(regions, start, goal)
+    waypoints = np.asarray(waypoints, dtype=float)
+    if waypoints.shape[0] != count + 1:
+        raise ValueError(f"waypoints must have {count + 1} rows (one more than regions), got {waypoints.shape[0]}")
+    lengths = np.linalg.norm(np.diff(waypoints, axis=0), axis=1)
+    if lengths.sum() <= 0:
+        return np.ones(count)
+    durations = lengths / lengths.mean()
+    durations = np.maximum(durations, options.min_duration_fraction)
+    return durations / durations.mean()
+
+
+def _guess_waypoints(regions, start, goal) -> np.ndarray:
+    """Start, the centre of each joint intersection, goal: a crude linear path when none is given."""
+    def point(endpoint, region):
+        if isinstance(endpoint, HPolyhedron):
+            return endpoint.Intersection(region).ChebyshevCenter()
+        return np.asarray(endpoint, dtype=float)
+    joints = [regions[i].Intersection(regions[i + 1]).ChebyshevCenter() for i in range(len(regions) - 1)]
+    return np.array([point(start, regions[0]), *joints, point(goal, regions[-1])])
+
+
+def solve_bezier_path(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpoint, *,
+                      waypoints: np.ndarray | None = None, options: BezierOptions | None = None,
+                      region_path: Sequence[int] = ()) -> SmoothPath:
+    """Solve the Bezier QP through ``regions`` from ``start`` to ``goal``.
+
+    Args:
+        regions: the safe regions in order; segment i lies in ``regions[i]``.
+        start, goal: points (fixed endpoints) or ``HPolyhedron`` (endpoint free inside, and in the end region).
+        waypoints: the linear path (``len(regions) + 1`` points) that sets the time_scaled durations.
+        options: :class:`BezierOptions`; the paper's settings by default.
+        region_path: indices of ``regions`` in the caller's cover, recorded in the result.
+
+    Returns:
+        A :class:`SmoothPath` with method ``bezier_<variant>``; ``status == 'failed'`` (and the solver's
+        reason in ``message``) when the QP is infeasible, e.g. the C2 joins cannot fit the regions.
+
+    Raises:
+        GeometryError: bad inputs (see :func:`~drake_mapp.trajectory.common.check_inputs`).
+        ValueError: bad options.
+    """
+    options = options or BezierOptions()
+    if options.variant not in VARIANTS:
+        raise ValueError(f"variant must be one of {VARIANTS}, got {options.variant!r}")
+    clock = time.perf_counter()
+    dimension = check_inputs(regions, start, goal)
+    count = len(regions)
+    degrees = options.degrees(count)
+    if min(degrees) < options.continuity + 1:
+        raise ValueError(f"degree {min(degrees)} cannot carry C{options.continuity} joins; use >= "
+                         f"{options.continuity + 1}")
+    durations = segment_durations(regions, start, goal, waypoints, options)
+    method = f"bezier_{options.variant}"
+    solver = make_solver(options.solver)
+
+    offsets = np.concatenate([[0], np.cumsum([(n + 1) * dimension for n in degrees])])
+    size = int(offsets[-1])
+    eye = np.eye(dimension)
+
+    # Cost: 0.5 x^T Q x with Q = 2 * blockdiag(kron(M_i, I_d)).
+    nodes, weights = np.polynomial.legendre.leggauss(options.quadrature_points)
+    nodes, weights = (nodes + 1) / 2, weights / 2  # on [0, 1]
+    hessian = np.zeros((size, size))
+    for i, (n, duration) in enumerate(zip(degrees, durations, strict=True)):
+        snap = squared_derivative_integral_matrix(n, 4, duration)
+        speed = bernstein_values(n - 1, nodes) @ derivative_matrix(n, 1)  # dx/ds at the nodes
+        length = speed.T @ (weights[:, None] * speed) / duration  # integral of |dx/dt|^2 dt
+        block = options.k_snap * snap + options.k_length * length
+        sl = slice(offsets[i], offsets[i + 1])
+        hessian[sl, sl] = np.kron(block, eye)
+
+    # Containment: A_r P_k <= b_r for every control point.
+    rows, upper = [], []
+    for i, (n, region) in enumerate(zip(degrees, regions, strict=True)):
+        a, b = region.A(), region.b()
+        block = np.zeros((a.shape[0] * (n + 1), size))
+        for k in range(n + 1):
+            col = offsets[i] + k * dimension
+            block[k * a.shape[0]:(k + 1) * a.shape[0], col:col + dimension] = a
+        rows.append(block)
+        upper.append(np.tile(b, n + 1))
+    equality_rows, equality_values = [], []
+    for endpoint, column in ((start, offsets[0]), (goal, offsets[count] - dimension)):
+        pick = np.zeros((dimension, size))
+        pick[:, column:column + dimension] = eye
+        if isinstance(endpoint, HPolyhedron):
+            rows.append(endpoint.A() @ pick)
+            upper.append(endpoint.b())
+        else:
+            equality_rows.append(pick)
+            equality_values.append(np.asarray(endpoint, dtype=float))
+    # Continuity in time: d^k x_{i-1}/dt^k (end) == d^k x_i/dt^k (start).
+    for i in range(1, count):
+        for order in range(options.continuity + 1):
+            left = end_derivative_rows(degrees[i - 1], order, durations[i - 1], at_end=True)
+            right = end_derivative_rows(degrees[i], order, durations[i], at_end=False)
+            block = np.zeros((dimension, size))
+            block[:, offsets[i - 1]:offsets[i]] = np.kron(left[None, :], eye)
+            block[:, offsets[i]:offsets[i + 1]] -= np.kron(right[None, :], eye)
+            equality_rows.append(block)
+            equality_values.append(np.zeros(dimension))
+
+    program = MathematicalProgram()
+    x = program.NewContinuousVariables(size, "p")
+    program.AddQuadraticCost(2.0 * hessian, np.zeros(size), x, is_convex=True)
+    inequality = np.vstack(rows)
+    program.AddLinearConstraint(inequality, np.full(inequality.shape[0], -np.inf), np.concatenate(upper), x)
+    program.AddLinearEqualityConstraint(np.vstack(equality_rows), np.concatenate(equality_values), x)
+    solver_options = SolverOptions()
+    for key, value in options.solver_options:
+        solver_options.SetOption(solver.solver_id(), key, value)
+    result = solver.Solve(program, None, solver_options)
+    elapsed = time.perf_counter() - clock
+    if not result.is_success():
+        return failed_path(method, options.solver, elapsed, f"{result.get_solution_result()}", region_path)
+    values = result.GetSolution(x)
+    segments = tuple(
+        BezierSegment(float(duration), values[offsets[i]:offsets[i + 1]].reshape(n + 1, dimension))
+        for i, (n, duration) in enumerate(zip(degrees, durations, strict=True))
+    )
+    return SmoothPath(method=method, status="optimal", segments=segments, solver=options.solver,
+                      solve_time_s=elapsed, region_path=tuple(region_path), cost=float(result.get_optimal_cost()))
+
+
+@dataclass(frozen=True)
+class TurningRadiusResult:
+    """What :func:`enforce_turning_radius` did: the final path, whether it meets the bound, the history."""
+
+    path: SmoothPath
+    satisfied: bool
+    max_curvature: float
+    k_snap_history: tuple[float, ...]
+    curvature_history: tuple[float, ...]
+
+
+def enforce_turning_radius(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpoint,
+                           min_turning_radius: float, *, waypoints: np.ndarray | None = None,
+                           options: BezierOptions | None = None, growth: float = 4.0,
+                           max_iterations: int = 8) -> TurningRadiusResult:
+    """Resolve the Bezier QP with a growing snap weight until max curvature <= 1 / ``min_turning_radius``.
+
+    Curvature is geometric (retiming does not change it); a heavier snap weight against the length term
+    straightens the path into wider turns. Stops when the bound is met, the QP fails, or after
+    ``max_iterations`` solves; ``satisfied`` says honestly whether the bound was met.
+    """
+    from drake_mapp.trajectory.metrics import max_curvature
+
+    options = options or BezierOptions(variant="time_scaled")
+    bound = 1.0 / min_turning_radius
+    weights, curvatures = [], []
+    best = None
+    for _ in range(max_iterations):
+        path = solve_bezier_path(regions, start, goal, waypoints=waypoints, options=options)
+        if not path.ok:
+            break
+        curvature = max_curvature(path)
+        weights.append(options.k_snap)
+        curvatures.append(curvature)
+        if best is None or curvature < best[1]:
+            best = (path, curvature)
+        if curvature <= bound:
+            return TurningRadiusResult(path, True, curvature, tuple(weights), tuple(curvatures))
+        options = replace(options, k_snap=options.k_snap * growth)
+    if best is None:
+        return TurningRadiusResult(path, False, float("inf"), tuple(weights), tuple(curvatures))
+    return TurningRadiusResult(best[0], False, best[1], tuple(weights), tuple(curvatures))

@@ -1,0 +1,217 @@
+"""Path quality and independent checks, the same for every smooth-path method.
+
+Takes a :class:`~drake_mapp.trajectory.common.SmoothPath` and the scenario; gives numbers (length, ratio to
+the linear length, maximum curvature by the paper's equation 13, integral of squared snap, minimum
+clearance) and checks (obstacle free, inside the bounds, C2 at the joints in time, endpoints in the right
+regions of interest, turning radius) as a frozen :class:`PathQuality`.
+
+The checks are independent of the optimisers: they sample the Drake trajectory densely and measure
+against the scenario's ORIGINAL obstacle polygons and region-of-interest polygons, never the IRIS regions
+the optimiser was given.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from drake_mapp.scenario import Scenario
+from drake_mapp.trajectory.common import SmoothPath, bernstein_values, derivative_matrix
+
+DEFAULT_SPACING = 0.01
+"""Dense sampling: at most this distance (map units) between consecutive samples of the curve."""
+
+
+@dataclass(frozen=True)
+class PathQuality:
+    """Numbers and checks of one smooth path (see :func:`evaluate_path`)."""
+
+    length: float
+    length_ratio: float
+    """length / the linear path's length (NaN if no linear length given)."""
+    max_curvature: float
+    snap: float
+    """Integral over time of |d^4 x / dt^4|^2, in the path's own timing."""
+    clearance: float
+    """Minimum signed distance from the samples to the obstacle polygons (negative: inside one)."""
+    solve_time_s: float
+    obstacle_free: bool
+    inside_bounds: bool
+    c2_continuous: bool
+    max_joint_jump: tuple[float, float, float]
+    """Largest relative jump of position, velocity, acceleration (in time) across the joints."""
+    starts_in_roi: bool
+    ends_in_roi: bool
+    turning_radius_ok: bool | None
+    """max_curvature <= 1 / min_turning_radius, or None when no radius is given."""
+
+    @property
+    def valid(self) -> bool:
+        return (self.obstacle_free and self.inside_bounds and self.c2_continuous and self.starts_in_roi
+                and self.ends_in_roi and self.turning_radius_ok is not False)
+
+
+def sample_path(path: SmoothPath, *, spacing: float = DEFAULT_SPACING, minimum_per_segment: int = 200,
+                derivatives: int = 2) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Dense samples of the path: times and ``[x, dx/dt, d2x/dt2, ...]`` (each ``(samples, d)``)."""
+    times, values = [], [[] for _ in range(derivatives + 1)]
+    start = 0.0
+    for segment in path.segments:
+        points, n, duration = segment.control_points, segment.degree, segment.duration_s
+        chord = float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+        count = max(minimum_per_segment, int(np.ceil(chord / spacing)) + 1)
+        s = np.linspace(0.0, 1.0, count)
+        times.append(start + s * duration)
+        for k in range(derivatives + 1):
+            if k > n:
+                values[k].append(np.zeros((count, points.shape[1])))
+            else:
+                values[k].append(bernstein_values(n - k, s) @ (derivative_matrix(n, k) @ points) / duration**k)
+        start += duration
+    return np.concatenate(times), [np.vstack(v) for v in values]
+
+
+def curvature(velocity: np.ndarray, acceleration: np.ndarray) -> np.ndarray:
+    """Equation 13 of the paper, |x'y'' - y'x''| / |v|^3 (in any dimension |v x a| / |v|^3).
+
+    Where the speed vanishes (a stop) the curvature is undefined and returned as NaN.
+    """
+    speed = np.linalg.norm(velocity, axis=1)
+    if velocity.shape[1] == 2:
+        cross = np.abs(velocity[:, 0] * acceleration[:, 1] - velocity[:, 1] * acceleration[:, 0])
+    else:
+        cross = np.sqrt(np.maximum(speed**2 * np.sum(acceleration**2, axis=1)
+                                   - np.sum(velocity * acceleration, axis=1) ** 2, 0.0))
+    scale = max(float(speed.max()), 1e-300)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(speed > 1e-6 * scale, cross / speed**3, np.nan)
+
+
+def max_curvature(path: SmoothPath, *, spacing: float = DEFAULT_SPACING) -> float:
+    """Maximum curvature over dense samples (stops, where it is undefined, are skipped)."""
+    _, (_, velocity, acceleration) = sample_path(path, spacing=spacing)
+    values = curvature(velocity, acceleration)
+    return float(np.nanmax(values)) if np.any(np.isfinite(values)) else float("nan")
+
+
+def path_length(path: SmoothPath, *, nodes: int = 32) -> float:
+    """Arc length, by Gauss-Legendre quadrature of the speed on each segment (2 halves, 32 nodes each)."""
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    total = 0.0
+    for segment in path.segments:
+        points, n = segment.control_points, segment.degree
+        derivative = derivative_matrix(n, 1) @ points
+        for low in (0.0, 0.5):
+            s = low + (x + 1) / 4
+            total += float(np.sum(w / 4 * np.linalg.norm(bernstein_values(n - 1, s) @ derivative, axis=1)))
+    return total
+
+
+def snap_integral(path: SmoothPath) -> float:
+    """Integral over time of the squared snap, exactly (a degree < 4 piece contributes 0)."""
+    from drake_mapp.trajectory.common import squared_derivative_integral_matrix
+
+    total = 0.0
+    for segment in path.segments:
+        matrix = squared_derivative_integral_matrix(segment.degree, 4, segment.duration_s)
+        total += float(np.einsum("ic,ij,jc->", segment.control_points, matrix, segment.control_points))
+    return total
+
+
+def signed_distance_to_polygons(points: np.ndarray, polygons: Sequence[np.ndarray]) -> np.ndarray:
+    """Per point, the minimum signed distance to the convex polygons (2D, vertices in order; < 0 inside)."""
+    best = np.full(points.shape[0], np.inf)
+    for vertices in polygons:
+        vertices = np.asarray(vertices, dtype=float)
+        starts, ends = vertices, np.roll(vertices, -1, axis=0)
+        edges = ends - starts
+        normals = np.stack([edges[:, 1], -edges[:, 0]], axis=1)
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        centroid = vertices.mean(axis=0)
+        flip = np.sum(normals * (centroid - starts), axis=1) > 0  # make the normals point outwards
+        normals[flip] *= -1
+        # Distance from each point to each edge segment.
+        rel = points[:, None, :] - starts[None, :, :]
+        along = np.clip(np.sum(rel * edges[None], axis=2) / np.sum(edges**2, axis=1)[None], 0.0, 1.0)
+        nearest = starts[None] + along[..., None] * edges[None]
+        distance = np.linalg.norm(points[:, None, :] - nearest, axis=2).min(axis=1)
+        inside = np.all(np.sum(rel * normals[None], axis=2) <= 0.0, axis=1)
+        best = np.minimum(best, np.where(inside, -distance, distance))
+    return best
+
+
+def _roi_distance(point: np.ndarray, vertices: np.ndarray) -> float:
+    if point.shape[0] == 2:
+        return float(signed_distance_to_polygons(point[None], [vertices])[0])
+    from pydrake.geometry.optimization import HPolyhedron, VPolytope
+
+    return 0.0 if HPolyhedron(VPolytope(vertices.T)).PointInSet(point, 1e-6) else 1.0
+
+
+def joint_jumps(path: SmoothPath) -> tuple[float, float, float]:
+    """Largest jump of x, dx/dt, d2x/dt2 across the joints, from Drake's trajectory, relative to the
+    derivative's magnitude there (plus 1e-9 so a zero derivative compares absolutely)."""
+    trajectory = path.trajectory
+    jumps = [0.0, 0.0, 0.0]
+    for i in range(trajectory.get_number_of_segments() - 1):
+        left, right = trajectory.segment(i), trajectory.segment(i + 1)
+        t_left, t_right = left.end_time(), right.start_time()
+        for order in range(3):
+            a = left.value(t_left).ravel() if order == 0 else left.EvalDerivative(t_left, order).ravel()
+            b = right.value(t_right).ravel() if order == 0 else right.EvalDerivative(t_right, order).ravel()
+            scale = max(np.linalg.norm(a), np.linalg.norm(b), 1.0 if order == 0 else 0.0) + 1e-9
+            jumps[order] = max(jumps[order], float(np.linalg.norm(a - b) / scale))
+    return tuple(jumps)
+
+
+def evaluate_path(path: SmoothPath, scenario: Scenario, *, start_roi: str | None = None,
+                  goal_roi: str | None = None, linear_length: float | None = None,
+                  min_turning_radius: float | None = None, spacing: float = DEFAULT_SPACING,
+                  tolerance: float = 1e-6, continuity_tolerance: float = 1e-5) -> PathQuality:
+    """Measure and independently check ``path`` against ``scenario`` (its obstacle and roi polygons).
+
+    Raises:
+        ValueError: the path has no segments (a failed solve); check ``path.ok`` first.
+    """
+    if not path.ok:
+        raise ValueError(f"cannot evaluate a {path.status} path ({path.method}: {path.message})")
+    _, (positions, velocity, acceleration) = sample_path(path, spacing=spacing)
+    polygons = [o.vertices for o in scenario.obstacles]
+    if positions.shape[1] == 2 and polygons:
+        clearance = float(signed_distance_to_polygons(positions, polygons).min())
+    elif polygons:
+        from pydrake.geometry.optimization import HPolyhedron, VPolytope
+
+        hulls = [HPolyhedron(VPolytope(p.T)) for p in polygons]
+        clearance = float("inf")
+        for hull in hulls:  # a lower bound on the distance outside: the most violated face
+            a, b = hull.A(), hull.b()
+            margin = ((positions @ a.T - b) / np.linalg.norm(a, axis=1)).max(axis=1)
+            clearance = min(clearance, float(margin.min()))
+    else:
+        clearance = float("inf")
+    kappa = curvature(velocity, acceleration)
+    peak = float(np.nanmax(kappa)) if np.any(np.isfinite(kappa)) else float("nan")
+    jumps = joint_jumps(path)
+    start_point, end_point = positions[0], positions[-1]
+    starts = start_roi is None or _roi_distance(start_point, scenario.region_of_interest(start_roi).vertices) <= 1e-6
+    ends = goal_roi is None or _roi_distance(end_point, scenario.region_of_interest(goal_roi).vertices) <= 1e-6
+    length = path_length(path)
+    return PathQuality(
+        length=length,
+        length_ratio=length / linear_length if linear_length else float("nan"),
+        max_curvature=peak,
+        snap=snap_integral(path),
+        clearance=clearance,
+        solve_time_s=path.solve_time_s,
+        obstacle_free=clearance > -tolerance,
+        inside_bounds=bool(np.all(positions >= scenario.bounds_min - tolerance)
+                           and np.all(positions <= scenario.bounds_max + tolerance)),
+        c2_continuous=max(jumps) <= continuity_tolerance,
+        max_joint_jump=jumps,
+        starts_in_roi=bool(starts),
+        ends_in_roi=bool(ends),
+        turning_radius_ok=None if min_turning_radius is None else bool(peak <= 1.0 / min_turning_radius),
+    )
