@@ -1,0 +1,259 @@
+"""Region graph: which IRIS regions overlap, and region paths between regions of interest.
+
+Takes a :class:`~drake_mapp.scenario.Scenario` and its :class:`~drake_mapp.geometry.regions.RegionCover`
+and gives back a frozen :class:`RegionGraph`: the symmetric adjacency of the regions (by
+``HPolyhedron.IntersectsWith``), the Chebyshev centre of every overlap, the all-pairs hop counts of the
+paper's Floyd-Warshall, and which regions each region of interest may use:
+
+* ``roi_region[name]``: the region whose intersection with the region of interest has the largest area
+  (the paper's rule);
+* ``roi_regions[name]``: every region that intersects it;
+* ``roi_point_regions[name]``: every region that contains its free point ``cover.roi_points[name]``.
+
+Region paths (tuples of region indices) come from two functions: :func:`hop_count_region_path`, the
+paper's path through the fewest regions, and :func:`candidate_region_paths`, the few paths whose
+estimated length (through the overlaps' centres) is shortest, to be judged by their real linear-path
+length in :mod:`drake_mapp.geometry.linear`.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.geometry.optimization import HPolyhedron, VPolytope
+
+from drake_mapp.exceptions import GeometryError
+from drake_mapp.geometry.regions import RegionCover, roi_polyhedron
+from drake_mapp.scenario import Scenario
+
+ENDPOINT_MODES = ("fixed", "free")
+_CONTAINS_TOLERANCE = 1e-7
+
+
+@dataclass(frozen=True)
+class RegionGraph:
+    """Overlaps of the regions of a cover, with the regions each region of interest may use."""
+
+    adjacency: np.ndarray
+    """(n, n) bool, symmetric, False on the diagonal: regions i and j intersect."""
+    edges: tuple[tuple[int, int], ...]
+    """Every (i, j) with i < j and adjacency[i, j]."""
+    roi_region: dict[str, int]
+    """Per region of interest: the region with the largest intersection area (the paper's rule)."""
+    roi_regions: dict[str, tuple[int, ...]]
+    """Per region of interest: every region intersecting it."""
+    roi_point_regions: dict[str, tuple[int, ...]]
+    """Per region of interest: every region containing its free point."""
+    roi_points: dict[str, np.ndarray]
+    """The free point of each region of interest (from the cover)."""
+    transition_points: dict[tuple[int, int], np.ndarray]
+    """For every edge, both orders: the Chebyshev centre of the two regions' intersection."""
+    hops: np.ndarray
+    """(n, n) float: fewest region-to-region steps from i to j (Floyd-Warshall); inf if unreachable."""
+    next_region: np.ndarray
+    """(n, n) int: the region after i on a fewest-steps path from i to j; -1 if unreachable."""
+    build_time_s: float
+    status: str = "connected"
+
+    @property
+    def region_count(self) -> int:
+        return int(self.adjacency.shape[0])
+
+    def neighbours(self, region: int) -> tuple[int, ...]:
+        return tuple(int(j) for j in np.flatnonzero(self.adjacency[region]))
+
+
+def _intersection_area(a: HPolyhedron, b: HPolyhedron) -> float:
+    """Area (volume) of a ∩ b, 0 if it is empty or flat."""
+    intersection = a.Intersection(b)
+    if intersection.IsEmpty():
+        return 0.0
+    try:
+        return float(VPolytope(intersection).CalcVolume())
+    except RuntimeError:  # flat intersection: qhull cannot build a full-dimensional hull
+        return 0.0
+
+
+def floyd_warshall(adjacency: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """All-pairs fewest-steps distances and next-hop matrix of an unweighted graph.
+
+    Returns (hops, next_region); hops[i, j] is inf and next_region[i, j] is -1 where j is unreachable.
+    """
+    count = adjacency.shape[0]
+    hops = np.where(adjacency, 1.0, np.inf)
+    np.fill_diagonal(hops, 0.0)
+    next_region = np.where(np.isfinite(hops), np.arange(count)[None, :], -1)
+    for k in range(count):
+        through = hops[:, k, None] + hops[None, k, :]
+        better = through < hops
+        hops = np.where(better, through, hops)
+        next_region = np.where(better, next_region[:, k, None], next_region)
+    return hops, next_region
+
+
+def build_region_graph(scenario: Scenario, cover: RegionCover) -> RegionGraph:
+    """Build the region graph of ``cover`` and check that it connects every region of interest.
+
+    Raises:
+        GeometryError: a region of interest meets no region or has its free point in none, or two regions
+            of interest are not connected through overlapping regions.
+    """
+    start = time.perf_counter()
+    regions = cover.regions
+    count = len(regions)
+    adjacency = np.zeros((count, count), dtype=bool)
+    transition_points: dict[tuple[int, int], np.ndarray] = {}
+    for i, j in itertools.combinations(range(count), 2):
+        if regions[i].IntersectsWith(regions[j]):
+            adjacency[i, j] = adjacency[j, i] = True
+            centre = regions[i].Intersection(regions[j]).ChebyshevCenter()
+            transition_points[(i, j)] = transition_points[(j, i)] = centre
+    edges = tuple((i, j) for i, j in itertools.combinations(range(count), 2) if adjacency[i, j])
+
+    roi_region: dict[str, int] = {}
+    roi_regions: dict[str, tuple[int, ...]] = {}
+    roi_point_regions: dict[str, tuple[int, ...]] = {}
+    for roi in scenario.regions_of_interest:
+        polyhedron = roi_polyhedron(roi)
+        touching = tuple(i for i, region in enumerate(regions) if region.IntersectsWith(polyhedron))
+        point = cover.roi_points[roi.name]
+        holding = tuple(i for i, region in enumerate(regions) if region.PointInSet(point, _CONTAINS_TOLERANCE))
+        if not touching or not holding:
+            raise GeometryError(
+                f"region of interest {roi.name!r} is not covered: no safe region "
+                f"{'intersects it' if not touching else 'contains its free point ' + str(point.tolist())}; "
+                "add a seed there or raise max_regions"
+            )
+        areas = [_intersection_area(regions[i], polyhedron) for i in touching]
+        roi_regions[roi.name] = touching
+        roi_point_regions[roi.name] = holding
+        roi_region[roi.name] = touching[int(np.argmax(areas))]
+
+    hops, next_region = floyd_warshall(adjacency)
+    _check_connected(scenario, hops, roi_region, roi_point_regions)
+    return RegionGraph(
+        adjacency=adjacency,
+        edges=edges,
+        roi_region=roi_region,
+        roi_regions=roi_regions,
+        roi_point_regions=roi_point_regions,
+        roi_points={name: np.asarray(point) for name, point in cover.roi_points.items()},
+        transition_points=transition_points,
+        hops=hops,
+        next_region=next_region,
+        build_time_s=time.perf_counter() - start,
+    )
+
+
+def _check_connected(scenario, hops, roi_region, roi_point_regions) -> None:
+    names = scenario.roi_names
+    if not names:
+        return
+    first = names[0]
+    anchor = roi_point_regions[first][0]
+    cut = [name for name in names
+           if not np.isfinite(hops[anchor, roi_point_regions[name][0]])
+           or not np.isfinite(hops[anchor, roi_region[name]])]
+    if cut:
+        raise GeometryError(
+            f"regions of interest {', '.join(map(repr, cut))} are not connected to {first!r} through "
+            "overlapping safe regions; add seeds between them or raise coverage_target / max_regions"
+        )
+
+
+def region_path_between(graph: RegionGraph, start: int, goal: int) -> tuple[int, ...]:
+    """The fewest-steps region path from region ``start`` to region ``goal`` (Floyd-Warshall)."""
+    if not np.isfinite(graph.hops[start, goal]):
+        raise GeometryError(f"region {goal} cannot be reached from region {start}")
+    path = [start]
+    while path[-1] != goal:
+        path.append(int(graph.next_region[path[-1], goal]))
+    return tuple(path)
+
+
+def endpoint_regions(graph: RegionGraph, roi: str, endpoints: str) -> tuple[int, ...]:
+    """The regions a path may start or end in at ``roi``: those holding its free point ('fixed'),
+    or every region meeting it ('free')."""
+    if endpoints not in ENDPOINT_MODES:
+        raise ValueError(f"endpoints = {endpoints!r}: must be one of {ENDPOINT_MODES}")
+    return graph.roi_point_regions[roi] if endpoints == "fixed" else graph.roi_regions[roi]
+
+
+def hop_count_region_path(graph: RegionGraph, origin: str, destination: str, *,
+                          endpoints: str = "free") -> tuple[int, ...]:
+    """The paper's region path: fewest regions from ``roi_region[origin]`` to ``roi_region[destination]``.
+
+    With ``endpoints='fixed'`` the path must start and end in regions holding the free points; the
+    paper's region is used where it holds the point, otherwise the holding region with fewest steps.
+    """
+    if endpoints == "free":
+        return region_path_between(graph, graph.roi_region[origin], graph.roi_region[destination])
+    starts = endpoint_regions(graph, origin, endpoints)
+    goals = endpoint_regions(graph, destination, endpoints)
+
+    def rank(pair):
+        s, g = pair
+        return (graph.hops[s, g], s != graph.roi_region[origin], g != graph.roi_region[destination], s, g)
+
+    start, goal = min(itertools.product(starts, goals), key=rank)
+    return region_path_between(graph, start, goal)
+
+
+def _estimated_paths(graph: RegionGraph, origin: str, destination: str, endpoints: str,
+                     expansion_limit: int, per_state_limit: int) -> Iterator[tuple[float, tuple[int, ...]]]:
+    """Loop-free region paths in order of estimated length (straight lines through overlap centres)."""
+    source, target = graph.roi_points[origin], graph.roi_points[destination]
+    goals = set(endpoint_regions(graph, destination, endpoints))
+    tie = itertools.count()
+    # A* over partial paths: priority = length so far + straight line to the target (a lower bound), so
+    # complete paths come out in order of estimated length.
+    def entry(cost, path, point, complete):
+        remaining = 0.0 if complete else float(np.linalg.norm(target - point))
+        return (cost + remaining, next(tie), cost, path, point, complete)
+
+    queue = [entry(0.0, (s,), source, False) for s in endpoint_regions(graph, origin, endpoints)]
+    heapq.heapify(queue)
+    expansions: dict[tuple[int, ...], int] = {}
+    for _ in range(expansion_limit):
+        if not queue:
+            return
+        _, _, cost, path, point, complete = heapq.heappop(queue)
+        if complete:
+            yield cost, path
+            continue
+        # The estimate ahead depends only on the last two regions: expand each such state a few times only.
+        state = path[-2:]
+        expansions[state] = expansions.get(state, 0) + 1
+        if expansions[state] > per_state_limit:
+            continue
+        last = path[-1]
+        if last in goals:
+            heapq.heappush(queue, entry(cost + float(np.linalg.norm(target - point)), path, None, True))
+        for neighbour in graph.neighbours(last):
+            if neighbour in path:
+                continue
+            centre = graph.transition_points[(last, neighbour)]
+            step = float(np.linalg.norm(centre - point))
+            heapq.heappush(queue, entry(cost + step, path + (neighbour,), centre, False))
+
+
+def candidate_region_paths(graph: RegionGraph, origin: str, destination: str, *, endpoints: str = "free",
+                           count: int = 5, expansion_limit: int = 20_000) -> tuple[tuple[int, ...], ...]:
+    """Up to ``count`` loop-free region paths with the shortest estimated lengths, plus the hop-count path.
+
+    The estimate runs straight from the origin's free point through the Chebyshev centres of the overlaps
+    to the destination's free point; the caller judges the candidates by their real linear-path length.
+    The hop-count path is always included (first), so the best candidate is never longer than it.
+    """
+    candidates = [hop_count_region_path(graph, origin, destination, endpoints=endpoints)]
+    for _, path in _estimated_paths(graph, origin, destination, endpoints, expansion_limit, count):
+        if len(candidates) > count:
+            break
+        if path not in candidates:
+            candidates.append(path)
+    return tuple(candidates)

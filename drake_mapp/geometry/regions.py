@@ -1,0 +1,327 @@
+"""Free space: a cover of the obstacle-free map by convex IRIS regions (Drake's ``Iris``).
+
+Takes a :class:`~drake_mapp.scenario.Scenario` and gives back a frozen :class:`RegionCover`: obstacle-free
+convex regions (``HPolyhedron``), the seed each was grown from, a free point inside every region of
+interest, and the measured fraction of the free area the regions cover.
+
+Seeding follows the paper, with its gaps closed:
+
+1. one region per region of interest, grown from a *free* point inside it (the point of the region of
+   interest farthest from its boundary and from every obstacle; region ``a`` of the paper overlaps an
+   obstacle, so its centre is not good enough in general);
+2. one region per extra seed of the scenario (``free_space.seeds``);
+3. then, until the measured coverage reaches ``coverage_target`` or ``max_regions`` regions exist, a region
+   grown from the uncovered free sample farthest from the obstacles and the regions so far.
+
+Coverage is measured on a jittered grid (one uniform random point per cell, seeded by ``random_seed``)
+over the map bounds: the fraction of the obstacle-free samples that lie in at least one region. Everything
+is deterministic for a given ``random_seed``. The code never assumes two dimensions.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry.optimization import HPolyhedron, Iris, IrisOptions, VPolytope
+
+from drake_mapp.exceptions import GeometryError
+from drake_mapp.scenario import RegionOfInterest, Scenario
+
+_INSIDE_TOLERANCE = 1e-9
+_FILE_FORMAT = "drake_mapp.region_cover.v1"
+
+
+@dataclass(frozen=True, kw_only=True)
+class RegionCoverOptions:
+    """How the free space is covered. Build from a scenario with :meth:`from_scenario`."""
+
+    coverage_target: float = 0.95
+    """Stop adding regions once this fraction of the free area (measured) is covered."""
+    max_regions: int = 40
+    """Never grow more regions than this, even if the target is not reached."""
+    random_seed: int = 0
+    """Seeds the coverage samples and Drake's IRIS; the cover is a function of it."""
+    extra_seeds: tuple[tuple[float, ...], ...] = ()
+    """Seeds grown after the regions of interest and before the automatic ones."""
+    coverage_samples: int = 40_000
+    """About this many samples over the bounds measure coverage and place automatic seeds."""
+    roi_samples: int = 2_500
+    """About this many grid points per region of interest to find its free point."""
+    iteration_limit: int = 100
+    """IrisOptions.iteration_limit."""
+    termination_threshold: float = 0.02
+    """IrisOptions.termination_threshold (absolute growth of the ellipsoid volume)."""
+    relative_termination_threshold: float = 1e-3
+    """IrisOptions.relative_termination_threshold."""
+
+    @classmethod
+    def from_scenario(cls, scenario: Scenario, **overrides) -> RegionCoverOptions:
+        """The options of ``scenario.free_space``, with any field overridden by keyword."""
+        free_space = scenario.free_space
+        options = cls(
+            coverage_target=free_space.coverage_target,
+            max_regions=free_space.max_regions,
+            random_seed=free_space.random_seed,
+            extra_seeds=tuple(tuple(float(v) for v in seed) for seed in free_space.seeds),
+        )
+        return replace(options, **overrides)
+
+
+@dataclass(frozen=True)
+class RegionCover:
+    """Obstacle-free convex regions covering (most of) the free space of a scenario."""
+
+    regions: tuple[HPolyhedron, ...]
+    seeds: np.ndarray
+    """Shape (len(regions), d): the point each region was grown from (each region contains its seed)."""
+    roi_points: dict[str, np.ndarray]
+    """A free point inside each region of interest (the seed of its region)."""
+    coverage: float
+    """Measured fraction of the free area inside at least one region."""
+    free_area: float
+    """Measured obstacle-free area (volume in 3D) inside the bounds."""
+    build_time_s: float
+    status: str = "covered"
+    """'covered' (coverage_target reached) or 'max_regions' (stopped at the maximum count)."""
+    seed_kinds: tuple[str, ...] = ()
+    """Per region: 'roi:<name>', 'extra' or 'auto'."""
+
+    @property
+    def dimension(self) -> int:
+        return int(self.seeds.shape[1])
+
+    def __len__(self) -> int:
+        return len(self.regions)
+
+
+def obstacle_polyhedra(scenario: Scenario) -> list[HPolyhedron]:
+    """The scenario's obstacles as ``HPolyhedron`` (the convex hulls of their vertices)."""
+    return [HPolyhedron(VPolytope(obstacle.vertices.T)) for obstacle in scenario.obstacles]
+
+
+def roi_polyhedron(roi: RegionOfInterest) -> HPolyhedron:
+    """A region of interest as an ``HPolyhedron`` (the convex hull of its vertices)."""
+    return HPolyhedron(VPolytope(roi.vertices.T))
+
+
+def bounds_polyhedron(scenario: Scenario) -> HPolyhedron:
+    """The map bounds as a box ``HPolyhedron`` (the IRIS domain)."""
+    return HPolyhedron.MakeBox(scenario.bounds_min, scenario.bounds_max)
+
+
+def points_in(polyhedron: HPolyhedron, points: np.ndarray, tolerance: float = _INSIDE_TOLERANCE) -> np.ndarray:
+    """Boolean mask: which rows of ``points`` (shape (N, d)) satisfy ``A x <= b + tolerance``."""
+    return np.all(points @ polyhedron.A().T <= polyhedron.b() + tolerance, axis=1)
+
+
+def _signed_distance_bound(polyhedra: list[HPolyhedron], points: np.ndarray) -> np.ndarray:
+    """For each point, a lower bound on the distance to the nearest polyhedron (0 or less inside one).
+
+    The distance to a polyhedron is bounded below by the largest distance to one of its half-spaces
+    (exact when the nearest point lies on a facet's interior).
+    """
+    nearest = np.full(len(points), np.inf)
+    for polyhedron in polyhedra:
+        A, b = polyhedron.A(), polyhedron.b()
+        norms = np.linalg.norm(A, axis=1)
+        distance = np.max((points @ A.T - b) / norms, axis=1)
+        nearest = np.minimum(nearest, distance)
+    return nearest
+
+
+def _grid(lower: np.ndarray, upper: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """Cell centres of a grid of about ``count`` cells over the box, and the cell size per axis."""
+    extent = upper - lower
+    step = float(np.prod(extent) / count) ** (1.0 / len(extent))
+    cells = np.maximum(1, np.round(extent / step).astype(int))
+    size = extent / cells
+    axes = [lower[i] + size[i] * (np.arange(cells[i]) + 0.5) for i in range(len(extent))]
+    return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(extent)), size
+
+
+def free_point_in_roi(roi: RegionOfInterest, obstacles: list[HPolyhedron], *, samples: int = 2_500) -> np.ndarray:
+    """The point of ``roi`` farthest from its boundary and from every obstacle (on a grid).
+
+    Among near-ties the point nearest the centre of ``roi`` wins, so an unobstructed box gives its centre.
+
+    Raises:
+        GeometryError: no grid point of ``roi`` is free of obstacles.
+    """
+    polyhedron = roi_polyhedron(roi)
+    candidates, _ = _grid(roi.vertices.min(axis=0), roi.vertices.max(axis=0), samples)
+    candidates = np.vstack([roi.center, candidates])
+    candidates = candidates[points_in(polyhedron, candidates)]
+    A, b = polyhedron.A(), polyhedron.b()
+    depth = np.min((b - candidates @ A.T) / np.linalg.norm(A, axis=1), axis=1)
+    clearance = _signed_distance_bound(obstacles, candidates) if obstacles else np.full(len(candidates), np.inf)
+    score = np.minimum(depth, clearance)
+    if len(candidates) == 0 or score.max() <= 1e-6:
+        raise GeometryError(
+            f"region of interest {roi.name!r} has no point free of obstacles: every point of it "
+            f"(searched on a grid of {samples} points) lies inside or on an obstacle; move it or shrink the obstacles"
+        )
+    near_best = score >= 0.999 * score.max()
+    distance_to_centre = np.linalg.norm(candidates - roi.center, axis=1)
+    return candidates[np.flatnonzero(near_best)[np.argmin(distance_to_centre[near_best])]].copy()
+
+
+def _iris_options(options: RegionCoverOptions) -> IrisOptions:
+    iris_options = IrisOptions()
+    iris_options.require_sample_point_is_contained = True
+    iris_options.iteration_limit = options.iteration_limit
+    iris_options.termination_threshold = options.termination_threshold
+    iris_options.relative_termination_threshold = options.relative_termination_threshold
+    iris_options.random_seed = options.random_seed
+    return iris_options
+
+
+def _grow(obstacles, seed, domain, iris_options, what: str) -> HPolyhedron:
+    try:
+        region = Iris(obstacles, seed, domain, iris_options)
+    except RuntimeError as error:
+        raise GeometryError(f"IRIS failed to grow a region from {what} at {seed.tolist()}: {error}") from None
+    return region.ReduceInequalities()
+
+
+def _check_options(options: RegionCoverOptions, dimension: int) -> None:
+    if not 0 < options.coverage_target <= 1:
+        raise GeometryError(f"coverage_target = {options.coverage_target}: must be a fraction in (0, 1]")
+    if options.max_regions < 1:
+        raise GeometryError(f"max_regions = {options.max_regions}: must be at least 1")
+    for seed in options.extra_seeds:
+        if len(seed) != dimension:
+            raise GeometryError(f"extra seed {list(seed)} must have {dimension} coordinates")
+
+
+def build_region_cover(scenario: Scenario, *, options: RegionCoverOptions | None = None) -> RegionCover:
+    """Cover the free space of ``scenario`` with IRIS regions (see the module docstring).
+
+    Raises:
+        GeometryError: a region of interest has no free point, an extra seed lies in an obstacle or
+            outside the bounds, or IRIS fails.
+    """
+    start = time.perf_counter()
+    options = options or RegionCoverOptions.from_scenario(scenario)
+    dimension = scenario.dimension
+    _check_options(options, dimension)
+    obstacles = obstacle_polyhedra(scenario)
+    domain = bounds_polyhedron(scenario)
+    iris_options = _iris_options(options)
+
+    # Coverage samples: one uniform point per grid cell (stratified), the obstacle-free ones kept.
+    rng = np.random.default_rng(options.random_seed)
+    centres, cell = _grid(scenario.bounds_min, scenario.bounds_max, options.coverage_samples)
+    samples = centres + (rng.random(centres.shape) - 0.5) * cell
+    in_obstacle = np.zeros(len(samples), dtype=bool)
+    for obstacle in obstacles:
+        in_obstacle |= points_in(obstacle, samples, tolerance=0.0)
+    free = samples[~in_obstacle]
+    box_volume = float(np.prod(scenario.bounds_max - scenario.bounds_min))
+    free_area = box_volume * len(free) / len(samples)
+    covered = np.zeros(len(free), dtype=bool)
+
+    regions: list[HPolyhedron] = []
+    seeds: list[np.ndarray] = []
+    kinds: list[str] = []
+
+    def add(region: HPolyhedron, seed: np.ndarray, kind: str) -> None:
+        regions.append(region)
+        seeds.append(np.asarray(seed, dtype=float))
+        kinds.append(kind)
+        covered[:] |= points_in(region, free)
+
+    roi_points: dict[str, np.ndarray] = {}
+    for roi in scenario.regions_of_interest:
+        point = free_point_in_roi(roi, obstacles, samples=options.roi_samples)
+        roi_points[roi.name] = point
+        add(_grow(obstacles, point, domain, iris_options, f"region of interest {roi.name!r}"), point,
+            f"roi:{roi.name}")
+
+    for seed in options.extra_seeds:
+        seed = np.asarray(seed, dtype=float)
+        if np.any(seed < scenario.bounds_min) or np.any(seed > scenario.bounds_max):
+            raise GeometryError(f"extra seed {seed.tolist()} lies outside the map bounds")
+        hit = [scenario.obstacles[i].name for i, o in enumerate(obstacles) if o.PointInSet(seed, 0.0)]
+        if hit:
+            raise GeometryError(f"extra seed {seed.tolist()} lies inside obstacle {hit[0]!r}; seeds must be free")
+        add(_grow(obstacles, seed, domain, iris_options, "an extra seed"), seed, "extra")
+
+    rejected = np.zeros(len(free), dtype=bool)
+    while len(regions) < options.max_regions and covered.mean() < options.coverage_target:
+        open_ = np.flatnonzero(~covered & ~rejected)
+        if len(open_) == 0:
+            break
+        clearance = _signed_distance_bound(obstacles + regions, free[open_])
+        best = open_[int(np.argmax(clearance))]
+        try:
+            region = _grow(obstacles, free[best], domain, iris_options, "an automatic seed")
+        except GeometryError:
+            rejected[best] = True  # a sample on an obstacle's boundary; try the next one
+            continue
+        add(region, free[best], "auto")
+
+    coverage = float(covered.mean()) if len(free) else 1.0
+    return RegionCover(
+        regions=tuple(regions),
+        seeds=np.array(seeds).reshape(len(seeds), dimension),
+        roi_points=roi_points,
+        coverage=coverage,
+        free_area=free_area,
+        build_time_s=time.perf_counter() - start,
+        status="covered" if coverage >= options.coverage_target else "max_regions",
+        seed_kinds=tuple(kinds),
+    )
+
+
+def save_region_cover(cover: RegionCover, path: str | Path) -> Path:
+    """Write ``cover`` as plain arrays (A, b per region) to a ``.npz`` file; no pickles. Returns the path."""
+    path = Path(path)
+    arrays: dict[str, np.ndarray] = {
+        "format": np.array(_FILE_FORMAT),
+        "count": np.array(len(cover.regions)),
+        "seeds": cover.seeds,
+        "roi_names": np.array(list(cover.roi_points), dtype=str),
+        "roi_points": np.array(list(cover.roi_points.values())).reshape(len(cover.roi_points), cover.dimension),
+        "coverage": np.array(cover.coverage),
+        "free_area": np.array(cover.free_area),
+        "build_time_s": np.array(cover.build_time_s),
+        "status": np.array(cover.status),
+        "seed_kinds": np.array(cover.seed_kinds, dtype=str),
+    }
+    for i, region in enumerate(cover.regions):
+        arrays[f"A_{i}"] = region.A()
+        arrays[f"b_{i}"] = region.b()
+    with path.open("wb") as stream:
+        np.savez_compressed(stream, **arrays)
+    return path
+
+
+def load_region_cover(path: str | Path) -> RegionCover:
+    """Read a cover written by :func:`save_region_cover`.
+
+    Raises:
+        GeometryError: the file is missing or is not a region cover file.
+    """
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            if "format" not in data or str(data["format"]) != _FILE_FORMAT:
+                raise GeometryError(f"{path}: not a drake_mapp region cover file (format {_FILE_FORMAT})")
+            count = int(data["count"])
+            regions = tuple(HPolyhedron(data[f"A_{i}"], data[f"b_{i}"]) for i in range(count))
+            names = [str(name) for name in data["roi_names"]]
+            return RegionCover(
+                regions=regions,
+                seeds=np.array(data["seeds"]),
+                roi_points={name: np.array(point) for name, point in zip(names, data["roi_points"], strict=True)},
+                coverage=float(data["coverage"]),
+                free_area=float(data["free_area"]),
+                build_time_s=float(data["build_time_s"]),
+                status=str(data["status"]),
+                seed_kinds=tuple(str(kind) for kind in data["seed_kinds"]),
+            )
+    except (OSError, ValueError, KeyError) as error:
+        raise GeometryError(f"{path}: cannot read a region cover: {error}") from None
