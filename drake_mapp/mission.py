@@ -1,0 +1,278 @@
+"""The whole mission: scenario in, a consistent plan with one smooth path per flight out.
+
+Takes a :class:`~drake_mapp.scenario.Scenario` and :class:`MissionOptions`; gives a frozen
+:class:`MissionPlan` holding every stage's result (regions, graph, linear distance table, activity plan,
+smooth paths, energy replay) and their times.
+
+The consistency loop closes what the paper left open (its smooth paths were 4-46 % longer than the linear
+paths the planner was told about, so the planned mission could run out of battery):
+
+1. plan the activities with the current length table (first: the linear paths);
+2. fly a smooth path for every navigate action of that plan;
+3. replay the schedule as flown (each navigate lasting smooth length / speed and costing
+   energy per length x smooth length, later actions of that vehicle shifted);
+4. where a flown pair's smooth length differs from the length the planner used, put the smooth length into
+   the table and plan again; stop when every flown pair was planned with the length actually flown.
+
+So the final schedule's navigate durations and energies are those of the smooth paths, and the replay
+that accepts it uses those same lengths. The loop ends within ``max_iterations``; otherwise the plan is
+returned with status ``inconsistent`` and the violation.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, replace
+
+from drake_mapp.activity.engines import PlannerOptions, plan_activities
+from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction, replay
+from drake_mapp.exceptions import DrakeMappError, SolverFailure
+from drake_mapp.geometry.graph import RegionGraph, build_region_graph
+from drake_mapp.geometry.linear import DistanceTable, LinearPath, LinearPathOptions, build_distance_table
+from drake_mapp.geometry.regions import RegionCover, RegionCoverOptions, build_region_cover
+from drake_mapp.scenario import Scenario
+from drake_mapp.trajectory.bezier import BezierOptions, solve_bezier_path
+from drake_mapp.trajectory.common import SmoothPath
+from drake_mapp.trajectory.gcs import GcsOptions, solve_gcs_restriction
+from drake_mapp.trajectory.metrics import PathQuality, evaluate_path
+from drake_mapp.trajectory.misocp import MisocpOptions, solve_misocp_path
+
+METHODS = ("bezier", "misocp", "gcs")
+LENGTH_TOLERANCE = 1e-9
+"""Relative: a flown length within this of the planned one counts as planned."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class MissionOptions:
+    """Options of :func:`plan_mission`; every stage's own options are fields here."""
+
+    method: str = "bezier"
+    """Smooth-path method for every navigate action: bezier (the paper's QP), misocp (Deits-Tedrake), gcs."""
+    bezier: BezierOptions = field(default_factory=lambda: BezierOptions(variant="time_scaled"))
+    misocp: MisocpOptions = field(default_factory=MisocpOptions)
+    gcs: GcsOptions = field(default_factory=GcsOptions)
+    planner: PlannerOptions = field(default_factory=PlannerOptions)
+    region_cover: RegionCoverOptions | None = None
+    """None: the scenario's free_space options."""
+    linear: LinearPathOptions = field(default_factory=LinearPathOptions)
+    max_iterations: int = 6
+    """Plan-fly-replay rounds before giving up on consistency."""
+
+    def __post_init__(self):
+        if self.method not in METHODS:
+            raise ValueError(f"method must be one of {', '.join(METHODS)}, not {self.method!r}")
+        if self.max_iterations < 1:
+            raise ValueError(f"max_iterations must be at least 1, not {self.max_iterations}")
+
+
+@dataclass(frozen=True)
+class FlownPath:
+    """The smooth path of one navigate action, timed at the vehicle's cruise speed."""
+
+    schedule_index: int
+    vehicle: str
+    origin: str
+    destination: str
+    linear: LinearPath
+    smooth: SmoothPath
+    quality: PathQuality
+
+
+@dataclass(frozen=True)
+class Iteration:
+    """One plan-fly-replay round of the consistency loop."""
+
+    index: int
+    makespan: float
+    """Makespan of the plan as the planner saw it."""
+    flown_makespan: float
+    """Makespan once every navigate takes its smooth path's time."""
+    violations: tuple[str, ...]
+    """What the replay with the smooth lengths found wrong (empty: the plan held)."""
+    replanned_pairs: tuple[tuple[str, str], ...]
+    """Pairs whose smooth length went into the table for the next round."""
+    planner: str
+
+
+@dataclass(frozen=True)
+class MissionPlan:
+    """Everything :func:`plan_mission` computed. ``status`` is 'consistent' or 'inconsistent'."""
+
+    status: str
+    scenario: Scenario
+    cover: RegionCover
+    graph: RegionGraph
+    distances: DistanceTable
+    activity: ActivityPlan
+    schedule: tuple[ScheduledAction, ...]
+    """The final schedule (navigate durations are the smooth paths')."""
+    paths: tuple[FlownPath, ...]
+    replay: Replay
+    """The independent replay of ``schedule`` with the smooth lengths."""
+    iterations: tuple[Iteration, ...]
+    lengths: Mapping[tuple[str, str], float]
+    """The length table of the final planning round (smooth where flown)."""
+    stage_times_s: Mapping[str, float]
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "consistent"
+
+    @property
+    def makespan(self) -> float:
+        return max((a.end for a in self.schedule), default=0.0)
+
+
+Progress = Callable[[str, float], None]
+"""Called after each stage with its name and wall time (the CLI prints it)."""
+
+
+def plan_mission(scenario: Scenario, *, options: MissionOptions | None = None, cover: RegionCover | None = None,
+                 progress: Progress | None = None) -> MissionPlan:
+    """Plan the mission of ``scenario`` end to end.
+
+    Args:
+        scenario: the map and mission.
+        options: :class:`MissionOptions` (defaults: time-scaled Bezier paths, the default planner portfolio).
+        cover: a precomputed region cover (e.g. loaded from a file) to skip IRIS.
+        progress: called with (stage name, seconds) after each stage.
+
+    Raises:
+        InfeasibleMission: the mission cannot be done (diagnosed from the data or by the planners).
+        GeometryError: the free space does not connect the regions of interest.
+        SolverFailure: a planner or path optimiser failed; ``partial`` on the exception holds what was computed.
+    """
+    options = options or MissionOptions()
+    times: dict[str, float] = {}
+
+    def stage(name: str, run):
+        started = time.perf_counter()
+        value = run()
+        times[name] = times.get(name, 0.0) + time.perf_counter() - started
+        if progress is not None:
+            progress(name, time.perf_counter() - started)
+        return value
+
+    partial: dict[str, object] = {"scenario": scenario}
+    try:
+        if cover is None:
+            cover_options = options.region_cover or RegionCoverOptions.from_scenario(scenario)
+            cover = stage("free space (IRIS)", lambda: build_region_cover(scenario, options=cover_options))
+        partial["cover"] = cover
+        graph = stage("region graph", lambda: build_region_graph(scenario, cover))
+        partial["graph"] = graph
+        distances = stage("linear paths", lambda: build_distance_table(scenario, cover, graph, options=options.linear))
+        partial["distances"] = distances
+        return _consistency_loop(scenario, cover, graph, distances, options, stage, times, partial)
+    except DrakeMappError as error:
+        error.partial = partial  # nothing computed is lost: the CLI writes what is there
+        raise
+
+
+def _consistency_loop(scenario, cover, graph, distances, options, stage, times, partial) -> MissionPlan:
+    lengths = dict(distances.lengths())
+    smooth: dict[tuple[str, str], tuple[SmoothPath, PathQuality]] = {}
+    iterations: list[Iteration] = []
+    for index in range(options.max_iterations):
+        activity = stage("activity plan", lambda: plan_activities(scenario, lengths, options=options.planner))
+        partial["activity"] = activity
+        if not activity.ok:
+            raise SolverFailure("activity plan", activity.engine or "portfolio", _planner_reason(activity))
+        flights = [(i, a) for i, a in enumerate(activity.schedule) if a.action == "navigate"]
+        for _, action in flights:
+            pair = (action.parameters[1], action.parameters[2])
+            if pair not in smooth:
+                smooth[pair] = stage("smooth paths", lambda p=pair: _fly(scenario, cover, distances.paths[p],
+                                                                          options))
+        partial["smooth_paths"] = dict(smooth)
+        flown_lengths = dict(lengths)
+        flown_lengths.update({pair: smooth[pair][1].length for pair in smooth})
+        flown = as_flown(scenario, activity.schedule, flown_lengths)
+        check = replay(scenario, flown, flown_lengths)
+        flown_pairs = {(a.parameters[1], a.parameters[2]) for _, a in flights}
+        stale = sorted(pair for pair in flown_pairs if not _same(lengths[pair], flown_lengths[pair]))
+        iterations.append(Iteration(index=index, makespan=activity.makespan, flown_makespan=check.makespan,
+                                    violations=check.violations, replanned_pairs=tuple(stale),
+                                    planner=activity.engine))
+        if not stale and check.ok:
+            paths = tuple(_flown_path(i, a, scenario, distances, smooth) for i, a in flights)
+            return MissionPlan(status="consistent", scenario=scenario, cover=cover, graph=graph,
+                               distances=distances, activity=activity, schedule=flown, paths=paths,
+                               replay=check, iterations=tuple(iterations), lengths=dict(lengths),
+                               stage_times_s=dict(times))
+        lengths.update({pair: flown_lengths[pair] for pair in smooth})
+    paths = tuple(_flown_path(i, a, scenario, distances, smooth) for i, a in flights)
+    return MissionPlan(status="inconsistent", scenario=scenario, cover=cover, graph=graph, distances=distances,
+                       activity=activity, schedule=flown, paths=paths, replay=check,
+                       iterations=tuple(iterations), lengths=dict(lengths), stage_times_s=dict(times))
+
+
+def _same(planned: float, flown: float) -> bool:
+    return abs(planned - flown) <= LENGTH_TOLERANCE * max(1.0, abs(flown))
+
+
+def _planner_reason(activity: ActivityPlan) -> str:
+    parts = [f"{r.engine}: {r.status}" + (f" ({r.message})" if getattr(r, "message", "") else "")
+             for r in activity.reports]
+    return f"no validated plan ({activity.status}); " + "; ".join(parts) if parts else activity.status
+
+
+def solve_smooth_path(linear: LinearPath, cover: RegionCover, *, method: str = "bezier",
+                      options: MissionOptions | None = None) -> SmoothPath:
+    """The smooth path of ``method`` through the regions of ``linear``, between its fixed end points."""
+    options = options or MissionOptions(method=method)
+    regions = [cover.regions[i] for i in linear.region_path]
+    start, goal = linear.waypoints[0], linear.waypoints[-1]
+    if method == "bezier":
+        return solve_bezier_path(regions, start, goal, waypoints=linear.waypoints, options=options.bezier,
+                                 region_path=linear.region_path)
+    if method == "misocp":
+        return solve_misocp_path(regions, start, goal, options=options.misocp, region_path=linear.region_path)
+    if method == "gcs":
+        return solve_gcs_restriction(regions, start, goal, options=options.gcs, region_path=linear.region_path)
+    raise ValueError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
+
+
+def _fly(scenario: Scenario, cover: RegionCover, linear: LinearPath, options: MissionOptions
+         ) -> tuple[SmoothPath, PathQuality]:
+    path = solve_smooth_path(linear, cover, method=options.method, options=options)
+    if not path.ok:
+        raise SolverFailure(f"smooth path {linear.origin}->{linear.destination}", path.solver,
+                            path.message or path.status)
+    quality = evaluate_path(path, scenario, start_roi=linear.origin, goal_roi=linear.destination,
+                            linear_length=linear.length)
+    if not (quality.obstacle_free and quality.inside_bounds and quality.c2_continuous):
+        raise SolverFailure(f"smooth path {linear.origin}->{linear.destination}", path.solver,
+                            f"the independent check refused it (clearance {quality.clearance:.3g}, "
+                            f"in bounds {quality.inside_bounds}, C2 {quality.c2_continuous})")
+    return path, quality
+
+
+def _flown_path(index, action, scenario, distances, smooth) -> FlownPath:
+    vehicle, origin, destination = action.parameters
+    path, quality = smooth[(origin, destination)]
+    return FlownPath(schedule_index=index, vehicle=vehicle, origin=origin, destination=destination,
+                     linear=distances.paths[(origin, destination)], smooth=path.retimed(action.duration),
+                     quality=quality)
+
+
+def as_flown(scenario: Scenario, schedule, lengths: Mapping[tuple[str, str], float]
+             ) -> tuple[ScheduledAction, ...]:
+    """The schedule with every navigate lasting ``lengths / speed``, later actions of its vehicle shifted.
+
+    Vehicles share nothing in the model (each package is handled by one vehicle), so shifting one vehicle's
+    actions keeps the others' valid.
+    """
+    delay: dict[str, float] = {}
+    flown = []
+    for action in sorted(schedule, key=lambda a: a.start):
+        vehicle = action.vehicle
+        shift = delay.get(vehicle, 0.0)
+        duration = action.duration
+        if action.action == "navigate":
+            speed = scenario.vehicle(vehicle).speed
+            duration = lengths[(action.parameters[1], action.parameters[2])] / speed
+            delay[vehicle] = shift + duration - action.duration
+        flown.append(replace(action, start=action.start + shift, duration=duration))
+    return tuple(flown)
