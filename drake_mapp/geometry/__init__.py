@@ -1,0 +1,58 @@
+"""The geometric stages: IRIS free-space cover, region graph and region paths, linear paths.
+
+Scenario -> :func:`build_region_cover` -> :func:`build_region_graph` -> :func:`build_distance_table`.
+"""
+
+from drake_mapp.geometry.graph import (
+    RegionGraph,
+    build_region_graph,
+    candidate_region_paths,
+    floyd_warshall,
+    hop_count_region_path,
+    region_path_between,
+)
+from drake_mapp.geometry.linear import (
+    DistanceTable,
+    LinearPath,
+    LinearPathOptions,
+    WaypointSolution,
+    build_distance_table,
+    linear_path,
+    solve_linear_path,
+)
+from drake_mapp.geometry.regions import (
+    RegionCover,
+    RegionCoverOptions,
+    bounds_polyhedron,
+    build_region_cover,
+    free_point_in_roi,
+    load_region_cover,
+    obstacle_polyhedra,
+    roi_polyhedron,
+    save_region_cover,
+)
+
+__all__ = [
+    "DistanceTable",
+    "LinearPath",
+    "LinearPathOptions",
+    "RegionCover",
+    "RegionCoverOptions",
+    "RegionGraph",
+    "WaypointSolution",
+    "bounds_polyhedron",
+    "build_distance_table",
+    "build_region_cover",
+    "build_region_graph",
+    "candidate_region_paths",
+    "floyd_warshall",
+    "free_point_in_roi",
+    "hop_count_region_path",
+    "linear_path",
+    "load_region_cover",
+    "obstacle_polyhedra",
+    "region_path_between",
+    "roi_polyhedron",
+    "save_region_cover",
+    "solve_linear_path",
+]

@@ -122,7 +122,8 @@ def build_region_graph(scenario: Scenario, cover: RegionCover) -> RegionGraph:
         polyhedron = roi_polyhedron(roi)
         touching = tuple(i for i, region in enumerate(regions) if region.IntersectsWith(polyhedron))
         point = cover.roi_points[roi.name]
-        holding = tuple(i for i, region in enumerate(regions) if region.PointInSet(point, _CONTAINS_TOLERANCE))
+        holding = tuple(i for i, region in enumerate(regions)
+                        if region.PointInSet(point, _CONTAINS_TOLERANCE))
         if not touching or not holding:
             raise GeometryError(
                 f"region of interest {roi.name!r} is not covered: no safe region "

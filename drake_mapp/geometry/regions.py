@@ -112,7 +112,8 @@ def bounds_polyhedron(scenario: Scenario) -> HPolyhedron:
     return HPolyhedron.MakeBox(scenario.bounds_min, scenario.bounds_max)
 
 
-def points_in(polyhedron: HPolyhedron, points: np.ndarray, tolerance: float = _INSIDE_TOLERANCE) -> np.ndarray:
+def points_in(polyhedron: HPolyhedron, points: np.ndarray,
+              tolerance: float = _INSIDE_TOLERANCE) -> np.ndarray:
     """Boolean mask: which rows of ``points`` (shape (N, d)) satisfy ``A x <= b + tolerance``."""
     return np.all(points @ polyhedron.A().T <= polyhedron.b() + tolerance, axis=1)
 
@@ -142,7 +143,8 @@ def _grid(lower: np.ndarray, upper: np.ndarray, count: int) -> tuple[np.ndarray,
     return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(extent)), size
 
 
-def free_point_in_roi(roi: RegionOfInterest, obstacles: list[HPolyhedron], *, samples: int = 2_500) -> np.ndarray:
+def free_point_in_roi(roi: RegionOfInterest, obstacles: list[HPolyhedron], *,
+                      samples: int = 2_500) -> np.ndarray:
     """The point of ``roi`` farthest from its boundary and from every obstacle (on a grid).
 
     Among near-ties the point nearest the centre of ``roi`` wins, so an unobstructed box gives its centre.
@@ -156,12 +158,14 @@ def free_point_in_roi(roi: RegionOfInterest, obstacles: list[HPolyhedron], *, sa
     candidates = candidates[points_in(polyhedron, candidates)]
     A, b = polyhedron.A(), polyhedron.b()
     depth = np.min((b - candidates @ A.T) / np.linalg.norm(A, axis=1), axis=1)
-    clearance = _signed_distance_bound(obstacles, candidates) if obstacles else np.full(len(candidates), np.inf)
+    clearance = (_signed_distance_bound(obstacles, candidates) if obstacles
+                 else np.full(len(candidates), np.inf))
     score = np.minimum(depth, clearance)
     if len(candidates) == 0 or score.max() <= 1e-6:
         raise GeometryError(
             f"region of interest {roi.name!r} has no point free of obstacles: every point of it "
-            f"(searched on a grid of {samples} points) lies inside or on an obstacle; move it or shrink the obstacles"
+            f"(searched on a grid of {samples} points) lies inside or on an obstacle; "
+            "move it or shrink the obstacles"
         )
     near_best = score >= 0.999 * score.max()
     distance_to_centre = np.linalg.norm(candidates - roi.center, axis=1)
@@ -246,7 +250,8 @@ def build_region_cover(scenario: Scenario, *, options: RegionCoverOptions | None
             raise GeometryError(f"extra seed {seed.tolist()} lies outside the map bounds")
         hit = [scenario.obstacles[i].name for i, o in enumerate(obstacles) if o.PointInSet(seed, 0.0)]
         if hit:
-            raise GeometryError(f"extra seed {seed.tolist()} lies inside obstacle {hit[0]!r}; seeds must be free")
+            raise GeometryError(f"extra seed {seed.tolist()} lies inside obstacle {hit[0]!r}; "
+                                "seeds must be free")
         add(_grow(obstacles, seed, domain, iris_options, "an extra seed"), seed, "extra")
 
     rejected = np.zeros(len(free), dtype=bool)
@@ -284,7 +289,7 @@ def save_region_cover(cover: RegionCover, path: str | Path) -> Path:
         "count": np.array(len(cover.regions)),
         "seeds": cover.seeds,
         "roi_names": np.array(list(cover.roi_points), dtype=str),
-        "roi_points": np.array(list(cover.roi_points.values())).reshape(len(cover.roi_points), cover.dimension),
+        "roi_points": np.array(list(cover.roi_points.values())).reshape(-1, cover.dimension),
         "coverage": np.array(cover.coverage),
         "free_area": np.array(cover.free_area),
         "build_time_s": np.array(cover.build_time_s),
@@ -316,7 +321,8 @@ def load_region_cover(path: str | Path) -> RegionCover:
             return RegionCover(
                 regions=regions,
                 seeds=np.array(data["seeds"]),
-                roi_points={name: np.array(point) for name, point in zip(names, data["roi_points"], strict=True)},
+                roi_points={name: np.array(point)
+                            for name, point in zip(names, data["roi_points"], strict=True)},
                 coverage=float(data["coverage"]),
                 free_area=float(data["free_area"]),
                 build_time_s=float(data["build_time_s"]),
