@@ -583,7 +583,7 @@ class _Validator(Checker):
             self.unknown_keys(data, keys, where)
             missing = [k for k in keys[:8] if k not in data]
             if missing:
-                self.fail(where, dict(data), f"missing required key(s): {', '.join(missing)}")
+                self.fail(where, data.get("name", dict(data)), f"missing required key(s): {', '.join(missing)}")
             fields = {}
             for key, check in checks.items():
                 if key in data:
@@ -620,7 +620,7 @@ class _Validator(Checker):
             self.unknown_keys(data, ("name", "from", "to"), where)
             missing = [k for k in ("name", "from", "to") if k not in data]
             if missing:
-                self.fail(where, dict(data), f"missing required key(s): {', '.join(missing)}")
+                self.fail(where, data.get("name", dict(data)), f"missing required key(s): {', '.join(missing)}")
             name = self.get(
                 data, "name", lambda v, w=where: self.object_name(v, f"{w}.name", pddl_names, "package")
             )

@@ -165,7 +165,7 @@ class Checker:
                 )
 
     def point(self, value: Any, name: str, dimension: int) -> np.ndarray:
-        items = self.sequence(value, name, longest=dimension)
+        items = self.sequence(value, name, longest=2**62)
         if len(items) != dimension:
             raise self.fail(name, value, f"must be a point of {dimension} numbers")
         coordinates = [
