@@ -57,6 +57,8 @@ class RegionGraph:
     """(n, n) float: fewest region-to-region steps from i to j (Floyd-Warshall); inf if unreachable."""
     next_region: np.ndarray
     """(n, n) int: the region after i on a fewest-steps path from i to j; -1 if unreachable."""
+    centers: np.ndarray
+    """(n, d): the Chebyshev centre of each region (where a drawing puts its node)."""
     build_time_s: float
     status: str = "connected"
 
@@ -147,6 +149,7 @@ def build_region_graph(scenario: Scenario, cover: RegionCover) -> RegionGraph:
         transition_points=transition_points,
         hops=hops,
         next_region=next_region,
+        centers=np.array([region.ChebyshevCenter() for region in regions]).reshape(count, scenario.dimension),
         build_time_s=time.perf_counter() - start,
     )
 

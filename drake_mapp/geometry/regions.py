@@ -56,6 +56,9 @@ class RegionCoverOptions:
     """IrisOptions.termination_threshold (absolute growth of the ellipsoid volume)."""
     relative_termination_threshold: float = 1e-3
     """IrisOptions.relative_termination_threshold."""
+    safety_margin: float = 1e-5
+    """Every face of a region is pulled in by this distance (never past its seed): IRIS places its
+    hyperplanes through obstacle points only to solver tolerance (about 1e-6), this leaves none inside."""
 
     @classmethod
     def from_scenario(cls, scenario: Scenario, **overrides) -> RegionCoverOptions:
@@ -182,12 +185,14 @@ def _iris_options(options: RegionCoverOptions) -> IrisOptions:
     return iris_options
 
 
-def _grow(obstacles, seed, domain, iris_options, what: str) -> HPolyhedron:
+def _grow(obstacles, seed, domain, iris_options, margin: float, what: str) -> HPolyhedron:
     try:
-        region = Iris(obstacles, seed, domain, iris_options)
+        region = Iris(obstacles, seed, domain, iris_options).ReduceInequalities()
     except RuntimeError as error:
         raise GeometryError(f"IRIS failed to grow a region from {what} at {seed.tolist()}: {error}") from None
-    return region.ReduceInequalities()
+    A, b = region.A(), region.b()
+    pulled_in = np.maximum(b - margin * np.linalg.norm(A, axis=1), A @ seed)
+    return HPolyhedron(A, pulled_in)
 
 
 def _check_options(options: RegionCoverOptions, dimension: int) -> None:
@@ -237,12 +242,14 @@ def build_region_cover(scenario: Scenario, *, options: RegionCoverOptions | None
         kinds.append(kind)
         covered[:] |= points_in(region, free)
 
+    def grow(seed: np.ndarray, what: str) -> HPolyhedron:
+        return _grow(obstacles, seed, domain, iris_options, options.safety_margin, what)
+
     roi_points: dict[str, np.ndarray] = {}
     for roi in scenario.regions_of_interest:
         point = free_point_in_roi(roi, obstacles, samples=options.roi_samples)
         roi_points[roi.name] = point
-        add(_grow(obstacles, point, domain, iris_options, f"region of interest {roi.name!r}"), point,
-            f"roi:{roi.name}")
+        add(grow(point, f"region of interest {roi.name!r}"), point, f"roi:{roi.name}")
 
     for seed in options.extra_seeds:
         seed = np.asarray(seed, dtype=float)
@@ -252,7 +259,7 @@ def build_region_cover(scenario: Scenario, *, options: RegionCoverOptions | None
         if hit:
             raise GeometryError(f"extra seed {seed.tolist()} lies inside obstacle {hit[0]!r}; "
                                 "seeds must be free")
-        add(_grow(obstacles, seed, domain, iris_options, "an extra seed"), seed, "extra")
+        add(grow(seed, "an extra seed"), seed, "extra")
 
     rejected = np.zeros(len(free), dtype=bool)
     while len(regions) < options.max_regions and covered.mean() < options.coverage_target:
@@ -262,7 +269,7 @@ def build_region_cover(scenario: Scenario, *, options: RegionCoverOptions | None
         clearance = _signed_distance_bound(obstacles + regions, free[open_])
         best = open_[int(np.argmax(clearance))]
         try:
-            region = _grow(obstacles, free[best], domain, iris_options, "an automatic seed")
+            region = grow(free[best], "an automatic seed")
         except GeometryError:
             rejected[best] = True  # a sample on an obstacle's boundary; try the next one
             continue
