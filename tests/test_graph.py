@@ -1,0 +1,161 @@
+"""The region graph: symmetric, edges exactly where regions overlap, the paper's region-of-interest rule,
+Floyd-Warshall against breadth-first search, region paths made of overlapping regions, connectivity."""
+
+from __future__ import annotations
+
+import itertools
+from collections import deque
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from drake_mapp.exceptions import GeometryError
+from drake_mapp.geometry.graph import (
+    RegionGraph,
+    build_region_graph,
+    candidate_region_paths,
+    endpoint_regions,
+    hop_count_region_path,
+)
+from drake_mapp.geometry.regions import RegionCover, build_region_cover, roi_polyhedron
+from drake_mapp.scenario import Scenario, load_scenario, scenario_from_dict
+
+PAPER = Path(__file__).resolve().parents[1] / "scenarios" / "paper_delivery.yaml"
+
+
+def two_rooms(door: bool = True) -> Scenario:
+    """A 10 x 5 map split by a wall at x = 5 with (or without) a door at y in [2, 3]."""
+    wall = ([{"name": "wall_low", "box": {"min": [4.5, 0], "max": [5.5, 2]}},
+             {"name": "wall_high", "box": {"min": [4.5, 3], "max": [5.5, 5]}}] if door
+            else [{"name": "wall", "box": {"min": [4.5, 0], "max": [5.5, 5]}}])
+    return scenario_from_dict({
+        "dimension": 2,
+        "bounds": {"min": [0, 0], "max": [10, 5]},
+        "obstacles": wall,
+        "regions_of_interest": {
+            "depot": {"kind": "depot", "box": {"min": [1, 1], "max": [2, 2]}},
+            "shop": {"kind": "customer", "box": {"min": [8, 3], "max": [9, 4]}},
+        },
+        "vehicles": [{"name": "quad0", "start": "depot", "finish": "depot", "speed": 1.0,
+                      "energy_capacity": 100, "initial_energy": 50, "energy_per_length": 1.0,
+                      "recharge_rate": 5}],
+        "packages": [{"name": "p1", "from": "depot", "to": "shop"}],
+    })
+
+
+@pytest.fixture(scope="module")
+def paper() -> tuple[Scenario, RegionCover, RegionGraph]:
+    scenario = load_scenario(PAPER)
+    cover = build_region_cover(scenario)
+    return scenario, cover, build_region_graph(scenario, cover)
+
+
+def bfs_hops(adjacency: np.ndarray, start: int) -> np.ndarray:
+    hops = np.full(len(adjacency), np.inf)
+    hops[start] = 0
+    queue = deque([start])
+    while queue:
+        i = queue.popleft()
+        for j in np.flatnonzero(adjacency[i]):
+            if hops[j] == np.inf:
+                hops[j] = hops[i] + 1
+                queue.append(j)
+    return hops
+
+
+def test_graph_is_symmetric_and_edges_match(paper):
+    _, cover, graph = paper
+    n = len(cover.regions)
+    assert graph.adjacency.shape == (n, n)
+    assert np.array_equal(graph.adjacency, graph.adjacency.T)
+    assert not graph.adjacency.diagonal().any()
+    pairs = itertools.combinations(range(n), 2)
+    assert set(graph.edges) == {(i, j) for i, j in pairs if graph.adjacency[i, j]}
+    assert graph.centers.shape == (n, 2)
+
+
+def test_edges_exactly_where_regions_overlap(paper):
+    _, cover, graph = paper
+    for i, j in itertools.combinations(range(len(cover.regions)), 2):
+        a, b = cover.regions[i], cover.regions[j]
+        if graph.adjacency[i, j]:
+            point = graph.transition_points[(i, j)]
+            np.testing.assert_array_equal(point, graph.transition_points[(j, i)])
+            assert a.PointInSet(point, 1e-7) and b.PointInSet(point, 1e-7)
+        else:
+            assert a.Intersection(b).IsEmpty(), f"regions {i} and {j} overlap but have no edge"
+
+
+def test_roi_regions_and_the_paper_rule(paper):
+    scenario, cover, graph = paper
+    for roi in scenario.regions_of_interest:
+        polyhedron = roi_polyhedron(roi)
+        touching = graph.roi_regions[roi.name]
+        for i, region in enumerate(cover.regions):
+            assert (i in touching) == (not region.Intersection(polyhedron).IsEmpty())
+        # The largest intersection, estimated on a fine grid of the region of interest.
+        lo, hi = roi.vertices.min(axis=0), roi.vertices.max(axis=0)
+        grid = np.stack(np.meshgrid(*[np.linspace(lo[k], hi[k], 121) for k in range(2)]), -1).reshape(-1, 2)
+        counts = {i: int(np.all(grid @ cover.regions[i].A().T <= cover.regions[i].b(), axis=1).sum())
+                  for i in touching}
+        assert counts[graph.roi_region[roi.name]] >= max(counts.values()) * 0.99
+        holding = graph.roi_point_regions[roi.name]
+        assert holding and set(holding) <= set(touching)
+        assert all(cover.regions[i].PointInSet(cover.roi_points[roi.name], 1e-7) for i in holding)
+
+
+def test_floyd_warshall_matches_breadth_first_search(paper):
+    _, _, graph = paper
+    for start in range(graph.region_count):
+        np.testing.assert_array_equal(graph.hops[start], bfs_hops(graph.adjacency, start))
+
+
+def test_every_roi_connected_to_every_other(paper):
+    scenario, _, graph = paper
+    for a, b in itertools.permutations(scenario.roi_names, 2):
+        assert np.isfinite(graph.hops[graph.roi_region[a], graph.roi_region[b]])
+        path = hop_count_region_path(graph, a, b)
+        assert path[0] == graph.roi_region[a] and path[-1] == graph.roi_region[b]
+        assert len(path) == graph.hops[path[0], path[-1]] + 1
+        assert all(graph.adjacency[i, j] for i, j in itertools.pairwise(path))
+
+
+@pytest.mark.parametrize("endpoints", ["fixed", "free"])
+def test_candidate_paths_are_loop_free_chains_of_overlaps(paper, endpoints):
+    scenario, _, graph = paper
+    for a, b in itertools.combinations(scenario.roi_names, 2):
+        candidates = candidate_region_paths(graph, a, b, endpoints=endpoints, count=4)
+        assert candidates[0] == hop_count_region_path(graph, a, b, endpoints=endpoints)
+        assert len(set(candidates)) == len(candidates) <= 5
+        for path in candidates:
+            assert len(set(path)) == len(path)
+            assert path[0] in endpoint_regions(graph, a, endpoints)
+            assert path[-1] in endpoint_regions(graph, b, endpoints)
+            assert all(graph.adjacency[i, j] for i, j in itertools.pairwise(path))
+
+
+def test_two_rooms_connect_through_the_door():
+    scenario = two_rooms()
+    cover = build_region_cover(scenario)
+    graph = build_region_graph(scenario, cover)
+    path = hop_count_region_path(graph, "depot", "shop")
+    assert len(path) >= 2  # no convex region spans both rooms through a door of width 1
+    assert np.array_equal(graph.adjacency, graph.adjacency.T)
+
+
+def test_rooms_without_a_door_are_not_connected():
+    scenario = two_rooms(door=False)
+    cover = build_region_cover(scenario)
+    with pytest.raises(GeometryError, match="not connected"):
+        build_region_graph(scenario, cover)
+
+
+def test_uncovered_roi_raises():
+    scenario = two_rooms()
+    cover = build_region_cover(scenario)
+    only_depot = replace(cover, regions=cover.regions[:1], seeds=cover.seeds[:1],
+                         seed_kinds=cover.seed_kinds[:1])
+    with pytest.raises(GeometryError, match="'shop' is not covered"):
+        build_region_graph(scenario, only_depot)
