@@ -1,0 +1,159 @@
+"""Drake's GCS trajectory optimisation, the modern peer of the Bezier QP and the mixed-integer baseline.
+
+Takes safe regions (``HPolyhedron``), a start and a goal (points or ``HPolyhedron``); gives a
+:class:`SmoothPath`. Two uses of Drake's ``GcsTrajectoryOptimization``:
+
+* :func:`solve_gcs_restriction`: the same region path the Bezier QP gets (``SolveConvexRestriction``),
+* :func:`solve_gcs_graph`: over the whole region graph (``SolvePath``: convex relaxation and rounding),
+  choosing the region path jointly with the curve.
+
+Costs: path length (plus a small time cost, with velocity bounds so durations stay meaningful). C1/C2
+are imposed on the path r(s) (``AddPathContinuityConstraints``), which is convex; the result is then
+given with unit segment durations (``NormalizeSegmentTimes``), in which the path is C2 in time too. The
+start/goal points (order-0 pieces) are dropped from the result. Open solvers by default (Clarabel).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.geometry.optimization import GraphOfConvexSetsOptions, HPolyhedron, Point
+from pydrake.planning import GcsTrajectoryOptimization
+
+from drake_mapp.trajectory.common import (
+    BezierSegment,
+    Endpoint,
+    SmoothPath,
+    check_inputs,
+    failed_path,
+    make_solver,
+    trajectory_to_segments,
+)
+
+
+@dataclass(frozen=True, kw_only=True)
+class GcsOptions:
+    """Options of the GCS methods."""
+
+    order: int = 5
+    """Bezier order of each piece (>= 3 to carry C2 joins with freedom left)."""
+    continuity: int = 2
+    """Path continuity order imposed at the joints."""
+    length_weight: float = 1.0
+    time_weight: float = 0.01
+    energy_weight: float = 1.0
+    """Weight of ``AddPathEnergyCost`` (sum of squared control-point steps): spreads the control points."""
+    max_speed: float = 1.0
+    """Per-coordinate velocity bound of the optimisation's own timing (the result is retimed anyway)."""
+    h_min: float = 1e-3
+    h_max: float = 100.0
+    solver: str = "clarabel"
+    max_rounded_paths: int = 10
+    """solve_gcs_graph: how many paths the rounding tries."""
+
+
+def _build(regions: Sequence[HPolyhedron], edges, start: Endpoint, goal: Endpoint, options: GcsOptions):
+    dimension = regions[0].ambient_dimension()
+    gcs = GcsTrajectoryOptimization(dimension)
+    if edges is None:
+        main = gcs.AddRegions(list(regions), order=options.order, h_min=options.h_min, h_max=options.h_max)
+    else:
+        main = gcs.AddRegions(list(regions), edges, order=options.order, h_min=options.h_min,
+                              h_max=options.h_max)
+    def endpoint_set(endpoint):
+        return endpoint if isinstance(endpoint, HPolyhedron) else Point(np.asarray(endpoint, dtype=float))
+    source = gcs.AddRegions([endpoint_set(start)], order=0, name="start")
+    target = gcs.AddRegions([endpoint_set(goal)], order=0, name="goal")
+    gcs.AddEdges(source, main)
+    gcs.AddEdges(main, target)
+    if options.length_weight > 0:
+        gcs.AddPathLengthCost(options.length_weight)
+    if options.energy_weight > 0:
+        gcs.AddPathEnergyCost(options.energy_weight)
+    if options.time_weight > 0:
+        gcs.AddTimeCost(options.time_weight)
+    speed = np.full(dimension, options.max_speed)
+    main.AddVelocityBounds(-speed, speed)
+    for order in range(1, options.continuity + 1):
+        gcs.AddPathContinuityConstraints(order)
+    return gcs, main, source, target
+
+
+def _graph_options(options: GcsOptions, *, relaxation: bool) -> GraphOfConvexSetsOptions:
+    graph_options = GraphOfConvexSetsOptions()
+    graph_options.solver = make_solver(options.solver)
+    if relaxation:
+        graph_options.convex_relaxation = True
+        graph_options.max_rounded_paths = options.max_rounded_paths
+        graph_options.preprocessing = True
+    return graph_options
+
+
+def _to_path(trajectory, result, method: str, options: GcsOptions, elapsed: float,
+             region_path: Sequence[int], regions: Sequence[HPolyhedron]) -> SmoothPath:
+    normalized = GcsTrajectoryOptimization.NormalizeSegmentTimes(trajectory)
+    segments = tuple(s for s in trajectory_to_segments(normalized) if s.degree > 0)
+    segments = tuple(BezierSegment(1.0, s.control_points) for s in segments)
+    if not region_path:  # which region holds each piece (first that contains all its control points)
+        found = []
+        for segment in segments:
+            inside = [i for i, r in enumerate(regions)
+                      if all(r.PointInSet(p, 1e-6) for p in segment.control_points)]
+            found.append(inside[0] if inside else -1)
+        region_path = found
+    return SmoothPath(method=method, status="optimal", segments=segments, solver=options.solver,
+                      solve_time_s=elapsed, region_path=tuple(region_path),
+                      cost=float(result.get_optimal_cost()))
+
+
+def solve_gcs_restriction(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpoint, *,
+                          options: GcsOptions | None = None, region_path: Sequence[int] = ()) -> SmoothPath:
+    """GCS's convex restriction on a fixed region path (one Bezier piece per region, in order)."""
+    options = options or GcsOptions()
+    clock = time.perf_counter()
+    check_inputs(regions, start, goal)
+    edges = [(i, i + 1) for i in range(len(regions) - 1)]
+    gcs, main, source, target = _build(regions, edges, start, goal, options)
+    vertices = [source.Vertices()[0], *main.Vertices(), target.Vertices()[0]]
+    try:
+        trajectory, result = gcs.SolveConvexRestriction(vertices, _graph_options(options, relaxation=False))
+    except RuntimeError as error:
+        return failed_path("gcs_restriction", options.solver, time.perf_counter() - clock, str(error), region_path)
+    elapsed = time.perf_counter() - clock
+    if not result.is_success():
+        return failed_path("gcs_restriction", options.solver, elapsed, f"{result.get_solution_result()}",
+                           region_path)
+    return _to_path(trajectory, result, "gcs_restriction", options, elapsed,
+                    tuple(region_path) or tuple(range(len(regions))), regions)
+
+
+def solve_gcs_graph(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpoint, *,
+                    options: GcsOptions | None = None) -> SmoothPath:
+    """GCS over every region (edges where regions intersect): relaxation, then rounding (``SolvePath``).
+
+    ``regions`` is the whole cover; the result's ``region_path`` indexes into it.
+    """
+    options = options or GcsOptions()
+    clock = time.perf_counter()
+    dimension = regions[0].ambient_dimension() if regions else 0
+    if not regions:
+        check_inputs(regions, start, goal)  # raises
+    for name, endpoint in (("start", start), ("goal", goal)):  # only needs to be in some region
+        holders = [r for r in regions if (r.IntersectsWith(endpoint) if isinstance(endpoint, HPolyhedron)
+                                          else r.PointInSet(np.asarray(endpoint, dtype=float), 1e-7))]
+        if not holders:
+            from drake_mapp.exceptions import GeometryError
+
+            raise GeometryError(f"gcs: the {name} is in none of the {len(regions)} regions (dimension {dimension})")
+    gcs, main, source, target = _build(regions, None, start, goal, options)
+    try:
+        trajectory, result = gcs.SolvePath(source, target, _graph_options(options, relaxation=True))
+    except RuntimeError as error:
+        return failed_path("gcs_graph", options.solver, time.perf_counter() - clock, str(error))
+    elapsed = time.perf_counter() - clock
+    if not result.is_success():
+        return failed_path("gcs_graph", options.solver, elapsed, f"{result.get_solution_result()}")
+    return _to_path(trajectory, result, "gcs_graph", options, elapsed, (), regions)
