@@ -293,7 +293,13 @@ def _battery(options, packages, stations, bounds) -> tuple[float, float, float]:
         legs.append(sum(leg))
         here = station
     legs.append(bounds.get((here, "depot"), 0.0))
-    need = epl * max(legs + [flown])
+    # Size for any order of packages: from whichever station, through the package, to the nearest station.
+    worst = [
+        max(bounds[(s, o)] for s in stations) + bounds[(o, d)] + min(bounds[(d, s)] for s in stations)
+        for _, o, d in packages
+    ]
+    worst.append(max(bounds[(s, "depot")] for s in stations))
+    need = epl * max(legs + worst + [flown])
     capacity = max(need / t, 1e-3)
     initial = min(capacity, epl * flown / t)
     recharges = (len(packages) + 1) * capacity / options.recharge_rate
