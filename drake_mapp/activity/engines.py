@@ -1,0 +1,489 @@
+"""Planning engines by name, and a portfolio that runs them within one time budget.
+
+Takes a mission (scenario + path lengths, written as a planning problem by
+:mod:`drake_mapp.activity.model`) or any PDDL domain + problem pair, and gives back an
+:class:`~drake_mapp.activity.schedule.ActivityPlan`: the validated plan of shortest makespan and an
+:class:`EngineReport` per engine.
+
+Every engine runs in its own forked process and process group (so it can be stopped with whatever it
+started, and so two of them use both cores); anytime engines send each improved plan as they find it,
+so the best plan so far survives the end of the budget. Each plan is checked with UP's validator on
+the problem the engine solved and, for missions, by the independent :func:`~drake_mapp.activity.schedule.replay`;
+only plans that pass are kept. Engines whose package is not installed are reported ``unavailable``.
+
+Measured on the paper mission (``benchmarks/bench_planners.py``): Kairos (anytime, planner-chosen
+recharge) finds a first plan in ~0.1 s and the best one in ~6 s; Tamer solves only with fixed recharge
+durations, no metric, in ~0.7 s; Aries refuses real-valued fluents; LPG's temporal plans cannot be
+parsed back by up-lpg 0.1.3; ENHSP has no durative actions; up-nextflap ships a Python 3.10 binary.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+import multiprocessing
+import os
+import signal
+import time
+import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
+from multiprocessing.connection import wait
+from pathlib import Path
+
+import unified_planning.shortcuts as up_shortcuts
+from unified_planning.engines import PlanGenerationResultStatus as UpStatus
+from unified_planning.plans import ActionInstance, TimeTriggeredPlan
+
+from drake_mapp.activity.model import Lengths, MissionModel, MissionModelOptions, build_mission_model
+from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
+from drake_mapp.exceptions import DrakeMappError
+
+_GRACE_S = 2.0
+"""Seconds an engine may overrun the budget before its process group is killed."""
+
+
+@dataclass(frozen=True)
+class EngineSpec:
+    """How to run one engine: its UP name, the package that provides it and the model variant it can read."""
+
+    name: str
+    up_name: str
+    module: str
+    model: MissionModelOptions
+    anytime: bool = False
+    params: Mapping[str, object] = field(default_factory=dict)
+
+
+ENGINES: dict[str, EngineSpec] = {
+    "kairos": EngineSpec("kairos", "kairos", "up_kairos", MissionModelOptions(), anytime=True),
+    "tamer": EngineSpec(
+        "tamer", "tamer", "up_tamer", MissionModelOptions(recharge="fixed", stations="fluent", metric=False)
+    ),
+    "aries": EngineSpec(
+        "aries", "aries", "up_aries", MissionModelOptions(recharge="fixed", durations="table")
+    ),
+    "nextflap": EngineSpec("nextflap", "nextflap", "up_nextflap", MissionModelOptions(recharge="full")),
+    "lpg": EngineSpec("lpg", "lpg", "up_lpg", MissionModelOptions(recharge="full")),
+    "enhsp": EngineSpec("enhsp", "enhsp", "up_enhsp", MissionModelOptions(recharge="full")),
+}
+"""Known engines. Names may also be given with the package prefix (``up-kairos``)."""
+
+DEFAULT_ENGINES = ("kairos", "tamer")
+VALIDATORS = ("up_time_triggered_validator", "kairos-val")
+
+
+def engine_spec(name: str) -> EngineSpec:
+    key = name.lower().removeprefix("up-").removeprefix("up_")
+    if key not in ENGINES:
+        raise DrakeMappError(f"unknown planning engine {name!r}; known: {', '.join(ENGINES)}")
+    return ENGINES[key]
+
+
+def engine_available(name: str) -> tuple[bool, str]:
+    """Whether an engine's package imports here (and why not)."""
+    spec = engine_spec(name)
+    try:
+        _load(spec)
+    except Exception as error:  # an engine package may fail to import in many ways (ABI, missing binary)
+        return False, f"{type(error).__name__}: {error}"
+    return True, ""
+
+
+def _load(spec: EngineSpec) -> None:
+    module = importlib.import_module(spec.module)
+    env = up_shortcuts.get_environment()
+    env.credits_stream = None
+    if hasattr(module, "register") and spec.up_name not in env.factory.engines:
+        module.register()
+
+
+@dataclass(frozen=True, kw_only=True)
+class PortfolioOptions:
+    """Which engines run, and for how long."""
+
+    engines: tuple[str, ...] = DEFAULT_ENGINES
+    """Engine names (see ENGINES), started in this order."""
+    time_budget_s: float = 10.0
+    """Wall-clock seconds for the whole portfolio; anytime engines improve until then."""
+    max_parallel: int = 2
+    """Engines running at once (one per core)."""
+    stop_when_optimal: bool = True
+    """Stop every engine once one proves its plan optimal."""
+
+
+@dataclass(frozen=True)
+class EngineReport:
+    """What one engine did.
+
+    ``status``: 'optimal' (proved), 'solved', 'timeout' (no plan in time), 'unsolvable' (proved),
+    'no-plan', 'unsupported', 'unavailable', 'error', 'invalid' (plans found but none validated),
+    'not-run' (the budget was spent before it could start).
+    """
+
+    engine: str
+    status: str
+    time_s: float
+    makespan: float | None = None
+    plans_found: int = 0
+    plans_valid: int = 0
+    first_plan_s: float | None = None
+    best_plan_s: float | None = None
+    message: str = ""
+
+
+@dataclass(frozen=True)
+class _Candidate:
+    engine: str
+    makespan: float
+    plan: TimeTriggeredPlan
+    found_s: float
+
+
+# --- the engine process ---------------------------------------------------------------------
+
+
+def _rows(plan: TimeTriggeredPlan) -> list[tuple[str, str, list[str], str | None]]:
+    return [
+        (
+            str(start),
+            instance.action.name,
+            [str(p) for p in instance.actual_parameters],
+            None if duration is None else str(duration),
+        )
+        for start, instance, duration in plan.timed_actions
+    ]
+
+
+def _worker(spec: EngineSpec, problem, timeout: float, connection) -> None:
+    os.setpgid(0, 0)  # own process group: the parent ends the engine and anything it started
+    warnings.filterwarnings("ignore")
+    started = time.monotonic()
+    try:
+        _load(spec)
+    except Exception as error:
+        connection.send(("done", "unavailable", f"{type(error).__name__}: {error}"))
+        return
+    try:
+        factory = up_shortcuts.get_environment().factory
+        engine_class = factory.engine(spec.up_name)
+        covered = engine_class.supports(problem.kind)
+        note = "" if covered else "declared problem kind does not cover this problem; tried anyway"
+        if spec.anytime:
+            with up_shortcuts.AnytimePlanner(name=spec.up_name, params=dict(spec.params)) as planner:
+                result = None
+                for result in planner.get_solutions(problem, timeout=timeout):
+                    if result.plan is not None:
+                        connection.send(("plan", time.monotonic() - started, _rows(result.plan)))
+        else:
+            with up_shortcuts.OneshotPlanner(name=spec.up_name, params=dict(spec.params)) as planner:
+                result = planner.solve(problem, timeout=timeout)
+            if result.plan is not None:
+                connection.send(("plan", time.monotonic() - started, _rows(result.plan)))
+        status = _STATUS.get(result.status, result.status.name.lower()) if result is not None else "error"
+        logs = "; ".join(str(m) for m in (result.log_messages or [])[:3]) if result is not None else ""
+        connection.send(("done", status, "; ".join(x for x in (note, logs) if x)))
+    except Exception as error:  # any engine failure becomes a report, never a crash of the portfolio
+        connection.send(("done", "error", f"{type(error).__name__}: {str(error)[:300]}"))
+
+
+_STATUS = {
+    UpStatus.SOLVED_OPTIMALLY: "optimal",
+    UpStatus.SOLVED_SATISFICING: "solved",
+    UpStatus.UNSOLVABLE_PROVEN: "unsolvable",
+    UpStatus.UNSOLVABLE_INCOMPLETELY: "no-plan",
+    UpStatus.TIMEOUT: "timeout",
+    UpStatus.MEMOUT: "error",
+    UpStatus.INTERNAL_ERROR: "error",
+    UpStatus.UNSUPPORTED_PROBLEM: "unsupported",
+    UpStatus.INTERMEDIATE: "solved",
+}
+
+
+def _end_group(process) -> None:
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        try:
+            os.killpg(process.pid, sig)
+        except (ProcessLookupError, PermissionError):
+            break
+        process.join(0.5)
+        if not process.is_alive():
+            break
+    process.join(0.5)
+    try:  # whatever the engine started in its group
+        os.killpg(process.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
+# --- validation -----------------------------------------------------------------------------
+
+
+def validate_plan(problem, plan: TimeTriggeredPlan) -> tuple[bool, str]:
+    """UP's validator on a plan: (valid, which validator and what it said).
+
+    UP's own time-triggered validator first; Kairos' (VAL-like) validator where that one cannot
+    read the problem. UP 1.3's own validator ignores continuous effects (it rejects a correct plan
+    whose battery rises during a recharge), so problems with them go to Kairos' validator only.
+    """
+    try:  # Kairos' validator, when installed, reads what UP's own cannot (continuous effects)
+        _load(ENGINES["kairos"])
+    except Exception:  # noqa: BLE001 - without it, UP's own validator alone
+        pass
+    messages = []
+    kind = problem.kind
+    continuous = kind.has_increase_continuous_effects() or kind.has_decrease_continuous_effects()
+    for name in VALIDATORS[1:] if continuous else VALIDATORS:
+        if name not in up_shortcuts.get_environment().factory.engines:
+            continue
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                with up_shortcuts.PlanValidator(name=name) as validator:
+                    result = validator.validate(problem, plan)
+        except Exception as error:  # a validator that cannot read this problem: try the next one
+            messages.append(f"{name}: {type(error).__name__}")
+            continue
+        if result.status.name == "VALID":
+            return True, name
+        if result.status.name == "INVALID":
+            reason = "; ".join(str(m) for m in (result.log_messages or [])[:2])
+            return False, f"{name}: invalid ({result.reason}) {reason}"
+        messages.append(f"{name}: {result.status.name.lower()}")
+    return False, "no validator could check the plan: " + "; ".join(messages)
+
+
+def _makespan(plan: TimeTriggeredPlan) -> float:
+    return max(
+        (float(start) + float(duration or 0) for start, _, duration in plan.timed_actions), default=0.0
+    )
+
+
+def _plan_of(problem, rows) -> TimeTriggeredPlan:
+    timed = [
+        (
+            Fraction(start),
+            ActionInstance(problem.action(action), [problem.object(a) for a in args]),
+            None if duration is None else Fraction(duration),
+        )
+        for start, action, args, duration in rows
+    ]
+    return TimeTriggeredPlan(timed, problem.environment)
+
+
+# --- the portfolio --------------------------------------------------------------------------
+
+
+def run_portfolio(
+    problems: Mapping[str, object], *, options: PortfolioOptions | None = None, check=None
+) -> tuple[list[_Candidate], list[EngineReport]]:
+    """Run each engine on its problem (engine name -> UP problem) within the budget.
+
+    ``check(engine, plan) -> (ok, message)`` adds a check beyond UP's validator (the replay).
+    Returns the validated plans and one report per engine, in the order given.
+    """
+    options = options or PortfolioOptions()
+    context = multiprocessing.get_context("fork")
+    t0 = time.monotonic()
+    deadline = t0 + options.time_budget_s
+    pending = list(problems)
+    running: dict[object, tuple[str, object, float]] = {}
+    found: dict[str, list[tuple[float, list]]] = {name: [] for name in problems}
+    final: dict[str, tuple[str, str, float]] = {}
+    while pending or running:
+        while pending and len(running) < max(1, options.max_parallel) and time.monotonic() < deadline - 0.05:
+            name = pending.pop(0)
+            receiver, sender = context.Pipe(duplex=False)
+            process = context.Process(
+                target=_worker,
+                daemon=True,
+                args=(engine_spec(name), problems[name], max(0.1, deadline - time.monotonic()), sender),
+            )
+            process.start()
+            sender.close()
+            running[receiver] = (name, process, time.monotonic())
+        if not running:
+            break
+        for receiver in wait(list(running), timeout=0.1):
+            name, process, started = running[receiver]
+            try:
+                message = receiver.recv()
+            except (EOFError, OSError):
+                code = process.exitcode
+                final.setdefault(
+                    name, ("error", f"engine process ended (exit code {code})", time.monotonic() - started)
+                )
+                message = None
+            if message is not None and message[0] == "plan":
+                found[name].append((message[1], message[2]))
+                continue
+            if message is not None:
+                final[name] = (message[1], message[2], time.monotonic() - started)
+            del running[receiver]
+            _end_group(process)
+            if options.stop_when_optimal and final.get(name, ("",))[0] == "optimal":
+                pending.clear()
+                for other, (other_name, other_process, other_started) in list(running.items()):
+                    _end_group(other_process)
+                    final.setdefault(
+                        other_name,
+                        ("stopped", f"{name} proved its plan optimal", time.monotonic() - other_started),
+                    )
+                    del running[other]
+        if time.monotonic() > deadline + _GRACE_S:
+            for receiver, (name, process, started) in list(running.items()):
+                _end_group(process)
+                final.setdefault(
+                    name, ("timeout", "stopped at the end of the budget", time.monotonic() - started)
+                )
+                del running[receiver]
+    candidates, reports = [], []
+    for name in problems:
+        status, message, spent = final.get(name, ("not-run", "the budget was spent before it started", 0.0))
+        valid = []
+        notes = [message] if message else []
+        for found_s, rows in found[name]:
+            try:
+                plan = _plan_of(problems[name], rows)
+            except Exception as error:  # a plan naming what the problem lacks
+                notes.append(f"plan not readable: {error}")
+                continue
+            ok, why = validate_plan(problems[name], plan)
+            if ok and check is not None:
+                ok, why = check(name, plan)
+            if ok:
+                valid.append(_Candidate(name, _makespan(plan), plan, found_s))
+            else:
+                notes.append(f"plan rejected: {why}")
+        if found[name] and not valid:
+            status = "invalid"
+        elif valid and status in ("timeout", "error", "not-run", "stopped"):
+            status = "solved"
+        best = min(valid, key=lambda c: c.makespan) if valid else None
+        candidates.extend(valid)
+        reports.append(
+            EngineReport(
+                engine=name,
+                status=status,
+                time_s=round(spent, 3),
+                makespan=best.makespan if best else None,
+                plans_found=len(found[name]),
+                plans_valid=len(valid),
+                first_plan_s=found[name][0][0] if found[name] else None,
+                best_plan_s=best.found_s if best else None,
+                message=" | ".join(notes)[:500],
+            )
+        )
+    return candidates, reports
+
+
+def _activity_plan(candidates, reports, schedule_of, started: float, replay_of=None) -> ActivityPlan:
+    elapsed = time.monotonic() - started
+    if not candidates:
+        status = "infeasible" if any(r.status == "unsolvable" for r in reports) else "unsolved"
+        return ActivityPlan(
+            status=status,
+            schedule=(),
+            makespan=math.inf,
+            engine="",
+            reports=tuple(reports),
+            solve_time_s=elapsed,
+        )
+    best = min(candidates, key=lambda c: (c.makespan, c.found_s))
+    schedule = schedule_of(best)
+    return ActivityPlan(
+        status="solved",
+        schedule=schedule,
+        makespan=best.makespan,
+        engine=best.engine,
+        reports=tuple(reports),
+        replay=replay_of(schedule) if replay_of else None,
+        solve_time_s=elapsed,
+    )
+
+
+def plan_activities(
+    scenario, lengths: Lengths, *, energies: Lengths | None = None, options: PortfolioOptions | None = None
+) -> ActivityPlan:
+    """Plan a scenario's mission with the portfolio.
+
+    Each engine gets the model variant it can read (``ENGINES[name].model``); every returned plan has
+    passed UP's validator and the independent replay.
+
+    Raises:
+        InfeasibleMission: the data shows the mission cannot be done (before any engine runs).
+    """
+    options = options or PortfolioOptions()
+    started = time.monotonic()
+    models: dict[str, MissionModel] = {}
+    for index, name in enumerate(options.engines):
+        models[engine_spec(name).name] = build_mission_model(
+            scenario, lengths, energies=energies, options=engine_spec(name).model, diagnose=index == 0
+        )
+
+    def check(name, plan):
+        result = replay(scenario, models[name].schedule_from_plan(plan), lengths, energies=energies)
+        return result.ok, "; ".join(result.violations[:3])
+
+    candidates, reports = run_portfolio(
+        {n: m.problem for n, m in models.items()}, options=options, check=check
+    )
+    return _activity_plan(
+        candidates,
+        reports,
+        lambda c: models[c.engine].schedule_from_plan(c.plan),
+        started,
+        lambda s: replay(scenario, s, lengths, energies=energies),
+    )
+
+
+def solve_pddl(
+    domain: str | Path, problem: str | Path, *, options: PortfolioOptions | None = None
+) -> ActivityPlan:
+    """Solve any PDDL domain + problem pair (read with UP's PDDLReader) with the same portfolio.
+
+    The schedule's actions and parameters carry the PDDL names. No replay (there is no scenario);
+    every plan is checked by UP's validator.
+    """
+    from unified_planning.io import PDDLReader
+
+    options = options or PortfolioOptions()
+    started = time.monotonic()
+    parsed = PDDLReader().parse_problem(str(domain), str(problem))
+    names = [engine_spec(n).name for n in options.engines]
+    candidates, reports = run_portfolio({n: parsed for n in names}, options=options)
+
+    def schedule_of(candidate):
+        return tuple(
+            sorted(
+                (
+                    ScheduledAction(
+                        start=float(s),
+                        duration=float(d or 0),
+                        action=a.action.name,
+                        parameters=tuple(str(p) for p in a.actual_parameters),
+                    )
+                    for s, a, d in candidate.plan.timed_actions
+                ),
+                key=lambda x: x.start,
+            )
+        )
+
+    return _activity_plan(candidates, reports, schedule_of, started)
+
+
+def reports_table(reports: Sequence[EngineReport]) -> str:
+    """The engine reports as a Markdown table."""
+    lines = [
+        "| engine | status | time (s) | makespan (s) | plans (valid/found) | first plan (s) | note |",
+        "| --- | --- | ---: | ---: | ---: | ---: | --- |",
+    ]
+    for r in reports:
+        makespan = f"{r.makespan:.3f}" if r.makespan is not None else "-"
+        first = f"{r.first_plan_s:.2f}" if r.first_plan_s is not None else "-"
+        lines.append(
+            f"| {r.engine} | {r.status} | {r.time_s:.2f} | {makespan} | {r.plans_valid}/{r.plans_found} "
+            f"| {first} | {r.message[:80]} |"
+        )
+    return "\n".join(lines)

@@ -1,0 +1,250 @@
+"""Schedules: the typed activity plan, an independent replay of it, and its text forms.
+
+Takes a schedule (``ScheduledAction`` tuples with scenario names), the :class:`~drake_mapp.scenario.Scenario`
+and the table of path lengths, and gives back:
+
+- :func:`replay`: a :class:`Replay` that re-checks time, battery, packages and places from the scenario
+  alone (no unified-planning code), with every vehicle's energy over time;
+- :func:`markdown_table`: the schedule as a Markdown table like the paper's Table 1(b);
+- :func:`plan_text`: the schedule as PDDL plan lines ``start: (action args) [duration]``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from drake_mapp.scenario import Scenario
+
+ACTIONS = ("navigate", "pickup", "deliver", "recharge")
+TIME_TOLERANCE = 1e-6
+"""Seconds: two actions of one vehicle may touch (one ends as the next starts) within this."""
+ENERGY_TOLERANCE = 1e-6
+
+
+@dataclass(frozen=True)
+class ScheduledAction:
+    """One activity: navigate (vehicle, from, to); pickup/deliver (vehicle, package, roi); recharge (vehicle, station)."""
+
+    start: float
+    duration: float
+    action: str
+    parameters: tuple[str, ...]
+
+    @property
+    def end(self) -> float:
+        return self.start + self.duration
+
+    @property
+    def vehicle(self) -> str:
+        return self.parameters[0]
+
+
+@dataclass(frozen=True)
+class ActivityPlan:
+    """The activity stage's result: the best validated schedule and what every engine did.
+
+    ``status`` is 'solved' (a plan that both validators accept), 'unsolved' (no engine found one in
+    time), 'infeasible' (proved or diagnosed) or 'failed'. ``reports`` holds one
+    :class:`~drake_mapp.activity.engines.EngineReport` per engine run.
+    """
+
+    status: str
+    schedule: tuple[ScheduledAction, ...]
+    makespan: float
+    engine: str
+    reports: tuple[Any, ...] = ()
+    replay: Replay | None = None
+    solve_time_s: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "solved"
+
+
+@dataclass(frozen=True)
+class Replay:
+    """What an independent replay of a schedule found."""
+
+    ok: bool
+    violations: tuple[str, ...]
+    energy: Mapping[str, tuple[tuple[float, float], ...]]
+    """Per vehicle, (time_s, energy) at each change (linear in between)."""
+    goals_met: bool
+    makespan: float = 0.0
+    final_locations: Mapping[str, str] = field(default_factory=dict)
+
+
+def _energy_of(vehicle, a: str, b: str, lengths, energies) -> float:
+    if energies is not None:
+        return float(energies[a, b])
+    return vehicle.energy_per_length * float(lengths[a, b])
+
+
+def replay(
+    scenario: Scenario,
+    schedule: Sequence[ScheduledAction],
+    lengths: Mapping[tuple[str, str], float],
+    *,
+    energies: Mapping[tuple[str, str], float] | None = None,
+) -> Replay:
+    """Re-run a schedule against the scenario and report every rule it breaks.
+
+    Checks: known actions and names; no two actions of one vehicle overlap; a vehicle starts each
+    action where the previous one left it; a navigate lasts at least length / speed and its energy is
+    available at its start; the battery is never below zero; recharge happens at a recharge station
+    with nothing on board; a package is picked up where it lies, carried within capacity and delivered
+    at its destination; at the end every package is at its destination and every vehicle at its finish.
+
+    Energy is spent at the start of a flight (the planning model's convention) and gained linearly
+    at the recharge rate during a recharge until the battery is full (then it holds).
+    """
+    violations: list[str] = []
+    vehicles = {v.name: v for v in scenario.vehicles}
+    packages = {p.name: p for p in scenario.packages}
+    rois = {r.name: r for r in scenario.regions_of_interest}
+    location = {v.name: v.start for v in scenario.vehicles}
+    energy = {v.name: float(v.initial_energy) for v in scenario.vehicles}
+    trace = {v.name: [(0.0, float(v.initial_energy))] for v in scenario.vehicles}
+    free_at = {v.name: 0.0 for v in scenario.vehicles}
+    on_board: dict[str, set[str]] = {v.name: set() for v in scenario.vehicles}
+    package_place: dict[str, str | None] = {p.name: p.origin for p in scenario.packages}
+    makespan = 0.0
+
+    def bad(item: ScheduledAction, text: str) -> None:
+        violations.append(f"t={item.start:.3f} ({item.action} {' '.join(item.parameters)}): {text}")
+
+    for item in sorted(schedule, key=lambda s: (s.start, s.end)):
+        if item.action not in ACTIONS:
+            bad(item, f"unknown action; known: {', '.join(ACTIONS)}")
+            continue
+        arity = 3 if item.action in ("navigate", "pickup", "deliver") else 2
+        if len(item.parameters) != arity or item.parameters[0] not in vehicles:
+            bad(item, f"needs {arity} parameters starting with a vehicle")
+            continue
+        if (
+            not (math.isfinite(item.start) and math.isfinite(item.duration))
+            or item.start < -TIME_TOLERANCE
+            or item.duration < -TIME_TOLERANCE
+        ):
+            bad(item, "start and duration must be finite and not negative")
+            continue
+        name = item.parameters[0]
+        vehicle = vehicles[name]
+        makespan = max(makespan, item.end)
+        if item.start < free_at[name] - TIME_TOLERANCE:
+            bad(item, f"{name} is still busy until {free_at[name]:.3f}")
+        free_at[name] = max(free_at[name], item.end)
+        here = location[name]
+        if item.action == "navigate":
+            _, origin, target = item.parameters
+            if origin != here:
+                bad(item, f"{name} is at {here}, not {origin}")
+            if (origin, target) not in lengths or target not in rois:
+                bad(item, f"no route {origin}->{target}")
+                location[name] = target if target in rois else here
+                continue
+            need = _energy_of(vehicle, origin, target, lengths, energies)
+            minimum = float(lengths[origin, target]) / vehicle.speed
+            if item.duration < minimum - TIME_TOLERANCE:
+                bad(item, f"lasts {item.duration:.6g} s, less than length / speed = {minimum:.6g} s")
+            if energy[name] < need - ENERGY_TOLERANCE:
+                bad(item, f"needs {need:.6g} energy, {name} has {energy[name]:.6g}")
+            trace[name].append((item.start, energy[name]))
+            energy[name] -= need
+            trace[name].append((item.start, energy[name]))
+            if energy[name] < -ENERGY_TOLERANCE:
+                bad(item, f"battery of {name} below zero: {energy[name]:.6g}")
+            location[name] = target
+        elif item.action in ("pickup", "deliver"):
+            _, package, place = item.parameters
+            if package not in packages:
+                bad(item, f"unknown package {package}")
+                continue
+            if place != here:
+                bad(item, f"{name} is at {here}, not {place}")
+            if item.action == "pickup":
+                if package_place[package] != place:
+                    bad(
+                        item,
+                        f"{package} is not at {place} (it is at {package_place[package] or 'a vehicle'})",
+                    )
+                if len(on_board[name]) >= vehicle.capacity:
+                    bad(item, f"{name} already carries {len(on_board[name])} (capacity {vehicle.capacity})")
+                package_place[package] = None
+                on_board[name].add(package)
+            else:
+                if package not in on_board[name]:
+                    bad(item, f"{name} does not carry {package}")
+                if place != packages[package].destination:
+                    bad(item, f"{package} is for {packages[package].destination}, not {place}")
+                on_board[name].discard(package)
+                package_place[package] = place
+        else:
+            _, station = item.parameters
+            if station != here:
+                bad(item, f"{name} is at {here}, not {station}")
+            if station not in rois or rois[station].kind != "recharge":
+                bad(item, f"{station} is not a recharge station")
+            if on_board[name]:
+                bad(item, f"{name} recharges while carrying {', '.join(sorted(on_board[name]))}")
+            # the battery charges at the rate until full, then holds
+            trace[name].append((item.start, energy[name]))
+            room = max(0.0, vehicle.energy_capacity - energy[name])
+            gained = min(room, vehicle.recharge_rate * item.duration)
+            if vehicle.recharge_rate > 0 and gained < vehicle.recharge_rate * item.duration:
+                trace[name].append((item.start + room / vehicle.recharge_rate, vehicle.energy_capacity))
+            energy[name] += gained
+            trace[name].append((item.end, energy[name]))
+    missed = [
+        f"{p.name} is not at {p.destination}"
+        for p in scenario.packages
+        if package_place[p.name] != p.destination
+    ]
+    missed += [
+        f"{v.name} ends at {location[v.name]}, not {v.finish}"
+        for v in scenario.vehicles
+        if location[v.name] != v.finish
+    ]
+    for name in trace:
+        trace[name].append((max(makespan, trace[name][-1][0]), energy[name]))
+    return Replay(
+        ok=not violations and not missed,
+        violations=tuple(violations + missed),
+        energy={k: tuple(v) for k, v in trace.items()},
+        goals_met=not missed,
+        makespan=makespan,
+        final_locations=dict(location),
+    )
+
+
+def markdown_table(
+    schedule: Sequence[ScheduledAction], *, energy: Mapping[str, Sequence] | None = None
+) -> str:
+    """The schedule as a Markdown table (start, activity, duration), like the paper's Table 1(b)."""
+    lines = ["| start (s) | activity | duration (s) |", "| ---: | --- | ---: |"]
+    for item in sorted(schedule, key=lambda s: (s.start, s.parameters)):
+        lines.append(
+            f"| {item.start:.3f} | ({item.action} {' '.join(item.parameters)}) | {item.duration:.3f} |"
+        )
+    if schedule:
+        lines.append(f"| {max(s.end for s in schedule):.3f} | *end (makespan)* | |")
+    return "\n".join(lines)
+
+
+def plan_text(
+    schedule: Sequence[ScheduledAction], *, names: Mapping[str, str] | None = None, digits: int = 6
+) -> str:
+    """PDDL plan lines ``start: (action args) [duration]``, with names optionally mapped (to PDDL names).
+
+    Printed with ``digits`` decimals: enough that rounding does not break a tight battery (the paper's
+    3-decimal plan fails VAL by 0.001 energy).
+    """
+    names = names or {}
+    lines = []
+    for item in sorted(schedule, key=lambda s: (s.start, s.parameters)):
+        args = " ".join(names.get(p, p) for p in item.parameters)
+        lines.append(f"{item.start:.{digits}f}: ({item.action} {args}) [{item.duration:.{digits}f}]")
+    return "\n".join(lines) + ("\n" if lines else "")
