@@ -1,0 +1,84 @@
+"""Benchmark of the geometric stages on a scenario (default: the paper's): IRIS cover, region graph and
+the all-pairs linear paths. Prints the machine, the median time of each stage over several runs, and the
+figures to compare with the paper (20 regions, 59 edges).
+
+    python benchmarks/bench_geometry.py [--scenario scenarios/paper_delivery.yaml] [--repeats 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+
+from drake_mapp.geometry.graph import build_region_graph
+from drake_mapp.geometry.linear import LinearPathOptions, build_distance_table
+from drake_mapp.geometry.regions import build_region_cover
+from drake_mapp.scenario import load_scenario
+
+DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "paper_delivery.yaml"
+
+
+def _cpu_name() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown cpu"
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", type=Path, default=DEFAULT_SCENARIO)
+    parser.add_argument("--repeats", type=int, default=5)
+    arguments = parser.parse_args(argv)
+    scenario = load_scenario(arguments.scenario)
+
+    print(f"machine: {platform.platform()}, python {platform.python_version()}, "
+          f"{os.cpu_count()} cpus ({_cpu_name()})")
+    print(f"scenario: {scenario.name} ({len(scenario.obstacles)} obstacles, "
+          f"{len(scenario.regions_of_interest)} regions of interest)")
+    times: dict[str, list[float]] = {"cover": [], "graph": [], "linear": [], "total": []}
+    for _ in range(arguments.repeats):
+        began = time.perf_counter()
+        cover = build_region_cover(scenario)
+        covered = time.perf_counter()
+        graph = build_region_graph(scenario, cover)
+        graphed = time.perf_counter()
+        table = build_distance_table(scenario, cover, graph)
+        done = time.perf_counter()
+        times["cover"].append(covered - began)
+        times["graph"].append(graphed - covered)
+        times["linear"].append(done - graphed)
+        times["total"].append(done - began)
+
+    pairs = len(table.paths) // 2
+    print(f"regions: {len(cover.regions)} (paper: 20), coverage of the free area: {cover.coverage:.4f} "
+          f"(target {scenario.free_space.coverage_target}), free area {cover.free_area:.1f}")
+    print(f"region graph: {len(graph.edges)} edges (paper: 59)")
+    print(f"linear paths: {pairs} unordered pairs, solver {next(iter(table.paths.values())).solver}, "
+          f"objective {table.options.objective}, endpoints {table.options.endpoints}, "
+          f"region paths {table.options.region_paths}")
+    for key, values in times.items():
+        print(f"  {key:>6}: median {statistics.median(values):.3f} s  (min {min(values):.3f}, "
+              f"max {max(values):.3f}, {len(values)} runs)")
+
+    hops = build_distance_table(scenario, cover, graph, options=LinearPathOptions(region_paths="hop_count"))
+    gains = np.array([1 - table.length(*pair) / hops.length(*pair) for pair in table.paths])
+    never_longer = bool(gains.min() > -1e-9)
+    print(f"length-aware vs hop-count region paths: shorter on {int(np.sum(gains > 1e-6)) // 2} of {pairs} "
+          f"pairs, by up to {gains.max():.1%} (mean {gains.mean():.1%}); never longer: {never_longer}")
+    squared = build_distance_table(scenario, cover, graph, options=LinearPathOptions(objective="squared"))
+    print(f"objective 'squared' (the paper's QP) vs 'length': total length "
+          f"{sum(squared.lengths().values()) / 2:.2f} vs {sum(table.lengths().values()) / 2:.2f}")
+
+
+if __name__ == "__main__":
+    main()
