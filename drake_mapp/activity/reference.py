@@ -1,0 +1,222 @@
+"""An exact reference planner for one vehicle: the true minimum makespan, to measure engines against.
+
+Takes a single-vehicle scenario and the path lengths (optionally the paper's separate energy table)
+and gives back an :class:`~drake_mapp.activity.schedule.ActivityPlan` whose makespan is the optimum of
+the same model the engines solve (:mod:`drake_mapp.activity.model`: flights of length / speed,
+pickups and deliveries at the package's places, at most ``capacity`` on board, recharge only with
+nothing on board, at the recharge rate, up to the battery's capacity), without the engines' epsilon
+separation between consecutive actions.
+
+The search is label-setting (Dijkstra on time) over (place, state of every package), with Pareto labels
+(time, energy, headroom). Recharge amounts are decided lazily: ``headroom`` is how much more the vehicle
+could have charged at the last station where it could charge; a flight the battery cannot cover draws
+the shortfall from it (costing shortfall / rate seconds). This is exact because the recharge rate is
+constant: where the energy is charged changes no time, only whether the battery's capacity allows it.
+Exponential in the number of packages (3 states each); meant for small missions.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import time
+from dataclasses import dataclass
+
+from drake_mapp.activity.model import Lengths, _vehicle_flights
+from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
+from drake_mapp.exceptions import DrakeMappError
+from drake_mapp.scenario import Scenario
+
+_EPS = 1e-9
+
+
+@dataclass(frozen=True)
+class _Label:
+    time: float
+    energy: float
+    headroom: float
+    place: str
+    packages: tuple[int, ...]  # 0 at origin, 1 on board, 2 delivered
+    move: tuple[str, ...] | None
+    parent: _Label | None
+
+
+def _dominated(label: _Label, front: list[_Label]) -> bool:
+    return any(
+        o.time <= label.time + _EPS
+        and o.energy >= label.energy - _EPS
+        and o.energy + o.headroom >= label.energy + label.headroom - _EPS
+        for o in front
+    )
+
+
+def optimal_single_vehicle_plan(
+    scenario: Scenario,
+    lengths: Lengths,
+    *,
+    energies: Lengths | None = None,
+    epsilon: float = 0.0,
+    max_labels: int = 2_000_000,
+) -> ActivityPlan:
+    """The minimum-makespan plan of a one-vehicle mission (status 'optimal'), or status 'infeasible'.
+
+    ``epsilon`` seconds separate consecutive actions in the returned schedule, as PDDL validators
+    require (UP and Kairos use 0.001); the optimum itself is found without it, so with ``epsilon = 0``
+    ``makespan`` is the true optimum and with ``epsilon > 0`` it is that plan's makespan as scheduled.
+
+    Raises:
+        DrakeMappError: the scenario has more than one vehicle, or the search exceeds ``max_labels``.
+    """
+    if len(scenario.vehicles) != 1:
+        raise DrakeMappError("the exact reference search plans exactly one vehicle")
+    started = time.monotonic()
+    vehicle = scenario.vehicles[0]
+    flight_time, flight_energy = _vehicle_flights(vehicle, lengths, energies)
+    stations = {r.name for r in scenario.regions_of_interest if r.kind == "recharge"}
+    packages = scenario.packages
+    neighbours: dict[str, list[str]] = {}
+    for a, b in flight_time:
+        neighbours.setdefault(a, []).append(b)
+
+    def settle(label: _Label) -> _Label:
+        """At a station with nothing on board the vehicle may charge here: headroom to a full battery."""
+        if label.place in stations and 1 not in label.packages:
+            headroom = vehicle.energy_capacity - label.energy
+            if headroom > label.headroom:
+                return _Label(
+                    label.time, label.energy, headroom, label.place, label.packages, label.move, label.parent
+                )
+        return label
+
+    start = settle(_Label(0.0, vehicle.initial_energy, 0.0, vehicle.start, (0,) * len(packages), None, None))
+    fronts: dict[tuple[str, tuple[int, ...]], list[_Label]] = {}
+    counter = itertools.count()
+    heap = [(0.0, next(counter), start)]
+    goal = (2,) * len(packages)
+    created = 0
+    best = None
+    while heap:
+        _, _, label = heapq.heappop(heap)
+        key = (label.place, label.packages)
+        front = fronts.setdefault(key, [])
+        if _dominated(label, front):
+            continue
+        front.append(label)
+        if label.packages == goal and label.place == vehicle.finish:
+            best = label
+            break
+        successors = []
+        for target in neighbours.get(label.place, ()):
+            need = flight_energy[label.place, target]
+            shortfall = max(0.0, need - label.energy)
+            if shortfall > label.headroom + _EPS:
+                continue
+            draw_time = shortfall / vehicle.recharge_rate if shortfall > 0 else 0.0
+            successors.append(
+                _Label(
+                    label.time + draw_time + flight_time[label.place, target],
+                    label.energy + shortfall - need,
+                    label.headroom - shortfall,
+                    target,
+                    label.packages,
+                    ("navigate", label.place, target),
+                    label,
+                )
+            )
+        on_board = label.packages.count(1)
+        for i, package in enumerate(packages):
+            state = label.packages[i]
+            if state == 0 and package.origin == label.place and on_board < vehicle.capacity:
+                action, duration = "pickup", scenario.actions.pickup
+            elif state == 1 and package.destination == label.place:
+                action, duration = "deliver", scenario.actions.deliver
+            else:
+                continue
+            states = label.packages[:i] + (state + 1,) + label.packages[i + 1 :]
+            successors.append(
+                _Label(
+                    label.time + duration,
+                    label.energy,
+                    label.headroom,
+                    label.place,
+                    states,
+                    (action, package.name, label.place),
+                    label,
+                )
+            )
+        for successor in successors:
+            successor = settle(successor)
+            if not _dominated(successor, fronts.get((successor.place, successor.packages), [])):
+                created += 1
+                if created > max_labels:
+                    raise DrakeMappError(
+                        f"the exact search exceeded {max_labels} labels; the mission is too big"
+                    )
+                heapq.heappush(heap, (successor.time, next(counter), successor))
+    elapsed = time.monotonic() - started
+    if best is None:
+        return ActivityPlan(
+            status="infeasible", schedule=(), makespan=float("inf"), engine="reference", solve_time_s=elapsed
+        )
+    schedule = _schedule(best, vehicle, scenario, flight_time, flight_energy, stations, epsilon)
+    makespan = max((a.end for a in schedule), default=0.0)
+    return ActivityPlan(
+        status="optimal",
+        schedule=schedule,
+        makespan=makespan,
+        engine="reference",
+        replay=replay(scenario, schedule, lengths, energies=energies),
+        solve_time_s=elapsed,
+    )
+
+
+def _schedule(
+    best: _Label, vehicle, scenario, flight_time, flight_energy, stations, epsilon: float
+) -> tuple[ScheduledAction, ...]:
+    """Rebuild the schedule with the recharges the lazy draws imply (at the last chargeable station)."""
+    moves = []
+    label = best
+    while label.parent is not None:
+        moves.append(label.move)
+        label = label.parent
+    moves.reverse()
+    # forward pass: the energy charged at each chargeable stop, as the search drew it
+    charge: dict[int, float] = {}
+    energy, last_stop, on_board = vehicle.initial_energy, None, 0
+    place = vehicle.start
+    if place in stations:
+        last_stop = -1
+    for index, move in enumerate(moves):
+        if move[0] == "navigate":
+            need = flight_energy[move[1], move[2]]
+            if energy < need:
+                charge[last_stop] = charge.get(last_stop, 0.0) + need - energy
+                energy = need
+            energy -= need
+            place = move[2]
+        else:
+            on_board += 1 if move[0] == "pickup" else -1
+        if place in stations and on_board == 0:
+            last_stop = index
+    schedule, now = [], 0.0
+
+    def add(action, parameters, duration):
+        nonlocal now
+        if schedule:
+            now += epsilon
+        schedule.append(ScheduledAction(start=now, duration=duration, action=action, parameters=parameters))
+        now += duration
+
+    if charge.get(-1, 0.0) > 0:
+        add("recharge", (vehicle.name, vehicle.start), charge[-1] / vehicle.recharge_rate)
+    for index, move in enumerate(moves):
+        if move[0] == "navigate":
+            add("navigate", (vehicle.name, move[1], move[2]), flight_time[move[1], move[2]])
+        else:
+            duration = scenario.actions.pickup if move[0] == "pickup" else scenario.actions.deliver
+            add(move[0], (vehicle.name, move[1], move[2]), duration)
+        if charge.get(index, 0.0) > 0:
+            add(
+                "recharge", (vehicle.name, schedule[-1].parameters[-1]), charge[index] / vehicle.recharge_rate
+            )
+    return tuple(schedule)
