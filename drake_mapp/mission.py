@@ -25,7 +25,7 @@ import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 
-from drake_mapp.activity.engines import PlannerOptions, plan_activities
+from drake_mapp.activity.engines import PortfolioOptions, plan_activities
 from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction, replay
 from drake_mapp.exceptions import DrakeMappError, SolverFailure
 from drake_mapp.geometry.graph import RegionGraph, build_region_graph
@@ -35,7 +35,7 @@ from drake_mapp.scenario import Scenario
 from drake_mapp.trajectory.bezier import BezierOptions, solve_bezier_path
 from drake_mapp.trajectory.common import SmoothPath
 from drake_mapp.trajectory.gcs import GcsOptions, solve_gcs_restriction
-from drake_mapp.trajectory.metrics import PathQuality, evaluate_path
+from drake_mapp.trajectory.metrics import PathQuality, evaluate_path, path_length
 from drake_mapp.trajectory.misocp import MisocpOptions, solve_misocp_path
 
 METHODS = ("bezier", "misocp", "gcs")
@@ -52,16 +52,22 @@ class MissionOptions:
     bezier: BezierOptions = field(default_factory=lambda: BezierOptions(variant="time_scaled"))
     misocp: MisocpOptions = field(default_factory=MisocpOptions)
     gcs: GcsOptions = field(default_factory=GcsOptions)
-    planner: PlannerOptions = field(default_factory=PlannerOptions)
+    planner: PortfolioOptions = field(default_factory=PortfolioOptions)
     region_cover: RegionCoverOptions | None = None
     """None: the scenario's free_space options."""
     linear: LinearPathOptions = field(default_factory=LinearPathOptions)
     max_iterations: int = 6
     """Plan-fly-replay rounds before giving up on consistency."""
+    first_lengths: str = "smooth"
+    """What the first planning round is told: 'smooth' (the smooth path of every pair, solved up front; cheap
+    for bezier and gcs, so the first plan is usually consistent) or 'linear' (the paper's linear lengths,
+    repaired by the loop)."""
 
     def __post_init__(self):
         if self.method not in METHODS:
             raise ValueError(f"method must be one of {', '.join(METHODS)}, not {self.method!r}")
+        if self.first_lengths not in ("smooth", "linear"):
+            raise ValueError(f"first_lengths must be 'smooth' or 'linear', not {self.first_lengths!r}")
         if self.max_iterations < 1:
             raise ValueError(f"max_iterations must be at least 1, not {self.max_iterations}")
 
@@ -172,7 +178,12 @@ def plan_mission(scenario: Scenario, *, options: MissionOptions | None = None, c
 
 def _consistency_loop(scenario, cover, graph, distances, options, stage, times, partial) -> MissionPlan:
     lengths = dict(distances.lengths())
-    smooth: dict[tuple[str, str], tuple[SmoothPath, PathQuality]] = {}
+    smooth: dict[tuple[str, str], SmoothPath] = {}
+    checked: dict[tuple[str, str], PathQuality] = {}
+    if options.first_lengths == "smooth":
+        for pair in sorted(lengths):
+            smooth[pair] = stage("smooth paths", lambda p=pair: _solve(cover, distances.paths[p], options))
+        lengths.update({pair: path_length(path) for pair, path in smooth.items()})
     iterations: list[Iteration] = []
     for index in range(options.max_iterations):
         activity = stage("activity plan", lambda: plan_activities(scenario, lengths, options=options.planner))
@@ -183,11 +194,12 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, times, 
         for _, action in flights:
             pair = (action.parameters[1], action.parameters[2])
             if pair not in smooth:
-                smooth[pair] = stage("smooth paths", lambda p=pair: _fly(scenario, cover, distances.paths[p],
-                                                                          options))
+                smooth[pair] = stage("smooth paths", lambda p=pair: _solve(cover, distances.paths[p], options))
+            if pair not in checked:
+                checked[pair] = stage("path checks", lambda p=pair: _check(scenario, distances.paths[p], smooth[p]))
         partial["smooth_paths"] = dict(smooth)
         flown_lengths = dict(lengths)
-        flown_lengths.update({pair: smooth[pair][1].length for pair in smooth})
+        flown_lengths.update({pair: checked[pair].length for pair in checked})
         flown = as_flown(scenario, activity.schedule, flown_lengths)
         check = replay(scenario, flown, flown_lengths)
         flown_pairs = {(a.parameters[1], a.parameters[2]) for _, a in flights}
@@ -196,13 +208,13 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, times, 
                                     violations=check.violations, replanned_pairs=tuple(stale),
                                     planner=activity.engine))
         if not stale and check.ok:
-            paths = tuple(_flown_path(i, a, scenario, distances, smooth) for i, a in flights)
+            paths = tuple(_flown_path(i, a, distances, smooth, checked) for i, a in flights)
             return MissionPlan(status="consistent", scenario=scenario, cover=cover, graph=graph,
                                distances=distances, activity=activity, schedule=flown, paths=paths,
                                replay=check, iterations=tuple(iterations), lengths=dict(lengths),
                                stage_times_s=dict(times))
-        lengths.update({pair: flown_lengths[pair] for pair in smooth})
-    paths = tuple(_flown_path(i, a, scenario, distances, smooth) for i, a in flights)
+        lengths.update({pair: flown_lengths[pair] for pair in checked})
+    paths = tuple(_flown_path(i, a, distances, smooth, checked) for i, a in flights)
     return MissionPlan(status="inconsistent", scenario=scenario, cover=cover, graph=graph, distances=distances,
                        activity=activity, schedule=flown, paths=paths, replay=check,
                        iterations=tuple(iterations), lengths=dict(lengths), stage_times_s=dict(times))
@@ -234,27 +246,31 @@ def solve_smooth_path(linear: LinearPath, cover: RegionCover, *, method: str = "
     raise ValueError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
 
 
-def _fly(scenario: Scenario, cover: RegionCover, linear: LinearPath, options: MissionOptions
-         ) -> tuple[SmoothPath, PathQuality]:
+def _solve(cover: RegionCover, linear: LinearPath, options: MissionOptions) -> SmoothPath:
     path = solve_smooth_path(linear, cover, method=options.method, options=options)
     if not path.ok:
         raise SolverFailure(f"smooth path {linear.origin}->{linear.destination}", path.solver,
                             path.message or path.status)
+    return path
+
+
+def _check(scenario: Scenario, linear: LinearPath, path: SmoothPath) -> PathQuality:
+    """Measure a path and check it independently of the optimiser (against the obstacle polygons)."""
     quality = evaluate_path(path, scenario, start_roi=linear.origin, goal_roi=linear.destination,
                             linear_length=linear.length)
     if not (quality.obstacle_free and quality.inside_bounds and quality.c2_continuous):
         raise SolverFailure(f"smooth path {linear.origin}->{linear.destination}", path.solver,
                             f"the independent check refused it (clearance {quality.clearance:.3g}, "
                             f"in bounds {quality.inside_bounds}, C2 {quality.c2_continuous})")
-    return path, quality
+    return quality
 
 
-def _flown_path(index, action, scenario, distances, smooth) -> FlownPath:
+def _flown_path(index, action, distances, smooth, checked) -> FlownPath:
     vehicle, origin, destination = action.parameters
-    path, quality = smooth[(origin, destination)]
+    pair = (origin, destination)
     return FlownPath(schedule_index=index, vehicle=vehicle, origin=origin, destination=destination,
-                     linear=distances.paths[(origin, destination)], smooth=path.retimed(action.duration),
-                     quality=quality)
+                     linear=distances.paths[pair], smooth=smooth[pair].retimed(action.duration),
+                     quality=checked[pair])
 
 
 def as_flown(scenario: Scenario, schedule, lengths: Mapping[tuple[str, str], float]
