@@ -470,18 +470,28 @@ def diagnose_mission(scenario: Scenario, lengths: Lengths, *, energies: Lengths 
     for vehicle in scenario.vehicles:
         cheapest = _cheapest(_vehicle_flights(vehicle, lengths, energies)[1], names)
         budget, places = _vehicle_reach(scenario, vehicle, cheapest)
-        reach[vehicle.name] = (cheapest, budget, places)
+        reached = sorted(s for s in budget if s in stations)
+        if reached:
+            note = f"it reaches recharge stations {', '.join(reached)}"
+        elif stations:
+            nearest = min(stations, key=lambda s: cheapest[vehicle.start, s])
+            note = (
+                f"it reaches no recharge station (the nearest, {nearest}, needs "
+                f"{cheapest[vehicle.start, nearest]:.6g})"
+            )
+        else:
+            note = "there is no recharge station"
+        note = f"from {vehicle.start} with {vehicle.initial_energy:g} energy {note}"
+        reach[vehicle.name] = (cheapest, budget, places, note)
         if vehicle.finish not in places:
-            reached = sorted(s for s in budget if s in stations) or ["none"]
             reasons.append(
-                f"{vehicle.name} cannot reach its finish {vehicle.finish}: from {vehicle.start} with "
-                f"{vehicle.initial_energy:g} energy it reaches recharge stations {', '.join(reached)}, "
-                f"and none of those nor the start is within a battery of {vehicle.finish}"
+                f"{vehicle.name} cannot reach its finish {vehicle.finish}: {note}, and no place it "
+                f"can leave with a charge is within a battery of {vehicle.finish}"
             )
     for package in scenario.packages:
         why = []
         for vehicle in scenario.vehicles:
-            cheapest, budget, places = reach[vehicle.name]
+            cheapest, budget, places, note = reach[vehicle.name]
             leg = cheapest[package.origin, package.destination]
             sinks = [s for s in budget if s in stations] + [vehicle.finish]
             onward = min(cheapest[package.destination, s] for s in sinks)
@@ -497,10 +507,7 @@ def diagnose_mission(scenario: Scenario, lengths: Lengths, *, energies: Lengths 
                 )
             elif package.origin not in places or package.destination not in places:
                 missing = [x for x in (package.origin, package.destination) if x not in places]
-                why.append(
-                    f"{vehicle.name}: cannot reach {', '.join(missing)} from {vehicle.start} with "
-                    f"{vehicle.initial_energy:g} initial energy and the recharge stations it can reach"
-                )
+                why.append(f"{vehicle.name}: cannot reach {', '.join(missing)} ({note})")
             else:
                 why.append(
                     f"{vehicle.name}: no reachable start or recharge station lets it fly to "

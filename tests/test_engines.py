@@ -1,0 +1,187 @@
+"""The engine portfolio: validated plans on the paper mission, several vehicles, unavailable and hung engines."""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import pytest
+from unified_planning.engines import Engine
+from unified_planning.engines.mixins.oneshot_planner import OneshotPlannerMixin
+
+from drake_mapp.activity import engines
+from drake_mapp.activity.engines import EngineSpec, PortfolioOptions, plan_activities, solve_pddl
+from drake_mapp.activity.model import MissionModelOptions, build_mission_model
+from drake_mapp.activity.reference import optimal_single_vehicle_plan
+from drake_mapp.exceptions import InfeasibleMission
+from drake_mapp.scenario import load_scenario, scenario_from_dict
+from tests.test_model import PAPER_LENGTHS, with_vehicle
+
+ROOT = Path(__file__).resolve().parents[1]
+BUDGET = 3.0
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return load_scenario(ROOT / "scenarios" / "paper_delivery.yaml")
+
+
+@pytest.fixture(scope="module")
+def paper_plan(paper):
+    return plan_activities(
+        paper, PAPER_LENGTHS, options=PortfolioOptions(engines=("kairos",), time_budget_s=BUDGET)
+    )
+
+
+def test_the_paper_mission_meets_every_goal_without_an_empty_battery(paper, paper_plan):
+    assert paper_plan.status == "solved", paper_plan.reports
+    assert paper_plan.replay.ok and paper_plan.replay.goals_met, paper_plan.replay.violations
+    assert min(e for _, e in paper_plan.replay.energy["quad0"]) >= -1e-6
+    delivered = {(a.parameters[1], a.parameters[2]) for a in paper_plan.schedule if a.action == "deliver"}
+    assert delivered == {("packet-ae", "e"), ("packet-bc", "c"), ("packet-da", "a")}
+    assert any(a.action == "recharge" for a in paper_plan.schedule)  # 20 energy cannot do it
+    # no engine can beat the exact optimum of the same model
+    optimum = optimal_single_vehicle_plan(paper, PAPER_LENGTHS).makespan
+    assert paper_plan.makespan >= optimum - 1e-6
+    (report,) = paper_plan.reports
+    assert report.engine == "kairos" and report.plans_valid >= 1 and report.makespan == paper_plan.makespan
+
+
+def test_the_portfolio_keeps_the_shortest_valid_plan_across_engines(paper):
+    plan = plan_activities(
+        paper, PAPER_LENGTHS, options=PortfolioOptions(engines=("kairos", "tamer"), time_budget_s=BUDGET)
+    )
+    assert plan.status == "solved" and plan.replay.ok
+    solved = [r for r in plan.reports if r.makespan is not None]
+    assert solved and plan.makespan == min(r.makespan for r in solved)
+    assert {r.engine for r in plan.reports} == {"kairos", "tamer"}
+
+
+def test_an_unreachable_station_is_reported_before_any_engine(paper):
+    with pytest.raises(InfeasibleMission, match="reaches no recharge station"):
+        plan_activities(
+            with_vehicle(paper, initial_energy=5.0),
+            PAPER_LENGTHS,
+            options=PortfolioOptions(engines=("kairos",), time_budget_s=BUDGET),
+        )
+
+
+def _box(x, y):
+    return {"min": [x, y], "max": [x + 1, y + 1]}
+
+
+def test_two_vehicles_share_the_deliveries_concurrently():
+    """Each vehicle's battery reaches only its own side of the map, so both must deliver."""
+    vehicle = {
+        "speed": 1.0,
+        "energy_capacity": 10,
+        "initial_energy": 10,
+        "energy_per_length": 1.0,
+        "recharge_rate": 1.0,
+    }
+    scenario = scenario_from_dict(
+        {
+            "bounds": {"min": [-20, -20], "max": [20, 20]},
+            "regions_of_interest": {
+                "west": {"kind": "depot", "box": _box(-15, 0)},
+                "w1": {"kind": "customer", "box": _box(-15, 5)},
+                "east": {"kind": "depot", "box": _box(15, 0)},
+                "e1": {"kind": "customer", "box": _box(15, 5)},
+            },
+            "vehicles": [
+                {"name": "uav_w", "start": "west", "finish": "west", **vehicle},
+                {"name": "uav_e", "start": "east", "finish": "east", **vehicle},
+            ],
+            "packages": [
+                {"name": "pw", "from": "w1", "to": "west"},
+                {"name": "pe", "from": "e1", "to": "east"},
+            ],
+        }
+    )
+    near, far = 3.0, 30.0
+    lengths = {}
+    for a in ("west", "w1", "east", "e1"):
+        for b in ("west", "w1", "east", "e1"):
+            if a != b:
+                lengths[a, b] = near if (a[0] == b[0] or {a, b} <= {"west", "w1"}) else far
+    plan = plan_activities(
+        scenario, lengths, options=PortfolioOptions(engines=("kairos",), time_budget_s=BUDGET)
+    )
+    assert plan.status == "solved" and plan.replay.ok, (plan.reports, plan.replay)
+    deliveries = {a.parameters[0]: a.parameters[1] for a in plan.schedule if a.action == "deliver"}
+    assert deliveries == {"uav_w": "pw", "uav_e": "pe"}
+    # they work at the same time: the makespan is one vehicle's round trip, not two
+    assert plan.makespan < 2 * (near + 2 + near + 2)
+
+
+class SleepingEngine(Engine, OneshotPlannerMixin):
+    """An engine that never answers (for the timeout test)."""
+
+    @property
+    def name(self):
+        return "sleeping"
+
+    @staticmethod
+    def supported_kind():
+        return build_mission_model.__globals__["upm"].ProblemKind()
+
+    @staticmethod
+    def supports(problem_kind):
+        return True
+
+    def _solve(self, problem, heuristic=None, timeout=None, output_stream=None):
+        (Path(os.environ["SLEEPING_ENGINE_PID_FILE"])).write_text(str(os.getpid()))
+        time.sleep(3600)
+
+
+def register():
+    from unified_planning.environment import get_environment
+
+    if "sleeping" not in get_environment().factory.engines:
+        get_environment().factory.add_engine("sleeping", __name__, "SleepingEngine")
+
+
+def test_a_hung_engine_ends_as_a_timeout_and_leaves_no_process(paper, monkeypatch, tmp_path):
+    pid_file = tmp_path / "pid"
+    monkeypatch.setenv("SLEEPING_ENGINE_PID_FILE", str(pid_file))
+    monkeypatch.setitem(
+        engines.ENGINES, "sleeping", EngineSpec("sleeping", "sleeping", __name__, MissionModelOptions())
+    )
+    monkeypatch.setitem(
+        engines.ENGINES,
+        "missing",
+        EngineSpec("missing", "missing", "no_such_planner_module", MissionModelOptions()),
+    )
+    started = time.monotonic()
+    plan = plan_activities(
+        paper, PAPER_LENGTHS, options=PortfolioOptions(engines=("sleeping", "missing"), time_budget_s=1.0)
+    )
+    elapsed = time.monotonic() - started
+    reports = {r.engine: r for r in plan.reports}
+    assert plan.status == "unsolved" and plan.schedule == ()
+    assert reports["sleeping"].status == "timeout"
+    assert (
+        reports["missing"].status == "unavailable" and "no_such_planner_module" in reports["missing"].message
+    )
+    assert elapsed < 1.0 + engines._GRACE_S + 3.0
+    pid = int(pid_file.read_text())
+    with pytest.raises(ProcessLookupError):
+        os.kill(pid, 0)
+
+
+def test_solve_pddl_solves_the_exported_files(paper, paper_plan, tmp_path):
+    model = build_mission_model(paper, PAPER_LENGTHS)
+    paths = model.write_pddl(tmp_path)
+    plan = solve_pddl(
+        paths["domain"], paths["problem"], options=PortfolioOptions(engines=("kairos",), time_budget_s=BUDGET)
+    )
+    assert plan.status == "solved" and plan.engine == "kairos"
+    assert {a.action for a in plan.schedule} >= {"navigate", "pickup", "deliver"}
+    assert plan.makespan >= optimal_single_vehicle_plan(paper, PAPER_LENGTHS).makespan - 1e-6
+
+
+def test_unknown_engine_names_are_refused():
+    with pytest.raises(Exception, match="unknown planning engine"):
+        engines.engine_spec("colin")
+    assert engines.engine_spec("up-kairos").name == "kairos"
