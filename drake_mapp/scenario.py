@@ -185,7 +185,7 @@ class Scenario:
 # ---- loading -----------------------------------------------------------------------------------------
 
 
-class _StrictSafeLoader(yaml.SafeLoader):
+class _StrictSafeLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # libyaml's parser when available
     """``yaml.SafeLoader`` that records keys repeated within one mapping (plain YAML keeps the last)."""
 
     def __init__(self, stream):
@@ -500,7 +500,9 @@ class _Validator(Checker):
                     f"lies outside the map bounds {bounds[0].tolist()}..{bounds[1].tolist()}",
                 )
                 continue
-            inside = [o.name for o in obstacles if _contains(o.vertices, vertices)]
+            inside = [
+                o.name for o, h in zip(obstacles, obstacle_halfspaces, strict=True) if _contains(h, vertices)
+            ]
             if inside:
                 self.fail(
                     where,
@@ -583,7 +585,8 @@ class _Validator(Checker):
             self.unknown_keys(data, keys, where)
             missing = [k for k in keys[:8] if k not in data]
             if missing:
-                self.fail(where, data.get("name", dict(data)), f"missing required key(s): {', '.join(missing)}")
+                shown = data.get("name", dict(data))
+                self.fail(where, shown, f"missing required key(s): {', '.join(missing)}")
             fields = {}
             for key, check in checks.items():
                 if key in data:
@@ -620,7 +623,8 @@ class _Validator(Checker):
             self.unknown_keys(data, ("name", "from", "to"), where)
             missing = [k for k in ("name", "from", "to") if k not in data]
             if missing:
-                self.fail(where, data.get("name", dict(data)), f"missing required key(s): {', '.join(missing)}")
+                shown = data.get("name", dict(data))
+                self.fail(where, shown, f"missing required key(s): {', '.join(missing)}")
             name = self.get(
                 data, "name", lambda v, w=where: self.object_name(v, f"{w}.name", pddl_names, "package")
             )
@@ -670,7 +674,7 @@ class _Validator(Checker):
             if bounds is not None and (np.any(point < bounds[0]) or np.any(point > bounds[1])):
                 self.fail(f"free_space.seeds[{i}]", point.tolist(), "must lie inside the map bounds")
                 continue
-            blocked = [o.name for o in obstacles if _contains(o.vertices, point)]
+            blocked = [o.name for o in obstacles if _contains(halfspaces(o.vertices), point)]
             if blocked:
                 self.fail(
                     f"free_space.seeds[{i}]",
@@ -702,8 +706,8 @@ class _Validator(Checker):
         return FreeSpaceOptions(seeds=tuple(seeds), **{k: v for k, v in options.items() if v is not None})
 
 
-def _contains(hull_vertices: np.ndarray, points: np.ndarray) -> bool:
-    """Whether every point lies in the closed convex hull of ``hull_vertices`` (within a relative 1e-9)."""
-    a, b = halfspaces(hull_vertices)
-    tolerance = 1e-9 * max(1.0, float(np.abs(hull_vertices).max()))
+def _contains(hull: tuple[np.ndarray, np.ndarray], points: np.ndarray) -> bool:
+    """Whether every point lies in the closed convex set ``{x : A x <= b}`` (within a relative 1e-9)."""
+    a, b = hull
+    tolerance = 1e-9 * max(1.0, float(np.abs(b).max(initial=0.0)))
     return bool(np.all(np.atleast_2d(points) @ a.T <= b + tolerance))

@@ -158,8 +158,9 @@ class Checker:
     def unknown_keys(self, data: Mapping, allowed: tuple[str, ...], name: str) -> None:
         for key in data:
             if key not in allowed:
+                plain = isinstance(key, str) and NAME_PATTERN.fullmatch(key) is not None
                 self.fail(
-                    f"{name}.{key}" if name else str(key),
+                    (f"{name}.{key}" if name else key) if plain else f"{name}[{key!r:.40}]",
                     data[key],
                     f"unknown key; valid keys: {', '.join(allowed)}",
                 )
@@ -300,15 +301,27 @@ def free_point(
     """
     vertices = np.asarray(vertices, dtype=float)
     dimension = vertices.shape[1]
+    centroid = vertices.mean(axis=0, keepdims=True)
+    if not obstacle_halfspaces:
+        return centroid[0]
+    a_all = np.vstack([a for a, _ in obstacle_halfspaces])
+    b_all = np.concatenate(
+        [b - GEOMETRY_TOLERANCE * max(1.0, float(np.abs(b).max(initial=0.0))) for _, b in obstacle_halfspaces]
+    )
+    starts = np.cumsum([0] + [len(b) for _, b in obstacle_halfspaces[:-1]])
+
+    def free(points: np.ndarray) -> np.ndarray:
+        inside_rows = points @ a_all.T < b_all  # (points, all half-spaces)
+        blocked = np.logical_and.reduceat(inside_rows, starts, axis=1).any(axis=1)
+        return points[~blocked]
+
+    found = free(centroid)
+    if len(found):
+        return found[0]
     a, b = halfspaces(vertices)
     count = samples_per_axis or (32 if dimension == 2 else 10)
     lo, hi = vertices.min(axis=0), vertices.max(axis=0)
     axes = [lo[i] + (np.arange(count) + 0.5) * (hi[i] - lo[i]) / count for i in range(dimension)]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, dimension)
-    candidates = np.vstack([vertices.mean(axis=0, keepdims=True), grid])
-    candidates = candidates[strictly_inside(candidates, a, b)]
-    blocked = np.zeros(len(candidates), dtype=bool)
-    for obstacle_a, obstacle_b in obstacle_halfspaces:
-        blocked |= strictly_inside(candidates, obstacle_a, obstacle_b)
-    free = candidates[~blocked]
-    return free[0] if len(free) else None
+    found = free(grid[strictly_inside(grid, a, b)])
+    return found[0] if len(found) else None
