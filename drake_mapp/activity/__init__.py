@@ -1,0 +1,47 @@
+"""The activity stage: scenario + path lengths -> a validated, time-stamped activity plan.
+
+- :mod:`~drake_mapp.activity.model`: the unified-planning temporal, numeric problem (and PDDL export);
+- :mod:`~drake_mapp.activity.engines`: engines by name and the portfolio (``plan_activities``, ``solve_pddl``);
+- :mod:`~drake_mapp.activity.schedule`: the typed schedule, its independent replay and text forms;
+- :mod:`~drake_mapp.activity.reference`: the exact single-vehicle optimum, to measure engines against.
+"""
+
+from drake_mapp.activity.engines import (
+    DEFAULT_ENGINES,
+    ENGINES,
+    EngineReport,
+    EngineSpec,
+    PortfolioOptions,
+    engine_available,
+    plan_activities,
+    reports_table,
+    solve_pddl,
+    validate_plan,
+)
+from drake_mapp.activity.model import MissionModel, MissionModelOptions, build_mission_model, diagnose_mission
+from drake_mapp.activity.reference import optimal_single_vehicle_plan
+from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction, markdown_table, plan_text, replay
+
+__all__ = [
+    "DEFAULT_ENGINES",
+    "ENGINES",
+    "ActivityPlan",
+    "EngineReport",
+    "EngineSpec",
+    "MissionModel",
+    "MissionModelOptions",
+    "PortfolioOptions",
+    "Replay",
+    "ScheduledAction",
+    "build_mission_model",
+    "diagnose_mission",
+    "engine_available",
+    "markdown_table",
+    "optimal_single_vehicle_plan",
+    "plan_activities",
+    "plan_text",
+    "replay",
+    "reports_table",
+    "solve_pddl",
+    "validate_plan",
+]
