@@ -134,6 +134,27 @@ Progress = Callable[[str, float], None]
 """Called after each stage with its name and wall time (the CLI prints it)."""
 
 
+class _Stages:
+    """Times named stages (summed over repeats) and reports them to a progress callback."""
+
+    def __init__(self, progress: Progress | None):
+        self.progress = progress
+        self.times: dict[str, float] = {}
+
+    def __call__(self, name: str, run, *, report: bool = True):
+        started = time.perf_counter()
+        value = run()
+        elapsed = time.perf_counter() - started
+        self.times[name] = self.times.get(name, 0.0) + elapsed
+        if report:
+            self.report(name, elapsed)
+        return value
+
+    def report(self, name: str, seconds: float) -> None:
+        if self.progress is not None:
+            self.progress(name, seconds)
+
+
 def plan_mission(scenario: Scenario, *, options: MissionOptions | None = None, cover: RegionCover | None = None,
                  progress: Progress | None = None) -> MissionPlan:
     """Plan the mission of ``scenario`` end to end.
@@ -150,16 +171,7 @@ def plan_mission(scenario: Scenario, *, options: MissionOptions | None = None, c
         SolverFailure: a planner or path optimiser failed; ``partial`` on the exception holds what was computed.
     """
     options = options or MissionOptions()
-    times: dict[str, float] = {}
-
-    def stage(name: str, run):
-        started = time.perf_counter()
-        value = run()
-        times[name] = times.get(name, 0.0) + time.perf_counter() - started
-        if progress is not None:
-            progress(name, time.perf_counter() - started)
-        return value
-
+    stage = _Stages(progress)
     partial: dict[str, object] = {"scenario": scenario}
     try:
         if cover is None:
@@ -170,19 +182,22 @@ def plan_mission(scenario: Scenario, *, options: MissionOptions | None = None, c
         partial["graph"] = graph
         distances = stage("linear paths", lambda: build_distance_table(scenario, cover, graph, options=options.linear))
         partial["distances"] = distances
-        return _consistency_loop(scenario, cover, graph, distances, options, stage, times, partial)
+        return _consistency_loop(scenario, cover, graph, distances, options, stage, partial)
     except DrakeMappError as error:
         error.partial = partial  # nothing computed is lost: the CLI writes what is there
         raise
 
 
-def _consistency_loop(scenario, cover, graph, distances, options, stage, times, partial) -> MissionPlan:
+def _consistency_loop(scenario, cover, graph, distances, options, stage, partial) -> MissionPlan:
+    times = stage.times
     lengths = dict(distances.lengths())
     smooth: dict[tuple[str, str], SmoothPath] = {}
     checked: dict[tuple[str, str], PathQuality] = {}
     if options.first_lengths == "smooth":
         for pair in sorted(lengths):
-            smooth[pair] = stage("smooth paths", lambda p=pair: _solve(cover, distances.paths[p], options))
+            smooth[pair] = stage("smooth paths", lambda p=pair: _solve(cover, distances.paths[p], options),
+                                 report=False)
+        stage.report(f"smooth paths ({len(smooth)})", times["smooth paths"])
         lengths.update({pair: path_length(path) for pair, path in smooth.items()})
     iterations: list[Iteration] = []
     for index in range(options.max_iterations):
@@ -191,12 +206,16 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, times, 
         if not activity.ok:
             raise SolverFailure("activity plan", activity.engine or "portfolio", _planner_reason(activity))
         flights = [(i, a) for i, a in enumerate(activity.schedule) if a.action == "navigate"]
+        started = time.perf_counter()
         for _, action in flights:
             pair = (action.parameters[1], action.parameters[2])
             if pair not in smooth:
-                smooth[pair] = stage("smooth paths", lambda p=pair: _solve(cover, distances.paths[p], options))
+                smooth[pair] = stage("smooth paths", lambda p=pair: _solve(cover, distances.paths[p], options),
+                                     report=False)
             if pair not in checked:
-                checked[pair] = stage("path checks", lambda p=pair: _check(scenario, distances.paths[p], smooth[p]))
+                checked[pair] = stage("path checks", lambda p=pair: _check(scenario, distances.paths[p], smooth[p]),
+                                      report=False)
+        stage.report(f"{len(flights)} flown paths checked", time.perf_counter() - started)
         partial["smooth_paths"] = dict(smooth)
         flown_lengths = dict(lengths)
         flown_lengths.update({pair: checked[pair].length for pair in checked})

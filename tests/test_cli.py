@@ -1,0 +1,104 @@
+"""The drake-mapp command: the paper mission's files, and bad input answered in one line, no traceback."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from math import comb
+from pathlib import Path
+
+import numpy as np
+import pytest
+from unified_planning.io import PDDLReader
+
+from drake_mapp.activity.engines import validate_plan
+from drake_mapp.cli import main
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def run_cli(*args: str, cwd: Path = REPO) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "drake_mapp.cli", *args], cwd=cwd, capture_output=True,
+                          text=True, timeout=300)
+
+
+def bezier_points(control_points: np.ndarray, samples: int) -> np.ndarray:
+    """Evaluate a Bezier curve from its control points alone (what a reader without this package does)."""
+    degree = len(control_points) - 1
+    s = np.linspace(0.0, 1.0, samples)[:, None]
+    basis = np.hstack([comb(degree, k) * s**k * (1 - s) ** (degree - k) for k in range(degree + 1)])
+    return basis @ control_points
+
+
+@pytest.fixture(scope="module")
+def paper_out(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper")
+    code = main(["plan", "--out", str(out), "--planner", "kairos", "--planner-time", "3"])
+    assert code == 0
+    return out
+
+
+def test_plan_writes_every_file_the_users_expect(paper_out):
+    for name in ("plan.json", "domain.pddl", "problem.pddl", "plan.txt", "schedule.md", "regions.npz",
+                 "figures/mission.png", "figures/schedule.png", "figures/scenario.png", "figures/regions.png",
+                 "figures/region_graph.png", "figures/linear_paths.png"):
+        assert (paper_out / name).is_file() and (paper_out / name).stat().st_size > 0, name
+
+
+def test_plan_json_paths_are_self_contained_and_obstacle_free(paper_out):
+    from matplotlib.path import Path as PolygonPath
+
+    from drake_mapp.scenario import load_scenario
+
+    document = json.loads((paper_out / "plan.json").read_text())
+    assert document["scenario"] == "paper_delivery" and document["status"] == "consistent"
+    schedule = document["schedule"]
+    assert document["makespan_s"] == pytest.approx(max(a["start_s"] + a["duration_s"] for a in schedule))
+    obstacles = [PolygonPath(o.vertices) for o in load_scenario(REPO / "scenarios/paper_delivery.yaml").obstacles]
+    for path in document["paths"]:
+        action = schedule[path["schedule_index"]]
+        assert action["action"] == "navigate" and action["parameters"] == [path["vehicle"], path["from"], path["to"]]
+        assert sum(s["duration_s"] for s in path["segments"]) == pytest.approx(action["duration_s"], rel=1e-9)
+        points = np.vstack([bezier_points(np.array(s["control_points"]), 400) for s in path["segments"]])
+        assert not any(o.contains_points(points).any() for o in obstacles), path["from"] + "->" + path["to"]
+        length = float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+        assert length == pytest.approx(path["length"], rel=1e-3)
+    assert min(e["energy"] for e in document["energy"]) >= 0.0
+
+
+def test_written_pddl_and_plan_validate_together(paper_out):
+    problem = PDDLReader().parse_problem(str(paper_out / "domain.pddl"), str(paper_out / "problem.pddl"))
+    plan = PDDLReader().parse_plan_string(problem, (paper_out / "plan.txt").read_text())
+    ok, why = validate_plan(problem, plan)
+    assert ok, why
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    (None, "no such file"),
+    ("bounds: [unclosed\n", "valid YAML"),
+    ("bounds: {min: [0, 0], max: [10, 10]}\nregions_of_interest: {}\nvehicles: []\n", "at least one"),
+])
+def test_bad_scenarios_exit_non_zero_with_one_readable_message(tmp_path, text, expected):
+    path = tmp_path / "bad.yaml"
+    if text is not None:
+        path.write_text(text)
+    result = run_cli("plan", str(path), "--out", str(tmp_path / "out"))
+    assert result.returncode == 2
+    assert expected in result.stderr and str(path) in result.stderr
+    assert "Traceback" not in result.stderr + result.stdout
+
+
+def test_an_infeasible_mission_exits_non_zero_and_keeps_the_geometry(tmp_path):
+    source = (REPO / "scenarios/paper_delivery.yaml").read_text()
+    weak = tmp_path / "weak.yaml"
+    weak.write_text(source.replace("initial_energy: 20", "initial_energy: 5"))
+    result = run_cli("plan", str(weak), "--out", str(tmp_path / "out"))
+    assert result.returncode == 1, result.stdout + result.stderr
+    assert "recharge station" in result.stderr and "Traceback" not in result.stderr
+    assert (tmp_path / "out" / "regions.npz").is_file() and (tmp_path / "out" / "linear_paths.json").is_file()
+
+
+def test_check_describes_a_valid_scenario():
+    result = run_cli("check", "scenarios/paper_delivery.yaml")
+    assert result.returncode == 0 and "24 obstacles" in result.stdout and "8 regions of interest" in result.stdout
