@@ -187,3 +187,15 @@ def test_text_forms():
     text = plan_text(GOOD, names={"v": "vehicle0"}, digits=3)
     assert text.splitlines()[1] == "10.000: (pickup vehicle0 p x) [2.000]"
     assert all(re.match(r"^\d+\.\d{3}: \([a-z0-9 ]+\) \[\d+\.\d{3}\]$", line) for line in text.splitlines())
+
+
+def test_the_gantt_figure_draws_one_bar_per_action_and_the_replayed_battery():
+    from drake_mapp.plotting.schedule import plot_schedule
+
+    scenario = tiny(energy_capacity=15)
+    plan = optimal_single_vehicle_plan(scenario, LENGTHS, epsilon=0.001)
+    figure = plot_schedule(plan, capacities={"v": 15})
+    gantt, battery = figure.axes
+    assert len(gantt.patches) == len(plan.schedule)
+    (line,) = battery.get_lines()[:1]
+    assert list(line.get_ydata()) == [e for _, e in plan.replay.energy["v"]]
