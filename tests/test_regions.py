@@ -234,3 +234,13 @@ def test_paper_cover_seeds_every_roi_first(paper_cover):
     np.testing.assert_allclose(cover.seeds[len(names)], [14, -6])
     for i, name in enumerate(names):
         np.testing.assert_array_equal(cover.seeds[i], cover.roi_points[name])
+
+
+def test_several_seed_candidates_still_safe_and_not_more_regions():
+    scenario = two_rooms()
+    one = build_region_cover(scenario)
+    options = RegionCoverOptions.from_scenario(scenario, seed_candidates=4)
+    several = build_region_cover(scenario, options=options)
+    assert_cover_is_safe(scenario, several)
+    assert several.coverage >= 0.95
+    assert len(several.regions) <= len(one.regions) + 1

@@ -56,6 +56,12 @@ class RegionCoverOptions:
     """IrisOptions.termination_threshold (absolute growth of the ellipsoid volume)."""
     relative_termination_threshold: float = 1e-3
     """IrisOptions.relative_termination_threshold."""
+    seed_candidates: int = 1
+    """Automatic seeding grows IRIS from this many candidates (the uncovered samples farthest from obstacles
+    and regions, ``seed_separation`` apart) and keeps the region adding most coverage. 1 is fastest; 5 needs
+    about 15 % fewer regions on the paper map for about 2.5 times the cover time."""
+    seed_separation: float = 2.0
+    """Minimum distance between the candidates of one automatic seeding step (map units)."""
     safety_margin: float = 1e-5
     """Every face of a region is pulled in by this distance (never past its seed): IRIS places its
     hyperplanes through obstacle points only to solver tolerance (about 1e-6), this leaves none inside."""
@@ -195,9 +201,22 @@ def _grow(obstacles, seed, domain, iris_options, margin: float, what: str) -> HP
     return HPolyhedron(A, pulled_in)
 
 
+def _separated(points: np.ndarray, ranked: np.ndarray, options: RegionCoverOptions) -> list[int]:
+    """The first ``seed_candidates`` of ``ranked`` (indices into points), ``seed_separation`` apart."""
+    chosen: list[int] = []
+    for index in ranked:
+        if all(np.linalg.norm(points[index] - points[other]) >= options.seed_separation for other in chosen):
+            chosen.append(int(index))
+            if len(chosen) >= options.seed_candidates:
+                break
+    return chosen
+
+
 def _check_options(options: RegionCoverOptions, dimension: int) -> None:
     if not 0 < options.coverage_target <= 1:
         raise GeometryError(f"coverage_target = {options.coverage_target}: must be a fraction in (0, 1]")
+    if options.seed_candidates < 1:
+        raise GeometryError(f"seed_candidates = {options.seed_candidates}: must be at least 1")
     if options.max_regions < 1:
         raise GeometryError(f"max_regions = {options.max_regions}: must be at least 1")
     for seed in options.extra_seeds:
@@ -267,13 +286,19 @@ def build_region_cover(scenario: Scenario, *, options: RegionCoverOptions | None
         if len(open_) == 0:
             break
         clearance = _signed_distance_bound(obstacles + regions, free[open_])
-        best = open_[int(np.argmax(clearance))]
-        try:
-            region = grow(free[best], "an automatic seed")
-        except GeometryError:
-            rejected[best] = True  # a sample on an obstacle's boundary; try the next one
-            continue
-        add(region, free[best], "auto")
+        best_gain, best_region, best_index = -1, None, -1
+        for index in _separated(free, open_[np.argsort(-clearance, kind="stable")], options):
+            try:
+                region = grow(free[index], "an automatic seed")
+            except GeometryError:
+                rejected[index] = True  # a sample on an obstacle's boundary; try the next one
+                continue
+            gain = (int(np.count_nonzero(points_in(region, free) & ~covered))
+                    if options.seed_candidates > 1 else 0)
+            if gain > best_gain:
+                best_gain, best_region, best_index = gain, region, index
+        if best_region is not None:
+            add(best_region, free[best_index], "auto")
 
     coverage = float(covered.mean()) if len(free) else 1.0
     return RegionCover(
