@@ -29,9 +29,7 @@ def paper():
 
 @pytest.fixture(scope="module")
 def paper_plan(paper):
-    return plan_activities(
-        paper, PAPER_LENGTHS, options=PortfolioOptions(engines=("kairos",), time_budget_s=BUDGET)
-    )
+    return plan_activities(paper, PAPER_LENGTHS, options=PortfolioOptions(engines=("kairos",), time_budget_s=BUDGET))
 
 
 def test_the_paper_mission_meets_every_goal_without_an_empty_battery(paper, paper_plan):
@@ -105,9 +103,7 @@ def test_two_vehicles_share_the_deliveries_concurrently():
         for b in ("west", "w1", "east", "e1"):
             if a != b:
                 lengths[a, b] = near if (a[0] == b[0] or {a, b} <= {"west", "w1"}) else far
-    plan = plan_activities(
-        scenario, lengths, options=PortfolioOptions(engines=("kairos",), time_budget_s=BUDGET)
-    )
+    plan = plan_activities(scenario, lengths, options=PortfolioOptions(engines=("kairos",), time_budget_s=BUDGET))
     assert plan.status == "solved" and plan.replay.ok, (plan.reports, plan.replay)
     deliveries = {a.parameters[0]: a.parameters[1] for a in plan.schedule if a.action == "deliver"}
     assert deliveries == {"uav_w": "pw", "uav_e": "pe"}
@@ -161,9 +157,7 @@ def test_a_hung_engine_ends_as_a_timeout_and_leaves_no_process(paper, monkeypatc
     reports = {r.engine: r for r in plan.reports}
     assert plan.status == "unsolved" and plan.schedule == ()
     assert reports["sleeping"].status == "timeout"
-    assert (
-        reports["missing"].status == "unavailable" and "no_such_planner_module" in reports["missing"].message
-    )
+    assert reports["missing"].status == "unavailable" and "no_such_planner_module" in reports["missing"].message
     assert elapsed < 1.0 + engines._GRACE_S + 3.0
     pid = int(pid_file.read_text())
     with pytest.raises(ProcessLookupError):
@@ -185,3 +179,30 @@ def test_unknown_engine_names_are_refused():
     with pytest.raises(Exception, match="unknown planning engine"):
         engines.engine_spec("colin")
     assert engines.engine_spec("up-kairos").name == "kairos"
+
+
+CLASSICAL_DOMAIN = """(define (domain hops)
+  (:requirements :strips :typing)
+  (:types place)
+  (:predicates (at ?p - place) (link ?a - place ?b - place))
+  (:action hop :parameters (?a - place ?b - place)
+    :precondition (and (at ?a) (link ?a ?b)) :effect (and (not (at ?a)) (at ?b))))
+"""
+CLASSICAL_PROBLEM = """(define (problem three-hops) (:domain hops)
+  (:objects p0 p1 p2 p3 - place)
+  (:init (at p0) (link p0 p1) (link p1 p2) (link p2 p3))
+  (:goal (at p3)))
+"""
+
+
+def test_solve_pddl_also_solves_a_classical_problem(tmp_path):
+    (tmp_path / "d.pddl").write_text(CLASSICAL_DOMAIN)
+    (tmp_path / "p.pddl").write_text(CLASSICAL_PROBLEM)
+    plan = solve_pddl(
+        tmp_path / "d.pddl",
+        tmp_path / "p.pddl",
+        options=PortfolioOptions(engines=("kairos", "tamer"), time_budget_s=BUDGET),
+    )
+    assert plan.status == "solved", plan.reports
+    assert [a.parameters for a in plan.schedule] == [("p0", "p1"), ("p1", "p2"), ("p2", "p3")]
+    assert plan.makespan == 3

@@ -34,7 +34,7 @@ from pathlib import Path
 
 import unified_planning.shortcuts as up_shortcuts
 from unified_planning.engines import PlanGenerationResultStatus as UpStatus
-from unified_planning.plans import ActionInstance, TimeTriggeredPlan
+from unified_planning.plans import ActionInstance, SequentialPlan, TimeTriggeredPlan
 
 from drake_mapp.activity.model import Lengths, MissionModel, MissionModelOptions, build_mission_model
 from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
@@ -61,9 +61,7 @@ ENGINES: dict[str, EngineSpec] = {
     "tamer": EngineSpec(
         "tamer", "tamer", "up_tamer", MissionModelOptions(recharge="fixed", stations="fluent", metric=False)
     ),
-    "aries": EngineSpec(
-        "aries", "aries", "up_aries", MissionModelOptions(recharge="fixed", durations="table")
-    ),
+    "aries": EngineSpec("aries", "aries", "up_aries", MissionModelOptions(recharge="fixed", durations="table")),
     "nextflap": EngineSpec("nextflap", "nextflap", "up_nextflap", MissionModelOptions(recharge="full")),
     "lpg": EngineSpec("lpg", "lpg", "up_lpg", MissionModelOptions(recharge="full")),
     "enhsp": EngineSpec("enhsp", "enhsp", "up_enhsp", MissionModelOptions(recharge="full")),
@@ -144,15 +142,23 @@ class _Candidate:
 # --- the engine process ---------------------------------------------------------------------
 
 
-def _rows(plan: TimeTriggeredPlan) -> list[tuple[str, str, list[str], str | None]]:
-    return [
+def _timed(plan) -> list[tuple[Fraction, ActionInstance, Fraction | None]]:
+    """(start, action, duration) of a time-triggered plan; a sequential plan's steps at 0, 1, 2, ..."""
+    if isinstance(plan, SequentialPlan):
+        return [(Fraction(i), instance, None) for i, instance in enumerate(plan.actions)]
+    return list(plan.timed_actions)
+
+
+def _rows(plan) -> tuple[bool, list[tuple[str, str, list[str], str | None]]]:
+    """A plan as plain data (sent from the engine's process): (sequential?, rows)."""
+    return isinstance(plan, SequentialPlan), [
         (
             str(start),
             instance.action.name,
             [str(p) for p in instance.actual_parameters],
             None if duration is None else str(duration),
         )
-        for start, instance, duration in plan.timed_actions
+        for start, instance, duration in _timed(plan)
     ]
 
 
@@ -220,7 +226,7 @@ def _end_group(process) -> None:
 # --- validation -----------------------------------------------------------------------------
 
 
-def validate_plan(problem, plan: TimeTriggeredPlan) -> tuple[bool, str]:
+def validate_plan(problem, plan: TimeTriggeredPlan | SequentialPlan) -> tuple[bool, str]:
     """UP's validator on a plan: (valid, which validator and what it said).
 
     UP's own time-triggered validator first; Kairos' (VAL-like) validator where that one cannot
@@ -234,7 +240,11 @@ def validate_plan(problem, plan: TimeTriggeredPlan) -> tuple[bool, str]:
     messages = []
     kind = problem.kind
     continuous = kind.has_increase_continuous_effects() or kind.has_decrease_continuous_effects()
-    for name in VALIDATORS[1:] if continuous else VALIDATORS:
+    if isinstance(plan, SequentialPlan):
+        names = ("sequential_plan_validator", "kairos-val")
+    else:
+        names = VALIDATORS[1:] if continuous else VALIDATORS
+    for name in names:
         if name not in up_shortcuts.get_environment().factory.engines:
             continue
         try:
@@ -254,13 +264,20 @@ def validate_plan(problem, plan: TimeTriggeredPlan) -> tuple[bool, str]:
     return False, "no validator could check the plan: " + "; ".join(messages)
 
 
-def _makespan(plan: TimeTriggeredPlan) -> float:
-    return max(
-        (float(start) + float(duration or 0) for start, _, duration in plan.timed_actions), default=0.0
-    )
+def _makespan(plan) -> float:
+    """The end of the last action (a sequential plan: its number of steps)."""
+    if isinstance(plan, SequentialPlan):
+        return float(len(plan.actions))
+    return max((float(start) + float(duration or 0) for start, _, duration in plan.timed_actions), default=0.0)
 
 
-def _plan_of(problem, rows) -> TimeTriggeredPlan:
+def _plan_of(problem, data):
+    sequential, rows = data
+    if sequential:
+        return SequentialPlan(
+            [ActionInstance(problem.action(action), [problem.object(a) for a in args]) for _, action, args, _ in rows],
+            problem.environment,
+        )
     timed = [
         (
             Fraction(start),
@@ -334,9 +351,7 @@ def run_portfolio(
         if time.monotonic() > deadline + _GRACE_S:
             for receiver, (name, process, started) in list(running.items()):
                 _end_group(process)
-                final.setdefault(
-                    name, ("timeout", "stopped at the end of the budget", time.monotonic() - started)
-                )
+                final.setdefault(name, ("timeout", "stopped at the end of the budget", time.monotonic() - started))
                 del running[receiver]
     candidates, reports = [], []
     for name in problems:
@@ -426,9 +441,7 @@ def plan_activities(
         result = replay(scenario, models[name].schedule_from_plan(plan), lengths, energies=energies)
         return result.ok, "; ".join(result.violations[:3])
 
-    candidates, reports = run_portfolio(
-        {n: m.problem for n, m in models.items()}, options=options, check=check
-    )
+    candidates, reports = run_portfolio({n: m.problem for n, m in models.items()}, options=options, check=check)
     return _activity_plan(
         candidates,
         reports,
@@ -438,13 +451,12 @@ def plan_activities(
     )
 
 
-def solve_pddl(
-    domain: str | Path, problem: str | Path, *, options: PortfolioOptions | None = None
-) -> ActivityPlan:
+def solve_pddl(domain: str | Path, problem: str | Path, *, options: PortfolioOptions | None = None) -> ActivityPlan:
     """Solve any PDDL domain + problem pair (read with UP's PDDLReader) with the same portfolio.
 
     The schedule's actions and parameters carry the PDDL names. No replay (there is no scenario);
-    every plan is checked by UP's validator.
+    every plan is checked by UP's validator. A classical (non-temporal) problem's plan comes back with
+    step i at time i, duration 0, and its length as ``makespan``.
     """
     from unified_planning.io import PDDLReader
 
@@ -464,7 +476,7 @@ def solve_pddl(
                         action=a.action.name,
                         parameters=tuple(str(p) for p in a.actual_parameters),
                     )
-                    for s, a, d in candidate.plan.timed_actions
+                    for s, a, d in _timed(candidate.plan)
                 ),
                 key=lambda x: x.start,
             )

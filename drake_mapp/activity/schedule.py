@@ -26,7 +26,10 @@ ENERGY_TOLERANCE = 1e-6
 
 @dataclass(frozen=True)
 class ScheduledAction:
-    """One activity: navigate (vehicle, from, to); pickup/deliver (vehicle, package, roi); recharge (vehicle, station)."""
+    """One activity, parameters by scenario name.
+
+    navigate (vehicle, from, to); pickup / deliver (vehicle, package, roi); recharge (vehicle, station).
+    """
 
     start: float
     duration: float

@@ -1,0 +1,181 @@
+"""Benchmark of the activity planners: the engine portfolio against COLIN and against the exact optimum.
+
+Prints Markdown tables and the machine:
+
+1. The paper's own cost table (seed_results.json, pddl_cost_table: energy = cost, duration = mintime,
+   capacity 100, rate 5, initial 20): the portfolio's makespan and time beside COLIN's 1114.08 s found in
+   54.31 s, each engine alone, the same problem through ``solve_pddl`` (its exported PDDL), and the exact
+   optimum of this project's reference search (:mod:`drake_mapp.activity.reference`).
+2. The paper scenario as the project models it (energy = 0.6 x linear length): makespan, time and gap to
+   the optimum per engine.
+3. Smaller and larger single-vehicle missions (subsets and variants of the paper's packages): each
+   engine's gap to the optimum.
+
+Run: ``python benchmarks/bench_planners.py [--budget 30] [--quick]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import platform
+import sys
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from drake_mapp.activity.engines import (  # noqa: E402
+    ENGINES,
+    PortfolioOptions,
+    engine_available,
+    plan_activities,
+    reports_table,
+    solve_pddl,
+)
+from drake_mapp.activity.model import MissionModelOptions, build_mission_model  # noqa: E402
+from drake_mapp.activity.reference import optimal_single_vehicle_plan  # noqa: E402
+from drake_mapp.activity.schedule import markdown_table  # noqa: E402
+from drake_mapp.scenario import Package, load_scenario  # noqa: E402
+
+COLIN = {"makespan_s": 1114.08, "time_s": 54.31}
+SEED = ROOT.parent / "shared" / "reference" / "seed_results.json"
+
+
+def paper_tables():
+    pairs = json.loads(SEED.read_text())["pddl_cost_table"]["pairs"]
+    lengths = {(p["from"], p["to"]): p["mintime_s"] * 0.25 for p in pairs}
+    energies = {(p["from"], p["to"]): p["cost"] for p in pairs}
+    return lengths, energies
+
+
+def machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    from importlib.metadata import PackageNotFoundError, version
+
+    versions = []
+    for name in ("unified-planning", "up-kairos", "kairos-planner", "up-tamer", "up-aries", "up-lpg", "up-enhsp",
+                 "up-nextflap"):
+        try:
+            versions.append(f"{name} {version(name)}")
+        except PackageNotFoundError:
+            versions.append(f"{name} (not installed)")
+    return (f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()}; "
+            + ", ".join(versions))
+
+
+def gap(makespan, optimum) -> str:
+    if makespan is None:
+        return "-"
+    return f"{100 * (makespan - optimum) / optimum:+.2f} %"
+
+
+def per_engine(scenario, lengths, energies, engines, budget, optimum):
+    rows = []
+    for name in engines:
+        started = time.monotonic()
+        plan = plan_activities(scenario, lengths, energies=energies,
+                               options=PortfolioOptions(engines=(name,), time_budget_s=budget))
+        report = plan.reports[0]
+        rows.append((name, report.status, time.monotonic() - started, report.makespan, report.first_plan_s,
+                     report.best_plan_s, report.message))
+    lines = ["| engine | status | wall time (s) | makespan (s) | gap to optimum | first plan (s) | best plan (s) "
+             "| note |",
+             "| --- | --- | ---: | ---: | ---: | ---: | ---: | --- |"]
+    for name, status, wall, makespan, first, best, note in rows:
+        lines.append(f"| {name} | {status} | {wall:.2f} | {makespan:.3f} | {gap(makespan, optimum)} | "
+                     f"{first:.2f} | {best:.2f} | {note[:60]} |" if makespan is not None else
+                     f"| {name} | {status} | {wall:.2f} | - | - | - | - | {note[:90]} |")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--budget", type=float, default=30.0, help="seconds per portfolio or engine run")
+    parser.add_argument("--quick", action="store_true", help="skip section 3")
+    args = parser.parse_args(argv)
+    warnings.filterwarnings("ignore")
+    print(f"# Activity planners\n\nMachine: {machine()}\n")
+    print("Engines: " + ", ".join(f"{n} ({'available' if engine_available(n)[0] else 'unavailable'})"
+                                  for n in ENGINES) + "\n")
+    scenario = load_scenario(ROOT / "scenarios" / "paper_delivery.yaml")
+    lengths, energies = paper_tables()
+    all_engines = tuple(ENGINES)
+
+    # 1. the paper's cost table
+    optimum = optimal_single_vehicle_plan(scenario, lengths, energies=energies)
+    scheduled = optimal_single_vehicle_plan(scenario, lengths, energies=energies, epsilon=0.001)
+    portfolio = plan_activities(scenario, lengths, energies=energies,
+                                options=PortfolioOptions(time_budget_s=args.budget))
+    with tempfile.TemporaryDirectory() as tmp:
+        paths = build_mission_model(scenario, lengths, energies=energies).write_pddl(tmp)
+        started = time.monotonic()
+        pddl = solve_pddl(paths["domain"], paths["problem"], options=PortfolioOptions(time_budget_s=args.budget))
+        pddl_time = time.monotonic() - started
+    print("## 1. The paper's cost table (energy = cost, duration = mintime)\n")
+    print("| planner | makespan (s) | time (s) | gap to optimum | validated |")
+    print("| --- | ---: | ---: | ---: | --- |")
+    print(f"| COLIN (paper, 2014 hardware) | {COLIN['makespan_s']:.2f} | {COLIN['time_s']:.2f} | "
+          f"{gap(COLIN['makespan_s'], optimum.makespan)} | fails VAL at 3 decimals (SEED_NOTES) |")
+    print(f"| portfolio {'+'.join(PortfolioOptions().engines)} (best: {portfolio.engine}) | {portfolio.makespan:.3f} | "
+          f"{portfolio.solve_time_s:.2f} | {gap(portfolio.makespan, optimum.makespan)} | "
+          f"UP validator + replay: {portfolio.replay.ok if portfolio.replay else '-'} |")
+    print(f"| solve_pddl on the exported PDDL (best: {pddl.engine}) | {pddl.makespan:.3f} | {pddl_time:.2f} | "
+          f"{gap(pddl.makespan, optimum.makespan)} | UP validator: {pddl.ok} |")
+    print(f"| exact reference search (this project) | {optimum.makespan:.3f} | {optimum.solve_time_s:.3f} | 0 | "
+          f"replay: {optimum.replay.ok} |")
+    print(f"| exact reference, 0.001 s between actions | {scheduled.makespan:.3f} | {scheduled.solve_time_s:.3f} | "
+          f"{gap(scheduled.makespan, optimum.makespan)} | replay: {scheduled.replay.ok} |\n")
+    print("Portfolio engine reports:\n\n" + reports_table(portfolio.reports) + "\n")
+    print("Each engine alone:\n\n" + per_engine(scenario, lengths, energies, all_engines, args.budget,
+                                                optimum.makespan) + "\n")
+    print("The optimal schedule:\n\n" + markdown_table(scheduled.schedule) + "\n")
+
+    # 2. the paper scenario as modelled here
+    optimum2 = optimal_single_vehicle_plan(scenario, lengths)
+    print("## 2. The paper scenario, energy = 0.6 x linear length\n")
+    print(f"Exact optimum: {optimum2.makespan:.3f} s (search {optimum2.solve_time_s:.3f} s).\n")
+    print(per_engine(scenario, lengths, None, ("kairos", "tamer"), args.budget, optimum2.makespan) + "\n")
+
+    # 3. smaller and larger single-vehicle missions
+    if not args.quick:
+        print("## 3. Gap to the optimum on other single-vehicle missions (energy = 0.6 x length)\n")
+        print("| mission | optimum (s) | search (s) | engine | status | makespan (s) | gap | best plan at (s) |")
+        print("| --- | ---: | ---: | --- | --- | ---: | ---: | ---: |")
+        extra = (Package("packet-ce", "c", "e"), Package("packet-eb", "e", "b"))
+        variants = {
+            "2 packages (ae, bc)": dataclasses.replace(scenario, packages=scenario.packages[:2]),
+            "4 packages (+ce)": dataclasses.replace(scenario, packages=scenario.packages + extra[:1]),
+            "5 packages (+ce, eb)": dataclasses.replace(scenario, packages=scenario.packages + extra),
+            "3 packages, battery 60": dataclasses.replace(
+                scenario, vehicles=(dataclasses.replace(scenario.vehicles[0], energy_capacity=60.0),)),
+        }
+        for label, variant in variants.items():
+            best = optimal_single_vehicle_plan(variant, lengths)
+            for name in ("kairos", "tamer"):
+                plan = plan_activities(variant, lengths, options=PortfolioOptions(engines=(name,),
+                                                                                  time_budget_s=args.budget / 2))
+                r = plan.reports[0]
+                makespan = f"{r.makespan:.3f}" if r.makespan is not None else "-"
+                at = f"{r.best_plan_s:.2f}" if r.best_plan_s is not None else "-"
+                print(f"| {label} | {best.makespan:.3f} | {best.solve_time_s:.3f} | {name} | {r.status} | {makespan} "
+                      f"| {gap(r.makespan, best.makespan)} | {at} |")
+        print()
+    print(f"Model variants: kairos {MissionModelOptions()}, tamer {ENGINES['tamer'].model}.")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
