@@ -66,14 +66,23 @@ def machine() -> str:
     from importlib.metadata import PackageNotFoundError, version
 
     versions = []
-    for name in ("unified-planning", "up-kairos", "kairos-planner", "up-tamer", "up-aries", "up-lpg", "up-enhsp",
-                 "up-nextflap"):
+    for name in (
+        "unified-planning",
+        "up-kairos",
+        "kairos-planner",
+        "up-tamer",
+        "up-aries",
+        "up-lpg",
+        "up-enhsp",
+        "up-nextflap",
+    ):
         try:
             versions.append(f"{name} {version(name)}")
         except PackageNotFoundError:
             versions.append(f"{name} (not installed)")
-    return (f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()}; "
-            + ", ".join(versions))
+    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()}; " + ", ".join(
+        versions
+    )
 
 
 def gap(makespan, optimum) -> str:
@@ -86,18 +95,32 @@ def per_engine(scenario, lengths, energies, engines, budget, optimum):
     rows = []
     for name in engines:
         started = time.monotonic()
-        plan = plan_activities(scenario, lengths, energies=energies,
-                               options=PortfolioOptions(engines=(name,), time_budget_s=budget))
+        plan = plan_activities(
+            scenario, lengths, energies=energies, options=PortfolioOptions(engines=(name,), time_budget_s=budget)
+        )
         report = plan.reports[0]
-        rows.append((name, report.status, time.monotonic() - started, report.makespan, report.first_plan_s,
-                     report.best_plan_s, report.message))
-    lines = ["| engine | status | wall time (s) | makespan (s) | gap to optimum | first plan (s) | best plan (s) "
-             "| note |",
-             "| --- | --- | ---: | ---: | ---: | ---: | ---: | --- |"]
+        rows.append(
+            (
+                name,
+                report.status,
+                time.monotonic() - started,
+                report.makespan,
+                report.first_plan_s,
+                report.best_plan_s,
+                report.message,
+            )
+        )
+    lines = [
+        "| engine | status | wall time (s) | makespan (s) | gap to optimum | first plan (s) | best plan (s) | note |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: | --- |",
+    ]
     for name, status, wall, makespan, first, best, note in rows:
-        lines.append(f"| {name} | {status} | {wall:.2f} | {makespan:.3f} | {gap(makespan, optimum)} | "
-                     f"{first:.2f} | {best:.2f} | {note[:60]} |" if makespan is not None else
-                     f"| {name} | {status} | {wall:.2f} | - | - | - | - | {note[:90]} |")
+        lines.append(
+            f"| {name} | {status} | {wall:.2f} | {makespan:.3f} | {gap(makespan, optimum)} | "
+            f"{first:.2f} | {best:.2f} | {note[:60]} |"
+            if makespan is not None
+            else f"| {name} | {status} | {wall:.2f} | - | - | - | - | {note[:90]} |"
+        )
     return "\n".join(lines)
 
 
@@ -108,8 +131,11 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     warnings.filterwarnings("ignore")
     print(f"# Activity planners\n\nMachine: {machine()}\n")
-    print("Engines: " + ", ".join(f"{n} ({'available' if engine_available(n)[0] else 'unavailable'})"
-                                  for n in ENGINES) + "\n")
+    print(
+        "Engines: "
+        + ", ".join(f"{n} ({'available' if engine_available(n)[0] else 'unavailable'})" for n in ENGINES)
+        + "\n"
+    )
     scenario = load_scenario(ROOT / "scenarios" / "paper_delivery.yaml")
     lengths, energies = paper_tables()
     all_engines = tuple(ENGINES)
@@ -117,8 +143,15 @@ def main(argv=None) -> int:
     # 1. the paper's cost table
     optimum = optimal_single_vehicle_plan(scenario, lengths, energies=energies)
     scheduled = optimal_single_vehicle_plan(scenario, lengths, energies=energies, epsilon=0.001)
-    portfolio = plan_activities(scenario, lengths, energies=energies,
-                                options=PortfolioOptions(time_budget_s=args.budget))
+    portfolio = plan_activities(
+        scenario, lengths, energies=energies, options=PortfolioOptions(time_budget_s=args.budget)
+    )
+    up_only = plan_activities(
+        scenario,
+        lengths,
+        energies=energies,
+        options=PortfolioOptions(engines=("kairos", "tamer"), time_budget_s=args.budget),
+    )
     with tempfile.TemporaryDirectory() as tmp:
         paths = build_mission_model(scenario, lengths, energies=energies).write_pddl(tmp)
         started = time.monotonic()
@@ -127,20 +160,39 @@ def main(argv=None) -> int:
     print("## 1. The paper's cost table (energy = cost, duration = mintime)\n")
     print("| planner | makespan (s) | time (s) | gap to optimum | validated |")
     print("| --- | ---: | ---: | ---: | --- |")
-    print(f"| COLIN (paper, 2014 hardware) | {COLIN['makespan_s']:.2f} | {COLIN['time_s']:.2f} | "
-          f"{gap(COLIN['makespan_s'], optimum.makespan)} | fails VAL at 3 decimals (SEED_NOTES) |")
-    print(f"| portfolio {'+'.join(PortfolioOptions().engines)} (best: {portfolio.engine}) | {portfolio.makespan:.3f} | "
-          f"{portfolio.solve_time_s:.2f} | {gap(portfolio.makespan, optimum.makespan)} | "
-          f"UP validator + replay: {portfolio.replay.ok if portfolio.replay else '-'} |")
-    print(f"| solve_pddl on the exported PDDL (best: {pddl.engine}) | {pddl.makespan:.3f} | {pddl_time:.2f} | "
-          f"{gap(pddl.makespan, optimum.makespan)} | UP validator: {pddl.ok} |")
-    print(f"| exact reference search (this project) | {optimum.makespan:.3f} | {optimum.solve_time_s:.3f} | 0 | "
-          f"replay: {optimum.replay.ok} |")
-    print(f"| exact reference, 0.001 s between actions | {scheduled.makespan:.3f} | {scheduled.solve_time_s:.3f} | "
-          f"{gap(scheduled.makespan, optimum.makespan)} | replay: {scheduled.replay.ok} |\n")
-    print("Portfolio engine reports:\n\n" + reports_table(portfolio.reports) + "\n")
-    print("Each engine alone:\n\n" + per_engine(scenario, lengths, energies, all_engines, args.budget,
-                                                optimum.makespan) + "\n")
+    print(
+        f"| COLIN (paper, 2014 hardware) | {COLIN['makespan_s']:.2f} | {COLIN['time_s']:.2f} | "
+        f"{gap(COLIN['makespan_s'], optimum.makespan)} | fails VAL at 3 decimals (SEED_NOTES) |"
+    )
+    print(
+        f"| portfolio {'+'.join(PortfolioOptions().engines)} (best: {portfolio.engine}) | {portfolio.makespan:.3f} | "
+        f"{portfolio.solve_time_s:.2f} | {gap(portfolio.makespan, optimum.makespan)} | "
+        f"UP validator + replay: {portfolio.replay.ok if portfolio.replay else '-'} |"
+    )
+    print(
+        f"| portfolio of UP engines kairos+tamer (best: {up_only.engine}) | {up_only.makespan:.3f} | "
+        f"{up_only.solve_time_s:.2f} | {gap(up_only.makespan, optimum.makespan)} | "
+        f"UP validator + replay: {up_only.replay.ok if up_only.replay else '-'} |"
+    )
+    print(
+        f"| solve_pddl on the exported PDDL (best: {pddl.engine}) | {pddl.makespan:.3f} | {pddl_time:.2f} | "
+        f"{gap(pddl.makespan, optimum.makespan)} | UP validator: {pddl.ok} |"
+    )
+    print(
+        f"| exact reference search (this project) | {optimum.makespan:.3f} | {optimum.solve_time_s:.3f} | 0 | "
+        f"replay: {optimum.replay.ok} |"
+    )
+    print(
+        f"| exact reference, 0.001 s between actions | {scheduled.makespan:.3f} | {scheduled.solve_time_s:.3f} | "
+        f"{gap(scheduled.makespan, optimum.makespan)} | replay: {scheduled.replay.ok} |\n"
+    )
+    print("Portfolio engine reports (default):\n\n" + reports_table(portfolio.reports) + "\n")
+    print("Portfolio engine reports (UP engines):\n\n" + reports_table(up_only.reports) + "\n")
+    print(
+        "Each engine alone:\n\n"
+        + per_engine(scenario, lengths, energies, all_engines, args.budget, optimum.makespan)
+        + "\n"
+    )
     print("The optimal schedule:\n\n" + markdown_table(scheduled.schedule) + "\n")
 
     # 2. the paper scenario as modelled here
@@ -160,18 +212,22 @@ def main(argv=None) -> int:
             "4 packages (+ce)": dataclasses.replace(scenario, packages=scenario.packages + extra[:1]),
             "5 packages (+ce, eb)": dataclasses.replace(scenario, packages=scenario.packages + extra),
             "3 packages, battery 60": dataclasses.replace(
-                scenario, vehicles=(dataclasses.replace(scenario.vehicles[0], energy_capacity=60.0),)),
+                scenario, vehicles=(dataclasses.replace(scenario.vehicles[0], energy_capacity=60.0),)
+            ),
         }
         for label, variant in variants.items():
             best = optimal_single_vehicle_plan(variant, lengths)
             for name in ("kairos", "tamer"):
-                plan = plan_activities(variant, lengths, options=PortfolioOptions(engines=(name,),
-                                                                                  time_budget_s=args.budget / 2))
+                plan = plan_activities(
+                    variant, lengths, options=PortfolioOptions(engines=(name,), time_budget_s=args.budget / 2)
+                )
                 r = plan.reports[0]
                 makespan = f"{r.makespan:.3f}" if r.makespan is not None else "-"
                 at = f"{r.best_plan_s:.2f}" if r.best_plan_s is not None else "-"
-                print(f"| {label} | {best.makespan:.3f} | {best.solve_time_s:.3f} | {name} | {r.status} | {makespan} "
-                      f"| {gap(r.makespan, best.makespan)} | {at} |")
+                print(
+                    f"| {label} | {best.makespan:.3f} | {best.solve_time_s:.3f} | {name} | {r.status} | {makespan} "
+                    f"| {gap(r.makespan, best.makespan)} | {at} |"
+                )
         print()
     print(f"Model variants: kairos {MissionModelOptions()}, tamer {ENGINES['tamer'].model}.")
     return 0

@@ -206,3 +206,11 @@ def test_solve_pddl_also_solves_a_classical_problem(tmp_path):
     assert plan.status == "solved", plan.reports
     assert [a.parameters for a in plan.schedule] == [("p0", "p1"), ("p1", "p2"), ("p2", "p3")]
     assert plan.makespan == 3
+
+
+def test_the_default_portfolio_returns_the_proved_optimum_for_one_vehicle(paper):
+    plan = plan_activities(paper, PAPER_LENGTHS, options=PortfolioOptions(time_budget_s=BUDGET))
+    assert plan.status == "solved" and plan.engine == "reference" and plan.replay.ok
+    assert plan.reports[0].status == "optimal"
+    assert plan.makespan == pytest.approx(optimal_single_vehicle_plan(paper, PAPER_LENGTHS).makespan, abs=0.05)
+    assert {r.status for r in plan.reports[1:]} == {"not-run"}

@@ -19,6 +19,7 @@ parsed back by up-lpg 0.1.3; ENHSP has no durative actions; up-nextflap ships a 
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import math
 import multiprocessing
@@ -57,6 +58,8 @@ class EngineSpec:
 
 
 ENGINES: dict[str, EngineSpec] = {
+    # this project's exact single-vehicle search (drake_mapp.activity.reference), run in-process first
+    "reference": EngineSpec("reference", "", "drake_mapp.activity.reference", MissionModelOptions()),
     "kairos": EngineSpec("kairos", "kairos", "up_kairos", MissionModelOptions(), anytime=True),
     "tamer": EngineSpec(
         "tamer", "tamer", "up_tamer", MissionModelOptions(recharge="fixed", stations="fluent", metric=False)
@@ -68,7 +71,10 @@ ENGINES: dict[str, EngineSpec] = {
 }
 """Known engines. Names may also be given with the package prefix (``up-kairos``)."""
 
-DEFAULT_ENGINES = ("kairos", "tamer")
+DEFAULT_ENGINES = ("reference", "kairos", "tamer")
+"""Measured (benchmarks/bench_planners.py): on one vehicle the exact search proves the optimum in ~0.03 s
+(Kairos is within ~1 % after ~6 s); with several vehicles it steps aside and Kairos (anytime) and Tamer
+(fixed recharges, fast first plan) share the two cores."""
 VALIDATORS = ("up_time_triggered_validator", "kairos-val")
 
 
@@ -424,16 +430,19 @@ def plan_activities(
     """Plan a scenario's mission with the portfolio.
 
     Each engine gets the model variant it can read (``ENGINES[name].model``); every returned plan has
-    passed UP's validator and the independent replay.
+    passed UP's validator and the independent replay. The 'reference' engine (exact, one vehicle only)
+    runs first, in this process; when it proves the optimum and ``stop_when_optimal`` is set, the UP
+    engines are not started.
 
     Raises:
         InfeasibleMission: the data shows the mission cannot be done (before any engine runs).
     """
     options = options or PortfolioOptions()
     started = time.monotonic()
+    names = [engine_spec(name).name for name in options.engines]
     models: dict[str, MissionModel] = {}
-    for index, name in enumerate(options.engines):
-        models[engine_spec(name).name] = build_mission_model(
+    for index, name in enumerate(names):
+        models[name] = build_mission_model(
             scenario, lengths, energies=energies, options=engine_spec(name).model, diagnose=index == 0
         )
 
@@ -441,13 +450,65 @@ def plan_activities(
         result = replay(scenario, models[name].schedule_from_plan(plan), lengths, energies=energies)
         return result.ok, "; ".join(result.violations[:3])
 
-    candidates, reports = run_portfolio({n: m.problem for n, m in models.items()}, options=options, check=check)
+    candidates, reports = [], {}
+    if "reference" in models:
+        candidate, reports["reference"] = _run_reference(
+            scenario, lengths, energies, models["reference"], options, check
+        )
+        candidates += [candidate] if candidate else []
+    engines = [n for n in names if n != "reference"]
+    if candidates and options.stop_when_optimal:
+        reports.update({n: EngineReport(n, "not-run", 0.0, message="reference proved the optimum") for n in engines})
+    elif engines:
+        left = max(0.1, options.time_budget_s - (time.monotonic() - started))
+        found, ran = run_portfolio(
+            {n: models[n].problem for n in engines},
+            options=dataclasses.replace(options, time_budget_s=left),
+            check=check,
+        )
+        candidates += found
+        reports.update({r.engine: r for r in ran})
     return _activity_plan(
         candidates,
-        reports,
+        [reports[n] for n in names],
         lambda c: models[c.engine].schedule_from_plan(c.plan),
         started,
         lambda s: replay(scenario, s, lengths, energies=energies),
+    )
+
+
+def _run_reference(scenario, lengths, energies, model, options, check):
+    """The exact search as a portfolio member: (candidate or None, report)."""
+    from drake_mapp.activity.reference import optimal_single_vehicle_plan
+
+    started = time.monotonic()
+    if len(scenario.vehicles) != 1:
+        return None, EngineReport("reference", "unsupported", 0.0, message="exact search plans one vehicle only")
+    try:
+        result = optimal_single_vehicle_plan(
+            scenario, lengths, energies=energies, epsilon=0.001, time_limit_s=options.time_budget_s
+        )
+    except DrakeMappError as error:
+        return None, EngineReport("reference", "timeout", time.monotonic() - started, message=str(error))
+    spent = time.monotonic() - started
+    if result.status != "optimal":
+        return None, EngineReport("reference", "unsolvable", spent, message="exhaustive search found no plan")
+    plan = model.plan_from_schedule(result.schedule)
+    ok, why = validate_plan(model.problem, plan)
+    if ok:
+        ok, why = check("reference", plan)
+    if not ok:
+        return None, EngineReport("reference", "invalid", spent, plans_found=1, message=f"plan rejected: {why}")
+    return _Candidate("reference", result.makespan, plan, spent), EngineReport(
+        "reference",
+        "optimal",
+        round(spent, 3),
+        result.makespan,
+        1,
+        1,
+        spent,
+        spent,
+        "optimal up to the 0.001 s separation between actions",
     )
 
 
@@ -463,8 +524,10 @@ def solve_pddl(domain: str | Path, problem: str | Path, *, options: PortfolioOpt
     options = options or PortfolioOptions()
     started = time.monotonic()
     parsed = PDDLReader().parse_problem(str(domain), str(problem))
-    names = [engine_spec(n).name for n in options.engines]
+    names = [engine_spec(n).name for n in options.engines if engine_spec(n).name != "reference"]
     candidates, reports = run_portfolio({n: parsed for n in names}, options=options)
+    if "reference" in [engine_spec(n).name for n in options.engines]:
+        reports.insert(0, EngineReport("reference", "unsupported", 0.0, message="needs a scenario, not PDDL"))
 
     def schedule_of(candidate):
         return tuple(

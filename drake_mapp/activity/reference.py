@@ -57,6 +57,7 @@ def optimal_single_vehicle_plan(
     energies: Lengths | None = None,
     epsilon: float = 0.0,
     max_labels: int = 2_000_000,
+    time_limit_s: float | None = None,
 ) -> ActivityPlan:
     """The minimum-makespan plan of a one-vehicle mission (status 'optimal'), or status 'infeasible'.
 
@@ -65,7 +66,8 @@ def optimal_single_vehicle_plan(
     ``makespan`` is the true optimum and with ``epsilon > 0`` it is that plan's makespan as scheduled.
 
     Raises:
-        DrakeMappError: the scenario has more than one vehicle, or the search exceeds ``max_labels``.
+        DrakeMappError: the scenario has more than one vehicle, or the search exceeds ``max_labels``
+            or ``time_limit_s``.
     """
     if len(scenario.vehicles) != 1:
         raise DrakeMappError("the exact reference search plans exactly one vehicle")
@@ -83,9 +85,7 @@ def optimal_single_vehicle_plan(
         if label.place in stations and 1 not in label.packages:
             headroom = vehicle.energy_capacity - label.energy
             if headroom > label.headroom:
-                return _Label(
-                    label.time, label.energy, headroom, label.place, label.packages, label.move, label.parent
-                )
+                return _Label(label.time, label.energy, headroom, label.place, label.packages, label.move, label.parent)
         return label
 
     start = settle(_Label(0.0, vehicle.initial_energy, 0.0, vehicle.start, (0,) * len(packages), None, None))
@@ -148,10 +148,10 @@ def optimal_single_vehicle_plan(
             successor = settle(successor)
             if not _dominated(successor, fronts.get((successor.place, successor.packages), [])):
                 created += 1
+                if time_limit_s is not None and created % 1024 == 0 and time.monotonic() - started > time_limit_s:
+                    raise DrakeMappError(f"the exact search exceeded its {time_limit_s:g} s time limit")
                 if created > max_labels:
-                    raise DrakeMappError(
-                        f"the exact search exceeded {max_labels} labels; the mission is too big"
-                    )
+                    raise DrakeMappError(f"the exact search exceeded {max_labels} labels; the mission is too big")
                 heapq.heappush(heap, (successor.time, next(counter), successor))
     elapsed = time.monotonic() - started
     if best is None:
@@ -216,7 +216,5 @@ def _schedule(
             duration = scenario.actions.pickup if move[0] == "pickup" else scenario.actions.deliver
             add(move[0], (vehicle.name, move[1], move[2]), duration)
         if charge.get(index, 0.0) > 0:
-            add(
-                "recharge", (vehicle.name, schedule[-1].parameters[-1]), charge[index] / vehicle.recharge_rate
-            )
+            add("recharge", (vehicle.name, schedule[-1].parameters[-1]), charge[index] / vehicle.recharge_rate)
     return tuple(schedule)
