@@ -61,18 +61,12 @@ def shortest_free_path(scenario, start, goal) -> float:
     polygons = []
     for obstacle in scenario.obstacles:
         centre = obstacle.vertices.mean(axis=0)
-        grown = (
-            centre + (obstacle.vertices - centre) * (1 + 1e-7) + np.sign(obstacle.vertices - centre) * 1e-9
-        )
+        grown = centre + (obstacle.vertices - centre) * (1 + 1e-7) + np.sign(obstacle.vertices - centre) * 1e-9
         polygons.append((grown, _halfspaces(obstacle.vertices)))
     nodes = [np.asarray(start, float), np.asarray(goal, float)]
     for grown, _ in polygons:
         inside = np.all(grown >= scenario.bounds_min) and np.all(grown <= scenario.bounds_max)
-        nodes += [
-            v
-            for v in grown
-            if inside or (np.all(v >= scenario.bounds_min) and np.all(v <= scenario.bounds_max))
-        ]
+        nodes += [v for v in grown if inside or (np.all(v >= scenario.bounds_min) and np.all(v <= scenario.bounds_max))]
     count = len(nodes)
     best = [math.inf] * count
     best[0] = 0.0
@@ -113,9 +107,7 @@ def _polygon_box_distance(polygon: np.ndarray, box) -> float:
         t = np.clip(np.dot(p - a, b - a) / np.dot(b - a, b - a), 0, 1)
         return float(np.linalg.norm(p - a - t * (b - a)))
 
-    distances = [
-        point_segment(p, a, b) for p in polygon for a, b in zip(corners, np.roll(corners, -1, 0), strict=True)
-    ]
+    distances = [point_segment(p, a, b) for p in polygon for a, b in zip(corners, np.roll(corners, -1, 0), strict=True)]
     distances += [
         point_segment(p, a, b) for p in corners for a, b in zip(polygon, np.roll(polygon, -1, 0), strict=True)
     ]
@@ -164,10 +156,7 @@ def test_solvable_world_geometry_is_clean_and_bounds_hold(seed):
                 assert exact <= world.length_bound[(a, b)] + 1e-9, (a, b)
                 assert (
                     exact
-                    >= _box_distance(
-                        _box(scenario.region_of_interest(a)), _box(scenario.region_of_interest(b))
-                    )
-                    - 1e-9
+                    >= _box_distance(_box(scenario.region_of_interest(a)), _box(scenario.region_of_interest(b))) - 1e-9
                 )
     # The battery suits the reference plan (for any order of packages): fly to the nearest station, recharge,
     # then for each package: any station -> origin -> destination -> nearest station, recharge; then home.
@@ -176,9 +165,7 @@ def test_solvable_world_geometry_is_clean_and_bounds_hold(seed):
     for vehicle in scenario.vehicles:
         reach = vehicle.energy_capacity / vehicle.energy_per_length
         assert 0 < vehicle.initial_energy <= vehicle.energy_capacity
-        assert (
-            min(bound[("depot", s)] for s in stations) <= vehicle.initial_energy / vehicle.energy_per_length
-        )
+        assert min(bound[("depot", s)] for s in stations) <= vehicle.initial_energy / vehicle.energy_per_length
         for package in scenario.packages:
             o, d = package.origin, package.destination
             leg = max(bound[(s, o)] for s in stations) + bound[(o, d)] + min(bound[(d, s)] for s in stations)
@@ -213,9 +200,7 @@ def test_stranded_at_start_reason_holds(seed):
         assert start.kind != "recharge"
         for roi in scenario.regions_of_interest:
             if roi.name != start.name:
-                assert (
-                    vehicle.energy_per_length * _box_distance(_box(start), _box(roi)) > vehicle.initial_energy
-                )
+                assert vehicle.energy_per_length * _box_distance(_box(start), _box(roi)) > vehicle.initial_energy
     assert scenario.packages
 
 
@@ -268,17 +253,13 @@ def test_degenerate_worlds_are_valid_and_truly_solvable(name):
     data = scenario_to_dict(scenario)
     assert scenario_to_dict(scenario_from_dict(data)) == data
     depot, customer = scenario.region_of_interest("depot"), scenario.region_of_interest("c1")
-    free_customer_point = (
-        customer.vertices.max(axis=0) - 1e-3
-    )  # top-right corner area is free in every builder
+    free_customer_point = customer.vertices.max(axis=0) - 1e-3  # top-right corner area is free in every builder
     assert shortest_free_path(scenario, depot.center, free_customer_point) < math.inf
 
 
 def test_degenerate_worlds_have_the_advertised_geometry():
     touching = degenerate_world("roi_touching_obstacle").scenario
-    assert (
-        _polygon_box_distance(touching.obstacles[0].vertices, _box(touching.region_of_interest("c1"))) == 0.0
-    )
+    assert _polygon_box_distance(touching.obstacles[0].vertices, _box(touching.region_of_interest("c1"))) == 0.0
     passage = degenerate_world("narrow_passage").scenario
     low, high = (o.vertices for o in passage.obstacles)
     assert math.isclose(high[:, 1].min() - low[:, 1].max(), 0.3)
@@ -291,3 +272,67 @@ def test_degenerate_worlds_have_the_advertised_geometry():
     assert math.isclose(walls[1][:, 1].min() - walls[0][:, 1].max(), 1e-4, rel_tol=1e-6)
     with pytest.raises(KeyError, match="known"):
         degenerate_world("nope")
+
+
+# ---- the bundled examples --------------------------------------------------------------------------------
+
+
+def test_every_example_loads_and_is_findable():
+    from drake_mapp.examples import EXAMPLES, example_names, example_path, get_example, load_example
+
+    assert {"paper_delivery", "two_rooms", "two_quadcopters", "unreachable_customer"} <= set(EXAMPLES)
+    for name in example_names():
+        assert example_path(name).is_file()
+        scenario = load_example(name)
+        assert scenario.name == name
+        example = get_example(name)
+        assert example.solvable == (example.reason is None)
+    assert example_names(solvable=False) == ("unreachable_customer",)
+    assert "two_rooms" in example_names(quick=True)
+    with pytest.raises(KeyError, match="known"):
+        get_example("atlantis")
+
+
+def _corner_points(roi):
+    lo, hi = roi.vertices.min(axis=0), roi.vertices.max(axis=0)
+    return [np.array([x, y]) for x in (lo[0], hi[0]) for y in (lo[1], hi[1])]
+
+
+def test_two_rooms_makespan_bound_holds_for_the_true_shortest_paths():
+    from drake_mapp.examples import get_example
+
+    example = get_example("two_rooms")
+    scenario = example.load()
+    depot, customer = scenario.region_of_interest("depot"), scenario.region_of_interest("a")
+    longest = max(shortest_free_path(scenario, p, q) for p in _corner_points(depot) for q in _corner_points(customer))
+    assert longest < math.inf
+    assert 4 + 2 * longest <= example.makespan_bound
+
+
+def test_two_quadcopters_aisle_is_free_between_all_regions():
+    from drake_mapp.examples import load_example
+
+    scenario = load_example("two_quadcopters")
+    halfspaces = [_halfspaces(o.vertices) for o in scenario.obstacles]
+    for a in scenario.regions_of_interest:
+        for b in scenario.regions_of_interest:
+            for p in _corner_points(a):
+                for q in _corner_points(b):
+                    assert not any(_crosses_interior(p, q, h) for h in halfspaces), (a.name, b.name)
+
+
+def test_unreachable_customer_is_unreachable():
+    from drake_mapp.examples import get_example
+
+    example = get_example("unreachable_customer")
+    scenario = example.load()
+    assert not example.solvable and "c2" in example.reason
+    assert any(p.destination == "c2" for p in scenario.packages)
+    sealed = scenario.region_of_interest("c2").center
+    assert shortest_free_path(scenario, scenario.region_of_interest("depot").center, sealed) == math.inf
+    assert (
+        shortest_free_path(
+            scenario, scenario.region_of_interest("depot").center, scenario.region_of_interest("c1").center
+        )
+        < math.inf
+    )
