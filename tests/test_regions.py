@@ -244,3 +244,40 @@ def test_several_seed_candidates_still_safe_and_not_more_regions():
     assert_cover_is_safe(scenario, several)
     assert several.coverage >= 0.95
     assert len(several.regions) <= len(one.regions) + 1
+
+
+def corridor_map(door_width: float) -> Scenario:
+    """Two rooms joined by one passage ``door_width`` wide through a wall 1 thick (0 closes it)."""
+    half = door_width / 2
+    walls = ([{"name": "wall_low", "box": {"min": [5.5, 0], "max": [6.5, 3 - half]}},
+              {"name": "wall_high", "box": {"min": [5.5, 3 + half], "max": [6.5, 6]}}] if door_width > 0
+             else [{"name": "wall", "box": {"min": [5.5, 0], "max": [6.5, 6]}}])
+    return scenario_from_dict({
+        "dimension": 2,
+        "bounds": {"min": [0, 0], "max": [12, 6]},
+        "obstacles": walls,
+        "regions_of_interest": {"depot": {"kind": "depot", "box": {"min": [1, 2.5], "max": [2, 3.5]}},
+                                "shop": {"kind": "customer", "box": {"min": [10, 2.5], "max": [11, 3.5]}}},
+        "vehicles": [{"name": "quad0", "start": "depot", "finish": "depot", "speed": 1.0,
+                      "energy_capacity": 100, "initial_energy": 50, "energy_per_length": 1.0,
+                      "recharge_rate": 5}],
+        "packages": [],
+    })
+
+
+def test_a_narrow_passage_gets_a_connecting_region():
+    # The two rooms' regions alone cover 97 % of the free area: only the connection step adds the passage.
+    scenario = corridor_map(0.3)
+    cover = build_region_cover(scenario)
+    assert cover.status == "covered"
+    assert "connect" in cover.seed_kinds
+    assert_cover_is_safe(scenario, cover)
+    connector = cover.regions[cover.seed_kinds.index("connect")]
+    assert connector.IntersectsWith(cover.regions[0]) and connector.IntersectsWith(cover.regions[1])
+
+
+def test_a_sealed_room_is_reported_disconnected():
+    scenario = corridor_map(0.0)
+    cover = build_region_cover(scenario, options=RegionCoverOptions.from_scenario(scenario, max_regions=6))
+    assert cover.status == "disconnected" and len(cover.regions) <= 6
+    assert_cover_is_safe(scenario, cover)

@@ -11,7 +11,9 @@ Seeding follows the paper, with its gaps closed:
    obstacle, so its centre is not good enough in general);
 2. one region per extra seed of the scenario (``free_space.seeds``);
 3. then, until the measured coverage reaches ``coverage_target`` or ``max_regions`` regions exist, a region
-   grown from the uncovered free sample farthest from the obstacles and the regions so far.
+   grown from the uncovered free sample farthest from the obstacles and the regions so far;
+4. then, while two regions of interest lie in parts of the cover that do not overlap (and ``max_regions``
+   allows), a region grown from the uncovered free sample nearest to both parts (a narrow passage).
 
 Coverage is measured on a jittered grid (one uniform random point per cell, seeded by ``random_seed``)
 over the map bounds: the fraction of the obstacle-free samples that lie in at least one region. Everything
@@ -191,14 +193,9 @@ def _iris_options(options: RegionCoverOptions) -> IrisOptions:
     return iris_options
 
 
-def _grow(obstacles, seed, domain, iris_options, margin: float, what: str) -> HPolyhedron:
-    try:
-        region = Iris(obstacles, seed, domain, iris_options).ReduceInequalities()
-    except RuntimeError as error:
-        raise GeometryError(f"IRIS failed to grow a region from {what} at {seed.tolist()}: {error}") from None
+def _pulled_in(region: HPolyhedron, seed: np.ndarray, margin: float) -> HPolyhedron:
     A, b = region.A(), region.b()
-    pulled_in = np.maximum(b - margin * np.linalg.norm(A, axis=1), A @ seed)
-    return HPolyhedron(A, pulled_in)
+    return HPolyhedron(A, np.maximum(b - margin * np.linalg.norm(A, axis=1), A @ seed))
 
 
 def _separated(points: np.ndarray, ranked: np.ndarray, options: RegionCoverOptions) -> list[int]:
@@ -224,93 +221,180 @@ def _check_options(options: RegionCoverOptions, dimension: int) -> None:
             raise GeometryError(f"extra seed {list(seed)} must have {dimension} coordinates")
 
 
+class _CoverBuilder:
+    """The state of one cover under construction: samples, regions, and which regions overlap."""
+
+    def __init__(self, scenario: Scenario, options: RegionCoverOptions):
+        self.scenario, self.options = scenario, options
+        self.obstacles = obstacle_polyhedra(scenario)
+        # IRIS gets the obstacles as HPolyhedron (fastest) and retries with VPolytope when Clarabel fails
+        # on one of its sub-problems (seen on random maps).
+        self.vertex_obstacles = [VPolytope(obstacle.vertices.T) for obstacle in scenario.obstacles]
+        self.domain = bounds_polyhedron(scenario)
+        self.iris_options = _iris_options(options)
+        # Coverage samples: one uniform point per grid cell (stratified), the obstacle-free ones kept.
+        rng = np.random.default_rng(options.random_seed)
+        centres, cell = _grid(scenario.bounds_min, scenario.bounds_max, options.coverage_samples)
+        samples = centres + (rng.random(centres.shape) - 0.5) * cell
+        in_obstacle = np.zeros(len(samples), dtype=bool)
+        for obstacle in self.obstacles:
+            in_obstacle |= points_in(obstacle, samples, tolerance=0.0)
+        self.free = samples[~in_obstacle]
+        self.free_area = float(np.prod(scenario.bounds_max - scenario.bounds_min)) * len(self.free) / len(samples)
+        self.covered = np.zeros(len(self.free), dtype=bool)
+        self.rejected = np.zeros(len(self.free), dtype=bool)
+        self.regions: list[HPolyhedron] = []
+        self.seeds: list[np.ndarray] = []
+        self.kinds: list[str] = []
+        self.neighbours: list[set[int]] = []
+        self.roi_points: dict[str, np.ndarray] = {}
+        self.roi_anchor: dict[str, int] = {}
+
+    @property
+    def coverage(self) -> float:
+        return float(self.covered.mean()) if len(self.free) else 1.0
+
+    def grow(self, seed: np.ndarray, what: str) -> HPolyhedron:
+        error = None
+        for obstacles in (self.obstacles, self.vertex_obstacles):
+            try:
+                region = Iris(obstacles, seed, self.domain, self.iris_options).ReduceInequalities()
+                return _pulled_in(region, seed, self.options.safety_margin)
+            except RuntimeError as failure:
+                error = failure
+        raise GeometryError(f"IRIS failed to grow a region from {what} at {seed.tolist()}: {error}")
+
+    def add(self, region: HPolyhedron, seed: np.ndarray, kind: str) -> None:
+        index = len(self.regions)
+        touching = {i for i, other in enumerate(self.regions) if region.IntersectsWith(other)}
+        for i in touching:
+            self.neighbours[i].add(index)
+        self.neighbours.append(touching)
+        self.regions.append(region)
+        self.seeds.append(np.asarray(seed, dtype=float))
+        self.kinds.append(kind)
+        self.covered |= points_in(region, self.free)
+
+    def seed_rois(self) -> None:
+        for roi in self.scenario.regions_of_interest:
+            point = free_point_in_roi(roi, self.obstacles, samples=self.options.roi_samples)
+            self.roi_points[roi.name] = point
+            self.roi_anchor[roi.name] = len(self.regions)
+            self.add(self.grow(point, f"region of interest {roi.name!r}"), point, f"roi:{roi.name}")
+
+    def seed_extra(self) -> None:
+        scenario = self.scenario
+        for seed in self.options.extra_seeds:
+            seed = np.asarray(seed, dtype=float)
+            if np.any(seed < scenario.bounds_min) or np.any(seed > scenario.bounds_max):
+                raise GeometryError(f"extra seed {seed.tolist()} lies outside the map bounds")
+            hit = [scenario.obstacles[i].name for i, o in enumerate(self.obstacles) if o.PointInSet(seed, 0.0)]
+            if hit:
+                raise GeometryError(f"extra seed {seed.tolist()} lies inside obstacle {hit[0]!r}; "
+                                    "seeds must be free")
+            self.add(self.grow(seed, "an extra seed"), seed, "extra")
+
+    def best_of(self, ranked: np.ndarray, kind: str) -> bool:
+        """Grow from the best of the ranked open samples; False if every candidate failed."""
+        best_gain, best_region, best_index = -1, None, -1
+        for index in _separated(self.free, ranked, self.options):
+            try:
+                region = self.grow(self.free[index], f"an automatic seed ({kind})")
+            except GeometryError:
+                self.rejected[index] = True  # e.g. a sample on an obstacle's boundary; try the next one
+                continue
+            gain = (int(np.count_nonzero(points_in(region, self.free) & ~self.covered))
+                    if self.options.seed_candidates > 1 else 0)
+            if gain > best_gain:
+                best_gain, best_region, best_index = gain, region, index
+        if best_region is None:
+            return False
+        self.add(best_region, self.free[best_index], kind)
+        return True
+
+    def seed_for_coverage(self) -> None:
+        """Seed at the open sample farthest from obstacles and regions until the target coverage."""
+        while len(self.regions) < self.options.max_regions and self.coverage < self.options.coverage_target:
+            open_ = np.flatnonzero(~self.covered & ~self.rejected)
+            if len(open_) == 0:
+                return
+            clearance = _signed_distance_bound(self.obstacles + self.regions, self.free[open_])
+            self.best_of(open_[np.argsort(-clearance, kind="stable")], "auto")
+
+    def components(self) -> np.ndarray:
+        labels = np.full(len(self.regions), -1)
+        for start in range(len(self.regions)):
+            if labels[start] >= 0:
+                continue
+            labels[start], stack = start, [start]
+            while stack:
+                for j in self.neighbours[stack.pop()]:
+                    if labels[j] < 0:
+                        labels[j] = start
+                        stack.append(j)
+        return labels
+
+    def connected(self) -> bool:
+        labels = self.components()
+        return len({labels[anchor] for anchor in self.roi_anchor.values()}) <= 1
+
+    def seed_for_connection(self) -> None:
+        """While two regions of interest are apart, seed at the open sample nearest to both their parts."""
+        while len(self.regions) < self.options.max_regions and not self.connected():
+            labels = self.components()
+            anchors = list(self.roi_anchor.values())
+            home = labels[anchors[0]]
+            away = next(labels[a] for a in anchors if labels[a] != home)
+            open_ = np.flatnonzero(~self.covered & ~self.rejected)
+            if len(open_) == 0:
+                return
+            points = self.free[open_]
+            gap = sum(np.maximum(0.0, _signed_distance_bound(
+                [r for r, label in zip(self.regions, labels, strict=True) if label == part], points))
+                for part in (home, away))
+            clearance = _signed_distance_bound(self.obstacles, points) if self.obstacles else -gap
+            # the narrowest gap first; among near-ties the sample with most room around it
+            near = gap <= gap.min() + 1e-3 * max(1.0, float(gap.min()))
+            ranked = open_[near][np.argsort(-clearance[near], kind="stable")]
+            if not self.best_of(ranked, "connect"):
+                continue
+
+    def result(self, began: float) -> RegionCover:
+        coverage = self.coverage
+        status = ("disconnected" if not self.connected()
+                  else "covered" if coverage >= self.options.coverage_target else "max_regions")
+        return RegionCover(
+            regions=tuple(self.regions),
+            seeds=np.array(self.seeds).reshape(len(self.seeds), self.scenario.dimension),
+            roi_points=self.roi_points,
+            coverage=coverage,
+            free_area=self.free_area,
+            build_time_s=time.perf_counter() - began,
+            status=status,
+            seed_kinds=tuple(self.kinds),
+        )
+
+
 def build_region_cover(scenario: Scenario, *, options: RegionCoverOptions | None = None) -> RegionCover:
     """Cover the free space of ``scenario`` with IRIS regions (see the module docstring).
 
+    ``max_regions`` bounds the automatic seeds only: every region of interest and extra seed gets its
+    region. The status says how it ended: 'covered', 'max_regions' (stopped short of the target) or
+    'disconnected' (some regions of interest could not be joined; the region graph will refuse it).
+
     Raises:
         GeometryError: a region of interest has no free point, an extra seed lies in an obstacle or
-            outside the bounds, or IRIS fails.
+            outside the bounds, or IRIS fails on a region of interest or extra seed.
     """
-    start = time.perf_counter()
+    began = time.perf_counter()
     options = options or RegionCoverOptions.from_scenario(scenario)
-    dimension = scenario.dimension
-    _check_options(options, dimension)
-    obstacles = obstacle_polyhedra(scenario)
-    domain = bounds_polyhedron(scenario)
-    iris_options = _iris_options(options)
-
-    # Coverage samples: one uniform point per grid cell (stratified), the obstacle-free ones kept.
-    rng = np.random.default_rng(options.random_seed)
-    centres, cell = _grid(scenario.bounds_min, scenario.bounds_max, options.coverage_samples)
-    samples = centres + (rng.random(centres.shape) - 0.5) * cell
-    in_obstacle = np.zeros(len(samples), dtype=bool)
-    for obstacle in obstacles:
-        in_obstacle |= points_in(obstacle, samples, tolerance=0.0)
-    free = samples[~in_obstacle]
-    box_volume = float(np.prod(scenario.bounds_max - scenario.bounds_min))
-    free_area = box_volume * len(free) / len(samples)
-    covered = np.zeros(len(free), dtype=bool)
-
-    regions: list[HPolyhedron] = []
-    seeds: list[np.ndarray] = []
-    kinds: list[str] = []
-
-    def add(region: HPolyhedron, seed: np.ndarray, kind: str) -> None:
-        regions.append(region)
-        seeds.append(np.asarray(seed, dtype=float))
-        kinds.append(kind)
-        covered[:] |= points_in(region, free)
-
-    def grow(seed: np.ndarray, what: str) -> HPolyhedron:
-        return _grow(obstacles, seed, domain, iris_options, options.safety_margin, what)
-
-    roi_points: dict[str, np.ndarray] = {}
-    for roi in scenario.regions_of_interest:
-        point = free_point_in_roi(roi, obstacles, samples=options.roi_samples)
-        roi_points[roi.name] = point
-        add(grow(point, f"region of interest {roi.name!r}"), point, f"roi:{roi.name}")
-
-    for seed in options.extra_seeds:
-        seed = np.asarray(seed, dtype=float)
-        if np.any(seed < scenario.bounds_min) or np.any(seed > scenario.bounds_max):
-            raise GeometryError(f"extra seed {seed.tolist()} lies outside the map bounds")
-        hit = [scenario.obstacles[i].name for i, o in enumerate(obstacles) if o.PointInSet(seed, 0.0)]
-        if hit:
-            raise GeometryError(f"extra seed {seed.tolist()} lies inside obstacle {hit[0]!r}; "
-                                "seeds must be free")
-        add(grow(seed, "an extra seed"), seed, "extra")
-
-    rejected = np.zeros(len(free), dtype=bool)
-    while len(regions) < options.max_regions and covered.mean() < options.coverage_target:
-        open_ = np.flatnonzero(~covered & ~rejected)
-        if len(open_) == 0:
-            break
-        clearance = _signed_distance_bound(obstacles + regions, free[open_])
-        best_gain, best_region, best_index = -1, None, -1
-        for index in _separated(free, open_[np.argsort(-clearance, kind="stable")], options):
-            try:
-                region = grow(free[index], "an automatic seed")
-            except GeometryError:
-                rejected[index] = True  # a sample on an obstacle's boundary; try the next one
-                continue
-            gain = (int(np.count_nonzero(points_in(region, free) & ~covered))
-                    if options.seed_candidates > 1 else 0)
-            if gain > best_gain:
-                best_gain, best_region, best_index = gain, region, index
-        if best_region is not None:
-            add(best_region, free[best_index], "auto")
-
-    coverage = float(covered.mean()) if len(free) else 1.0
-    return RegionCover(
-        regions=tuple(regions),
-        seeds=np.array(seeds).reshape(len(seeds), dimension),
-        roi_points=roi_points,
-        coverage=coverage,
-        free_area=free_area,
-        build_time_s=time.perf_counter() - start,
-        status="covered" if coverage >= options.coverage_target else "max_regions",
-        seed_kinds=tuple(kinds),
-    )
+    _check_options(options, scenario.dimension)
+    builder = _CoverBuilder(scenario, options)
+    builder.seed_rois()
+    builder.seed_extra()
+    builder.seed_for_coverage()
+    builder.seed_for_connection()
+    return builder.result(began)
 
 
 def save_region_cover(cover: RegionCover, path: str | Path) -> Path:
