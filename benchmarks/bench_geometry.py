@@ -45,8 +45,13 @@ def main(argv: list[str] | None = None) -> None:
           f"{os.cpu_count()} cpus ({_cpu_name()})")
     print(f"scenario: {scenario.name} ({len(scenario.obstacles)} obstacles, "
           f"{len(scenario.regions_of_interest)} regions of interest)")
+    if hasattr(os, "getloadavg"):
+        print("load average before: {:.2f} {:.2f} {:.2f} (other work on the machine slows the wall times)".format(
+            *os.getloadavg()))
     times: dict[str, list[float]] = {"cover": [], "graph": [], "linear": [], "total": []}
+    cpu_total: list[float] = []
     for _ in range(arguments.repeats):
+        cpu_began = time.process_time()
         began = time.perf_counter()
         cover = build_region_cover(scenario)
         covered = time.perf_counter()
@@ -54,6 +59,7 @@ def main(argv: list[str] | None = None) -> None:
         graphed = time.perf_counter()
         table = build_distance_table(scenario, cover, graph)
         done = time.perf_counter()
+        cpu_total.append(time.process_time() - cpu_began)
         times["cover"].append(covered - began)
         times["graph"].append(graphed - covered)
         times["linear"].append(done - graphed)
@@ -69,6 +75,8 @@ def main(argv: list[str] | None = None) -> None:
     for key, values in times.items():
         print(f"  {key:>6}: median {statistics.median(values):.3f} s  (min {min(values):.3f}, "
               f"max {max(values):.3f}, {len(values)} runs)")
+
+    print(f"  total CPU time of this process: median {statistics.median(cpu_total):.3f} s")
 
     hops = build_distance_table(scenario, cover, graph, options=LinearPathOptions(region_paths="hop_count"))
     gains = np.array([1 - table.length(*pair) / hops.length(*pair) for pair in table.paths])

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import heapq
 import itertools
+import math
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -210,17 +211,22 @@ def hop_count_region_path(graph: RegionGraph, origin: str, destination: str, *,
 
 def _estimated_paths(graph: RegionGraph, origin: str, destination: str, endpoints: str,
                      expansion_limit: int, per_state_limit: int) -> Iterator[tuple[float, tuple[int, ...]]]:
-    """Loop-free region paths in order of estimated length (straight lines through overlap centres)."""
-    source, target = graph.roi_points[origin], graph.roi_points[destination]
-    goals = set(endpoint_regions(graph, destination, endpoints))
-    tie = itertools.count()
-    # A* over partial paths: priority = length so far + straight line to the target (a lower bound), so
-    # complete paths come out in order of estimated length.
-    def entry(cost, path, point, complete):
-        remaining = 0.0 if complete else float(np.linalg.norm(target - point))
-        return (cost + remaining, next(tie), cost, path, point, complete)
+    """Loop-free region paths in order of estimated length (straight lines through overlap centres).
 
-    queue = [entry(0.0, (s,), source, False) for s in endpoint_regions(graph, origin, endpoints)]
+    A* over partial paths: priority = length so far + straight line to the target (a lower bound), so
+    complete paths come out in order of estimated length. The estimate ahead depends only on the last two
+    regions of a partial path, so each such state is expanded at most ``per_state_limit`` times.
+    """
+    target = tuple(graph.roi_points[destination].tolist())
+    source = tuple(graph.roi_points[origin].tolist())
+    goals = set(endpoint_regions(graph, destination, endpoints))
+    neighbours = [graph.neighbours(i) for i in range(graph.region_count)]
+    centres = {edge: tuple(point.tolist()) for edge, point in graph.transition_points.items()}
+    to_target = {edge: math.dist(point, target) for edge, point in centres.items()}
+    tie = itertools.count()
+    # entries: (priority, tie, cost so far, path, point, complete)
+    queue = [(math.dist(source, target), next(tie), 0.0, (s,), source, False)
+             for s in endpoint_regions(graph, origin, endpoints)]
     heapq.heapify(queue)
     expansions: dict[tuple[int, ...], int] = {}
     for _ in range(expansion_limit):
@@ -230,20 +236,21 @@ def _estimated_paths(graph: RegionGraph, origin: str, destination: str, endpoint
         if complete:
             yield cost, path
             continue
-        # The estimate ahead depends only on the last two regions: expand each such state a few times only.
         state = path[-2:]
         expansions[state] = expansions.get(state, 0) + 1
         if expansions[state] > per_state_limit:
             continue
         last = path[-1]
         if last in goals:
-            heapq.heappush(queue, entry(cost + float(np.linalg.norm(target - point)), path, None, True))
-        for neighbour in graph.neighbours(last):
+            total = cost + math.dist(point, target)
+            heapq.heappush(queue, (total, next(tie), total, path, point, True))
+        for neighbour in neighbours[last]:
             if neighbour in path:
                 continue
-            centre = graph.transition_points[(last, neighbour)]
-            step = float(np.linalg.norm(centre - point))
-            heapq.heappush(queue, entry(cost + step, path + (neighbour,), centre, False))
+            edge = (last, neighbour)
+            step = cost + math.dist(point, centres[edge])
+            heapq.heappush(queue, (step + to_target[edge], next(tie), step, path + (neighbour,), centres[edge],
+                                   False))
 
 
 def candidate_region_paths(graph: RegionGraph, origin: str, destination: str, *, endpoints: str = "free",

@@ -242,6 +242,9 @@ class _CoverBuilder:
         self.free = samples[~in_obstacle]
         self.free_area = float(np.prod(scenario.bounds_max - scenario.bounds_min)) * len(self.free) / len(samples)
         self.covered = np.zeros(len(self.free), dtype=bool)
+        # per free sample: a lower bound on the distance to the nearest obstacle or region so far
+        self.clearance = (_signed_distance_bound(self.obstacles, self.free) if self.obstacles
+                          else np.full(len(self.free), np.inf))
         self.rejected = np.zeros(len(self.free), dtype=bool)
         self.regions: list[HPolyhedron] = []
         self.seeds: list[np.ndarray] = []
@@ -274,6 +277,7 @@ class _CoverBuilder:
         self.seeds.append(np.asarray(seed, dtype=float))
         self.kinds.append(kind)
         self.covered |= points_in(region, self.free)
+        self.clearance = np.minimum(self.clearance, _signed_distance_bound([region], self.free))
 
     def seed_rois(self) -> None:
         for roi in self.scenario.regions_of_interest:
@@ -318,8 +322,7 @@ class _CoverBuilder:
             open_ = np.flatnonzero(~self.covered & ~self.rejected)
             if len(open_) == 0:
                 return
-            clearance = _signed_distance_bound(self.obstacles + self.regions, self.free[open_])
-            self.best_of(open_[np.argsort(-clearance, kind="stable")], "auto")
+            self.best_of(open_[np.argsort(-self.clearance[open_], kind="stable")], "auto")
 
     def components(self) -> np.ndarray:
         labels = np.full(len(self.regions), -1)
