@@ -14,9 +14,11 @@ from drake_mapp.geometry.regions import (
     RegionCover,
     RegionCoverOptions,
     build_region_cover,
+    cached_region_cover,
     free_point_in_roi,
     load_region_cover,
     obstacle_polyhedra,
+    region_cover_key,
     save_region_cover,
 )
 from drake_mapp.scenario import RegionOfInterest, Scenario, load_scenario, scenario_from_dict
@@ -281,3 +283,18 @@ def test_a_sealed_room_is_reported_disconnected():
     cover = build_region_cover(scenario, options=RegionCoverOptions.from_scenario(scenario, max_regions=6))
     assert cover.status == "disconnected" and len(cover.regions) <= 6
     assert_cover_is_safe(scenario, cover)
+
+
+def test_cache_is_keyed_by_scenario_and_options(tmp_path):
+    scenario = two_rooms()
+    first = cached_region_cover(scenario, tmp_path)
+    assert len(list(tmp_path.glob("*.npz"))) == 1
+    again = cached_region_cover(scenario, tmp_path)
+    assert again.build_time_s == first.build_time_s  # read back, not rebuilt
+    other = RegionCoverOptions.from_scenario(scenario, coverage_target=0.5)
+    assert region_cover_key(scenario, other) != region_cover_key(scenario)
+    cached_region_cover(scenario, tmp_path, options=other)
+    assert len(list(tmp_path.glob("*.npz"))) == 2
+    path = next(tmp_path.glob("*.npz"))
+    with pytest.raises(GeometryError, match="another scenario or options"):
+        load_region_cover(path, expected_key="0" * 64)

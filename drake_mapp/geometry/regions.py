@@ -22,6 +22,8 @@ is deterministic for a given ``random_seed``. The code never assumes two dimensi
 
 from __future__ import annotations
 
+import hashlib
+import json
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -400,11 +402,46 @@ def build_region_cover(scenario: Scenario, *, options: RegionCoverOptions | None
     return builder.result(began)
 
 
-def save_region_cover(cover: RegionCover, path: str | Path) -> Path:
-    """Write ``cover`` as plain arrays (A, b per region) to a ``.npz`` file; no pickles. Returns the path."""
+def region_cover_key(scenario: Scenario, options: RegionCoverOptions | None = None) -> str:
+    """A hash of everything a cover depends on: the map, the regions of interest, the options, Drake."""
+    import pydrake
+
+    options = options or RegionCoverOptions.from_scenario(scenario)
+    content = {
+        "format": _FILE_FORMAT,
+        "drake": getattr(pydrake, "__version__", "unknown"),
+        "bounds": [scenario.bounds_min.tolist(), scenario.bounds_max.tolist()],
+        "obstacles": [obstacle.vertices.tolist() for obstacle in scenario.obstacles],
+        "rois": [[roi.name, roi.vertices.tolist()] for roi in scenario.regions_of_interest],
+        "options": repr(options),
+    }
+    return hashlib.sha256(json.dumps(content, sort_keys=True).encode()).hexdigest()
+
+
+def cached_region_cover(scenario: Scenario, directory: str | Path, *,
+                        options: RegionCoverOptions | None = None) -> RegionCover:
+    """The cover of ``scenario`` from ``directory`` if one was saved there for the same key, else built
+    (and saved there)."""
+    options = options or RegionCoverOptions.from_scenario(scenario)
+    key = region_cover_key(scenario, options)
+    path = Path(directory) / f"{scenario.name}-{key[:16]}.npz"
+    if path.is_file():
+        return load_region_cover(path, expected_key=key)
+    cover = build_region_cover(scenario, options=options)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    save_region_cover(cover, path, key=key)
+    return cover
+
+
+def save_region_cover(cover: RegionCover, path: str | Path, *, key: str = "") -> Path:
+    """Write ``cover`` as plain arrays (A, b per region) to a ``.npz`` file; no pickles. Returns the path.
+
+    ``key`` (e.g. :func:`region_cover_key`) is stored so that a later load can check what it was built for.
+    """
     path = Path(path)
     arrays: dict[str, np.ndarray] = {
         "format": np.array(_FILE_FORMAT),
+        "key": np.array(key),
         "count": np.array(len(cover.regions)),
         "seeds": cover.seeds,
         "roi_names": np.array(list(cover.roi_points), dtype=str),
@@ -423,17 +460,21 @@ def save_region_cover(cover: RegionCover, path: str | Path) -> Path:
     return path
 
 
-def load_region_cover(path: str | Path) -> RegionCover:
+def load_region_cover(path: str | Path, *, expected_key: str | None = None) -> RegionCover:
     """Read a cover written by :func:`save_region_cover`.
 
     Raises:
-        GeometryError: the file is missing or is not a region cover file.
+        GeometryError: the file is missing, is not a region cover file, or was saved with another key
+            than ``expected_key`` (when given).
     """
     path = Path(path)
     try:
         with np.load(path, allow_pickle=False) as data:
             if "format" not in data or str(data["format"]) != _FILE_FORMAT:
                 raise GeometryError(f"{path}: not a drake_mapp region cover file (format {_FILE_FORMAT})")
+            if expected_key is not None and str(data["key"]) != expected_key:
+                raise GeometryError(f"{path}: saved for another scenario or options (key {str(data['key'])[:16]}, "
+                                    f"expected {expected_key[:16]})")
             count = int(data["count"])
             regions = tuple(HPolyhedron(data[f"A_{i}"], data[f"b_{i}"]) for i in range(count))
             names = [str(name) for name in data["roi_names"]]
