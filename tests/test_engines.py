@@ -214,3 +214,16 @@ def test_the_default_portfolio_returns_the_proved_optimum_for_one_vehicle(paper)
     assert plan.reports[0].status == "optimal"
     assert plan.makespan == pytest.approx(optimal_single_vehicle_plan(paper, PAPER_LENGTHS).makespan, abs=0.05)
     assert {r.status for r in plan.reports[1:]} == {"not-run"}
+
+
+def test_the_integer_variant_for_engines_without_reals_gives_plans_valid_for_the_real_mission(paper, monkeypatch):
+    integer = MissionModelOptions(recharge="fixed", durations="table", integer_units=True)
+    kinds = build_mission_model(paper, PAPER_LENGTHS, options=integer).problem.kind
+    assert not kinds.has_real_fluents()
+    monkeypatch.setitem(engines.ENGINES, "kairos-int", EngineSpec("kairos-int", "kairos", "up_kairos", integer))
+    plan = plan_activities(
+        paper, PAPER_LENGTHS, options=PortfolioOptions(engines=("kairos-int",), time_budget_s=BUDGET)
+    )
+    assert plan.status == "solved" and plan.replay.ok, plan.replay
+    with pytest.raises(ValueError, match="integer_units"):
+        MissionModelOptions(integer_units=True)

@@ -64,7 +64,9 @@ ENGINES: dict[str, EngineSpec] = {
     "tamer": EngineSpec(
         "tamer", "tamer", "up_tamer", MissionModelOptions(recharge="fixed", stations="fluent", metric=False)
     ),
-    "aries": EngineSpec("aries", "aries", "up_aries", MissionModelOptions(recharge="fixed", durations="table")),
+    "aries": EngineSpec(
+        "aries", "aries", "up_aries", MissionModelOptions(recharge="fixed", durations="table", integer_units=True)
+    ),
     "nextflap": EngineSpec("nextflap", "nextflap", "up_nextflap", MissionModelOptions(recharge="full")),
     "lpg": EngineSpec("lpg", "lpg", "up_lpg", MissionModelOptions(recharge="full")),
     "enhsp": EngineSpec("enhsp", "enhsp", "up_enhsp", MissionModelOptions(recharge="full")),

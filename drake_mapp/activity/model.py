@@ -86,6 +86,7 @@ _RESERVED = {
     "flight_time",
     "flight_energy",
     "recharge_rate",
+    "full_recharge_time",
     "energy_capacity",
     "destination",
     "is_station",
@@ -108,6 +109,10 @@ class MissionModelOptions:
     """'expression': navigate duration = distance / speed; 'table': a static fluent per (vehicle, from, to)."""
     metric: bool = True
     """Minimise makespan (some engines refuse any metric)."""
+    integer_units: bool = False
+    """Integers only (for engines without real fluents, Aries): energy in thousandths, rounded against
+    the vehicle (costs up, battery down), times in hundredths of a second rounded up. Needs
+    ``durations='table'`` and ``recharge='fixed'``. Plans stay valid for the real-valued mission."""
     stations: str = "subtype"
     """'subtype': recharge stations are a type below location; 'fluent': a static ``is_station(l)`` marks them."""
 
@@ -116,6 +121,8 @@ class MissionModelOptions:
             raise ValueError(f"recharge must be one of {RECHARGE_MODES}, not {self.recharge!r}")
         if self.durations not in DURATION_FORMS:
             raise ValueError(f"durations must be one of {DURATION_FORMS}, not {self.durations!r}")
+        if self.integer_units and (self.durations != "table" or self.recharge != "fixed"):
+            raise ValueError("integer_units needs durations='table' and recharge='fixed'")
         if self.stations not in ("subtype", "fluent"):
             raise ValueError(f"stations must be 'subtype' or 'fluent', not {self.stations!r}")
 
@@ -133,6 +140,8 @@ class MissionModel:
     """Energy per (vehicle, from, to) flight."""
     up_names: Mapping[str, str] = field(default_factory=dict)
     """Scenario name -> UP object name."""
+    time_unit_s: float = 1.0
+    """Seconds per unit of plan time (0.01 with integer units)."""
     scenario_names: Mapping[str, str] = field(default_factory=dict)
     """UP object name -> scenario name."""
 
@@ -143,8 +152,8 @@ class MissionModel:
             names = tuple(self.scenario_names.get(str(p), str(p)) for p in instance.actual_parameters)
             actions.append(
                 ScheduledAction(
-                    start=float(start),
-                    duration=float(duration or 0),
+                    start=float(start) * self.time_unit_s,
+                    duration=float(duration or 0) * self.time_unit_s,
                     action=instance.action.name,
                     parameters=names,
                 )
@@ -157,7 +166,8 @@ class MissionModel:
         for item in schedule:
             action = self.problem.action(item.action)
             args = [self.problem.object(self.up_names[name]) for name in item.parameters]
-            timed.append((_fraction(item.start), ActionInstance(action, args), _fraction(item.duration)))
+            unit = _fraction(self.time_unit_s)
+            timed.append((_fraction(item.start) / unit, ActionInstance(action, args), _fraction(item.duration) / unit))
         return TimeTriggeredPlan(timed, self.problem.environment)
 
     def write_pddl(self, directory: str | Path, plan: TimeTriggeredPlan | None = None) -> dict[str, Path]:
@@ -203,9 +213,7 @@ def _vehicle_flights(
         if a == b or length is None or not math.isfinite(length):
             continue
         times[a, b] = float(length) / vehicle.speed
-        spent[a, b] = (
-            float(energies[a, b]) if energies is not None else vehicle.energy_per_length * float(length)
-        )
+        spent[a, b] = float(energies[a, b]) if energies is not None else vehicle.energy_per_length * float(length)
     return times, spent
 
 
@@ -266,12 +274,27 @@ def build_mission_model(
     route = Fluent("route", BoolType(), a=location_t, b=location_t)
     load = Fluent("load", IntType(), v=vehicle_t)
     capacity = Fluent("capacity", IntType(), v=vehicle_t)
-    energy = Fluent("energy", RealType(), v=vehicle_t)
-    energy_capacity = Fluent("energy_capacity", RealType(), v=vehicle_t)
-    recharge_rate = Fluent("recharge_rate", RealType(), v=vehicle_t)
-    flight_energy = Fluent("flight_energy", RealType(), v=vehicle_t, a=location_t, b=location_t)
+    integer = options.integer_units
+    number_t = IntType() if integer else RealType()
+    energy_scale, time_scale = (1000, 100) if integer else (1, 1)
+
+    def energy_value(value: float, *, against: str = "up"):
+        """Energy in the model's units; integers round against the vehicle (costs up, battery down)."""
+        if not integer:
+            return _fraction(value)
+        scaled = value * energy_scale
+        return math.ceil(scaled - 1e-9) if against == "up" else math.floor(scaled + 1e-9)
+
+    def time_value(value: float):
+        return math.ceil(value * time_scale - 1e-9) if integer else _fraction(value)
+
+    energy = Fluent("energy", number_t, v=vehicle_t)
+    energy_capacity = Fluent("energy_capacity", number_t, v=vehicle_t)
+    recharge_rate = Fluent("recharge_rate", number_t, v=vehicle_t)
+    full_recharge_time = Fluent("full_recharge_time", IntType(), v=vehicle_t)
+    flight_energy = Fluent("flight_energy", number_t, v=vehicle_t, a=location_t, b=location_t)
     if options.durations == "table":
-        flight_time = Fluent("flight_time", RealType(), v=vehicle_t, a=location_t, b=location_t)
+        flight_time = Fluent("flight_time", number_t, v=vehicle_t, a=location_t, b=location_t)
     else:
         distance = Fluent("distance", RealType(), a=location_t, b=location_t)
         speed = Fluent("speed", RealType(), v=vehicle_t)
@@ -294,6 +317,8 @@ def build_mission_model(
         problem.add_fluent(fluent, default_initial_value=default)
     if options.stations == "fluent":
         problem.add_fluent(is_station, default_initial_value=False)
+    if integer:
+        problem.add_fluent(full_recharge_time, default_initial_value=0)
     if options.durations == "table":
         problem.add_fluent(flight_time, default_initial_value=0)
     else:
@@ -333,7 +358,7 @@ def build_mission_model(
 
     pickup = DurativeAction("pickup", v=vehicle_t, p=package_t, l=location_t)
     v, p, place = pickup.parameters
-    pickup.set_fixed_duration(scenario.actions.pickup)
+    pickup.set_fixed_duration(time_value(scenario.actions.pickup))
     pickup.add_condition(start, idle(v))
     pickup.add_condition(start, package_at(p, place))
     pickup.add_condition(start, LT(load(v), capacity(v)))
@@ -346,7 +371,7 @@ def build_mission_model(
 
     deliver = DurativeAction("deliver", v=vehicle_t, p=package_t, l=location_t)
     v, p, place = deliver.parameters
-    deliver.set_fixed_duration(scenario.actions.deliver)
+    deliver.set_fixed_duration(time_value(scenario.actions.deliver))
     deliver.add_condition(start, idle(v))
     deliver.add_condition(start, carrying(v, p))
     deliver.add_condition(start, destination(p, place))
@@ -359,7 +384,7 @@ def build_mission_model(
 
     recharge = DurativeAction("recharge", v=vehicle_t, s=station_t)
     v, s = recharge.parameters
-    headroom = Div(Minus(energy_capacity(v), energy(v)), recharge_rate(v))
+    headroom = None if integer else Div(Minus(energy_capacity(v), energy(v)), recharge_rate(v))
     recharge.add_condition(start, idle(v))
     recharge.add_condition(start, LE(load(v), 0))
     if options.stations == "fluent":
@@ -371,9 +396,12 @@ def build_mission_model(
         recharge.set_closed_duration_interval(0, headroom)
         recharge.add_increase_continuous_effect(whole, energy(v), recharge_rate(v))
     else:
-        recharge.set_fixed_duration(
-            headroom if options.recharge == "full" else Div(energy_capacity(v), recharge_rate(v))
-        )
+        if integer:
+            recharge.set_fixed_duration(full_recharge_time(v))
+        else:
+            recharge.set_fixed_duration(
+                headroom if options.recharge == "full" else Div(energy_capacity(v), recharge_rate(v))
+            )
         recharge.add_effect(end, energy(v), energy_capacity(v))
     for action in (navigate, pickup, deliver, recharge):
         problem.add_action(action)
@@ -384,18 +412,20 @@ def build_mission_model(
         problem.set_initial_value(at(o, objects[vehicle.start]), True)
         problem.set_initial_value(idle(o), True)
         problem.set_initial_value(capacity(o), int(vehicle.capacity))
-        problem.set_initial_value(energy(o), _fraction(vehicle.initial_energy))
-        problem.set_initial_value(energy_capacity(o), _fraction(vehicle.energy_capacity))
-        problem.set_initial_value(recharge_rate(o), _fraction(vehicle.recharge_rate))
+        problem.set_initial_value(energy(o), energy_value(vehicle.initial_energy, against="down"))
+        problem.set_initial_value(energy_capacity(o), energy_value(vehicle.energy_capacity, against="down"))
+        problem.set_initial_value(recharge_rate(o), energy_value(vehicle.recharge_rate, against="down"))
+        if integer:
+            problem.set_initial_value(
+                full_recharge_time(o), time_value(vehicle.energy_capacity / vehicle.recharge_rate)
+            )
         if options.durations == "expression":
             problem.set_initial_value(speed(o), _fraction(vehicle.speed))
         problem.add_goal(at(o, objects[vehicle.finish]))
     for (name, x, y), value in spent.items():
-        problem.set_initial_value(flight_energy(objects[name], objects[x], objects[y]), _fraction(value))
+        problem.set_initial_value(flight_energy(objects[name], objects[x], objects[y]), energy_value(value))
         if options.durations == "table":
-            problem.set_initial_value(
-                flight_time(objects[name], objects[x], objects[y]), _fraction(times[name, x, y])
-            )
+            problem.set_initial_value(flight_time(objects[name], objects[x], objects[y]), time_value(times[name, x, y]))
     for (x, y), length in lengths.items():
         if x != y and length is not None and math.isfinite(length):
             problem.set_initial_value(route(objects[x], objects[y]), True)
@@ -416,6 +446,7 @@ def build_mission_model(
         flight_energy=spent,
         up_names=up_names,
         scenario_names={up: name for name, up in up_names.items()},
+        time_unit_s=1.0 / time_scale,
     )
 
 
@@ -436,9 +467,7 @@ def _cheapest(costs: Mapping[tuple[str, str], float], names: Sequence[str]) -> d
     return best
 
 
-def _vehicle_reach(
-    scenario: Scenario, vehicle: Vehicle, cheapest: Mapping
-) -> tuple[dict[str, float], set[str]]:
+def _vehicle_reach(scenario: Scenario, vehicle: Vehicle, cheapest: Mapping) -> tuple[dict[str, float], set[str]]:
     """The stations a vehicle can ever reach (with the budget it may leave each with) and every place it reaches."""
     stations = [r.name for r in scenario.regions_of_interest if r.kind == "recharge"]
     budget = {vehicle.start: vehicle.initial_energy}
@@ -476,8 +505,7 @@ def diagnose_mission(scenario: Scenario, lengths: Lengths, *, energies: Lengths 
         elif stations:
             nearest = min(stations, key=lambda s: cheapest[vehicle.start, s])
             note = (
-                f"it reaches no recharge station (the nearest, {nearest}, needs "
-                f"{cheapest[vehicle.start, nearest]:.6g})"
+                f"it reaches no recharge station (the nearest, {nearest}, needs {cheapest[vehicle.start, nearest]:.6g})"
             )
         else:
             note = "there is no recharge station"
@@ -495,9 +523,7 @@ def diagnose_mission(scenario: Scenario, lengths: Lengths, *, energies: Lengths 
             leg = cheapest[package.origin, package.destination]
             sinks = [s for s in budget if s in stations] + [vehicle.finish]
             onward = min(cheapest[package.destination, s] for s in sinks)
-            possible = any(
-                cheapest[src, package.origin] + leg + onward <= e + 1e-9 for src, e in budget.items()
-            )
+            possible = any(cheapest[src, package.origin] + leg + onward <= e + 1e-9 for src, e in budget.items())
             if possible:
                 break
             if leg > vehicle.energy_capacity:
