@@ -9,6 +9,12 @@ or a :class:`~drake_mapp.exceptions.ScenarioError` whose every line names source
 Anything else (another exception, an unreadable message, a loaded scenario that does not round-trip) is a
 violation. :func:`fuzz_scenario_loading` runs many cases and returns the counts the benchmark reports.
 The tests drive the same mutations from hypothesis (``tests/test_fuzz_scenario.py``).
+
+:func:`check_mission` and :func:`fuzz_missions` do the same for whole missions on random worlds
+(:mod:`drake_mapp.worlds`): a returned plan must fly obstacle-free, in-bounds, C2 paths from and to the right
+regions and replay with the battery never below zero; a world built to be unsolvable must be refused as
+such (``InfeasibleMission``, or ``GeometryError`` for a sealed region), naming the culprit; a solvable world
+must never be called infeasible.
 """
 
 from __future__ import annotations
@@ -19,7 +25,7 @@ import random
 import tempfile
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -201,9 +207,7 @@ def _bad_name(rng: random.Random, data: dict) -> str:
     targets += [("packages", i) for i in range(len(data.get("packages") or []))]
     targets += [("obstacles", i) for i in range(len(data.get("obstacles") or []))]
     rois = data.get("regions_of_interest")
-    if (
-        isinstance(rois, dict) and rois and rng.random() < 0.4
-    ):  # rename a region (a key) to a bad or clashing name
+    if isinstance(rois, dict) and rois and rng.random() < 0.4:  # rename a region (a key) to a bad or clashing name
         old = rng.choice(list(rois))
         names = [v.get("name") for v in data.get("vehicles") or [] if isinstance(v, dict)]
         new = rng.choice([*BAD_NAMES, *[n for n in names if n], str(old).upper(), *list(rois)])
@@ -218,9 +222,7 @@ def _bad_name(rng: random.Random, data: dict) -> str:
     entry = data[section][index]
     if not isinstance(entry, dict):
         return "no names"
-    others = [
-        e.get("name") for s in ("vehicles", "packages") for e in data.get(s) or [] if isinstance(e, dict)
-    ]
+    others = [e.get("name") for s in ("vehicles", "packages") for e in data.get(s) or [] if isinstance(e, dict)]
     others += list(rois or {}) if isinstance(rois, dict) else []
     entry["name"] = rng.choice([*BAD_NAMES, *[o for o in others if o is not None]])
     return f"name of {section}[{index}] = {entry['name']!r:.30}"
@@ -230,9 +232,7 @@ def _polygon(rng: random.Random, data: dict) -> str:
     shapes = [("obstacles", i) for i, o in enumerate(data.get("obstacles") or []) if isinstance(o, dict)]
     rois = data.get("regions_of_interest")
     shapes += [
-        ("regions_of_interest", k)
-        for k, v in (rois.items() if isinstance(rois, dict) else [])
-        if isinstance(v, dict)
+        ("regions_of_interest", k) for k, v in (rois.items() if isinstance(rois, dict) else []) if isinstance(v, dict)
     ]
     if not shapes:
         return "no shapes"
@@ -448,8 +448,122 @@ def fuzz_scenario_loading(examples: int = 500, *, seed: int = 0) -> FuzzReport:
     )
 
 
+# ---- whole missions on random worlds ------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class MissionFuzzReport:
+    """How random worlds fared through :func:`~drake_mapp.mission.plan_mission`."""
+
+    tried: int
+    solved: int
+    """Solvable worlds planned, every path and the replay checked."""
+    refused_correctly: int
+    """Unsolvable worlds refused with the right error naming the culprit."""
+    gave_up: int
+    """Solvable worlds where the pipeline stopped with a typed error (GeometryError, SolverFailure) or an
+    inconsistent plan: incomplete, not unsafe."""
+    misreported: tuple[str, ...]
+    """Unsolvable worlds refused for another reason than the one built in (e.g. a solver failure)."""
+    violations: tuple[str, ...]
+    """Unsafe or wrong answers: a bad path or replay, an unsolvable world 'solved', a solvable one called
+    infeasible, an exception that is not the project's own. Must be empty."""
+    seconds: float
+
+
+_EXPECTED_CULPRIT = {"leg_exceeds_battery": "p1", "stranded_at_start": "depot", "sealed_customer": "c1"}
+
+
+def check_mission(world, *, options=None) -> tuple[str, str | None]:
+    """Plan one world's mission; ('solved' | 'refused' | 'gave_up' | 'misreported' | 'violation', detail)."""
+    from drake_mapp.exceptions import DrakeMappError, GeometryError, InfeasibleMission
+    from drake_mapp.mission import plan_mission
+    from drake_mapp.trajectory.metrics import evaluate_path
+
+    scenario = world.scenario
+    try:
+        plan = plan_mission(scenario, options=options)
+    except InfeasibleMission as error:
+        if world.solvable:
+            return "violation", f"{world.name}: a solvable world was called infeasible: {error}"
+        culprit = _EXPECTED_CULPRIT[world.reason_code]
+        if culprit in str(error):
+            return "refused", None
+        return "misreported", f"{world.name}: infeasible, but the reason does not name {culprit}: {error}"
+    except GeometryError as error:
+        if world.reason_code == "sealed_customer" and "c1" in str(error):
+            return "refused", None
+        if world.solvable:
+            return "gave_up", f"{world.name}: {error}"
+        return "misreported", f"{world.name} ({world.reason_code}): {error}"
+    except DrakeMappError as error:
+        if world.solvable:
+            return "gave_up", f"{world.name}: {type(error).__name__}: {error}"
+        return "misreported", f"{world.name} ({world.reason_code}): {type(error).__name__}: {error}"
+    except Exception as error:
+        return "violation", f"{world.name}: {type(error).__name__} escaped: {str(error)[:300]}"
+    if not plan.ok:
+        return ("gave_up" if world.solvable else "misreported"), f"{world.name}: plan {plan.status}"
+    if not world.solvable:
+        return "violation", f"{world.name}: a world built unsolvable ({world.reason_code}) was planned"
+    faults = []
+    for flown in plan.paths:
+        quality = evaluate_path(flown.smooth, scenario, start_roi=flown.origin, goal_roi=flown.destination)
+        checks = {
+            "obstacle free": quality.obstacle_free,
+            "inside bounds": quality.inside_bounds,
+            "C2": quality.c2_continuous,
+            "starts in its region": quality.starts_in_roi,
+            "ends in its region": quality.ends_in_roi,
+        }
+        faults += [f"{flown.origin}->{flown.destination} not {name}" for name, ok in checks.items() if not ok]
+    lowest = min((e for trace in plan.replay.energy.values() for _, e in trace), default=0.0)
+    # Rounding only: a plan that uses the battery exactly may end a hair below zero in floating point.
+    tolerance = 1e-9 * max([1.0] + [v.energy_capacity for v in scenario.vehicles])
+    if not plan.replay.ok or not plan.replay.goals_met or lowest < -tolerance:
+        faults.append(f"replay: ok={plan.replay.ok}, goals={plan.replay.goals_met}, lowest energy {lowest:.6g}")
+    if faults:
+        return "violation", f"{world.name}: " + "; ".join(faults)
+    return "solved", None
+
+
+def fuzz_missions(count: int = 12, *, seed: int = 0, world_options=None, mission_options=None) -> MissionFuzzReport:
+    """Plan ``count`` random worlds (solvable and each unsolvable kind in turn) and count how each ended."""
+    from drake_mapp.activity.engines import PortfolioOptions
+    from drake_mapp.mission import MissionOptions
+    from drake_mapp.worlds import UNSOLVABLE_REASONS, WorldOptions, random_world
+
+    base = world_options or WorldOptions(map_size=12.0, obstacle_count=3, clutter=0.12, customers=2, max_regions=15)
+    options = mission_options or MissionOptions(planner=PortfolioOptions(time_budget_s=5.0))
+    kinds = (None, None, *UNSOLVABLE_REASONS)  # two solvable worlds per round of unsolvable kinds
+    tally = {"solved": 0, "refused": 0, "gave_up": 0}
+    misreported, violations = [], []
+    started = time.perf_counter()
+    for index in range(count):
+        world = random_world(seed + index, options=replace(base, unsolvable=kinds[index % len(kinds)]))
+        outcome, detail = check_mission(world, options=options)
+        if outcome == "violation":
+            violations.append(detail)
+        elif outcome == "misreported":
+            misreported.append(detail)
+        else:
+            tally[outcome] += 1
+    return MissionFuzzReport(
+        tried=count,
+        solved=tally["solved"],
+        refused_correctly=tally["refused"],
+        gave_up=tally["gave_up"],
+        misreported=tuple(misreported),
+        violations=tuple(violations),
+        seconds=time.perf_counter() - started,
+    )
+
+
 __all__ = [
     "FuzzReport",
+    "MissionFuzzReport",
+    "check_mission",
+    "fuzz_missions",
     "MUTATIONS",
     "base_scenario_dicts",
     "check_case",
