@@ -63,7 +63,7 @@ class RegionCoverOptions:
     seed_candidates: int = 1
     """Automatic seeding grows IRIS from this many candidates (the uncovered samples farthest from obstacles
     and regions, ``seed_separation`` apart) and keeps the region adding most coverage. 1 is fastest; 5 needs
-    about 15 % fewer regions on the paper map for about 2.5 times the cover time."""
+    22 instead of 26 regions on the paper map for about twice the cover time."""
     seed_separation: float = 2.0
     """Minimum distance between the candidates of one automatic seeding step (map units)."""
     safety_margin: float = 1e-5
@@ -98,9 +98,10 @@ class RegionCover:
     """Measured obstacle-free area (volume in 3D) inside the bounds."""
     build_time_s: float
     status: str = "covered"
-    """'covered' (coverage_target reached) or 'max_regions' (stopped at the maximum count)."""
+    """'covered' (coverage_target reached), 'max_regions' (stopped at the maximum count) or
+    'disconnected' (some regions of interest could not be joined)."""
     seed_kinds: tuple[str, ...] = ()
-    """Per region: 'roi:<name>', 'extra' or 'auto'."""
+    """Per region: 'roi:<name>', 'extra', 'auto' (for coverage) or 'connect' (to join parts)."""
 
     @property
     def dimension(self) -> int:
