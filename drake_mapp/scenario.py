@@ -48,6 +48,7 @@ from drake_mapp.scenario_checks import (
     ROI_KINDS,
     Checker,
     Invalid,
+    child_field,
     free_point,
     halfspaces,
 )
@@ -219,15 +220,11 @@ def _parse_yaml(text: str, source: str) -> tuple[Any, list[ScenarioProblem]]:
         raise ScenarioError(ScenarioProblem(source, where, problem, "the file must be valid YAML")) from None
     except RecursionError:
         raise ScenarioError(
-            ScenarioProblem(
-                source, "<yaml>", "nesting too deep", "the file must be valid YAML of sensible depth"
-            )
+            ScenarioProblem(source, "<yaml>", "nesting too deep", "the file must be valid YAML of sensible depth")
         ) from None
     except Exception as error:  # e.g. ValueError from a malformed timestamp such as 2020-13-45
         raise ScenarioError(
-            ScenarioProblem(
-                source, "<yaml>", f"{type(error).__name__}: {error}", "the file must be valid YAML"
-            )
+            ScenarioProblem(source, "<yaml>", f"{type(error).__name__}: {error}", "the file must be valid YAML")
         ) from None
     finally:
         loader.dispose()
@@ -253,9 +250,7 @@ def load_scenario(path: str | Path) -> Scenario:
     source = str(path)
     if not path.is_file():
         what = "is a directory" if path.is_dir() else "no such file"
-        raise ScenarioError(
-            ScenarioProblem(source, "<file>", source, f"{what}; give the path of a scenario YAML file")
-        )
+        raise ScenarioError(ScenarioProblem(source, "<file>", source, f"{what}; give the path of a scenario YAML file"))
     try:
         size = path.stat().st_size
         if size > MAX_FILE_BYTES:
@@ -330,9 +325,7 @@ def dump_scenario(scenario: Scenario, path: str | Path) -> Path:
     """Write the scenario as a YAML file that :func:`load_scenario` reads back to an equal scenario."""
     path = Path(path)
     text = yaml.safe_dump(scenario_to_dict(scenario), sort_keys=False, default_flow_style=None, width=110)
-    path.write_text(
-        f"# drake_mapp scenario {scenario.name!r} (written by dump_scenario)\n" + text, encoding="utf-8"
-    )
+    path.write_text(f"# drake_mapp scenario {scenario.name!r} (written by dump_scenario)\n" + text, encoding="utf-8")
     return path
 
 
@@ -351,8 +344,7 @@ class _Validator(Checker):
             self.fail(
                 "<top level>",
                 data,
-                "must be a mapping with keys dimension, bounds, obstacles, "
-                "regions_of_interest, vehicles, packages",
+                "must be a mapping with keys dimension, bounds, obstacles, regions_of_interest, vehicles, packages",
             )
             raise ScenarioError(self.problems)
         allowed = (
@@ -373,22 +365,16 @@ class _Validator(Checker):
                 self.fail(key, None, "is required")
         name = self.optional(lambda: self.scenario_name(data["name"])) if "name" in data else None
         description = (
-            self.optional(lambda: self.text(data["description"], "description"))
-            if "description" in data
-            else ""
+            self.optional(lambda: self.text(data["description"], "description")) if "description" in data else ""
         )
-        dimension = self.optional(
-            lambda: self.integer(data.get("dimension", 2), "dimension", minimum=2, maximum=3)
-        )
+        dimension = self.optional(lambda: self.integer(data.get("dimension", 2), "dimension", minimum=2, maximum=3))
         bounds = None
         if dimension is not None and "bounds" in data:
             bounds = self.optional(lambda: self.bounds(data["bounds"], dimension))
         obstacles = self.obstacles(data.get("obstacles"), dimension, bounds)
         rois, roi_names = [], set()
         if "regions_of_interest" in data:
-            rois, roi_names = self.regions_of_interest(
-                data["regions_of_interest"], dimension, bounds, obstacles
-            )
+            rois, roi_names = self.regions_of_interest(data["regions_of_interest"], dimension, bounds, obstacles)
         pddl_names = {n.lower(): f"region of interest {n!r}" for n in roi_names}
         vehicles = self.vehicles(data["vehicles"], roi_names, pddl_names) if "vehicles" in data else []
         packages = self.packages(data.get("packages"), roi_names, pddl_names)
@@ -448,9 +434,7 @@ class _Validator(Checker):
             obstacles.append(Obstacle(name, vertices))
         return obstacles
 
-    def regions_of_interest(
-        self, value, dimension, bounds, obstacles
-    ) -> tuple[list[RegionOfInterest], set[str]]:
+    def regions_of_interest(self, value, dimension, bounds, obstacles) -> tuple[list[RegionOfInterest], set[str]]:
         """The valid regions and the set of every well-formed declared name (for reference checks)."""
         try:
             data = self.mapping({} if value is None else value, "regions_of_interest")
@@ -464,7 +448,7 @@ class _Validator(Checker):
         rois, names, lowered = [], set(), {}
         obstacle_halfspaces = [halfspaces(o.vertices) for o in obstacles]
         for key, item in data.items():
-            where = f"regions_of_interest.{key}"
+            where = child_field("regions_of_interest", key)
             try:
                 name = self.name(key, where)
             except Invalid:
@@ -491,18 +475,14 @@ class _Validator(Checker):
                 vertices = self.shape(entry, where, dimension)
             except Invalid:
                 continue
-            if bounds is not None and (
-                np.any(vertices < bounds[0] - 1e-9) or np.any(vertices > bounds[1] + 1e-9)
-            ):
+            if bounds is not None and (np.any(vertices < bounds[0] - 1e-9) or np.any(vertices > bounds[1] + 1e-9)):
                 self.fail(
                     where,
                     vertices.tolist(),
                     f"lies outside the map bounds {bounds[0].tolist()}..{bounds[1].tolist()}",
                 )
                 continue
-            inside = [
-                o.name for o, h in zip(obstacles, obstacle_halfspaces, strict=True) if _contains(h, vertices)
-            ]
+            inside = [o.name for o, h in zip(obstacles, obstacle_halfspaces, strict=True) if _contains(h, vertices)]
             if inside:
                 self.fail(
                     where,
@@ -625,9 +605,7 @@ class _Validator(Checker):
             if missing:
                 shown = data.get("name", dict(data))
                 self.fail(where, shown, f"missing required key(s): {', '.join(missing)}")
-            name = self.get(
-                data, "name", lambda v, w=where: self.object_name(v, f"{w}.name", pddl_names, "package")
-            )
+            name = self.get(data, "name", lambda v, w=where: self.object_name(v, f"{w}.name", pddl_names, "package"))
             origin = self.get(data, "from", lambda v, w=where: self.region_name(v, f"{w}.from", roi_names))
             destination = self.get(data, "to", lambda v, w=where: self.region_name(v, f"{w}.to", roi_names))
             if origin is not None and origin == destination:
@@ -666,9 +644,7 @@ class _Validator(Checker):
         for i, seed in enumerate(self.optional(lambda: self.sequence(raw_seeds, "free_space.seeds")) or []):
             if dimension is None:
                 break
-            point = self.optional(
-                lambda seed=seed, i=i: self.point(seed, f"free_space.seeds[{i}]", dimension)
-            )
+            point = self.optional(lambda seed=seed, i=i: self.point(seed, f"free_space.seeds[{i}]", dimension))
             if point is None:
                 continue
             if bounds is not None and (np.any(point < bounds[0]) or np.any(point > bounds[1])):
@@ -685,23 +661,17 @@ class _Validator(Checker):
             seeds.append(tuple(float(v) for v in point))
         options = {}
         target = self.optional(
-            lambda: self.number(
-                data.get("coverage_target", 0.95), "free_space.coverage_target", positive=True
-            )
+            lambda: self.number(data.get("coverage_target", 0.95), "free_space.coverage_target", positive=True)
         )
         if target is not None and target > 1:
             self.fail("free_space.coverage_target", target, "is a fraction: must be in (0, 1]")
         elif target is not None:
             options["coverage_target"] = target
         options["max_regions"] = self.optional(
-            lambda: self.integer(
-                data.get("max_regions", 40), "free_space.max_regions", minimum=1, maximum=1000
-            )
+            lambda: self.integer(data.get("max_regions", 40), "free_space.max_regions", minimum=1, maximum=1000)
         )
         options["random_seed"] = self.optional(
-            lambda: self.integer(
-                data.get("random_seed", 0), "free_space.random_seed", minimum=0, maximum=2**32 - 1
-            )
+            lambda: self.integer(data.get("random_seed", 0), "free_space.random_seed", minimum=0, maximum=2**32 - 1)
         )
         return FreeSpaceOptions(seeds=tuple(seeds), **{k: v for k, v in options.items() if v is not None})
 

@@ -36,6 +36,21 @@ GEOMETRY_TOLERANCE = 1e-9
 T = TypeVar("T")
 
 
+def child_field(parent: str, key: Any) -> str:
+    """``parent.key`` for a plain key, ``parent[repr(key)]`` for any other (empty, spaced, not a string)."""
+    if isinstance(key, str) and NAME_PATTERN.fullmatch(key) is not None:
+        return f"{parent}.{key}" if parent else key
+    return f"{parent}[{key!r:.40}]"
+
+
+def _parses_as_float(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
 class Invalid(Exception):
     """A field was wrong and has been recorded; skip what depends on it."""
 
@@ -89,17 +104,17 @@ class Checker:
             return None
 
     # ---- scalars ---------------------------------------------------------------------------------
-    def number(
-        self, value: Any, name: str, *, positive=False, nonnegative=False, limit=MAX_QUANTITY
-    ) -> float:
+    def number(self, value: Any, name: str, *, positive=False, nonnegative=False, limit=MAX_QUANTITY) -> float:
+        if isinstance(value, str) and _parses_as_float(value):
+            raise self.fail(
+                name, value, "must be a number, not text (YAML 1.1 reads 1e3 as text: write 1.0e+3 or 1000)"
+            )
         if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
             raise self.fail(name, value, "must be a number")
         try:
             number = float(value)
         except (OverflowError, ValueError):
-            raise self.fail(
-                name, value, f"is absurdly large; must be at most {limit:g} in magnitude"
-            ) from None
+            raise self.fail(name, value, f"is absurdly large; must be at most {limit:g} in magnitude") from None
         if not math.isfinite(number):
             raise self.fail(name, number, "must be a finite number (not NaN or infinite)")
         if positive and number <= 0:
@@ -118,6 +133,12 @@ class Checker:
         return int(value)
 
     def name(self, value: Any, name: str) -> str:
+        if isinstance(value, bool):
+            raise self.fail(
+                name,
+                value,
+                "must be a name, not a boolean (YAML reads yes, no, on, off, y, n as true/false: quote the name)",
+            )
         if not isinstance(value, str) or NAME_PATTERN.fullmatch(value) is None:
             raise self.fail(
                 name,
@@ -158,9 +179,8 @@ class Checker:
     def unknown_keys(self, data: Mapping, allowed: tuple[str, ...], name: str) -> None:
         for key in data:
             if key not in allowed:
-                plain = isinstance(key, str) and NAME_PATTERN.fullmatch(key) is not None
                 self.fail(
-                    (f"{name}.{key}" if name else key) if plain else f"{name}[{key!r:.40}]",
+                    child_field(name, key),
                     data[key],
                     f"unknown key; valid keys: {', '.join(allowed)}",
                 )
@@ -203,9 +223,7 @@ class Checker:
     def shape(self, data: Mapping, name: str, dimension: int) -> np.ndarray:
         """A convex shape given as ``vertices`` or as ``box``."""
         if ("vertices" in data) == ("box" in data):
-            raise self.fail(
-                name, dict(data), "give exactly one of 'vertices' (a list of points) or 'box' (min, max)"
-            )
+            raise self.fail(name, dict(data), "give exactly one of 'vertices' (a list of points) or 'box' (min, max)")
         if "box" in data:
             return self.box(data["box"], f"{name}.box", dimension)
         items = self.sequence(data["vertices"], f"{name}.vertices", longest=MAX_VERTICES)
@@ -225,18 +243,14 @@ class Checker:
         centered = vertices - vertices.mean(axis=0)
         scale = max(1.0, float(np.abs(centered).max()))
         if np.linalg.matrix_rank(centered / scale, tol=1e-9) < dimension:
-            raise self.fail(
-                name, vertices, f"is degenerate: its vertices must span {dimension}D (non-zero area)"
-            )
+            raise self.fail(name, vertices, f"is degenerate: its vertices must span {dimension}D (non-zero area)")
         if dimension != 2:
             return  # in 3D and above the shape is the convex hull of its vertices
         edges = np.roll(vertices, -1, axis=0) - vertices
         if np.any(np.linalg.norm(edges, axis=1) <= GEOMETRY_TOLERANCE * scale):
             raise self.fail(name, vertices, "has repeated consecutive vertices")
         signed_area = 0.5 * float(
-            np.sum(
-                vertices[:, 0] * np.roll(vertices[:, 1], -1) - np.roll(vertices[:, 0], -1) * vertices[:, 1]
-            )
+            np.sum(vertices[:, 0] * np.roll(vertices[:, 1], -1) - np.roll(vertices[:, 0], -1) * vertices[:, 1])
         )
         nexts = np.roll(edges, -1, axis=0)
         cross = edges[:, 0] * nexts[:, 1] - edges[:, 1] * nexts[:, 0]
@@ -246,9 +260,7 @@ class Checker:
         # A convex polygon's edges turn through exactly one full circle (no self-overlap).
         angles = np.arctan2(cross, np.sum(edges * nexts, axis=1))
         if abs(abs(float(np.sum(angles))) - 2 * math.pi) > 1e-6:
-            raise self.fail(
-                name, vertices, "is not convex (it winds more than once): list its vertices in order"
-            )
+            raise self.fail(name, vertices, "is not convex (it winds more than once): list its vertices in order")
         if abs(signed_area) <= 1e-9 * scale**2:
             raise self.fail(name, vertices, "is degenerate: its area is (nearly) zero")
 
@@ -265,9 +277,7 @@ def halfspaces(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if vertices.shape[1] == 2:
         edges = np.roll(vertices, -1, axis=0) - vertices
         signed_area = float(
-            np.sum(
-                vertices[:, 0] * np.roll(vertices[:, 1], -1) - np.roll(vertices[:, 0], -1) * vertices[:, 1]
-            )
+            np.sum(vertices[:, 0] * np.roll(vertices[:, 1], -1) - np.roll(vertices[:, 0], -1) * vertices[:, 1])
         )
         normals = np.column_stack([edges[:, 1], -edges[:, 0]]) * (1.0 if signed_area > 0 else -1.0)
     else:

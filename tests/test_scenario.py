@@ -163,9 +163,7 @@ def test_duplicate_yaml_keys_are_reported_with_their_line(tmp_path, valid):
     path.write_text(text)
     with pytest.raises(ScenarioError) as caught:
         load_scenario(path)
-    assert (
-        "appears twice" in str(caught.value) and "'a'" in str(caught.value) and "line " in str(caught.value)
-    )
+    assert "appears twice" in str(caught.value) and "'a'" in str(caught.value) and "line " in str(caught.value)
 
 
 def test_top_level_must_be_a_mapping():
@@ -275,16 +273,12 @@ def test_roi_touching_an_obstacle_is_fine(valid):
 
 def test_roi_bad_kind(valid):
     valid["regions_of_interest"]["a"]["kind"] = "warehouse"
-    assert_reported(
-        problems_of(valid), "regions_of_interest.a.kind", "'warehouse'", "depot, customer, recharge"
-    )
+    assert_reported(problems_of(valid), "regions_of_interest.a.kind", "'warehouse'", "depot, customer, recharge")
 
 
 def test_package_whose_region_does_not_exist(valid):
     valid["packages"][0]["to"] = "atlantis"
-    assert_reported(
-        problems_of(valid), "packages[0].to", "'atlantis'", "names no region of interest; known: a"
-    )
+    assert_reported(problems_of(valid), "packages[0].to", "'atlantis'", "names no region of interest; known: a")
 
 
 def test_package_to_its_own_origin(valid):
@@ -391,3 +385,15 @@ def test_huge_and_recursive_values_give_short_messages(valid):
     valid["packages"] = [list(range(100_000))]
     error = problems_of(valid)
     assert all(len(str(p)) < 400 for p in error.problems)
+
+
+def test_yaml_pitfalls_get_a_hint(tmp_path, valid):
+    text = yaml.safe_dump(valid, sort_keys=False).replace("energy_capacity: 100", "energy_capacity: 1e3")
+    text = text.replace("  a:\n", "  no:\n", 1).replace("to: a", "to: 'no'")
+    path = tmp_path / "pitfalls.yaml"
+    path.write_text(text)
+    with pytest.raises(ScenarioError) as caught:
+        load_scenario(path)
+    message = str(caught.value)
+    assert "vehicles[0].energy_capacity = '1e3'" in message and "1.0e+3" in message
+    assert "regions_of_interest[False] = False" in message and "quote the name" in message
