@@ -195,3 +195,16 @@ def test_options_are_checked():
         LinearPathOptions(solver="NoSuchSolver")
     with pytest.raises(KeyError, match="no linear path"):
         DistanceTable(paths={}).length("a", "b")
+
+
+@pytest.mark.parametrize("seed", [0, 11])
+def test_random_worlds_give_safe_paths(seed):
+    # Seed 11 once made Clarabel fail inside IRIS with HPolyhedron obstacles (the VPolytope retry covers it).
+    from drake_mapp.worlds import random_world
+
+    world = random_world(seed)
+    scenario = world.scenario
+    cover = build_region_cover(scenario)
+    graph = build_region_graph(scenario, cover)
+    table = build_distance_table(scenario, cover, graph)
+    assert_path_is_safe(scenario, cover, graph, table, "fixed")
