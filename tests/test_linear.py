@@ -22,6 +22,7 @@ from drake_mapp.geometry.linear import (
 )
 from drake_mapp.geometry.regions import RegionCover, build_region_cover
 from drake_mapp.scenario import Scenario, load_scenario, scenario_from_dict
+from drake_mapp.worlds import random_world
 
 PAPER = Path(__file__).resolve().parents[1] / "scenarios" / "paper_delivery.yaml"
 
@@ -200,8 +201,6 @@ def test_options_are_checked():
 @pytest.mark.parametrize("seed", [0, 11])
 def test_random_worlds_give_safe_paths(seed):
     # Seed 11 once made Clarabel fail inside IRIS with HPolyhedron obstacles (the VPolytope retry covers it).
-    from drake_mapp.worlds import random_world
-
     world = random_world(seed)
     scenario = world.scenario
     cover = build_region_cover(scenario)
