@@ -1,0 +1,61 @@
+"""The smooth-path stage: regions of a region path + start/goal -> a C2 path as Bezier segments in time.
+
+Methods, all returning :class:`SmoothPath`:
+
+* :func:`solve_bezier_path` - the paper's Bezier QP (variants ``paper`` and ``time_scaled``);
+* :func:`solve_misocp_path` - the mixed-integer baseline of Deits and Tedrake (SCIP by default);
+* :func:`solve_gcs_restriction` / :func:`solve_gcs_graph` - Drake's GCS on the region path / whole graph.
+
+:func:`evaluate_path` measures and independently checks any of them against the scenario's polygons.
+"""
+
+from drake_mapp.trajectory.bezier import (
+    BezierOptions,
+    TurningRadiusResult,
+    enforce_turning_radius,
+    solve_bezier_path,
+)
+from drake_mapp.trajectory.common import (
+    BezierSegment,
+    SmoothPath,
+    hpolyhedron_box,
+    segments_to_trajectory,
+    trajectory_to_segments,
+)
+from drake_mapp.trajectory.gcs import GcsOptions, solve_gcs_graph, solve_gcs_restriction
+from drake_mapp.trajectory.metrics import (
+    PathQuality,
+    evaluate_path,
+    max_curvature,
+    path_length,
+    sample_path,
+    snap_integral,
+)
+from drake_mapp.trajectory.misocp import MisocpOptions, build_misocp_program, solve_misocp_path
+from drake_mapp.trajectory.scip_bridge import ScipSolution, solve_with_scip
+
+__all__ = [
+    "BezierOptions",
+    "BezierSegment",
+    "GcsOptions",
+    "MisocpOptions",
+    "PathQuality",
+    "ScipSolution",
+    "SmoothPath",
+    "TurningRadiusResult",
+    "build_misocp_program",
+    "enforce_turning_radius",
+    "evaluate_path",
+    "hpolyhedron_box",
+    "max_curvature",
+    "path_length",
+    "sample_path",
+    "segments_to_trajectory",
+    "snap_integral",
+    "solve_bezier_path",
+    "solve_gcs_graph",
+    "solve_gcs_restriction",
+    "solve_misocp_path",
+    "solve_with_scip",
+    "trajectory_to_segments",
+]

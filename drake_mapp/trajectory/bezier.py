@@ -21,6 +21,7 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from functools import lru_cache
 
 import numpy as np
 from pydrake.geometry.optimization import HPolyhedron
@@ -54,6 +55,9 @@ class BezierOptions:
     """Weight of the integral of squared snap."""
     k_length: float = 1.0
     """Weight of the length term (integral of squared speed)."""
+    k_acceleration: float = 0.0
+    """Weight of the integral of squared acceleration (0 in the paper): a curvature proxy, used to enforce a
+    turning radius (:func:`enforce_turning_radius`)."""
     continuity: int = 2
     """Derivatives continuous at the joints (2: C2, continuous curvature)."""
     quadrature_points: int = 20
@@ -108,6 +112,17 @@ def _guess_waypoints(regions, start, goal) -> np.ndarray:
     return np.array([point(start, regions[0]), *joints, point(goal, regions[-1])])
 
 
+@lru_cache(maxsize=64)
+def _speed_quadrature_matrix(degree: int, nodes: int) -> np.ndarray:
+    """``S`` with ``sum_q w_q |dx/ds(s_q)|^2 = P^T S P`` on [0, 1] (Gauss-Legendre; exact when nodes >= degree)."""
+    points, weights = np.polynomial.legendre.leggauss(nodes)
+    points, weights = (points + 1) / 2, weights / 2
+    speed = bernstein_values(degree - 1, points) @ derivative_matrix(degree, 1)
+    matrix = speed.T @ (weights[:, None] * speed)
+    matrix.flags.writeable = False
+    return matrix
+
+
 def solve_bezier_path(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpoint, *,
                       waypoints: np.ndarray | None = None, options: BezierOptions | None = None,
                       region_path: Sequence[int] = ()) -> SmoothPath:
@@ -144,50 +159,53 @@ def solve_bezier_path(regions: Sequence[HPolyhedron], start: Endpoint, goal: End
 
     offsets = np.concatenate([[0], np.cumsum([(n + 1) * dimension for n in degrees])])
     size = int(offsets[-1])
-    eye = np.eye(dimension)
 
-    # Cost: 0.5 x^T Q x with Q = 2 * blockdiag(kron(M_i, I_d)).
-    nodes, weights = np.polynomial.legendre.leggauss(options.quadrature_points)
-    nodes, weights = (nodes + 1) / 2, weights / 2  # on [0, 1]
+    # Cost: 0.5 x^T Q x with Q = 2 * blockdiag(M_i per coordinate); variable index = offset + k * d + c.
     hessian = np.zeros((size, size))
     for i, (n, duration) in enumerate(zip(degrees, durations, strict=True)):
-        snap = squared_derivative_integral_matrix(n, 4, duration)
-        speed = bernstein_values(n - 1, nodes) @ derivative_matrix(n, 1)  # dx/ds at the nodes
-        length = speed.T @ (weights[:, None] * speed) / duration  # integral of |dx/dt|^2 dt
-        block = options.k_snap * snap + options.k_length * length
-        sl = slice(offsets[i], offsets[i + 1])
-        hessian[sl, sl] = np.kron(block, eye)
+        block = (options.k_snap * squared_derivative_integral_matrix(n, 4, duration)
+                 + options.k_length * _speed_quadrature_matrix(n, options.quadrature_points) / duration)
+        if options.k_acceleration > 0:
+            block = block + options.k_acceleration * squared_derivative_integral_matrix(n, 2, duration)
+        for c in range(dimension):
+            index = slice(offsets[i] + c, offsets[i + 1], dimension)
+            hessian[index, index] = block
 
     # Containment: A_r P_k <= b_r for every control point.
     rows, upper = [], []
     for i, (n, region) in enumerate(zip(degrees, regions, strict=True)):
         a, b = region.A(), region.b()
-        block = np.zeros((a.shape[0] * (n + 1), size))
+        faces = a.shape[0]
+        block = np.zeros((faces * (n + 1), size))
         for k in range(n + 1):
-            col = offsets[i] + k * dimension
-            block[k * a.shape[0]:(k + 1) * a.shape[0], col:col + dimension] = a
+            column = offsets[i] + k * dimension
+            block[k * faces:(k + 1) * faces, column:column + dimension] = a
         rows.append(block)
         upper.append(np.tile(b, n + 1))
     equality_rows, equality_values = [], []
     for endpoint, column in ((start, offsets[0]), (goal, offsets[count] - dimension)):
         pick = np.zeros((dimension, size))
-        pick[:, column:column + dimension] = eye
+        pick[:, column:column + dimension] = np.eye(dimension)
         if isinstance(endpoint, HPolyhedron):
             rows.append(endpoint.A() @ pick)
             upper.append(endpoint.b())
         else:
             equality_rows.append(pick)
             equality_values.append(np.asarray(endpoint, dtype=float))
-    # Continuity in time: d^k x_{i-1}/dt^k (end) == d^k x_i/dt^k (start).
+    # Continuity in time: d^k x_{i-1}/dt^k (end) == d^k x_i/dt^k (start), one row per coordinate.
+    joins = max(count - 1, 0) * (options.continuity + 1)
+    continuity = np.zeros((joins * dimension, size))
+    row = 0
     for i in range(1, count):
         for order in range(options.continuity + 1):
             left = end_derivative_rows(degrees[i - 1], order, durations[i - 1], at_end=True)
             right = end_derivative_rows(degrees[i], order, durations[i], at_end=False)
-            block = np.zeros((dimension, size))
-            block[:, offsets[i - 1]:offsets[i]] = np.kron(left[None, :], eye)
-            block[:, offsets[i]:offsets[i + 1]] -= np.kron(right[None, :], eye)
-            equality_rows.append(block)
-            equality_values.append(np.zeros(dimension))
+            for c in range(dimension):
+                continuity[row, offsets[i - 1] + c:offsets[i]:dimension] = left
+                continuity[row, offsets[i] + c:offsets[i + 1]:dimension] = -right
+                row += 1
+    equality_rows.append(continuity)
+    equality_values.append(np.zeros(joins * dimension))
 
     program = MathematicalProgram()
     x = program.NewContinuousVariables(size, "p")
@@ -218,38 +236,42 @@ class TurningRadiusResult:
     path: SmoothPath
     satisfied: bool
     max_curvature: float
-    k_snap_history: tuple[float, ...]
+    k_acceleration_history: tuple[float, ...]
     curvature_history: tuple[float, ...]
 
 
 def enforce_turning_radius(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpoint,
                            min_turning_radius: float, *, waypoints: np.ndarray | None = None,
-                           options: BezierOptions | None = None, growth: float = 4.0,
+                           options: BezierOptions | None = None, first_weight: float = 1.0, growth: float = 4.0,
                            max_iterations: int = 8) -> TurningRadiusResult:
-    """Resolve the Bezier QP with a growing snap weight until max curvature <= 1 / ``min_turning_radius``.
+    """Resolve the Bezier QP, tightening until max curvature <= 1 / ``min_turning_radius``.
 
-    Curvature is geometric (retiming does not change it); a heavier snap weight against the length term
-    straightens the path into wider turns. Stops when the bound is met, the QP fails, or after
-    ``max_iterations`` solves; ``satisfied`` says honestly whether the bound was met.
+    Curvature is geometric (retiming cannot change it), and the snap term is nearly zero at the optimum
+    (the pieces come out almost cubic), so a heavier snap weight does nothing (measured). What works is an
+    acceleration term ``k_acceleration * integral |a|^2``, a curvature proxy at near-constant speed: solve
+    with the given weight, then ``first_weight``, then ``growth`` times more each round. Stops when the bound
+    holds (checked on dense samples), the QP fails, or after ``max_iterations`` solves; ``satisfied`` says
+    honestly whether it was met (a region path may not admit the radius at all).
     """
     from drake_mapp.trajectory.metrics import max_curvature
 
     options = options or BezierOptions(variant="time_scaled")
     bound = 1.0 / min_turning_radius
     weights, curvatures = [], []
-    best = None
+    best, path = None, None
     for _ in range(max_iterations):
         path = solve_bezier_path(regions, start, goal, waypoints=waypoints, options=options)
         if not path.ok:
             break
         curvature = max_curvature(path)
-        weights.append(options.k_snap)
+        weights.append(options.k_acceleration)
         curvatures.append(curvature)
         if best is None or curvature < best[1]:
             best = (path, curvature)
         if curvature <= bound:
             return TurningRadiusResult(path, True, curvature, tuple(weights), tuple(curvatures))
-        options = replace(options, k_snap=options.k_snap * growth)
+        weight = first_weight if options.k_acceleration <= 0 else options.k_acceleration * growth
+        options = replace(options, k_acceleration=weight)
     if best is None:
         return TurningRadiusResult(path, False, float("inf"), tuple(weights), tuple(curvatures))
     return TurningRadiusResult(best[0], False, best[1], tuple(weights), tuple(curvatures))

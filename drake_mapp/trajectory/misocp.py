@@ -231,7 +231,8 @@ def _branch_and_bound_child(arrays, start, goal, options, queue) -> None:
     from pydrake.solvers import ClarabelSolver, MixedIntegerBranchAndBound
 
     regions = [HPolyhedron(a, b) for a, b in arrays]
-    as_endpoint = (lambda e: HPolyhedron(*e) if isinstance(e, tuple) else e)
+    def as_endpoint(e):
+        return (HPolyhedron(*e) if isinstance(e, tuple) else e)
     built = build_misocp_program(regions, as_endpoint(start), as_endpoint(goal), options)
     bnb = MixedIntegerBranchAndBound(built.program, ClarabelSolver().solver_id())
     outcome = bnb.Solve()
@@ -245,7 +246,8 @@ def _branch_and_bound_child(arrays, start, goal, options, queue) -> None:
 
 def _solve_branch_and_bound(regions, start, goal, options, region_path, method, clock) -> SmoothPath:
     check_inputs(regions, start, goal)
-    pack = (lambda e: (e.A(), e.b()) if isinstance(e, HPolyhedron) else np.asarray(e, dtype=float))
+    def pack(e):
+        return ((e.A(), e.b()) if isinstance(e, HPolyhedron) else np.asarray(e, dtype=float))
     context = multiprocessing.get_context("spawn")
     queue = context.Queue()
     child = context.Process(target=_branch_and_bound_child,

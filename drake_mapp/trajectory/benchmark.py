@@ -1,0 +1,248 @@
+"""The smooth-path benchmark (the paper's Table I, with every method side by side).
+
+Takes a scenario file; builds its regions, region graph and linear paths (the geometry stage), then times
+every smooth-path method on every navigate action of the paper's plan (the paper scenario) or on every
+pair of regions of interest (any other scenario). Gives rows
+``{navigate, method, status, solve_time_s, length, max_curvature, snap, clearance, ...}`` and a Markdown
+report with the paper's figures beside ours and the machine in the header. Fast methods are run
+``repeats`` times and the median time kept; mixed-integer methods run once under ``time_limit_s``.
+
+Snap is compared in one timing for all methods: each path retimed to its own length / the vehicle's speed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import time
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from drake_mapp.scenario import Scenario, load_scenario
+from drake_mapp.trajectory.bezier import BezierOptions, solve_bezier_path
+from drake_mapp.trajectory.common import SmoothPath
+from drake_mapp.trajectory.gcs import solve_gcs_graph, solve_gcs_restriction
+from drake_mapp.trajectory.metrics import evaluate_path, snap_integral
+from drake_mapp.trajectory.misocp import MisocpOptions, solve_misocp_path
+
+FAST_METHODS = ("bezier_paper", "bezier_time_scaled", "gcs_restriction", "gcs_graph")
+MIXED_INTEGER_METHODS = ("misocp_bezier", "misocp_sos", "misocp_sos_bnb")
+METHODS = FAST_METHODS + MIXED_INTEGER_METHODS
+DEFAULT_METHODS = FAST_METHODS + ("misocp_bezier", "misocp_sos")
+
+PAPER_TABLE_I = {  # navigate: (Bezier s, MISOCP s, linear length, Bezier length, MISOCP length), 2014 hardware
+    "opcenter->recharge1": (3.15, 154.39, 28.6077, 34.105, 32.4496),
+    "recharge1->b": (2.60, 99.84, 17.7726, 20.4864, 19.6327),
+    "b->c": (2.06, 34.20, 34.6589, 38.2354, 38.502),
+    "c->a": (2.09, 35.50, 25.3665, 28.0289, 28.0329),
+    "a->e": (2.70, 84.87, 50.6393, 68.7678, 53.9823),
+    "e->recharge1": (3.36, 173.73, 17.4512, 25.5982, 19.1764),
+    "recharge1->d": (2.19, 53.27, 15.6019, 16.774, 16.5305),
+    "d->a": (2.81, 83.25, 46.3457, 49.8953, 50.9478),
+    "a->opcenter": (2.85, 69.44, 32.1886, 38.1208, 35.876),
+}
+"""Table I and the recomputed path lengths of the paper (MATLAB + YALMIP + Gurobi, 2014)."""
+
+
+@dataclass(frozen=True)
+class BenchmarkRow:
+    navigate: str
+    method: str
+    status: str
+    solve_time_s: float
+    length: float
+    linear_length: float
+    length_ratio: float
+    max_curvature: float
+    snap: float
+    clearance: float
+    obstacle_free: bool
+    c2_continuous: bool
+    solver: str
+    gap: float
+    runs: int
+    message: str = ""
+
+
+def machine_description() -> str:
+    import multiprocessing
+
+    import pydrake
+
+    try:
+        import pyscipopt
+        scip = f"pyscipopt {pyscipopt.__version__}"
+    except ImportError:  # pragma: no cover
+        scip = "no pyscipopt"
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return (f"{cpu}, {multiprocessing.cpu_count()} cores, {platform.system()} {platform.release()}, "
+            f"Python {platform.python_version()}, drake {getattr(pydrake, '__version__', '?')}, {scip}")
+
+
+def _solve(method: str, regions, start, goal, waypoints, region_path, cover_regions, time_limit_s) -> SmoothPath:
+    if method in ("bezier_paper", "bezier_time_scaled"):
+        variant = method.removeprefix("bezier_")
+        return solve_bezier_path(regions, start, goal, waypoints=waypoints, region_path=region_path,
+                                 options=BezierOptions(variant=variant))
+    if method == "gcs_restriction":
+        return solve_gcs_restriction(regions, start, goal, region_path=region_path)
+    if method == "gcs_graph":
+        return solve_gcs_graph(cover_regions, start, goal)
+    containment = "bezier" if method == "misocp_bezier" else "sos"
+    solver = "branch_and_bound" if method == "misocp_sos_bnb" else "scip"
+    return solve_misocp_path(regions, start, goal, region_path=region_path,
+                             options=MisocpOptions(containment=containment, solver=solver, time_limit_s=time_limit_s))
+
+
+def navigate_pairs(scenario: Scenario) -> list[tuple[str, str]]:
+    """The paper's nine navigate actions for the paper scenario, else every unordered pair of rois."""
+    names = set(scenario.roi_names)
+    paper = [tuple(k.split("->")) for k in PAPER_TABLE_I]
+    if all(a in names and b in names for a, b in paper) and scenario.name.startswith("paper"):
+        return paper
+    ordered = sorted(names)
+    return [(a, b) for i, a in enumerate(ordered) for b in ordered[i + 1:]]
+
+
+def run_path_benchmark(scenario_path: str | Path, *, methods: Sequence[str] = DEFAULT_METHODS, repeats: int = 5,
+                       time_limit_s: float = 60.0, pairs: Sequence[tuple[str, str]] | None = None,
+                       progress=None) -> list[BenchmarkRow]:
+    """Run every method on every navigate pair; returns one row per (pair, method)."""
+    from drake_mapp.geometry import build_distance_table, build_region_cover, build_region_graph
+
+    unknown = [m for m in methods if m not in METHODS]
+    if unknown:
+        raise ValueError(f"unknown method(s) {unknown}; known: {', '.join(METHODS)}")
+    scenario = load_scenario(scenario_path)
+    cover = build_region_cover(scenario)
+    graph = build_region_graph(scenario, cover)
+    table = build_distance_table(scenario, cover, graph)
+    speed = scenario.vehicles[0].speed if scenario.vehicles else 1.0
+    rows = []
+    for origin, destination in pairs or navigate_pairs(scenario):
+        linear = table.paths[(origin, destination)]
+        regions = [cover.regions[i] for i in linear.region_path]
+        start, goal = linear.waypoints[0], linear.waypoints[-1]
+        for method in methods:
+            runs = max(1, repeats) if method in FAST_METHODS else 1
+            times, path = [], None
+            for _ in range(runs):
+                path = _solve(method, regions, start, goal, linear.waypoints, linear.region_path, cover.regions,
+                              time_limit_s)
+                times.append(path.solve_time_s)
+            rows.append(_row(f"{origin}->{destination}", method, path, statistics.median(times), runs,
+                             scenario, linear, speed))
+            if progress:
+                progress(rows[-1])
+    return rows
+
+
+def _row(navigate, method, path, solve_time, runs, scenario, linear, speed) -> BenchmarkRow:
+    nan = float("nan")
+    if not path.ok:
+        return BenchmarkRow(navigate, method, path.status, solve_time, nan, linear.length, nan, nan, nan, nan,
+                            False, False, path.solver, path.gap, runs, path.message)
+    origin, destination = navigate.split("->")
+    quality = evaluate_path(path, scenario, start_roi=origin, goal_roi=destination, linear_length=linear.length)
+    snap = snap_integral(path.retimed(quality.length / speed))
+    return BenchmarkRow(navigate, method, path.status, solve_time, quality.length, linear.length,
+                        quality.length_ratio, quality.max_curvature, snap, quality.clearance, quality.obstacle_free,
+                        quality.c2_continuous, path.solver, path.gap, runs, path.message)
+
+
+def _fmt(value: float, digits: int = 2) -> str:
+    return "-" if value is None or not np.isfinite(value) else f"{value:.{digits}f}"
+
+
+def markdown_report(rows: Sequence[BenchmarkRow], *, scenario_path: str, repeats: int, time_limit_s: float,
+                    machine: str) -> str:
+    methods = list(dict.fromkeys(r.method for r in rows))
+    navigates = list(dict.fromkeys(r.navigate for r in rows))
+    by = {(r.navigate, r.method): r for r in rows}
+    paper = any(n in PAPER_TABLE_I for n in navigates)
+    lines = [f"# Smooth-path benchmark: {scenario_path}", "",
+             f"Machine: {machine}. Date: {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}.",
+             f"Fast methods: median of {repeats} runs, time includes building the program. "
+             f"Mixed-integer methods: one run, time limit {time_limit_s:g} s, 1 % gap.", ""]
+    for title, field, digits in (("Solve time (s)", "solve_time_s", 4), ("Length", "length", 2),
+                                 ("Max curvature (1/unit)", "max_curvature", 3),
+                                 ("Min clearance to obstacles", "clearance", 3)):
+        header = ["navigate"] + (["paper Bezier", "paper MISOCP"] if paper and field in ("solve_time_s", "length")
+                                 else []) + (["linear"] if field == "length" else []) + methods
+        lines += [f"## {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        for n in navigates:
+            cells = [n]
+            if paper and field in ("solve_time_s", "length"):
+                ref = PAPER_TABLE_I.get(n)
+                cells += ([_fmt(ref[0]), _fmt(ref[1])] if field == "solve_time_s" else [_fmt(ref[3]), _fmt(ref[4])]
+                          ) if ref else ["-", "-"]
+            if field == "length":
+                cells.append(_fmt(next(by[(n, m)].linear_length for m in methods if (n, m) in by)))
+            for m in methods:
+                r = by.get((n, m))
+                if r is None:
+                    cells.append("-")
+                    continue
+                text = _fmt(getattr(r, field), digits)
+                if field == "solve_time_s" and r.status != "optimal":
+                    text += f" ({r.status}" + (f", gap {r.gap:.2g}" if np.isfinite(r.gap) and r.gap > 0 else "") + ")"
+                if field == "clearance" and not r.obstacle_free and r.status != "failed":
+                    text += " (COLLIDES)"
+                cells.append(text)
+            lines.append("| " + " | ".join(cells) + " |")
+        if field == "solve_time_s":
+            totals = ["total"] + ([_fmt(sum(v[0] for v in PAPER_TABLE_I.values())),
+                                   _fmt(sum(v[1] for v in PAPER_TABLE_I.values()))] if paper else [])
+            totals += [_fmt(sum(by[(n, m)].solve_time_s for n in navigates if (n, m) in by), 3) for m in methods]
+            medians = ["median"] + (["-", "-"] if paper else [])
+            medians += [_fmt(statistics.median(by[(n, m)].solve_time_s for n in navigates if (n, m) in by), 4)
+                        for m in methods]
+            lines += ["| " + " | ".join(totals) + " |", "| " + " | ".join(medians) + " |"]
+        lines.append("")
+    lines += ["## Per method", "", "| method | ok | optimal | obstacle free | C2 | mean length ratio | "
+              "median max curvature | median snap (cruise timing) |", "|---|---|---|---|---|---|---|---|"]
+    for m in methods:
+        rs = [by[(n, m)] for n in navigates if (n, m) in by]
+        ok = [r for r in rs if r.status != "failed"]
+        def stat(values, f=statistics.median):
+            values = [v for v in values if np.isfinite(v)]
+            return f(values) if values else float("nan")
+        lines.append(f"| {m} | {len(ok)}/{len(rs)} | {sum(r.status == 'optimal' for r in rs)} | "
+                     f"{sum(r.obstacle_free for r in ok)} | {sum(r.c2_continuous for r in ok)} | "
+                     f"{_fmt(stat([r.length_ratio for r in ok], statistics.mean), 3)} | "
+                     f"{_fmt(stat([r.max_curvature for r in ok]), 3)} | {stat([r.snap for r in ok]):.3g} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("scenario", type=Path)
+    parser.add_argument("--methods", nargs="+", default=list(DEFAULT_METHODS), choices=METHODS)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--time-limit", type=float, default=60.0)
+    parser.add_argument("--out", type=Path, default=None, help="directory for table.md and rows.json")
+    args = parser.parse_args(argv)
+    rows = run_path_benchmark(args.scenario, methods=args.methods, repeats=args.repeats,
+                              time_limit_s=args.time_limit,
+                              progress=lambda r: print(f"  {r.navigate:22s} {r.method:20s} {r.status:10s} "
+                                                       f"{r.solve_time_s:9.4f} s", flush=True))
+    report = markdown_report(rows, scenario_path=str(args.scenario), repeats=args.repeats,
+                             time_limit_s=args.time_limit, machine=machine_description())
+    print(report)
+    if args.out:
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / "table.md").write_text(report)
+        (args.out / "rows.json").write_text(json.dumps([asdict(r) for r in rows], indent=1, default=float))
+    return 0
