@@ -75,3 +75,16 @@ def test_two_rooms_example_is_solved_within_its_bound():
     plan = plan_mission(example.load(), options=OPTIONS)
     assert plan.ok
     assert plan.makespan <= example.makespan_bound + 1e-6
+
+
+@pytest.mark.slow
+def test_two_vehicle_world_is_planned_safely():
+    world = random_world(
+        102,
+        options=WorldOptions(
+            map_size=12.0, obstacle_count=3, clutter=0.12, customers=2, packages=3, vehicles=2, max_regions=15
+        ),
+    )
+    options = MissionOptions(planner=PortfolioOptions(time_budget_s=3.0))
+    outcome, detail = check_mission(world, options=options)
+    assert outcome == "solved", detail
