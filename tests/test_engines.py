@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 from pathlib import Path
@@ -227,3 +228,20 @@ def test_the_integer_variant_for_engines_without_reals_gives_plans_valid_for_the
     assert plan.status == "solved" and plan.replay.ok, plan.replay
     with pytest.raises(ValueError, match="integer_units"):
         MissionModelOptions(integer_units=True)
+
+
+def test_the_exact_fleet_optimum_shares_packages_and_beats_one_vehicle(paper):
+    from drake_mapp.activity.reference import optimal_plan
+
+    second = dataclasses.replace(paper.vehicles[0], name="quad1", start="recharge2", finish="recharge2")
+    fleet = dataclasses.replace(paper, vehicles=(paper.vehicles[0], second))
+    plan = plan_activities(fleet, PAPER_LENGTHS, options=PortfolioOptions(time_budget_s=BUDGET))
+    assert plan.status == "solved" and plan.engine == "reference" and plan.replay.ok
+    assert {a.vehicle for a in plan.schedule if a.action == "deliver"} == {"quad0", "quad1"}
+    alone = optimal_single_vehicle_plan(paper, PAPER_LENGTHS).makespan
+    assert plan.makespan < alone
+    # the fleet optimum is no worse than the best split found by hand: each vehicle alone on a subset
+    exact = optimal_plan(fleet, PAPER_LENGTHS)
+    for owner in range(2):
+        part = dataclasses.replace(fleet, vehicles=(fleet.vehicles[owner],))
+        assert exact.makespan <= optimal_single_vehicle_plan(part, PAPER_LENGTHS).makespan + 1e-9

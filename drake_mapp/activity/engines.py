@@ -11,10 +11,12 @@ so the best plan so far survives the end of the budget. Each plan is checked wit
 the problem the engine solved and, for missions, by the independent :func:`~drake_mapp.activity.schedule.replay`;
 only plans that pass are kept. Engines whose package is not installed are reported ``unavailable``.
 
-Measured on the paper mission (``benchmarks/bench_planners.py``): Kairos (anytime, planner-chosen
-recharge) finds a first plan in ~0.1 s and the best one in ~6 s; Tamer solves only with fixed recharge
-durations, no metric, in ~0.7 s; Aries refuses real-valued fluents; LPG's temporal plans cannot be
-parsed back by up-lpg 0.1.3; ENHSP has no durative actions; up-nextflap ships a Python 3.10 binary.
+Engines: 'reference' is this project's exact search (:mod:`drake_mapp.activity.reference`, run in
+this process, first); the others are UP engines. Measured on the paper mission
+(``benchmarks/bench_planners.py``): Kairos (anytime, planner-chosen recharge) finds a first plan in
+~0.2 s and its best in ~3-5 s; Tamer solves only with fixed recharge durations and no metric, in
+~1-4 s; Aries reads only the integer variant and times out; LPG's temporal plans cannot be parsed
+back by up-lpg 0.1.3; ENHSP has no durative actions; up-nextflap ships a Python 3.10-only binary.
 """
 
 from __future__ import annotations
@@ -74,9 +76,10 @@ ENGINES: dict[str, EngineSpec] = {
 """Known engines. Names may also be given with the package prefix (``up-kairos``)."""
 
 DEFAULT_ENGINES = ("reference", "kairos", "tamer")
-"""Measured (benchmarks/bench_planners.py): on one vehicle the exact search proves the optimum in ~0.03 s
-(Kairos is within ~1 % after ~6 s); with several vehicles it steps aside and Kairos (anytime) and Tamer
-(fixed recharges, fast first plan) share the two cores."""
+"""Measured (benchmarks/bench_planners.py): the exact search proves the optimum of the paper mission in
+~0.05 s (Kairos is 0.7-0.8 % above it after 20 s, Tamer 32 %), and of a 2-vehicle, 5-package mission in
+~1.3 s (591 s, where Kairos returns 2031 s in 15 s). Kairos (anytime) and Tamer (fixed recharges) run
+when the exact search cannot finish in half the budget."""
 VALIDATORS = ("up_time_triggered_validator", "kairos-val")
 
 
@@ -432,9 +435,9 @@ def plan_activities(
     """Plan a scenario's mission with the portfolio.
 
     Each engine gets the model variant it can read (``ENGINES[name].model``); every returned plan has
-    passed UP's validator and the independent replay. The 'reference' engine (exact, one vehicle only)
-    runs first, in this process; when it proves the optimum and ``stop_when_optimal`` is set, the UP
-    engines are not started.
+    passed UP's validator and the independent replay. The 'reference' engine (exact) runs first, in
+    this process, for at most half the budget; when it proves the optimum and ``stop_when_optimal`` is
+    set, the UP engines are not started.
 
     Raises:
         InfeasibleMission: the data shows the mission cannot be done (before any engine runs).
@@ -480,15 +483,13 @@ def plan_activities(
 
 
 def _run_reference(scenario, lengths, energies, model, options, check):
-    """The exact search as a portfolio member: (candidate or None, report)."""
-    from drake_mapp.activity.reference import optimal_single_vehicle_plan
+    """The exact search as a portfolio member: (candidate or None, report). It may use half the budget."""
+    from drake_mapp.activity.reference import optimal_plan
 
     started = time.monotonic()
-    if len(scenario.vehicles) != 1:
-        return None, EngineReport("reference", "unsupported", 0.0, message="exact search plans one vehicle only")
     try:
-        result = optimal_single_vehicle_plan(
-            scenario, lengths, energies=energies, epsilon=0.001, time_limit_s=options.time_budget_s
+        result = optimal_plan(
+            scenario, lengths, energies=energies, epsilon=0.001, time_limit_s=options.time_budget_s / 2
         )
     except DrakeMappError as error:
         return None, EngineReport("reference", "timeout", time.monotonic() - started, message=str(error))

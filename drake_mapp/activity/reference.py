@@ -1,6 +1,7 @@
-"""An exact reference planner for one vehicle: the true minimum makespan, to measure engines against.
+"""An exact reference planner: the true minimum makespan, to measure engines against.
 
-Takes a single-vehicle scenario and the path lengths (optionally the paper's separate energy table)
+Takes a scenario (:func:`optimal_plan`: any number of vehicles, by assigning packages to vehicles;
+:func:`optimal_single_vehicle_plan`: one vehicle) and the path lengths (optionally the paper's separate energy table)
 and gives back an :class:`~drake_mapp.activity.schedule.ActivityPlan` whose makespan is the optimum of
 the same model the engines solve (:mod:`drake_mapp.activity.model`: flights of length / speed,
 pickups and deliveries at the package's places, at most ``capacity`` on board, recharge only with
@@ -17,6 +18,7 @@ Exponential in the number of packages (3 states each); meant for small missions.
 
 from __future__ import annotations
 
+import dataclasses
 import heapq
 import itertools
 import time
@@ -218,3 +220,71 @@ def _schedule(
         if charge.get(index, 0.0) > 0:
             add("recharge", (vehicle.name, schedule[-1].parameters[-1]), charge[index] / vehicle.recharge_rate)
     return tuple(schedule)
+
+
+def optimal_plan(
+    scenario: Scenario,
+    lengths: Lengths,
+    *,
+    energies: Lengths | None = None,
+    epsilon: float = 0.0,
+    time_limit_s: float | None = None,
+    max_assignments: int = 100_000,
+) -> ActivityPlan:
+    """The minimum-makespan plan for any number of vehicles (status 'optimal'), or status 'infeasible'.
+
+    In this model vehicles share nothing (no hand-overs: a package is delivered only at its destination
+    by the vehicle that picked it up; stations serve any number at once), so the fleet's optimum is the
+    best assignment of packages to vehicles, each vehicle flying its own single-vehicle optimum, the
+    makespan being the slowest vehicle's. Every assignment is tried (each vehicle's optimum per subset
+    of packages is computed once), with pruning by the best makespan so far.
+
+    Raises:
+        DrakeMappError: more than ``max_assignments`` assignments, or ``time_limit_s`` exceeded.
+    """
+    started = time.monotonic()
+    if len(scenario.vehicles) == 1:
+        return optimal_single_vehicle_plan(
+            scenario, lengths, energies=energies, epsilon=epsilon, time_limit_s=time_limit_s
+        )
+    vehicles, packages = scenario.vehicles, scenario.packages
+    if len(vehicles) ** len(packages) > max_assignments:
+        raise DrakeMappError(f"{len(vehicles)}^{len(packages)} assignments exceed {max_assignments}")
+    memo: dict[tuple[int, tuple[int, ...]], ActivityPlan] = {}
+
+    def solo(v: int, subset: tuple[int, ...]) -> ActivityPlan:
+        if (v, subset) not in memo:
+            left = None if time_limit_s is None else max(0.0, time_limit_s - (time.monotonic() - started))
+            if left is not None and left <= 0:
+                raise DrakeMappError(f"the exact search exceeded its {time_limit_s:g} s time limit")
+            part = dataclasses.replace(scenario, vehicles=(vehicles[v],), packages=tuple(packages[i] for i in subset))
+            memo[v, subset] = optimal_single_vehicle_plan(
+                part, lengths, energies=energies, epsilon=epsilon, time_limit_s=left
+            )
+        return memo[v, subset]
+
+    best_makespan, best_parts = float("inf"), None
+    for assignment in itertools.product(range(len(vehicles)), repeat=len(packages)):
+        parts, makespan = [], 0.0
+        for v in range(len(vehicles)):
+            plan = solo(v, tuple(i for i, owner in enumerate(assignment) if owner == v))
+            makespan = max(makespan, plan.makespan)
+            if plan.status != "optimal" or makespan >= best_makespan:
+                break
+            parts.append(plan)
+        else:
+            best_makespan, best_parts = makespan, parts
+    elapsed = time.monotonic() - started
+    if best_parts is None:
+        return ActivityPlan(
+            status="infeasible", schedule=(), makespan=float("inf"), engine="reference", solve_time_s=elapsed
+        )
+    schedule = tuple(sorted((a for part in best_parts for a in part.schedule), key=lambda a: (a.start, a.vehicle)))
+    return ActivityPlan(
+        status="optimal",
+        schedule=schedule,
+        makespan=best_makespan,
+        engine="reference",
+        replay=replay(scenario, schedule, lengths, energies=energies),
+        solve_time_s=elapsed,
+    )
