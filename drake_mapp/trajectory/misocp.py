@@ -138,7 +138,7 @@ def build_misocp_program(regions: Sequence[HPolyhedron], start: Endpoint, goal: 
             for f in range(a.shape[0]):
                 # q(s) = b + M (1 - H) - a . p(s) = s (c0 + c1 s + c2 s^2) + (1 - s)(e0 + e1 s + e2 s^2)
                 sos = program.NewContinuousVariables(6, f"s{j}_{r}_{f}")  # c0 c1 c2 e0 e1 e2
-                q = [-(coefficients[j, k] @ a[f]) for k in range(n + 1)]
+                q = [-sum(a[f, c] * coefficients[j, k, c] for c in range(dimension)) for k in range(n + 1)]
                 q[0] = q[0] + b[f] + big[f] * (1 - assignment[j, r])
                 c0, c1, c2, e0, e1, e2 = sos
                 for lhs, rhs in ((e0, q[0]), (c0 + e1 - e0, q[1]), (c1 + e2 - e1, q[2]), (c2 - e2, q[3])):
