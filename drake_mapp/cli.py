@@ -28,7 +28,8 @@ def default_scenario() -> Path:
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="drake-mapp", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="drake-mapp", description="Plan missions that mix activities with smooth, obstacle-free motion.")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     plan = commands.add_parser("plan", help="plan a mission end to end and write its files")

@@ -110,7 +110,10 @@ def write_mission_files(plan, out: str | Path) -> list[Path]:
                                      encoding="utf-8")
     written.append(out / "schedule.md")
     written.append(_save(plot_mission(plan), out / "figures" / "mission.png"))
-    written.append(_save(plot_schedule(plan.schedule, plan.replay, plan.scenario), out / "figures" / "schedule.png"))
+    capacities = {v.name: v.energy_capacity for v in plan.scenario.vehicles}
+    figure = plot_schedule(plan.schedule, plan.replay, capacities=capacities,
+                           title=f"{plan.scenario.name}: schedule as flown (smooth paths), battery below")
+    written.append(_save(figure, out / "figures" / "schedule.png"))
     return written
 
 
