@@ -7,6 +7,7 @@ import os
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from unified_planning.engines import Engine
 from unified_planning.engines.mixins.oneshot_planner import OneshotPlannerMixin
@@ -245,3 +246,50 @@ def test_the_exact_fleet_optimum_shares_packages_and_beats_one_vehicle(paper):
     for owner in range(2):
         part = dataclasses.replace(fleet, vehicles=(fleet.vehicles[owner],))
         assert exact.makespan <= optimal_single_vehicle_plan(part, PAPER_LENGTHS).makespan + 1e-9
+
+
+def _random_mission(seed: int):
+    """Four places around a depot and one station, two packages, a random initial battery."""
+    import random
+
+    rng = random.Random(seed)
+    names = ["depot", "c0", "c1", "s"]
+    points = {n: (rng.uniform(-15, 15), rng.uniform(-15, 15)) for n in names}
+    kinds = {"depot": "depot", "c0": "customer", "c1": "customer", "s": "recharge"}
+    packages = [dict(zip(("from", "to"), rng.sample(names[:-1], 2), strict=True), name=f"p{i}") for i in range(2)]
+    scenario = scenario_from_dict(
+        {
+            "bounds": {"min": [-20, -20], "max": [20, 20]},
+            "regions_of_interest": {n: {"kind": kinds[n], "box": _box(*points[n])} for n in names},
+            "vehicles": [
+                {
+                    "name": "v",
+                    "start": "depot",
+                    "finish": "depot",
+                    "speed": 1.0,
+                    "energy_capacity": 40,
+                    "initial_energy": rng.uniform(10, 40),
+                    "energy_per_length": 1.0,
+                    "recharge_rate": 2.0,
+                }
+            ],
+            "packages": packages,
+        }
+    )
+    lengths = {(a, b): float(np.hypot(*np.subtract(points[a], points[b]))) for a in names for b in names if a != b}
+    return scenario, lengths
+
+
+@pytest.mark.parametrize("seed", [0, 2, 3, 5])
+def test_no_engine_beats_the_exact_search_and_none_solves_what_it_proves_infeasible(seed):
+    from drake_mapp.activity.reference import optimal_plan
+
+    scenario, lengths = _random_mission(seed)
+    exact = optimal_plan(scenario, lengths, epsilon=0.001)
+    engine = plan_activities(scenario, lengths, options=PortfolioOptions(engines=("kairos",), time_budget_s=1.5))
+    if exact.status == "infeasible":
+        assert engine.status != "solved"
+    else:
+        assert exact.replay.ok
+        if engine.status == "solved":
+            assert engine.makespan >= exact.makespan - 1e-6
