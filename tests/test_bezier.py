@@ -18,9 +18,11 @@ from drake_mapp.trajectory.metrics import evaluate_path, max_curvature, path_len
 
 
 def corridor_scenario(kind: str):
-    """An L (two rooms) or U (three rooms) corridor around a solid block, in a 10 x 10 map."""
-    block = {"L": {"min": [0, 2], "max": [8, 10]}, "U": {"min": [0, 2], "max": [8, 8]}}[kind]
-    goal = {"L": {"min": [8.5, 8.5], "max": [9.5, 9.5]}, "U": {"min": [0.5, 8.5], "max": [1.5, 9.5]}}[kind]
+    """An L (two rooms) or U (three rooms) corridor around a solid block, or O (a ring round a central
+    block, both ways open), in a 10 x 10 map."""
+    block = {"L": {"min": [0, 2], "max": [8, 10]}, "U": {"min": [0, 2], "max": [8, 8]},
+             "O": {"min": [2, 2], "max": [8, 8]}}[kind]
+    goal = {"L": {"min": [8.5, 8.5], "max": [9.5, 9.5]}}.get(kind, {"min": [0.5, 8.5], "max": [1.5, 9.5]})
     return scenario_from_dict({
         "name": f"corridor_{kind}", "bounds": {"min": [0, 0], "max": [10, 10]},
         "obstacles": [{"name": "block", "box": block}],
