@@ -10,6 +10,8 @@ Prints Markdown tables and the machine:
    the optimum per engine.
 3. Smaller and larger single-vehicle missions (subsets and variants of the paper's packages): each
    engine's gap to the optimum.
+4. Two quadcopters, 3-6 packages: the exact fleet optimum (packages assigned to vehicles) against
+   Kairos (one and two threads) and Tamer.
 
 Run: ``python benchmarks/bench_planners.py [--budget 30] [--quick]``.
 """
@@ -229,6 +231,42 @@ def main(argv=None) -> int:
                     f"| {gap(r.makespan, best.makespan)} | {at} |"
                 )
         print()
+    # 4. fleets: the exact fleet optimum against the UP engines
+    print("## 4. Two quadcopters (energy = 0.6 x length): exact fleet optimum against the UP engines\n")
+    print("| mission | engine | status | makespan (s) | gap to optimum | time (s) | best plan at (s) |")
+    print("| --- | --- | --- | ---: | ---: | ---: | ---: |")
+    second = dataclasses.replace(scenario.vehicles[0], name="quad1", start="recharge2", finish="recharge2")
+    extra = (Package("packet-ce", "c", "e"), Package("packet-eb", "e", "b"), Package("packet-ob", "opcenter", "b"))
+    fleets = {
+        "2 quads, 3 packages": dataclasses.replace(scenario, vehicles=(scenario.vehicles[0], second)),
+        "2 quads, 5 packages": dataclasses.replace(
+            scenario, vehicles=(scenario.vehicles[0], second), packages=scenario.packages + extra[:2]
+        ),
+        "2 quads, 6 packages": dataclasses.replace(
+            scenario, vehicles=(scenario.vehicles[0], second), packages=scenario.packages + extra
+        ),
+    }
+    ENGINES["kairos-2threads"] = dataclasses.replace(ENGINES["kairos"], name="kairos-2threads", params={"threads": 2})
+    for label, fleet in fleets.items():
+        exact = plan_activities(
+            fleet, lengths, options=PortfolioOptions(engines=("reference",), time_budget_s=4 * args.budget)
+        )
+        best = exact.makespan
+        for name in ("reference", "kairos", "kairos-2threads", "tamer"):
+            if name == "reference":
+                plan = exact
+            else:
+                plan = plan_activities(
+                    fleet, lengths, options=PortfolioOptions(engines=(name,), time_budget_s=args.budget)
+                )
+            r = plan.reports[0]
+            makespan = f"{r.makespan:.3f}" if r.makespan is not None else "-"
+            at = f"{r.best_plan_s:.2f}" if r.best_plan_s is not None else "-"
+            print(
+                f"| {label} | {name} | {r.status} | {makespan} | {gap(r.makespan, best)} | {plan.solve_time_s:.2f} "
+                f"| {at} |"
+            )
+    print()
     print(f"Model variants: kairos {MissionModelOptions()}, tamer {ENGINES['tamer'].model}.")
     return 0
 

@@ -293,3 +293,10 @@ def test_no_engine_beats_the_exact_search_and_none_solves_what_it_proves_infeasi
         assert exact.replay.ok
         if engine.status == "solved":
             assert engine.makespan >= exact.makespan - 1e-6
+
+
+def test_a_mission_the_exact_search_proves_impossible_is_reported_infeasible():
+    scenario, lengths = _random_mission(5)  # passes the data diagnosis; no plan exists
+    plan = plan_activities(scenario, lengths, options=PortfolioOptions(time_budget_s=BUDGET))
+    assert plan.status == "infeasible" and plan.schedule == ()
+    assert plan.reports[0].status == "unsolvable" and {r.status for r in plan.reports[1:]} == {"not-run"}

@@ -60,7 +60,7 @@ class EngineSpec:
 
 
 ENGINES: dict[str, EngineSpec] = {
-    # this project's exact single-vehicle search (drake_mapp.activity.reference), run in-process first
+    # this project's exact search (drake_mapp.activity.reference), run in this process, first
     "reference": EngineSpec("reference", "", "drake_mapp.activity.reference", MissionModelOptions()),
     "kairos": EngineSpec("kairos", "kairos", "up_kairos", MissionModelOptions(), anytime=True),
     "tamer": EngineSpec(
@@ -462,8 +462,10 @@ def plan_activities(
         )
         candidates += [candidate] if candidate else []
     engines = [n for n in names if n != "reference"]
-    if candidates and options.stop_when_optimal:
-        reports.update({n: EngineReport(n, "not-run", 0.0, message="reference proved the optimum") for n in engines})
+    proved = "reference" in reports and reports["reference"].status in ("optimal", "unsolvable")
+    if proved and options.stop_when_optimal:
+        why = "the exact search proved " + ("the optimum" if candidates else "that no plan exists")
+        reports.update({n: EngineReport(n, "not-run", 0.0, message=why) for n in engines})
     elif engines:
         left = max(0.1, options.time_budget_s - (time.monotonic() - started))
         found, ran = run_portfolio(
