@@ -22,7 +22,7 @@ from drake_mapp.scenario import (
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER = REPO / "scenarios" / "paper_delivery.yaml"
-SEED = Path("/work/shared/reference/seed_scenario.json")
+SEED = REPO.parent / "shared" / "reference" / "seed_scenario.json"  # ../shared, beside the repo
 
 
 @pytest.fixture(scope="module")
@@ -96,6 +96,7 @@ def test_paper_scenario_has_the_papers_mission(paper):
     assert np.array_equal(paper.bounds_min, [-20, -20]) and np.array_equal(paper.bounds_max, [20, 20])
 
 
+@pytest.mark.skipif(not SEED.is_file(), reason=f"the paper's reference data {SEED} is not beside this checkout")
 def test_paper_geometry_equals_the_seed_exactly(paper):
     seed = json.loads(SEED.read_text())
     assert len(seed["obstacles"]) == len(paper.obstacles)
