@@ -7,7 +7,8 @@ pair of regions of interest (any other scenario). Gives rows
 report with the paper's figures beside ours and the machine in the header. Fast methods are run
 ``repeats`` times and the median time kept; mixed-integer methods run once under ``time_limit_s``.
 
-Snap is compared in one timing for all methods: each path retimed to its own length / the vehicle's speed.
+Snap and jerk (integrals of their squares) are compared in one timing for all methods: each path retimed to
+its own length / the vehicle's speed (the mission's timing).
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from drake_mapp.scenario import Scenario, load_scenario
 from drake_mapp.trajectory.bezier import BezierOptions, solve_bezier_path
 from drake_mapp.trajectory.common import SmoothPath
 from drake_mapp.trajectory.gcs import solve_gcs_graph, solve_gcs_restriction
-from drake_mapp.trajectory.metrics import evaluate_path, snap_integral
+from drake_mapp.trajectory.metrics import evaluate_path, snap_integral, squared_derivative_integral
 from drake_mapp.trajectory.misocp import MisocpOptions, solve_misocp_path
 
 FAST_METHODS = ("bezier_paper", "bezier_time_scaled", "gcs_restriction", "gcs_graph")
@@ -60,6 +61,7 @@ class BenchmarkRow:
     length_ratio: float
     max_curvature: float
     snap: float
+    jerk: float
     clearance: float
     obstacle_free: bool
     c2_continuous: bool
@@ -152,14 +154,15 @@ def run_path_benchmark(scenario_path: str | Path, *, methods: Sequence[str] = DE
 def _row(navigate, method, path, solve_time, runs, scenario, linear, speed) -> BenchmarkRow:
     nan = float("nan")
     if not path.ok:
-        return BenchmarkRow(navigate, method, path.status, solve_time, nan, linear.length, nan, nan, nan, nan,
+        return BenchmarkRow(navigate, method, path.status, solve_time, nan, linear.length, nan, nan, nan, nan, nan,
                             False, False, path.solver, path.gap, runs, path.message)
     origin, destination = navigate.split("->")
     quality = evaluate_path(path, scenario, start_roi=origin, goal_roi=destination, linear_length=linear.length)
-    snap = snap_integral(path.retimed(quality.length / speed))
+    cruise = path.retimed(quality.length / speed)
+    snap, jerk = snap_integral(cruise), squared_derivative_integral(cruise, 3)
     return BenchmarkRow(navigate, method, path.status, solve_time, quality.length, linear.length,
-                        quality.length_ratio, quality.max_curvature, snap, quality.clearance, quality.obstacle_free,
-                        quality.c2_continuous, path.solver, path.gap, runs, path.message)
+                        quality.length_ratio, quality.max_curvature, snap, jerk, quality.clearance,
+                        quality.obstacle_free, quality.c2_continuous, path.solver, path.gap, runs, path.message)
 
 
 def _fmt(value: float, digits: int = 2) -> str:
@@ -212,7 +215,7 @@ def markdown_report(rows: Sequence[BenchmarkRow], *, scenario_path: str, repeats
             lines += ["| " + " | ".join(totals) + " |", "| " + " | ".join(medians) + " |"]
         lines.append("")
     lines += ["## Per method", "", "| method | ok | optimal | obstacle free | C2 | mean length ratio | "
-              "median max curvature | median snap (cruise timing) |", "|---|---|---|---|---|---|---|---|"]
+              "median max curvature | median snap | median jerk |", "|---|---|---|---|---|---|---|---|---|"]
     for m in methods:
         rs = [by[(n, m)] for n in navigates if (n, m) in by]
         ok = [r for r in rs if r.status != "failed"]
@@ -222,7 +225,8 @@ def markdown_report(rows: Sequence[BenchmarkRow], *, scenario_path: str, repeats
         lines.append(f"| {m} | {len(ok)}/{len(rs)} | {sum(r.status == 'optimal' for r in rs)} | "
                      f"{sum(r.obstacle_free for r in ok)} | {sum(r.c2_continuous for r in ok)} | "
                      f"{_fmt(stat([r.length_ratio for r in ok], statistics.mean), 3)} | "
-                     f"{_fmt(stat([r.max_curvature for r in ok]), 3)} | {stat([r.snap for r in ok]):.3g} |")
+                     f"{_fmt(stat([r.max_curvature for r in ok]), 3)} | {stat([r.snap for r in ok]):.3g} | "
+                     f"{stat([r.jerk for r in ok]):.3g} |")
     return "\n".join(lines) + "\n"
 
 

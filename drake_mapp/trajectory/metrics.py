@@ -111,11 +111,16 @@ def path_length(path: SmoothPath, *, nodes: int = 32) -> float:
 
 def snap_integral(path: SmoothPath) -> float:
     """Integral over time of the squared snap, exactly (a degree < 4 piece contributes 0)."""
+    return squared_derivative_integral(path, 4)
+
+
+def squared_derivative_integral(path: SmoothPath, order: int) -> float:
+    """Integral over time of |d^k x / dt^k|^2, exactly (order 3: jerk, 4: snap)."""
     from drake_mapp.trajectory.common import squared_derivative_integral_matrix
 
     total = 0.0
     for segment in path.segments:
-        matrix = squared_derivative_integral_matrix(segment.degree, 4, segment.duration_s)
+        matrix = squared_derivative_integral_matrix(segment.degree, order, segment.duration_s)
         total += float(np.einsum("ic,ij,jc->", segment.control_points, matrix, segment.control_points))
     return total
 
