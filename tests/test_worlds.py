@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import heapq
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -336,3 +337,21 @@ def test_unreachable_customer_is_unreachable():
         )
         < math.inf
     )
+
+
+def test_worlds_are_identical_across_processes():
+    import json
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import json; from drake_mapp.worlds import random_world, world_to_dict, WorldOptions; "
+        "print(json.dumps(world_to_dict(random_world(5, options=WorldOptions(unsolvable='sealed_customer')))))"
+    )
+    here = json.dumps(world_to_dict(random_world(5, options=WorldOptions(unsolvable="sealed_customer"))))
+    repo = str(Path(__file__).resolve().parents[1])
+    for hash_seed in ("1", "2"):
+        env = {**os.environ, "PYTHONHASHSEED": hash_seed, "PYTHONPATH": repo}
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+        assert out.stdout.strip() == here
