@@ -5,7 +5,8 @@ every smooth-path method on every navigate action of the paper's plan (the paper
 pair of regions of interest (any other scenario). Gives rows
 ``{navigate, method, status, solve_time_s, length, max_curvature, snap, clearance, ...}`` and a Markdown
 report with the paper's figures beside ours and the machine in the header. Fast methods are run
-``repeats`` times and the median time kept; mixed-integer methods run once under ``time_limit_s``.
+``repeats`` times and the median time kept; GCS over the whole graph and the mixed-integer methods run once
+(the latter under ``time_limit_s``).
 
 Snap and jerk (integrals of their squares) are compared in one timing for all methods: each path retimed to
 its own length / the vehicle's speed (the mission's timing).
@@ -31,10 +32,12 @@ from drake_mapp.trajectory.gcs import solve_gcs_graph, solve_gcs_restriction
 from drake_mapp.trajectory.metrics import evaluate_path, snap_integral, squared_derivative_integral
 from drake_mapp.trajectory.misocp import MisocpOptions, solve_misocp_path
 
-FAST_METHODS = ("bezier_paper", "bezier_time_scaled", "gcs_restriction", "gcs_graph")
-MIXED_INTEGER_METHODS = ("misocp_bezier", "misocp_sos", "misocp_sos_bnb")
-METHODS = FAST_METHODS + MIXED_INTEGER_METHODS
-DEFAULT_METHODS = FAST_METHODS + ("misocp_bezier", "misocp_sos")
+FAST_METHODS = ("bezier_paper", "bezier_time_scaled", "gcs_restriction")
+"""Run ``repeats`` times; the median time is kept."""
+SLOW_METHODS = ("gcs_graph", "misocp_bezier", "misocp_sos", "misocp_sos_bnb")
+"""Run once (the mixed-integer ones under ``time_limit_s``)."""
+METHODS = FAST_METHODS + SLOW_METHODS
+DEFAULT_METHODS = METHODS[:-1]
 
 PAPER_TABLE_I = {  # navigate: (Bezier s, MISOCP s, linear length, Bezier length, MISOCP length), 2014 hardware
     "opcenter->recharge1": (3.15, 154.39, 28.6077, 34.105, 32.4496),
@@ -178,7 +181,7 @@ def markdown_report(rows: Sequence[BenchmarkRow], *, scenario_path: str, repeats
     lines = [f"# Smooth-path benchmark: {scenario_path}", "",
              f"Machine: {machine}. Date: {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}.",
              f"Fast methods: median of {repeats} runs, time includes building the program. "
-             f"Mixed-integer methods: one run, time limit {time_limit_s:g} s, 1 % gap.", ""]
+             f"gcs_graph and mixed-integer methods: one run; MI time limit {time_limit_s:g} s, 1 % gap.", ""]
     for title, field, digits in (("Solve time (s)", "solve_time_s", 4), ("Length", "length", 2),
                                  ("Max curvature (1/unit)", "max_curvature", 3),
                                  ("Min clearance to obstacles", "clearance", 3)):

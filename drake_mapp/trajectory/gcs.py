@@ -5,7 +5,7 @@ Takes safe regions (``HPolyhedron``), a start and a goal (points or ``HPolyhedro
 
 * :func:`solve_gcs_restriction`: the same region path the Bezier QP gets (``SolveConvexRestriction``),
 * :func:`solve_gcs_graph`: over the whole region graph (``SolvePath``: convex relaxation and rounding),
-  choosing the region path jointly with the curve.
+  choosing the region path jointly with a curve, then the restriction on that path for the final curve.
 
 Costs: path length (plus a small time cost, with velocity bounds so durations stay meaningful). C1/C2
 are imposed on the path r(s) (``AddPathContinuityConstraints``), which is convex; the result is then
@@ -17,12 +17,13 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from pydrake.geometry.optimization import GraphOfConvexSetsOptions, HPolyhedron, Point
 from pydrake.planning import GcsTrajectoryOptimization
 
+from drake_mapp.exceptions import GeometryError
 from drake_mapp.trajectory.common import (
     BezierSegment,
     Endpoint,
@@ -51,8 +52,10 @@ class GcsOptions:
     h_min: float = 1e-3
     h_max: float = 100.0
     solver: str = "clarabel"
-    max_rounded_paths: int = 10
+    max_rounded_paths: int = 5
     """solve_gcs_graph: how many paths the rounding tries."""
+    graph_order: int = 3
+    """solve_gcs_graph: Bezier order in the graph search phase (lower is faster; the final curve uses ``order``)."""
 
 
 def _build(regions: Sequence[HPolyhedron], edges, start: Endpoint, goal: Endpoint, options: GcsOptions):
@@ -132,28 +135,39 @@ def solve_gcs_restriction(regions: Sequence[HPolyhedron], start: Endpoint, goal:
 
 def solve_gcs_graph(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpoint, *,
                     options: GcsOptions | None = None) -> SmoothPath:
-    """GCS over every region (edges where regions intersect): relaxation, then rounding (``SolvePath``).
+    """GCS over every region (edges where regions intersect), then the curve on the region path it chose.
 
-    ``regions`` is the whole cover; the result's ``region_path`` indexes into it.
+    Two phases, as Drake recommends for the energy cost: (1) ``SolvePath`` (convex relaxation and rounding)
+    with the length and time costs only, at ``graph_order``, picks the region path; (2) the convex
+    restriction on that path with every cost (:func:`solve_gcs_restriction`) gives the curve. ``regions``
+    is the whole cover; the result's ``region_path`` indexes into it; the time is both phases'.
     """
     options = options or GcsOptions()
     clock = time.perf_counter()
-    dimension = regions[0].ambient_dimension() if regions else 0
     if not regions:
         check_inputs(regions, start, goal)  # raises
     for name, endpoint in (("start", start), ("goal", goal)):  # only needs to be in some region
         holders = [r for r in regions if (r.IntersectsWith(endpoint) if isinstance(endpoint, HPolyhedron)
                                           else r.PointInSet(np.asarray(endpoint, dtype=float), 1e-7))]
         if not holders:
-            from drake_mapp.exceptions import GeometryError
-
-            raise GeometryError(f"gcs: the {name} is in none of the {len(regions)} regions (dimension {dimension})")
-    gcs, main, source, target = _build(regions, None, start, goal, options)
+            raise GeometryError(f"gcs: the {name} is in none of the {len(regions)} regions")
+    search = replace(options, order=options.graph_order, energy_weight=0.0)
+    gcs, main, source, target = _build(regions, None, start, goal, search)
     try:
-        trajectory, result = gcs.SolvePath(source, target, _graph_options(options, relaxation=True))
+        _, result = gcs.SolvePath(source, target, _graph_options(options, relaxation=True))
+        if not result.is_success():
+            return failed_path("gcs_graph", options.solver, time.perf_counter() - clock,
+                               f"{result.get_solution_result()}")
+        graph = gcs.graph_of_convex_sets()
+        edges = graph.GetSolutionPath(source.Vertices()[0], target.Vertices()[0], result)
     except RuntimeError as error:
         return failed_path("gcs_graph", options.solver, time.perf_counter() - clock, str(error))
-    elapsed = time.perf_counter() - clock
-    if not result.is_success():
-        return failed_path("gcs_graph", options.solver, elapsed, f"{result.get_solution_result()}")
-    return _to_path(trajectory, result, "gcs_graph", options, elapsed, (), regions)
+    index = {vertex.id(): i for i, vertex in enumerate(main.Vertices())}
+    region_path = tuple(index[e.v().id()] for e in edges if e.v().id() in index)
+    path = solve_gcs_restriction([regions[i] for i in region_path], start, goal, options=options,
+                                 region_path=region_path)
+    return _replace_method(path, "gcs_graph", time.perf_counter() - clock)
+
+
+def _replace_method(path: SmoothPath, method: str, elapsed: float) -> SmoothPath:
+    return replace(path, method=method, solve_time_s=elapsed)
