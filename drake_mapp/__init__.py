@@ -21,11 +21,15 @@ from drake_mapp.scenario import (
     RegionOfInterest,
     Scenario,
     Vehicle,
+    dump_scenario,
     load_scenario,
     scenario_from_dict,
+    scenario_to_dict,
 )
+from drake_mapp.examples import EXAMPLES, example_path, load_example
 
 __all__ = [
+    "EXAMPLES",
     "ActionDurations",
     "DrakeMappError",
     "FreeSpaceOptions",
@@ -39,6 +43,10 @@ __all__ = [
     "ScenarioProblem",
     "SolverFailure",
     "Vehicle",
+    "dump_scenario",
+    "example_path",
+    "load_example",
     "load_scenario",
     "scenario_from_dict",
+    "scenario_to_dict",
 ]

@@ -26,6 +26,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 
 from drake_mapp.activity.engines import PortfolioOptions, plan_activities
+from drake_mapp.activity.model import diagnose_mission
 from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction, replay
 from drake_mapp.exceptions import DrakeMappError, SolverFailure
 from drake_mapp.geometry.graph import RegionGraph, build_region_graph
@@ -119,6 +120,8 @@ class MissionPlan:
     iterations: tuple[Iteration, ...]
     lengths: Mapping[tuple[str, str], float]
     """The length table of the final planning round (smooth where flown)."""
+    refused_pairs: Mapping[tuple[str, str], str]
+    """Pairs left out of the table because no acceptable smooth path joins them, with the reason."""
     stage_times_s: Mapping[str, float]
 
     @property
@@ -189,54 +192,84 @@ def plan_mission(scenario: Scenario, *, options: MissionOptions | None = None, c
 
 
 def _consistency_loop(scenario, cover, graph, distances, options, stage, partial) -> MissionPlan:
-    times = stage.times
     lengths = dict(distances.lengths())
+    # Infeasibility that shows in the linear lengths (the shortest there are) is reported before any path.
+    stage("mission diagnosis", lambda: diagnose_mission(scenario, lengths), report=False)
     smooth: dict[tuple[str, str], SmoothPath] = {}
     checked: dict[tuple[str, str], PathQuality] = {}
+    refused: dict[tuple[str, str], str] = {}
+    """Pairs with no acceptable smooth path (the optimiser failed, or the independent check refused it)."""
+
+    def fly(pair) -> bool:
+        """Solve (once) and check (once) the smooth path of ``pair``; False if it cannot be flown."""
+        if pair in refused:
+            return False
+        if pair not in smooth:
+            path = stage("smooth paths", lambda: solve_smooth_path(distances.paths[pair], cover,
+                                                                   method=options.method, options=options),
+                         report=False)
+            if not path.ok:
+                refused[pair] = f"{path.solver}: {path.message or path.status}"
+                return False
+            smooth[pair] = path
+        return True
+
     if options.first_lengths == "smooth":
+        started = time.perf_counter()
         for pair in sorted(lengths):
-            smooth[pair] = stage("smooth paths", lambda p=pair: _solve(cover, distances.paths[p], options),
-                                 report=False)
-        stage.report(f"smooth paths ({len(smooth)})", times["smooth paths"])
-        lengths.update({pair: path_length(path) for pair, path in smooth.items()})
+            if fly(pair):
+                lengths[pair] = path_length(smooth[pair])
+        stage.report(f"smooth paths ({len(smooth)})", time.perf_counter() - started)
     iterations: list[Iteration] = []
     for index in range(options.max_iterations):
+        for pair in refused:
+            lengths.pop(pair, None)
         activity = stage("activity plan", lambda: plan_activities(scenario, lengths, options=options.planner))
         partial["activity"] = activity
         if not activity.ok:
             raise SolverFailure("activity plan", activity.engine or "portfolio", _planner_reason(activity))
         flights = [(i, a) for i, a in enumerate(activity.schedule) if a.action == "navigate"]
+        flown_pairs = sorted({(a.parameters[1], a.parameters[2]) for _, a in flights})
         started = time.perf_counter()
-        for _, action in flights:
-            pair = (action.parameters[1], action.parameters[2])
-            if pair not in smooth:
-                smooth[pair] = stage("smooth paths", lambda p=pair: _solve(cover, distances.paths[p], options),
-                                     report=False)
-            if pair not in checked:
-                checked[pair] = stage("path checks", lambda p=pair: _check(scenario, distances.paths[p], smooth[p]),
-                                      report=False)
+        for pair in flown_pairs:
+            if fly(pair) and pair not in checked:
+                quality = stage("path checks", lambda p=pair: _check(scenario, distances.paths[p], smooth[p]),
+                                report=False)
+                if quality.obstacle_free and quality.inside_bounds and quality.c2_continuous:
+                    checked[pair] = quality
+                else:
+                    refused[pair] = (f"the independent check refused the {smooth[pair].method} path "
+                                     f"(clearance {quality.clearance:.3g}, in bounds {quality.inside_bounds}, "
+                                     f"C2 {quality.c2_continuous})")
         stage.report(f"{len(flights)} flown paths checked", time.perf_counter() - started)
         partial["smooth_paths"] = dict(smooth)
+        unflyable = [pair for pair in flown_pairs if pair in refused]
         flown_lengths = dict(lengths)
-        flown_lengths.update({pair: checked[pair].length for pair in checked})
+        flown_lengths.update({pair: quality.length for pair, quality in checked.items()})
+        if unflyable:
+            iterations.append(Iteration(index=index, makespan=activity.makespan, flown_makespan=float("nan"),
+                                        violations=tuple(f"{a}->{b}: no smooth path: {refused[(a, b)]}"
+                                                         for a, b in unflyable),
+                                        replanned_pairs=tuple(unflyable), planner=activity.engine))
+            continue
         flown = as_flown(scenario, activity.schedule, flown_lengths)
         check = replay(scenario, flown, flown_lengths)
-        flown_pairs = {(a.parameters[1], a.parameters[2]) for _, a in flights}
-        stale = sorted(pair for pair in flown_pairs if not _same(lengths[pair], flown_lengths[pair]))
+        stale = [pair for pair in flown_pairs if not _same(lengths[pair], flown_lengths[pair])]
         iterations.append(Iteration(index=index, makespan=activity.makespan, flown_makespan=check.makespan,
                                     violations=check.violations, replanned_pairs=tuple(stale),
                                     planner=activity.engine))
         if not stale and check.ok:
-            paths = tuple(_flown_path(i, a, distances, smooth, checked) for i, a in flights)
-            return MissionPlan(status="consistent", scenario=scenario, cover=cover, graph=graph,
-                               distances=distances, activity=activity, schedule=flown, paths=paths,
-                               replay=check, iterations=tuple(iterations), lengths=dict(lengths),
-                               stage_times_s=dict(times))
+            break
         lengths.update({pair: flown_lengths[pair] for pair in checked})
+    else:
+        if unflyable:
+            raise SolverFailure("smooth paths", options.method, iterations[-1].violations[0])
     paths = tuple(_flown_path(i, a, distances, smooth, checked) for i, a in flights)
-    return MissionPlan(status="inconsistent", scenario=scenario, cover=cover, graph=graph, distances=distances,
+    status = "consistent" if not stale and check.ok else "inconsistent"
+    return MissionPlan(status=status, scenario=scenario, cover=cover, graph=graph, distances=distances,
                        activity=activity, schedule=flown, paths=paths, replay=check,
-                       iterations=tuple(iterations), lengths=dict(lengths), stage_times_s=dict(times))
+                       iterations=tuple(iterations), lengths=dict(lengths), refused_pairs=dict(refused),
+                       stage_times_s=dict(stage.times))
 
 
 def _same(planned: float, flown: float) -> bool:
@@ -265,23 +298,10 @@ def solve_smooth_path(linear: LinearPath, cover: RegionCover, *, method: str = "
     raise ValueError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
 
 
-def _solve(cover: RegionCover, linear: LinearPath, options: MissionOptions) -> SmoothPath:
-    path = solve_smooth_path(linear, cover, method=options.method, options=options)
-    if not path.ok:
-        raise SolverFailure(f"smooth path {linear.origin}->{linear.destination}", path.solver,
-                            path.message or path.status)
-    return path
-
-
 def _check(scenario: Scenario, linear: LinearPath, path: SmoothPath) -> PathQuality:
     """Measure a path and check it independently of the optimiser (against the obstacle polygons)."""
-    quality = evaluate_path(path, scenario, start_roi=linear.origin, goal_roi=linear.destination,
-                            linear_length=linear.length)
-    if not (quality.obstacle_free and quality.inside_bounds and quality.c2_continuous):
-        raise SolverFailure(f"smooth path {linear.origin}->{linear.destination}", path.solver,
-                            f"the independent check refused it (clearance {quality.clearance:.3g}, "
-                            f"in bounds {quality.inside_bounds}, C2 {quality.c2_continuous})")
-    return quality
+    return evaluate_path(path, scenario, start_roi=linear.origin, goal_roi=linear.destination,
+                         linear_length=linear.length)
 
 
 def _flown_path(index, action, distances, smooth, checked) -> FlownPath:
