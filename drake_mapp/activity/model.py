@@ -185,8 +185,8 @@ class MissionModel:
 
 
 def _fraction(value: float) -> Fraction:
-    """A short exact decimal (9 places) that PDDL can print exactly."""
-    return Fraction(repr(round(float(value), 9)))
+    """A short exact decimal (10 significant digits, what UP's PDDL printer writes exactly)."""
+    return Fraction(f"{float(value):.10g}")
 
 
 def _sanitise(names: Sequence[str]) -> dict[str, str]:
