@@ -199,3 +199,12 @@ def test_the_gantt_figure_draws_one_bar_per_action_and_the_replayed_battery():
     assert len(gantt.patches) == len(plan.schedule)
     (line,) = battery.get_lines()[:1]
     assert list(line.get_ydata()) == [e for _, e in plan.replay.energy["v"]]
+
+
+def test_the_table_can_show_the_replayed_battery_after_each_action():
+    scenario = tiny(energy_capacity=15)
+    plan = optimal_single_vehicle_plan(scenario, LENGTHS, epsilon=0.001)
+    rows = markdown_table(plan.schedule, energy=plan.replay.energy).splitlines()
+    assert rows[0].endswith("battery after |")
+    # depot->s costs 5 of 12; the recharge fills to 15; s->x costs 5; x->depot costs 10 (empty at the end)
+    assert [float(r.split("|")[-2]) for r in rows[2:-1]] == pytest.approx([7, 15, 10, 10, 0, 0])

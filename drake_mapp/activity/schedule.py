@@ -101,8 +101,9 @@ def replay(
     with nothing on board; a package is picked up where it lies, carried within capacity and delivered
     at its destination; at the end every package is at its destination and every vehicle at its finish.
 
-    Energy is spent at the start of a flight (the planning model's convention) and gained linearly
-    at the recharge rate during a recharge until the battery is full (then it holds).
+    A flight needs its whole energy at its start (the planning model's convention, as in the paper);
+    the trace draws the battery down linearly over the flight. A recharge gains energy linearly at the
+    recharge rate until the battery is full (then it holds).
     """
     violations: list[str] = []
     vehicles = {v.name: v for v in scenario.vehicles}
@@ -157,7 +158,7 @@ def replay(
                 bad(item, f"needs {need:.6g} energy, {name} has {energy[name]:.6g}")
             trace[name].append((item.start, energy[name]))
             energy[name] -= need
-            trace[name].append((item.start, energy[name]))
+            trace[name].append((item.end, energy[name]))  # drawn down linearly over the flight
             if energy[name] < -ENERGY_TOLERANCE:
                 bad(item, f"battery of {name} below zero: {energy[name]:.6g}")
             location[name] = target
@@ -202,9 +203,7 @@ def replay(
             energy[name] += gained
             trace[name].append((item.end, energy[name]))
     missed = [
-        f"{p.name} is not at {p.destination}"
-        for p in scenario.packages
-        if package_place[p.name] != p.destination
+        f"{p.name} is not at {p.destination}" for p in scenario.packages if package_place[p.name] != p.destination
     ]
     missed += [
         f"{v.name} ends at {location[v.name]}, not {v.finish}"
@@ -223,23 +222,25 @@ def replay(
     )
 
 
-def markdown_table(
-    schedule: Sequence[ScheduledAction], *, energy: Mapping[str, Sequence] | None = None
-) -> str:
-    """The schedule as a Markdown table (start, activity, duration), like the paper's Table 1(b)."""
-    lines = ["| start (s) | activity | duration (s) |", "| ---: | --- | ---: |"]
+def markdown_table(schedule: Sequence[ScheduledAction], *, energy: Mapping[str, Sequence] | None = None) -> str:
+    """The schedule as a Markdown table (start, activity, duration), like the paper's Table 1(b).
+
+    With ``energy`` (a replay's trace), a last column gives the vehicle's battery as the action ends.
+    """
+    header = "| start (s) | activity | duration (s) |" + (" battery after |" if energy else "")
+    lines = [header, "| ---: | --- | ---: |" + (" ---: |" if energy else "")]
     for item in sorted(schedule, key=lambda s: (s.start, s.parameters)):
-        lines.append(
-            f"| {item.start:.3f} | ({item.action} {' '.join(item.parameters)}) | {item.duration:.3f} |"
-        )
+        row = f"| {item.start:.3f} | ({item.action} {' '.join(item.parameters)}) | {item.duration:.3f} |"
+        if energy:
+            trace = [e for t, e in energy.get(item.vehicle, ()) if t <= item.end + TIME_TOLERANCE]
+            row += f" {trace[-1]:.3f} |" if trace else " |"
+        lines.append(row)
     if schedule:
-        lines.append(f"| {max(s.end for s in schedule):.3f} | *end (makespan)* | |")
+        lines.append(f"| {max(s.end for s in schedule):.3f} | *end (makespan)* | |" + (" |" if energy else ""))
     return "\n".join(lines)
 
 
-def plan_text(
-    schedule: Sequence[ScheduledAction], *, names: Mapping[str, str] | None = None, digits: int = 6
-) -> str:
+def plan_text(schedule: Sequence[ScheduledAction], *, names: Mapping[str, str] | None = None, digits: int = 6) -> str:
     """PDDL plan lines ``start: (action args) [duration]``, with names optionally mapped (to PDDL names).
 
     Printed with ``digits`` decimals: enough that rounding does not break a tight battery (the paper's
