@@ -67,8 +67,8 @@ def plot_schedule(
     gantt.invert_yaxis()
     gantt.legend(
         handles=[Patch(color=c, label=a) for a, c in ACTION_COLOURS.items()],
-        loc="upper center",
-        bbox_to_anchor=(0.5, 1.35),
+        loc="lower center",
+        bbox_to_anchor=(0.5, 1.0),
         ncol=4,
         fontsize=8,
         frameon=False,
@@ -76,7 +76,7 @@ def plot_schedule(
     if title is None and isinstance(plan, ActivityPlan) and plan.schedule:
         title = f"{plan.engine}: makespan {plan.makespan:.1f} s"
     if title:
-        gantt.set_title(title, pad=28)
+        figure.suptitle(title)
     if replay is not None:
         for vehicle in vehicles:
             trace = replay.energy.get(vehicle, ())
