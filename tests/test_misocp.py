@@ -123,3 +123,22 @@ def test_bridge_refuses_what_it_cannot_translate():
     program.AddConstraint(lambda z: [z[0] * np.sin(z[1])], [0.0], [1.0], x)  # a generic nonlinear constraint
     with pytest.raises(SolverFailure):
         solve_with_scip(program)
+
+
+def test_sos_warm_start_is_an_exact_feasible_point_of_the_sos_program():
+    from drake_mapp.trajectory.common import power_to_bezier_matrix
+    from drake_mapp.trajectory.misocp import sos_certificate
+
+    bezier = solve_misocp_path(L_REGIONS, START, L_GOAL, options=MisocpOptions(containment="bezier", **SMALL))
+    built = build_misocp_program(L_REGIONS, START, L_GOAL, MisocpOptions(containment="sos", **SMALL))
+    to_power = np.linalg.inv(power_to_bezier_matrix(3))
+    values = np.array([to_power @ s.control_points for s in bezier.segments])
+    assignment = np.zeros(built.assignment.shape)
+    assignment[np.arange(4), list(bezier.region_path)] = 1
+    point = sos_certificate(built, L_REGIONS, values, assignment)
+    x = np.array([point[i] for i in range(built.program.num_vars())])
+    for binding in built.program.GetAllConstraints():
+        assert built.program.CheckSatisfied(binding, x, tol=1e-6), binding  # SCIP solves to ~1e-7
+    warm = solve_misocp_path(L_REGIONS, START, L_GOAL,
+                             options=MisocpOptions(containment="sos", warm_start=True, **SMALL))
+    assert warm.status == "optimal" and warm.cost <= bezier.cost * (1 + 1e-6)

@@ -93,7 +93,7 @@ def plot_method_comparison(scenario: Scenario, paths_by_method: Mapping[str, Seq
 
 
 def plot_curvature(paths: Mapping[str, SmoothPath], *, ax: Axes | None = None,
-                   min_turning_radius: float | None = None) -> Figure:
+                   min_turning_radius: float | None = None, log_scale: bool = False) -> Figure:
     """Curvature (equation 13) against the fraction of the path's duration, one line per path."""
     figure, ax = _axes(ax, figsize=(7.0, 3.5))
     for label, path in paths.items():
@@ -106,6 +106,7 @@ def plot_curvature(paths: Mapping[str, SmoothPath], *, ax: Axes | None = None,
         ax.axhline(1 / min_turning_radius, color="k", linestyle="--", linewidth=0.8, label="1 / turning radius")
     ax.set_xlabel("fraction of the path's duration")
     ax.set_ylabel("curvature (1 / map unit)")
-    ax.set_yscale("log")
+    if log_scale:
+        ax.set_yscale("log")
     ax.legend(fontsize=7)
     return figure

@@ -20,7 +20,7 @@ import platform
 import statistics
 import time
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +34,7 @@ from drake_mapp.trajectory.misocp import MisocpOptions, solve_misocp_path
 
 FAST_METHODS = ("bezier_paper", "bezier_time_scaled", "gcs_restriction")
 """Run ``repeats`` times; the median time is kept."""
-SLOW_METHODS = ("gcs_graph", "misocp_bezier", "misocp_sos", "misocp_sos_bnb")
+SLOW_METHODS = ("gcs_graph", "misocp_bezier", "misocp_sos", "misocp_sos_warm", "misocp_sos_bnb")
 """Run once (the mixed-integer ones under ``time_limit_s``)."""
 METHODS = FAST_METHODS + SLOW_METHODS
 DEFAULT_METHODS = METHODS[:-1]
@@ -72,6 +72,8 @@ class BenchmarkRow:
     gap: float
     runs: int
     message: str = ""
+    turning_radius_ok: bool | None = None
+    """max curvature <= 1 / the vehicle's min_turning_radius (None: the vehicle has no such limit)."""
 
 
 def machine_description() -> str:
@@ -107,8 +109,10 @@ def _solve(method: str, regions, start, goal, waypoints, region_path, cover_regi
         return solve_gcs_graph(cover_regions, start, goal)
     containment = "bezier" if method == "misocp_bezier" else "sos"
     solver = "branch_and_bound" if method == "misocp_sos_bnb" else "scip"
-    return solve_misocp_path(regions, start, goal, region_path=region_path,
-                             options=MisocpOptions(containment=containment, solver=solver, time_limit_s=time_limit_s))
+    options = MisocpOptions(containment=containment, solver=solver, time_limit_s=time_limit_s,
+                            warm_start=method == "misocp_sos_warm")
+    path = solve_misocp_path(regions, start, goal, region_path=region_path, options=options)
+    return replace(path, method=method) if method == "misocp_sos_warm" else path
 
 
 def navigate_pairs(scenario: Scenario) -> list[tuple[str, str]]:
@@ -160,12 +164,15 @@ def _row(navigate, method, path, solve_time, runs, scenario, linear, speed) -> B
         return BenchmarkRow(navigate, method, path.status, solve_time, nan, linear.length, nan, nan, nan, nan, nan,
                             False, False, path.solver, path.gap, runs, path.message)
     origin, destination = navigate.split("->")
-    quality = evaluate_path(path, scenario, start_roi=origin, goal_roi=destination, linear_length=linear.length)
+    radius = scenario.vehicles[0].min_turning_radius if scenario.vehicles else None
+    quality = evaluate_path(path, scenario, start_roi=origin, goal_roi=destination, linear_length=linear.length,
+                            min_turning_radius=radius)
     cruise = path.retimed(quality.length / speed)
     snap, jerk = snap_integral(cruise), squared_derivative_integral(cruise, 3)
     return BenchmarkRow(navigate, method, path.status, solve_time, quality.length, linear.length,
                         quality.length_ratio, quality.max_curvature, snap, jerk, quality.clearance,
-                        quality.obstacle_free, quality.c2_continuous, path.solver, path.gap, runs, path.message)
+                        quality.obstacle_free, quality.c2_continuous, path.solver, path.gap, runs, path.message,
+                        quality.turning_radius_ok)
 
 
 def _fmt(value: float, digits: int = 2) -> str:

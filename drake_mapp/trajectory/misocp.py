@@ -26,7 +26,7 @@ from __future__ import annotations
 import multiprocessing
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from pydrake.geometry.optimization import HPolyhedron, VPolytope
@@ -58,6 +58,9 @@ class MisocpOptions:
     solver: str = "scip"
     time_limit_s: float = 120.0
     relative_gap: float = 0.01
+    warm_start: bool = False
+    """sos + scip: first solve the (fast) bezier-containment model and give SCIP its assignment and
+    coefficients as a partial solution (feasible for the SOS model too); the time reported includes both."""
     segment_duration_s: float = 0.5
     """Duration given to each segment in the result (the seed's 0.5 s; retime the path as needed)."""
 
@@ -71,6 +74,9 @@ class MisocpProgram:
     """Decision variables, shape (segments, degree + 1, dimension): power-basis coefficients."""
     assignment: np.ndarray
     """Binary variables, shape (segments, regions)."""
+    certificates: tuple = ()
+    """sos: per (segment, region, face), ``(j, r, f, variables c0 c1 c2 e0 e1 e2)`` of the SOS multipliers."""
+    big_m: tuple = ()
 
 
 def _face_big_m(regions: Sequence[HPolyhedron]) -> list[np.ndarray]:
@@ -125,6 +131,7 @@ def build_misocp_program(regions: Sequence[HPolyhedron], start: Endpoint, goal: 
         program.AddLinearEqualityConstraint(np.ones((1, len(regions))), [1.0], assignment[j])
 
     to_bezier = power_to_bezier_matrix(n)
+    certificates = []
     for j in range(m):
         for r, region in enumerate(regions):
             a, b, big = region.A(), region.b(), big_m[r]
@@ -138,6 +145,7 @@ def build_misocp_program(regions: Sequence[HPolyhedron], start: Endpoint, goal: 
             for f in range(a.shape[0]):
                 # q(s) = b + M (1 - H) - a . p(s) = s (c0 + c1 s + c2 s^2) + (1 - s)(e0 + e1 s + e2 s^2)
                 sos = program.NewContinuousVariables(6, f"s{j}_{r}_{f}")  # c0 c1 c2 e0 e1 e2
+                certificates.append((j, r, f, sos))
                 q = [-sum(a[f, c] * coefficients[j, k, c] for c in range(dimension)) for k in range(n + 1)]
                 q[0] = q[0] + b[f] + big[f] * (1 - assignment[j, r])
                 c0, c1, c2, e0, e1, e2 = sos
@@ -160,7 +168,28 @@ def build_misocp_program(regions: Sequence[HPolyhedron], start: Endpoint, goal: 
                 if value > 1e-12:
                     program.AddQuadraticCost(2 * value * np.outer(vector, vector), np.zeros(n + 1),
                                              coefficients[j, :, c], is_convex=True)
-    return MisocpProgram(program, coefficients, assignment)
+    return MisocpProgram(program, coefficients, assignment, tuple(certificates), tuple(big_m))
+
+
+def sos_certificate(built: MisocpProgram, regions: Sequence[HPolyhedron], values: np.ndarray,
+                    assignment: np.ndarray) -> dict[int, float]:
+    """A complete feasible point of the sos program from a bezier-containment solution, exactly.
+
+    With Bernstein coefficients beta_k = b + M (1 - H) - a.P_k >= 0 (control points contained),
+    q = s (beta3 s^2 + 3 beta1 (1 - s)^2) + (1 - s)(beta0 (1 - s)^2 + 3 beta2 s^2): both multipliers are sums
+    of squares with non-negative weights, so every cone holds.
+    """
+    to_bezier = power_to_bezier_matrix(3)
+    index = built.program.FindDecisionVariableIndices
+    point = dict(zip(index(built.coefficients.ravel()), values.ravel(), strict=True))
+    point.update(zip(index(built.assignment.ravel()), assignment.ravel(), strict=True))
+    for j, r, f, sos in built.certificates:
+        a, b = regions[r].A()[f], regions[r].b()[f]
+        beta = b + built.big_m[r][f] * (1 - assignment[j, r]) - (to_bezier @ values[j]) @ a
+        beta = np.maximum(beta, 0.0)
+        c = [3 * beta[1], -6 * beta[1], 3 * beta[1] + beta[3], beta[0], -2 * beta[0], beta[0] + 3 * beta[2]]
+        point.update(zip(index(sos), c, strict=True))
+    return point
 
 
 def _segments(values: np.ndarray, options: MisocpOptions) -> tuple[BezierSegment, ...]:
@@ -199,12 +228,24 @@ def solve_misocp_path(regions: Sequence[HPolyhedron], start: Endpoint, goal: End
     built = build_misocp_program(regions, start, goal, options)
     shape = built.coefficients.shape
     if options.solver == "scip":
-        solution: ScipSolution = solve_with_scip(built.program, time_limit_s=options.time_limit_s,
-                                                 relative_gap=options.relative_gap)
+        index = built.program.FindDecisionVariableIndices
+        partial = None
+        if options.warm_start and options.containment == "sos":
+            remaining = max(options.time_limit_s - (time.perf_counter() - clock), 1.0)
+            first = solve_misocp_path(regions, start, goal, options=replace(
+                options, containment="bezier", warm_start=False, time_limit_s=remaining))
+            if first.ok:
+                to_power = np.linalg.inv(power_to_bezier_matrix(options.degree))
+                values = np.array([to_power @ s.control_points for s in first.segments])
+                chosen = np.zeros(built.assignment.shape)
+                chosen[np.arange(shape[0]), list(first.region_path)] = 1  # local indices: no region_path given
+                partial = sos_certificate(built, regions, values, chosen)
+        remaining = max(options.time_limit_s - (time.perf_counter() - clock), 1.0)
+        solution: ScipSolution = solve_with_scip(built.program, time_limit_s=remaining,
+                                                 relative_gap=options.relative_gap, partial_solution=partial)
         elapsed = time.perf_counter() - clock
         if solution.values is None:
             return failed_path(method, "scip", elapsed, solution.message, region_path)
-        index = built.program.FindDecisionVariableIndices
         values = solution.values[index(built.coefficients.ravel())].reshape(shape)
         assignment = solution.values[index(built.assignment.ravel())].reshape(built.assignment.shape)
         return _result(method, "scip", solution.status, values, assignment, solution.objective, solution.gap,

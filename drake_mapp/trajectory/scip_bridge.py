@@ -64,6 +64,7 @@ def to_scip(program: MathematicalProgram):
         raise SolverFailure("scip bridge", "scip", "the program has cost types the bridge does not handle")
     model = Model()
     model.hideOutput()
+    derived = []  # (scip variable, Drake indices, coefficients, constant, squared?) of every added variable
     decision = program.decision_variables()
     scip_vars = []
     for i, variable in enumerate(decision):
@@ -112,10 +113,13 @@ def to_scip(program: MathematicalProgram):
             return float(coefficients[nonzero[0]]) * variable
         auxiliary = model.addVar(vtype="C", lb=0.0, ub=None)
         model.addCons(auxiliary == _linear(model, variables, coefficients, constant))
+        derived.append((auxiliary, current[0], coefficients, constant, False))
         return auxiliary
 
+    current = [None]
     for binding in program.rotated_lorentz_cone_constraints():
         variables, evaluator = bound(binding), binding.evaluator()
+        current[0] = program.FindDecisionVariableIndices(binding.variables())
         a, b = np.asarray(evaluator.A().todense()), evaluator.b()
         z0 = nonnegative(a[0], b[0], variables)
         z1 = nonnegative(a[1], b[1], variables)
@@ -123,6 +127,7 @@ def to_scip(program: MathematicalProgram):
         model.addCons(sum((zi * zi for zi in rest), 0) - z0 * z1 <= 0)
     for binding in program.lorentz_cone_constraints():
         variables, evaluator = bound(binding), binding.evaluator()
+        current[0] = program.FindDecisionVariableIndices(binding.variables())
         a, b = np.asarray(evaluator.A().todense()), evaluator.b()
         z0 = nonnegative(a[0], b[0], variables)
         rest = [_linear(model, variables, a[i], b[i]) for i in range(1, a.shape[0])]
@@ -146,6 +151,7 @@ def to_scip(program: MathematicalProgram):
             epigraph = model.addVar(name=f"t{index}_{len(objective)}", vtype="C", lb=0.0, ub=None)
             term = _linear(model, variables, vector)
             model.addCons(term * term - epigraph <= 0)
+            derived.append((epigraph, program.FindDecisionVariableIndices(binding.variables()), vector, 0.0, True))
             objective.append(0.5 * float(value) * epigraph)
         objective.append(_linear(model, variables, evaluator.b()))
         offset += float(evaluator.c())
@@ -154,18 +160,39 @@ def to_scip(program: MathematicalProgram):
     model.setObjective(quicksum(objective), "minimize")
     if offset:
         model.addObjoffset(offset)
+    model.data = derived  # how to compute the bridge's own variables from a Drake solution (warm starts)
     return model, scip_vars
 
 
 def solve_with_scip(program: MathematicalProgram, *, time_limit_s: float = 120.0, relative_gap: float = 0.01,
-                    parameters: dict | None = None) -> ScipSolution:
-    """Solve ``program`` with SCIP under a real time limit and relative gap."""
+                    parameters: dict | None = None, partial_solution: dict[int, float] | None = None
+                    ) -> ScipSolution:
+    """Solve ``program`` with SCIP under a real time limit and relative gap.
+
+    Args:
+        partial_solution: optional values for some decision variables (by index in
+            ``program.decision_variables()``); SCIP tries to complete them into a first feasible solution.
+    """
     clock = time.perf_counter()
     model, scip_vars = to_scip(program)
     model.setParam("limits/time", float(time_limit_s))
     model.setParam("limits/gap", float(relative_gap))
     for key, value in (parameters or {}).items():
         model.setParam(key, value)
+    if partial_solution and len(partial_solution) == len(scip_vars):  # complete: add it as a solution
+        guess = model.createSol()
+        x = np.array([partial_solution[i] for i in range(len(scip_vars))])
+        for variable, value in zip(scip_vars, x, strict=True):
+            model.setSolVal(guess, variable, float(value))
+        for variable, indices, coefficients, constant, squared in model.data:
+            value = float(np.dot(coefficients, x[indices]) + constant)
+            model.setSolVal(guess, variable, value * value if squared else value)
+        model.addSol(guess)
+    elif partial_solution:  # SCIP tries to complete it
+        guess = model.createPartialSol()
+        for index, value in partial_solution.items():
+            model.setSolVal(guess, scip_vars[index], float(value))
+        model.addSol(guess)
     model.optimize()
     scip_status = model.getStatus()
     elapsed = time.perf_counter() - clock
