@@ -15,7 +15,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
-from math import comb, factorial
+from math import comb
 
 import numpy as np
 from pydrake.geometry.optimization import HPolyhedron
