@@ -237,6 +237,14 @@ def markdown_report(rows: Sequence[BenchmarkRow], *, scenario_path: str, repeats
                      f"{_fmt(stat([r.length_ratio for r in ok], statistics.mean), 3)} | "
                      f"{_fmt(stat([r.max_curvature for r in ok]), 3)} | {stat([r.snap for r in ok]):.3g} | "
                      f"{stat([r.jerk for r in ok]):.3g} |")
+    pairs = [(by.get((n, "bezier_paper")), by.get((n, "bezier_time_scaled"))) for n in navigates]
+    pairs = [(p, t) for p, t in pairs if p and t and p.status != "failed" and t.status != "failed"]
+    if pairs:
+        curvature = [t.max_curvature / p.max_curvature for p, t in pairs]
+        length = [t.length / p.length for p, t in pairs]
+        lines += ["", f"Time-scaled against the paper's variant ({len(pairs)} paths): max curvature x "
+                  f"{statistics.median(curvature):.3f} (median; range {min(curvature):.3f}-{max(curvature):.3f}), "
+                  f"length x {statistics.median(length):.4f} (median; range {min(length):.4f}-{max(length):.4f})."]
     return "\n".join(lines) + "\n"
 
 
