@@ -1,10 +1,28 @@
-"""drake_mapp: mixed activity and path planning for differentially flat vehicles.
+"""drake_mapp: mixed activity and path planning for differentially flat vehicles, on Drake and unified-planning.
 
-The pipeline, one module per stage::
+The pipeline, one module per stage, each taking the previous stage's typed result::
 
     Scenario -> RegionCover -> RegionGraph -> DistanceTable -> ActivityPlan -> SmoothPath -> MissionPlan
+    (YAML)      (IRIS)         (overlaps)     (linear paths)   (UP planners)   (Bezier QP,    (consistency
+                                                                               MISOCP, GCS)   loop)
+
+``plan_mission`` runs them all; each stage stays callable alone (``drake_mapp.geometry``,
+``drake_mapp.activity``, ``drake_mapp.trajectory``).
 """
 
+from drake_mapp.activity import (
+    ActivityPlan,
+    EngineReport,
+    MissionModelOptions,
+    PortfolioOptions,
+    Replay,
+    ScheduledAction,
+    build_mission_model,
+    plan_activities,
+    replay,
+    solve_pddl,
+)
+from drake_mapp.examples import EXAMPLES, example_path, load_example
 from drake_mapp.exceptions import (
     DrakeMappError,
     GeometryError,
@@ -13,6 +31,20 @@ from drake_mapp.exceptions import (
     ScenarioProblem,
     SolverFailure,
 )
+from drake_mapp.geometry import (
+    DistanceTable,
+    LinearPath,
+    LinearPathOptions,
+    RegionCover,
+    RegionCoverOptions,
+    RegionGraph,
+    build_distance_table,
+    build_region_cover,
+    build_region_graph,
+    load_region_cover,
+    save_region_cover,
+)
+from drake_mapp.mission import FlownPath, Iteration, MissionOptions, MissionPlan, plan_mission, solve_smooth_path
 from drake_mapp.scenario import (
     ActionDurations,
     FreeSpaceOptions,
@@ -26,27 +58,53 @@ from drake_mapp.scenario import (
     scenario_from_dict,
     scenario_to_dict,
 )
-from drake_mapp.examples import EXAMPLES, example_path, load_example
 
 __all__ = [
     "EXAMPLES",
     "ActionDurations",
+    "ActivityPlan",
+    "DistanceTable",
     "DrakeMappError",
+    "EngineReport",
+    "FlownPath",
     "FreeSpaceOptions",
     "GeometryError",
     "InfeasibleMission",
+    "Iteration",
+    "LinearPath",
+    "LinearPathOptions",
+    "MissionModelOptions",
+    "MissionOptions",
+    "MissionPlan",
     "Obstacle",
     "Package",
+    "PortfolioOptions",
+    "RegionCover",
+    "RegionCoverOptions",
+    "RegionGraph",
     "RegionOfInterest",
+    "Replay",
     "Scenario",
     "ScenarioError",
     "ScenarioProblem",
+    "ScheduledAction",
     "SolverFailure",
     "Vehicle",
+    "build_distance_table",
+    "build_mission_model",
+    "build_region_cover",
+    "build_region_graph",
     "dump_scenario",
     "example_path",
     "load_example",
+    "load_region_cover",
     "load_scenario",
+    "plan_activities",
+    "plan_mission",
+    "replay",
+    "save_region_cover",
     "scenario_from_dict",
     "scenario_to_dict",
+    "solve_pddl",
+    "solve_smooth_path",
 ]

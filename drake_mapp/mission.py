@@ -28,7 +28,7 @@ from dataclasses import dataclass, field, replace
 from drake_mapp.activity.engines import PortfolioOptions, plan_activities
 from drake_mapp.activity.model import diagnose_mission
 from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction, replay
-from drake_mapp.exceptions import DrakeMappError, SolverFailure
+from drake_mapp.exceptions import DrakeMappError, InfeasibleMission, SolverFailure
 from drake_mapp.geometry.graph import RegionGraph, build_region_graph
 from drake_mapp.geometry.linear import DistanceTable, LinearPath, LinearPathOptions, build_distance_table
 from drake_mapp.geometry.regions import RegionCover, RegionCoverOptions, build_region_cover
@@ -57,6 +57,9 @@ class MissionOptions:
     region_cover: RegionCoverOptions | None = None
     """None: the scenario's free_space options."""
     linear: LinearPathOptions = field(default_factory=LinearPathOptions)
+    energy_reserve: float = 0.01
+    """Fraction of each vehicle's capacity the plan never uses: the battery stays at or above it. The paper's
+    plan drained the battery to exactly zero, so a rounded printout of it failed VAL; 0 reproduces that."""
     max_iterations: int = 6
     """Plan-fly-replay rounds before giving up on consistency."""
     first_lengths: str = "smooth"
@@ -69,6 +72,8 @@ class MissionOptions:
             raise ValueError(f"method must be one of {', '.join(METHODS)}, not {self.method!r}")
         if self.first_lengths not in ("smooth", "linear"):
             raise ValueError(f"first_lengths must be 'smooth' or 'linear', not {self.first_lengths!r}")
+        if not 0.0 <= self.energy_reserve < 1.0:
+            raise ValueError(f"energy_reserve is a fraction of capacity in [0, 1), not {self.energy_reserve!r}")
         if self.max_iterations < 1:
             raise ValueError(f"max_iterations must be at least 1, not {self.max_iterations}")
 
@@ -191,10 +196,28 @@ def plan_mission(scenario: Scenario, *, options: MissionOptions | None = None, c
         raise
 
 
+def with_reserve(scenario: Scenario, fraction: float) -> Scenario:
+    """The scenario the planner sees: each battery shrunk by ``fraction`` of its capacity, so that a plan
+    for it keeps that reserve in the real battery (a plan valid here is valid for ``scenario``)."""
+    if fraction == 0:
+        return scenario
+    vehicles = []
+    for vehicle in scenario.vehicles:
+        reserve = fraction * vehicle.energy_capacity
+        if vehicle.initial_energy < reserve:
+            raise InfeasibleMission(f"{vehicle.name} starts with {vehicle.initial_energy:g} energy, below the "
+                                    f"reserve of {reserve:g} ({fraction:.0%} of capacity); lower "
+                                    "MissionOptions.energy_reserve or charge the vehicle")
+        vehicles.append(replace(vehicle, initial_energy=vehicle.initial_energy - reserve,
+                                energy_capacity=vehicle.energy_capacity - reserve))
+    return replace(scenario, vehicles=tuple(vehicles))
+
+
 def _consistency_loop(scenario, cover, graph, distances, options, stage, partial) -> MissionPlan:
     lengths = dict(distances.lengths())
+    planned = with_reserve(scenario, options.energy_reserve)
     # Infeasibility that shows in the linear lengths (the shortest there are) is reported before any path.
-    stage("mission diagnosis", lambda: diagnose_mission(scenario, lengths), report=False)
+    stage("mission diagnosis", lambda: diagnose_mission(planned, lengths), report=False)
     smooth: dict[tuple[str, str], SmoothPath] = {}
     checked: dict[tuple[str, str], PathQuality] = {}
     refused: dict[tuple[str, str], str] = {}
@@ -224,7 +247,7 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, partial
     for index in range(options.max_iterations):
         for pair in refused:
             lengths.pop(pair, None)
-        activity = stage("activity plan", lambda: plan_activities(scenario, lengths, options=options.planner))
+        activity = stage("activity plan", lambda: plan_activities(planned, lengths, options=options.planner))
         partial["activity"] = activity
         if not activity.ok:
             raise SolverFailure("activity plan", activity.engine or "portfolio", _planner_reason(activity))

@@ -56,7 +56,8 @@ def test_paper_mission_is_consistent_when_replayed_with_the_smooth_lengths(paper
     check = replay(paper_plan.scenario, paper_plan.schedule, lengths)
     assert check.ok, check.violations
     assert check.goals_met
-    assert min(e for trace in check.energy.values() for _, e in trace) >= 0.0
+    reserve = MissionOptions().energy_reserve * paper_plan.scenario.vehicle("quad0").energy_capacity
+    assert min(e for trace in check.energy.values() for _, e in trace) >= reserve - 1e-6 > 0.0
     delivered = {a.parameters[1] for a in paper_plan.schedule if a.action == "deliver"}
     assert delivered == {p.name for p in paper_plan.scenario.packages}
 
@@ -93,7 +94,8 @@ def test_a_tight_battery_breaks_the_linear_plan_and_the_loop_repairs_it():
     assert smooth > linear * 1.001  # the corner makes the smooth flight measurably longer
     # Enough energy for the straight-line polyline, not for the smooth path.
     scenario = corridor_world(round(linear * 1.0002, 6))
-    plan = plan_mission(scenario, options=MissionOptions(first_lengths="linear", planner=FAST_PLANNER))
+    plan = plan_mission(scenario, options=MissionOptions(first_lengths="linear", energy_reserve=0.0,
+                                                         planner=FAST_PLANNER))
     first = plan.iterations[0]
     assert any("below zero" in v for v in first.violations), first
     assert ("depot", "customer") in first.replanned_pairs
@@ -122,3 +124,13 @@ def test_bad_mission_options_are_refused_with_the_valid_choices():
         MissionOptions(method="spline")
     with pytest.raises(ValueError, match="'smooth' or 'linear'"):
         MissionOptions(first_lengths="straight")
+
+
+def test_no_reserve_reproduces_the_papers_zero_margin_and_a_reserve_keeps_it():
+    scenario = corridor_world(16.0)  # the flight needs about 14.4: enough, but not with 5 held back
+    bare = plan_mission(scenario, options=MissionOptions(energy_reserve=0.0, planner=FAST_PLANNER))
+    kept = plan_mission(scenario, options=MissionOptions(energy_reserve=0.05, planner=FAST_PLANNER))
+    assert bare.ok and kept.ok
+    assert min(e for _, e in kept.replay.energy["quad0"]) >= 5.0 - 1e-6
+    assert not any(a.action == "recharge" for a in bare.schedule)
+    assert any(a.action == "recharge" for a in kept.schedule) and kept.makespan > bare.makespan
