@@ -79,14 +79,25 @@ def test_path_is_valid_by_the_independent_checks(variant, kind, regions, goal):
 
 
 def test_time_scaled_uses_the_linear_path_lengths_and_stays_c2_in_time():
+    linear = BezierOptions(variant="time_scaled", durations_from="linear")
     waypoints = np.array([START, [9.0, 1.0], [9.0, 9.0], U_GOAL])  # segment lengths 8, 8, 8 -> equal
-    path = solve_bezier_path(U_REGIONS, START, U_GOAL, waypoints=waypoints,
-                             options=BezierOptions(variant="time_scaled"))
+    path = solve_bezier_path(U_REGIONS, START, U_GOAL, waypoints=waypoints, options=linear)
     np.testing.assert_allclose(path.durations, [1, 1, 1])
     skewed = np.array([START, [9.0, 1.0], [9.0, 6.0], U_GOAL])  # 8, 5, 8.5: the middle segment is shorter
-    path = solve_bezier_path(U_REGIONS, START, U_GOAL, waypoints=skewed, options=BezierOptions(variant="time_scaled"))
+    path = solve_bezier_path(U_REGIONS, START, U_GOAL, waypoints=skewed, options=linear)
     assert path.durations[1] < path.durations[0] and path.durations.mean() == pytest.approx(1.0)
     assert evaluate_path(path, corridor_scenario("U"), start_roi="start", goal_roi="goal").c2_continuous
+
+
+def test_time_scaled_takes_durations_from_the_paper_variants_arc_lengths():
+    from drake_mapp.trajectory.metrics import segment_lengths
+
+    paper = solve_bezier_path(U_REGIONS, START, U_GOAL)
+    path = solve_bezier_path(U_REGIONS, START, U_GOAL, options=BezierOptions(variant="time_scaled"))
+    lengths = segment_lengths(paper)
+    np.testing.assert_allclose(path.durations, lengths / lengths.mean())
+    quality = evaluate_path(path, corridor_scenario("U"), start_roi="start", goal_roi="goal")
+    assert quality.valid and path_length(path) <= path_length(paper) + 1e-6
 
 
 def test_degree_4_c2_is_stiff_and_degree_5_frees_it():

@@ -12,8 +12,9 @@ from Bernstein Gram and difference matrices, as one matrix cost and one matrix c
 
 Variants:
     ``paper``: every segment has unit duration in the curve parameter (what the paper did).
-    ``time_scaled``: segment i lasts ``T_i`` proportional to the linear path's i-th segment length (mean 1),
-    and continuity, snap and speed are taken in time, so long and short segments are treated fairly.
+    ``time_scaled``: segment i lasts ``T_i`` proportional to its length (mean 1), and continuity, snap and
+    speed are taken in time, so long and short segments are treated fairly. The lengths are by default the
+    arc lengths of the paper variant's pieces (one extra QP; robust), or the linear path's segment lengths.
 """
 
 from __future__ import annotations
@@ -64,6 +65,11 @@ class BezierOptions:
     """Gauss-Legendre nodes of the length term (the paper: 20)."""
     durations: tuple[float, ...] | None = None
     """Explicit segment durations (overrides the variant's choice)."""
+    durations_from: str = "paper_arcs"
+    """time_scaled: ``paper_arcs`` (solve the paper variant first, durations proportional to its segments'
+    arc lengths: two QPs, robust) or ``linear`` (proportional to the linear path's segment lengths: one QP,
+    but where a short linear segment's region needs a long curve piece the fit can detour, measured up to
+    +45 % length on the paper scenario)."""
     min_duration_fraction: float = 0.2
     """time_scaled: no segment shorter than this fraction of the mean duration (keeps the QP well scaled)."""
     solver: str = "clarabel"
@@ -80,7 +86,9 @@ class BezierOptions:
 
 def segment_durations(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpoint,
                       waypoints: np.ndarray | None, options: BezierOptions) -> np.ndarray:
-    """The durations the variant uses: ones (paper), or linear-path lengths scaled to mean 1 (time_scaled)."""
+    """The durations the variant uses: explicit ones, ones (paper), or the linear path's segment lengths scaled
+    to mean 1 (time_scaled; :func:`solve_bezier_path` passes the paper variant's arc lengths as explicit
+    durations when ``durations_from == 'paper_arcs'``)."""
     count = len(regions)
     if options.durations is not None:
         durations = np.asarray(options.durations, dtype=float)
@@ -95,6 +103,12 @@ def segment_durations(regions: Sequence[HPolyhedron], start: Endpoint, goal: End
     if waypoints.shape[0] != count + 1:
         raise ValueError(f"waypoints must have {count + 1} rows (one more than regions), got {waypoints.shape[0]}")
     lengths = np.linalg.norm(np.diff(waypoints, axis=0), axis=1)
+    return _normalised(lengths, options)
+
+
+def _normalised(lengths: np.ndarray, options: BezierOptions) -> np.ndarray:
+    """Durations proportional to ``lengths``, mean 1, none below ``min_duration_fraction``."""
+    count = len(lengths)
     if lengths.sum() <= 0:
         return np.ones(count)
     durations = lengths / lengths.mean()
@@ -153,8 +167,16 @@ def solve_bezier_path(regions: Sequence[HPolyhedron], start: Endpoint, goal: End
     if min(degrees) < options.continuity + 1:
         raise ValueError(f"degree {min(degrees)} cannot carry C{options.continuity} joins; use >= "
                          f"{options.continuity + 1}")
-    durations = segment_durations(regions, start, goal, waypoints, options)
     method = f"bezier_{options.variant}"
+    if options.variant == "time_scaled" and options.durations is None and options.durations_from == "paper_arcs":
+        from drake_mapp.trajectory.metrics import segment_lengths
+
+        first = solve_bezier_path(regions, start, goal, options=replace(options, variant="paper"))
+        if first.ok:
+            options = replace(options, durations=tuple(_normalised(segment_lengths(first), options)))
+    elif options.durations_from not in ("paper_arcs", "linear"):
+        raise ValueError(f"durations_from must be paper_arcs or linear, got {options.durations_from!r}")
+    durations = segment_durations(regions, start, goal, waypoints, options)
     solver = make_solver(options.solver)
 
     offsets = np.concatenate([[0], np.cumsum([(n + 1) * dimension for n in degrees])])

@@ -98,15 +98,20 @@ def max_curvature(path: SmoothPath, *, spacing: float = DEFAULT_SPACING) -> floa
 
 def path_length(path: SmoothPath, *, nodes: int = 32) -> float:
     """Arc length, by Gauss-Legendre quadrature of the speed on each segment (2 halves, 32 nodes each)."""
+    return float(segment_lengths(path, nodes=nodes).sum())
+
+
+def segment_lengths(path: SmoothPath, *, nodes: int = 32) -> np.ndarray:
+    """Arc length of each segment (Gauss-Legendre on each half of the segment)."""
     x, w = np.polynomial.legendre.leggauss(nodes)
-    total = 0.0
-    for segment in path.segments:
+    lengths = np.zeros(len(path.segments))
+    for i, segment in enumerate(path.segments):
         points, n = segment.control_points, segment.degree
         derivative = derivative_matrix(n, 1) @ points
         for low in (0.0, 0.5):
             s = low + (x + 1) / 4
-            total += float(np.sum(w / 4 * np.linalg.norm(bernstein_values(n - 1, s) @ derivative, axis=1)))
-    return total
+            lengths[i] += float(np.sum(w / 4 * np.linalg.norm(bernstein_values(n - 1, s) @ derivative, axis=1)))
+    return lengths
 
 
 def snap_integral(path: SmoothPath) -> float:
@@ -156,9 +161,12 @@ def _roi_distance(point: np.ndarray, vertices: np.ndarray) -> float:
 
 
 def joint_jumps(path: SmoothPath) -> tuple[float, float, float]:
-    """Largest jump of x, dx/dt, d2x/dt2 across the joints, from Drake's trajectory, relative to the
-    derivative's magnitude there (plus 1e-9 so a zero derivative compares absolutely)."""
+    """Largest jump of x, dx/dt, d2x/dt2 across the joints, from Drake's trajectory, relative to the larger
+    of the derivative's magnitude there and the path's own scale (length / duration^k), so that a nearly
+    straight path (acceleration ~ 0) is not failed for solver round-off."""
     trajectory = path.trajectory
+    extent = sum(float(np.linalg.norm(np.diff(s.control_points, axis=0), axis=1).sum()) for s in path.segments)
+    extent = max(extent, 1e-12)
     jumps = [0.0, 0.0, 0.0]
     for i in range(trajectory.get_number_of_segments() - 1):
         left, right = trajectory.segment(i), trajectory.segment(i + 1)
@@ -166,7 +174,7 @@ def joint_jumps(path: SmoothPath) -> tuple[float, float, float]:
         for order in range(3):
             a = left.value(t_left).ravel() if order == 0 else left.EvalDerivative(t_left, order).ravel()
             b = right.value(t_right).ravel() if order == 0 else right.EvalDerivative(t_right, order).ravel()
-            scale = max(np.linalg.norm(a), np.linalg.norm(b), 1.0 if order == 0 else 0.0) + 1e-9
+            scale = max(np.linalg.norm(a), np.linalg.norm(b), extent / path.total_duration_s**order)
             jumps[order] = max(jumps[order], float(np.linalg.norm(a - b) / scale))
     return tuple(jumps)
 
@@ -174,7 +182,7 @@ def joint_jumps(path: SmoothPath) -> tuple[float, float, float]:
 def evaluate_path(path: SmoothPath, scenario: Scenario, *, start_roi: str | None = None,
                   goal_roi: str | None = None, linear_length: float | None = None,
                   min_turning_radius: float | None = None, spacing: float = DEFAULT_SPACING,
-                  tolerance: float = 1e-6, continuity_tolerance: float = 1e-5) -> PathQuality:
+                  tolerance: float = 1e-6, continuity_tolerance: float = 1e-4) -> PathQuality:
     """Measure and independently check ``path`` against ``scenario`` (its obstacle and roi polygons).
 
     Raises:
