@@ -29,6 +29,7 @@ from drake_mapp.trajectory.metrics import (
     max_curvature,
     path_length,
     sample_path,
+    segment_lengths,
     snap_integral,
 )
 from drake_mapp.trajectory.misocp import MisocpOptions, build_misocp_program, solve_misocp_path
@@ -50,6 +51,7 @@ __all__ = [
     "max_curvature",
     "path_length",
     "sample_path",
+    "segment_lengths",
     "segments_to_trajectory",
     "snap_integral",
     "solve_bezier_path",
