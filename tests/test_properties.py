@@ -64,12 +64,6 @@ def test_unreachable_customer_example_is_refused_naming_the_customer():
     assert "c2" in str(caught.value)
 
 
-@pytest.mark.xfail(
-    reason="pipeline bug (reported): the time-scaled Bezier path depot->a through the door fails the independent "
-    "C2 check (relative acceleration jump 3.5e-5 > continuity_tolerance 1e-5), so plan_mission raises "
-    "SolverFailure on a solvable scenario",
-    strict=False,
-)
 def test_two_rooms_example_is_solved_within_its_bound():
     example = get_example("two_rooms")
     plan = plan_mission(example.load(), options=OPTIONS)
