@@ -78,14 +78,17 @@ class BenchmarkRow:
 
 def machine_description() -> str:
     import multiprocessing
-
-    import pydrake
+    from importlib.metadata import PackageNotFoundError, version
 
     try:
         import pyscipopt
         scip = f"pyscipopt {pyscipopt.__version__}"
     except ImportError:  # pragma: no cover
         scip = "no pyscipopt"
+    try:
+        drake = version("drake")
+    except PackageNotFoundError:  # pragma: no cover
+        drake = "?"
     cpu = platform.processor() or platform.machine()
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -95,7 +98,7 @@ def machine_description() -> str:
     except OSError:
         pass
     return (f"{cpu}, {multiprocessing.cpu_count()} cores, {platform.system()} {platform.release()}, "
-            f"Python {platform.python_version()}, drake {getattr(pydrake, '__version__', '?')}, {scip}")
+            f"Python {platform.python_version()}, drake {drake}, {scip}")
 
 
 def _solve(method: str, regions, start, goal, waypoints, region_path, cover_regions, time_limit_s) -> SmoothPath:
@@ -246,6 +249,11 @@ def markdown_report(rows: Sequence[BenchmarkRow], *, scenario_path: str, repeats
                   f"{statistics.median(curvature):.3f} (median; range {min(curvature):.3f}-{max(curvature):.3f}), "
                   f"length x {statistics.median(length):.4f} (median; range {min(length):.4f}-{max(length):.4f})."]
     return "\n".join(lines) + "\n"
+
+
+def load_rows(path: str | Path) -> list[BenchmarkRow]:
+    """Rows written by :func:`main` (``rows.json``), e.g. to merge runs or redraw the table."""
+    return [BenchmarkRow(**row) for row in json.loads(Path(path).read_text())]
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -52,10 +52,14 @@ class GcsOptions:
     h_min: float = 1e-3
     h_max: float = 100.0
     solver: str = "clarabel"
-    max_rounded_paths: int = 5
-    """solve_gcs_graph: how many paths the rounding tries."""
-    graph_order: int = 3
-    """solve_gcs_graph: Bezier order in the graph search phase (lower is faster; the final curve uses ``order``)."""
+    max_rounded_paths: int = 20
+    """solve_gcs_graph: how many paths the rounding tries (the rounding is randomised; 5 was measured to pick
+    region paths up to 57 % longer than the linear path's on the paper scenario, 20 costs ~0.1 s more)."""
+    graph_order: int = 1
+    """solve_gcs_graph: Bezier order in the graph search phase (the final curve uses ``order``)."""
+    graph_continuity: int = 0
+    """solve_gcs_graph: path continuity in the graph search phase. 0 (a shortest polyline through the graph)
+    picks sensible region paths; C2 at order 3 there was measured to pick detours of up to +78 % length."""
 
 
 def _build(regions: Sequence[HPolyhedron], edges, start: Endpoint, goal: Endpoint, options: GcsOptions):
@@ -151,7 +155,8 @@ def solve_gcs_graph(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpo
                                           else r.PointInSet(np.asarray(endpoint, dtype=float), 1e-7))]
         if not holders:
             raise GeometryError(f"gcs: the {name} is in none of the {len(regions)} regions")
-    search = replace(options, order=options.graph_order, energy_weight=0.0)
+    search = replace(options, order=options.graph_order, energy_weight=0.0,
+                     continuity=min(options.continuity, options.graph_continuity))
     gcs, main, source, target = _build(regions, None, start, goal, search)
     try:
         _, result = gcs.SolvePath(source, target, _graph_options(options, relaxation=True))
