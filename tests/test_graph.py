@@ -10,46 +10,18 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import two_rooms
 
 from drake_mapp.exceptions import GeometryError
 from drake_mapp.geometry.graph import (
-    RegionGraph,
     build_region_graph,
     candidate_region_paths,
     endpoint_regions,
     hop_count_region_path,
 )
-from drake_mapp.geometry.regions import RegionCover, build_region_cover, roi_polyhedron
-from drake_mapp.scenario import Scenario, load_scenario, scenario_from_dict
+from drake_mapp.geometry.regions import build_region_cover, roi_polyhedron
 
 PAPER = Path(__file__).resolve().parents[1] / "scenarios" / "paper_delivery.yaml"
-
-
-def two_rooms(door: bool = True) -> Scenario:
-    """A 10 x 5 map split by a wall at x = 5 with (or without) a door at y in [2, 3]."""
-    wall = ([{"name": "wall_low", "box": {"min": [4.5, 0], "max": [5.5, 2]}},
-             {"name": "wall_high", "box": {"min": [4.5, 3], "max": [5.5, 5]}}] if door
-            else [{"name": "wall", "box": {"min": [4.5, 0], "max": [5.5, 5]}}])
-    return scenario_from_dict({
-        "dimension": 2,
-        "bounds": {"min": [0, 0], "max": [10, 5]},
-        "obstacles": wall,
-        "regions_of_interest": {
-            "depot": {"kind": "depot", "box": {"min": [1, 1], "max": [2, 2]}},
-            "shop": {"kind": "customer", "box": {"min": [8, 3], "max": [9, 4]}},
-        },
-        "vehicles": [{"name": "quad0", "start": "depot", "finish": "depot", "speed": 1.0,
-                      "energy_capacity": 100, "initial_energy": 50, "energy_per_length": 1.0,
-                      "recharge_rate": 5}],
-        "packages": [{"name": "p1", "from": "depot", "to": "shop"}],
-    })
-
-
-@pytest.fixture(scope="module")
-def paper() -> tuple[Scenario, RegionCover, RegionGraph]:
-    scenario = load_scenario(PAPER)
-    cover = build_region_cover(scenario)
-    return scenario, cover, build_region_graph(scenario, cover)
 
 
 def bfs_hops(adjacency: np.ndarray, start: int) -> np.ndarray:

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import strictly_inside_polygon, two_rooms
 from pydrake.geometry.optimization import HPolyhedron
 
 from drake_mapp.exceptions import SolverFailure
@@ -21,39 +22,10 @@ from drake_mapp.geometry.linear import (
     solve_linear_path,
 )
 from drake_mapp.geometry.regions import RegionCover, build_region_cover
-from drake_mapp.scenario import Scenario, load_scenario, scenario_from_dict
+from drake_mapp.scenario import Scenario
 from drake_mapp.worlds import random_world
 
 PAPER = Path(__file__).resolve().parents[1] / "scenarios" / "paper_delivery.yaml"
-
-
-def two_rooms() -> Scenario:
-    """A 10 x 5 map split by a wall at x = 5 with a door at y in [2, 3]."""
-    return scenario_from_dict({
-        "dimension": 2,
-        "bounds": {"min": [0, 0], "max": [10, 5]},
-        "obstacles": [{"name": "wall_low", "box": {"min": [4.5, 0], "max": [5.5, 2]}},
-                      {"name": "wall_high", "box": {"min": [4.5, 3], "max": [5.5, 5]}}],
-        "regions_of_interest": {
-            "depot": {"kind": "depot", "box": {"min": [1, 1], "max": [2, 2]}},
-            "shop": {"kind": "customer", "box": {"min": [8, 3], "max": [9, 4]}},
-            "corner": {"kind": "customer", "box": {"min": [1, 3.5], "max": [2, 4.5]}},
-        },
-        "vehicles": [{"name": "quad0", "start": "depot", "finish": "depot", "speed": 1.0,
-                      "energy_capacity": 100, "initial_energy": 50, "energy_per_length": 1.0,
-                      "recharge_rate": 5}],
-        "packages": [{"name": "p1", "from": "depot", "to": "shop"}],
-    })
-
-
-def strictly_inside_polygon(vertices: np.ndarray, points: np.ndarray, margin: float = 1e-6) -> np.ndarray:
-    """Independent 2D test (cross products, no Drake): which points lie in a convex polygon's interior."""
-    edges = np.roll(vertices, -1, axis=0) - vertices
-    area = np.sum(vertices[:, 0] * np.roll(vertices[:, 1], -1) - np.roll(vertices[:, 0], -1) * vertices[:, 1])
-    sign = 1.0 if area > 0 else -1.0
-    rel = points[:, None, :] - vertices[None, :, :]
-    cross = edges[None, :, 0] * rel[:, :, 1] - edges[None, :, 1] * rel[:, :, 0]
-    return np.all(sign * cross / np.linalg.norm(edges, axis=1)[None, :] > margin, axis=1)
 
 
 def in_box(roi_vertices: np.ndarray, point: np.ndarray, tol: float = 1e-6) -> bool:
@@ -88,13 +60,6 @@ def assert_path_is_safe(scenario: Scenario, cover: RegionCover, graph: RegionGra
         assert path.length == pytest.approx(polyline, rel=1e-9)
         assert table.length(origin, destination) == pytest.approx(table.length(destination, origin), rel=1e-9)
         assert path.length >= np.linalg.norm(waypoints[-1] - waypoints[0]) - 1e-9
-
-
-@pytest.fixture(scope="module")
-def paper() -> tuple[Scenario, RegionCover, RegionGraph]:
-    scenario = load_scenario(PAPER)
-    cover = build_region_cover(scenario)
-    return scenario, cover, build_region_graph(scenario, cover)
 
 
 @pytest.fixture(scope="module")
@@ -149,7 +114,7 @@ def test_squared_objective_is_never_shorter_than_the_length_objective(paper):
 
 
 def test_two_rooms_straight_through_the_door():
-    scenario = two_rooms()
+    scenario = two_rooms(corner=True)
     cover = build_region_cover(scenario)
     graph = build_region_graph(scenario, cover)
     table = build_distance_table(scenario, cover, graph)

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import strictly_inside_polygon, two_rooms
 from pydrake.geometry.optimization import VPolytope
 
 from drake_mapp.exceptions import GeometryError
@@ -25,38 +26,6 @@ from drake_mapp.scenario import RegionOfInterest, Scenario, load_scenario, scena
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER = REPO / "scenarios" / "paper_delivery.yaml"
-
-
-def two_rooms(door: bool = True) -> Scenario:
-    """A 10 x 5 map split by a wall at x = 5 with (or without) a door at y in [2, 3]."""
-    wall = ([{"name": "wall_low", "box": {"min": [4.5, 0], "max": [5.5, 2]}},
-             {"name": "wall_high", "box": {"min": [4.5, 3], "max": [5.5, 5]}}] if door
-            else [{"name": "wall", "box": {"min": [4.5, 0], "max": [5.5, 5]}}])
-    return scenario_from_dict({
-        "name": "two_rooms",
-        "dimension": 2,
-        "bounds": {"min": [0, 0], "max": [10, 5]},
-        "obstacles": wall,
-        "regions_of_interest": {
-            "depot": {"kind": "depot", "box": {"min": [1, 1], "max": [2, 2]}},
-            "shop": {"kind": "customer", "box": {"min": [8, 3], "max": [9, 4]}},
-        },
-        "vehicles": [{"name": "quad0", "start": "depot", "finish": "depot", "speed": 1.0,
-                      "energy_capacity": 100, "initial_energy": 50, "energy_per_length": 1.0,
-                      "recharge_rate": 5}],
-        "packages": [{"name": "p1", "from": "depot", "to": "shop"}],
-    })
-
-
-def strictly_inside_polygon(vertices: np.ndarray, points: np.ndarray, margin: float = 1e-6) -> np.ndarray:
-    """Independent 2D test (cross products, no Drake): which points lie in a convex polygon's interior."""
-    edges = np.roll(vertices, -1, axis=0) - vertices
-    area = np.sum(vertices[:, 0] * np.roll(vertices[:, 1], -1) - np.roll(vertices[:, 0], -1) * vertices[:, 1])
-    sign = 1.0 if area > 0 else -1.0
-    rel = points[:, None, :] - vertices[None, :, :]
-    cross = edges[None, :, 0] * rel[:, :, 1] - edges[None, :, 1] * rel[:, :, 0]
-    lengths = np.linalg.norm(edges, axis=1)
-    return np.all(sign * cross / lengths[None, :] > margin, axis=1)
 
 
 def sample_in_region(region, count: int, rng) -> np.ndarray:
@@ -202,12 +171,6 @@ def test_three_dimensional_cover_is_safe():
         inside = np.all((points > low) & (points < high), axis=1)
         assert not inside.any()
         assert cube.A().shape[1] == 3
-
-
-@pytest.fixture(scope="module")
-def paper_cover() -> tuple[Scenario, RegionCover]:
-    scenario = load_scenario(PAPER)
-    return scenario, build_region_cover(scenario)
 
 
 def test_paper_cover_is_safe(paper_cover):
