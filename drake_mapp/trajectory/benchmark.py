@@ -37,7 +37,7 @@ FAST_METHODS = ("bezier_paper", "bezier_time_scaled", "gcs_restriction")
 SLOW_METHODS = ("gcs_graph", "misocp_bezier", "misocp_sos", "misocp_sos_warm", "misocp_sos_bnb")
 """Run once (the mixed-integer ones under ``time_limit_s``)."""
 METHODS = FAST_METHODS + SLOW_METHODS
-DEFAULT_METHODS = METHODS[:-1]
+DEFAULT_METHODS = METHODS
 
 PAPER_TABLE_I = {  # navigate: (Bezier s, MISOCP s, linear length, Bezier length, MISOCP length), 2014 hardware
     "opcenter->recharge1": (3.15, 154.39, 28.6077, 34.105, 32.4496),
