@@ -62,15 +62,22 @@ class MissionOptions:
     plan drained the battery to exactly zero, so a rounded printout of it failed VAL; 0 reproduces that."""
     max_iterations: int = 6
     """Plan-fly-replay rounds before giving up on consistency."""
-    first_lengths: str = "smooth"
-    """What the first planning round is told: 'smooth' (the smooth path of every pair, solved up front; cheap
-    for bezier and gcs, so the first plan is usually consistent) or 'linear' (the paper's linear lengths,
-    repaired by the loop)."""
+    first_lengths: str | None = None
+    """What the first planning round is told: 'smooth' (the smooth path of every pair, solved up front, so the
+    first plan is usually consistent) or 'linear' (the paper's linear lengths, repaired by the loop). None:
+    'smooth' for the fast methods (bezier, gcs), 'linear' for misocp (one mixed-integer solve per flown pair)."""
+
+    @property
+    def first_round_lengths(self) -> str:
+        """``first_lengths`` with the method's default filled in."""
+        if self.first_lengths is not None:
+            return self.first_lengths
+        return "linear" if self.method == "misocp" else "smooth"
 
     def __post_init__(self):
         if self.method not in METHODS:
             raise ValueError(f"method must be one of {', '.join(METHODS)}, not {self.method!r}")
-        if self.first_lengths not in ("smooth", "linear"):
+        if self.first_lengths not in (None, "smooth", "linear"):
             raise ValueError(f"first_lengths must be 'smooth' or 'linear', not {self.first_lengths!r}")
         if not 0.0 <= self.energy_reserve < 1.0:
             raise ValueError(f"energy_reserve is a fraction of capacity in [0, 1), not {self.energy_reserve!r}")
@@ -237,7 +244,7 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, partial
             smooth[pair] = path
         return True
 
-    if options.first_lengths == "smooth":
+    if options.first_round_lengths == "smooth":
         started = time.perf_counter()
         for pair in sorted(lengths):
             if fly(pair):
