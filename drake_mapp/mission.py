@@ -51,7 +51,9 @@ class MissionOptions:
     method: str = "bezier"
     """Smooth-path method for every navigate action: bezier (the paper's QP), misocp (Deits-Tedrake), gcs."""
     bezier: BezierOptions = field(default_factory=lambda: BezierOptions(variant="time_scaled"))
-    misocp: MisocpOptions = field(default_factory=MisocpOptions)
+    misocp: MisocpOptions = field(default_factory=lambda: MisocpOptions(containment="bezier", time_limit_s=60.0))
+    """The mixed-integer baseline inside a mission: Bezier containment (0.5-4 s a path on the paper scenario; the
+    paper's SOS containment took 15-60 s or failed on the longer region paths, see the path benchmark)."""
     gcs: GcsOptions = field(default_factory=GcsOptions)
     planner: PortfolioOptions = field(default_factory=PortfolioOptions)
     region_cover: RegionCoverOptions | None = None
