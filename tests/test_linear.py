@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import strictly_inside_polygon, two_rooms
+from conftest import shortest_free_lengths, strictly_inside_polygon, two_rooms
 from pydrake.geometry.optimization import HPolyhedron
 
 from drake_mapp.exceptions import SolverFailure
@@ -76,6 +76,20 @@ def test_paper_table_has_28_pairs_each_way_and_safe_paths(paper, paper_tables):
     assert len(table.lengths()) == 56 and len(set(itertools.combinations(scenario.roi_names, 2))) == 28
     assert_path_is_safe(scenario, cover, graph, table, "fixed")
     assert_path_is_safe(scenario, cover, graph, paper_tables["hop_count"], "fixed")
+
+
+def test_paper_linear_paths_are_nearly_the_true_shortest_paths(paper, paper_tables):
+    # The independent exact shortest free path (visibility graph over the obstacle polygons, no regions)
+    # between the same fixed end points bounds every linear path from below; the cover's shortcut regions
+    # and the visibility-guided region paths bring every pair within 2 % of it (measured: 0.4 % at worst,
+    # 744.07 against 743.80 summed over the 28 pairs; before the shortcut phase 36 % and 850.43).
+    scenario, cover, _ = paper
+    table = paper_tables["length_aware"]
+    shortest = shortest_free_lengths(scenario, cover.roi_points)
+    pairs = list(itertools.combinations(scenario.roi_names, 2))
+    for pair in pairs:
+        assert shortest[pair] - 1e-6 <= table.length(*pair) <= 1.02 * shortest[pair], pair
+    assert sum(table.length(*pair) for pair in pairs) <= 1.005 * sum(shortest[pair] for pair in pairs)
 
 
 def test_length_aware_never_longer_than_hop_count(paper_tables):

@@ -230,10 +230,22 @@ def corridor_map(door_width: float) -> Scenario:
     })
 
 
+def test_a_narrow_passage_gets_a_shortcut_region():
+    # The shortest path from depot to shop runs straight through the passage: one region along it joins them.
+    scenario = corridor_map(0.3)
+    cover = build_region_cover(scenario)
+    assert cover.status == "covered" and cover.seed_kinds.count("shortcut") == 1
+    assert_cover_is_safe(scenario, cover)
+    passage = cover.regions[cover.seed_kinds.index("shortcut")]
+    assert passage.IntersectsWith(cover.regions[0]) and passage.IntersectsWith(cover.regions[1])
+    straight = np.linspace(cover.roi_points["depot"], cover.roi_points["shop"], 101)
+    assert np.all(straight[(straight[:, 0] >= 5.5) & (straight[:, 0] <= 6.5)] @ passage.A().T <= passage.b() + 1e-9)
+
+
 def test_a_narrow_passage_gets_a_connecting_region():
     # The two rooms' regions alone cover 97 % of the free area: only the connection step adds the passage.
     scenario = corridor_map(0.3)
-    cover = build_region_cover(scenario)
+    cover = build_region_cover(scenario, options=RegionCoverOptions.from_scenario(scenario, shortcuts=False))
     assert cover.status == "covered"
     assert "connect" in cover.seed_kinds
     assert_cover_is_safe(scenario, cover)

@@ -253,6 +253,52 @@ def _estimated_paths(graph: RegionGraph, origin: str, destination: str, endpoint
                                    False))
 
 
+def region_path_along(graph: RegionGraph, regions, polyline: np.ndarray, origin: str, destination: str, *,
+                      endpoints: str = "free", spacing: float = 0.1) -> tuple[int, ...] | None:
+    """The fewest regions a polyline (e.g. the shortest free path between two regions of interest) can be
+    split into, one region per stretch, or None if some stretch lies in no region.
+
+    The polyline is checked at points ``spacing`` apart (the corners included); consecutive stretches share
+    a check point, so their regions overlap and the linear path through the result is no longer than the
+    polyline. Greedy: each region is kept as far along as it reaches (optimal for this interval cover).
+    """
+    polyline = np.asarray(polyline, dtype=float)
+    if len(polyline) < 2 or not regions:
+        return None
+    pieces = []
+    for start, end in itertools.pairwise(polyline):
+        steps = max(1, int(np.ceil(np.linalg.norm(end - start) / spacing)))
+        t = np.linspace(0.0, 1.0, steps + 1)[:-1, None]
+        pieces.append((1 - t) * start + t * end)
+    points = np.vstack([*pieces, polyline[-1:]])
+    inside = np.column_stack([np.all(points @ region.A().T <= region.b() + 1e-9, axis=1) for region in regions])
+    # reach[k, r]: the last check point of the run of points in region r that starts at point k
+    count = len(points)
+    reach = np.full(inside.shape, -1)
+    reach[-1] = np.where(inside[-1], count - 1, -1)
+    for k in range(count - 2, -1, -1):
+        reach[k] = np.where(inside[k], np.where(inside[k + 1], reach[k + 1], k), -1)
+    starts = endpoint_regions(graph, origin, endpoints)
+    goals = set(endpoint_regions(graph, destination, endpoints))
+    path: list[int] = []
+    position = 0
+    allowed = list(starts)
+    while True:
+        best = max(allowed, key=lambda r: (reach[position, r], -r), default=None)
+        if best is None or reach[position, best] <= position and position < count - 1:
+            return None
+        if path and not graph.adjacency[path[-1], best]:
+            return None
+        path.append(int(best))
+        position = int(reach[position, best])
+        if position >= count - 1:
+            break
+        allowed = range(len(regions))
+    if path[-1] not in goals:
+        return None
+    return tuple(path)
+
+
 def candidate_region_paths(graph: RegionGraph, origin: str, destination: str, *, endpoints: str = "free",
                            count: int = 5, expansion_limit: int = 20_000) -> tuple[tuple[int, ...], ...]:
     """Up to ``count`` loop-free region paths with the shortest estimated lengths, plus the hop-count path.

@@ -16,8 +16,10 @@ segment lengths (a QP).
 
 Region paths: ``'hop_count'`` is the paper's fewest-regions path; ``'length_aware'`` (default) solves the
 hop-count path and a few more candidates from :func:`~drake_mapp.geometry.graph.candidate_region_paths`
-and keeps the shortest polyline, so it is never longer than the paper's choice. The problem is symmetric,
-so each unordered pair is solved once and reversed.
+and keeps the shortest polyline, so it is never longer than the paper's choice; in 2D it also tries the
+regions along the exact shortest free path between the two free points (:func:`shortest_free_polylines`,
+:func:`~drake_mapp.geometry.graph.region_path_along`), which the cover's shortcut regions make available.
+The problem is symmetric, so each unordered pair is solved once and reversed.
 """
 
 from __future__ import annotations
@@ -44,8 +46,14 @@ from pydrake.solvers import (
 )
 
 from drake_mapp.exceptions import GeometryError, SolverFailure
-from drake_mapp.geometry.graph import RegionGraph, candidate_region_paths, hop_count_region_path
+from drake_mapp.geometry.graph import (
+    RegionGraph,
+    candidate_region_paths,
+    hop_count_region_path,
+    region_path_along,
+)
 from drake_mapp.geometry.regions import RegionCover, roi_polyhedron
+from drake_mapp.geometry.visibility import visibility_paths
 from drake_mapp.scenario import Scenario
 
 OBJECTIVES = ("length", "squared")
@@ -67,6 +75,11 @@ class LinearPathOptions:
     """'length_aware' (shortest of several candidates) or 'hop_count' (the paper's fewest regions)."""
     candidate_count: int = 5
     """Candidates besides the hop-count path that 'length_aware' solves per pair."""
+    visibility_guided: bool = True
+    """'length_aware' also tries the regions along the shortest free path between the two free points
+    (exact visibility graph among the obstacles, 2D only), when the cover has a chain of regions there."""
+    guide_clearance: float = 0.2
+    """That shortest path rounds obstacle corners this far out (the cover's ``shortcut_clearance``)."""
     solver: str | None = None
     """A Drake solver name ('Clarabel', 'OSQP', 'SCS', 'Mosek', 'Gurobi', ...); None lets Drake choose."""
 
@@ -221,9 +234,26 @@ def _endpoint(scenario: Scenario, cover: RegionCover, roi: str, mode: str) -> np
     return cover.roi_points[roi] if mode == "fixed" else roi_polyhedron(scenario.region_of_interest(roi))
 
 
+def shortest_free_polylines(scenario: Scenario, cover: RegionCover, *,
+                            clearance: float = 0.2) -> dict[tuple[str, str], np.ndarray]:
+    """Per ordered pair of regions of interest, the shortest free polyline between their free points
+    (visibility graph among the obstacles, corners rounded ``clearance`` out); empty in 3D."""
+    if scenario.dimension != 2:
+        return {}
+    names = [name for name in scenario.roi_names if name in cover.roi_points]
+    visibility = visibility_paths([o.vertices for o in scenario.obstacles],
+                                  np.array([cover.roi_points[n] for n in names]).reshape(-1, 2),
+                                  scenario.bounds_min, scenario.bounds_max, clearance=clearance)
+    return {(a, b): visibility.path(i, j) for (i, a), (j, b) in itertools.permutations(enumerate(names), 2)}
+
+
 def linear_path(scenario: Scenario, cover: RegionCover, graph: RegionGraph, origin: str, destination: str, *,
-                options: LinearPathOptions | None = None) -> LinearPath:
-    """The shortest linear path from ``origin`` to ``destination`` (see the module docstring)."""
+                options: LinearPathOptions | None = None, guide: np.ndarray | None = None) -> LinearPath:
+    """The shortest linear path from ``origin`` to ``destination`` (see the module docstring).
+
+    ``guide`` (a free polyline from origin to destination, e.g. from :func:`shortest_free_polylines`) adds
+    the regions along it as a candidate region path for 'length_aware'.
+    """
     options = options or LinearPathOptions()
     for name in (origin, destination):
         if name not in graph.roi_region:
@@ -235,6 +265,11 @@ def linear_path(scenario: Scenario, cover: RegionCover, graph: RegionGraph, orig
     else:
         candidates = candidate_region_paths(graph, origin, destination, endpoints=options.endpoints,
                                             count=options.candidate_count)
+        if guide is not None:
+            along = region_path_along(graph, cover.regions, guide, origin, destination,
+                                      endpoints=options.endpoints)
+            if along is not None and along not in candidates:
+                candidates = (*candidates, along)
     best: tuple[WaypointSolution, tuple[int, ...]] | None = None
     hop_solution: WaypointSolution | None = None
     total_time = 0.0
@@ -268,9 +303,12 @@ def build_distance_table(scenario: Scenario, cover: RegionCover, graph: RegionGr
     """
     began = time.perf_counter()
     options = options or LinearPathOptions()
+    guides = (shortest_free_polylines(scenario, cover, clearance=options.guide_clearance)
+              if options.visibility_guided and options.region_paths == "length_aware" else {})
     paths: dict[tuple[str, str], LinearPath] = {}
     for origin, destination in itertools.combinations(scenario.roi_names, 2):
-        path = linear_path(scenario, cover, graph, origin, destination, options=options)
+        path = linear_path(scenario, cover, graph, origin, destination, options=options,
+                           guide=guides.get((origin, destination)))
         paths[(origin, destination)] = path
         paths[(destination, origin)] = path.reversed()
     return DistanceTable(paths=paths, build_time_s=time.perf_counter() - began, options=options)

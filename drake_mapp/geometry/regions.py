@@ -10,9 +10,14 @@ Seeding follows the paper, with its gaps closed:
    interest farthest from its boundary and from every obstacle; region ``a`` of the paper overlaps an
    obstacle, so its centre is not good enough in general);
 2. one region per extra seed of the scenario (``free_space.seeds``);
-3. then, until the measured coverage reaches ``coverage_target`` or ``max_regions`` regions exist, a region
+3. shortcuts (2D, ``shortcuts=True``): the shortest free paths between every two regions of interest (an
+   exact visibility graph among the obstacles, corners rounded ``shortcut_clearance`` out, see
+   :mod:`drake_mapp.geometry.visibility`) are checked at points ``shortcut_spacing`` apart; while two
+   consecutive points share no region (and ``max_regions`` allows), a region is grown along the longest
+   such run from a thin starting ellipse on it, so the linear paths can follow the true shortest paths;
+4. then, until the measured coverage reaches ``coverage_target`` or ``max_regions`` regions exist, a region
    grown from the uncovered free sample farthest from the obstacles and the regions so far;
-4. then, while two regions of interest lie in parts of the cover that do not overlap (and ``max_regions``
+5. then, while two regions of interest lie in parts of the cover that do not overlap (and ``max_regions``
    allows), a region grown from the uncovered free sample nearest to both parts (a narrow passage).
 
 Coverage is measured on a jittered grid (one uniform random point per cell, seeded by ``random_seed``)
@@ -23,19 +28,23 @@ is deterministic for a given ``random_seed``. The code never assumes two dimensi
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
-from pydrake.geometry.optimization import HPolyhedron, Iris, IrisOptions, VPolytope
+from pydrake.geometry.optimization import HPolyhedron, Hyperellipsoid, Iris, IrisOptions, VPolytope
 
 from drake_mapp.exceptions import GeometryError
+from drake_mapp.geometry.visibility import visibility_paths
 from drake_mapp.scenario import RegionOfInterest, Scenario
 
 _INSIDE_TOLERANCE = 1e-9
 _FILE_FORMAT = "drake_mapp.region_cover.v1"
+_ELLIPSE_ASPECT = 100.0
+_REPAIR_DEPTH = 1e-3
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -66,6 +75,13 @@ class RegionCoverOptions:
     22 instead of 26 regions on the paper map for about twice the cover time."""
     seed_separation: float = 2.0
     """Minimum distance between the candidates of one automatic seeding step (map units)."""
+    shortcuts: bool = True
+    """Before the coverage phase, seed along the shortest free paths between the regions of interest
+    (2D only; see :meth:`_CoverBuilder.seed_for_shortcuts`) so the linear paths can follow them."""
+    shortcut_clearance: float = 0.2
+    """The shortest paths round obstacle corners this far out (map units)."""
+    shortcut_spacing: float = 0.1
+    """The shortest paths are checked at points this far apart (map units)."""
     safety_margin: float = 1e-5
     """Every face of a region is pulled in by this distance (never past its seed): IRIS places its
     hyperplanes through obstacle points only to solver tolerance (about 1e-6), this leaves none inside."""
@@ -101,7 +117,8 @@ class RegionCover:
     """'covered' (coverage_target reached), 'max_regions' (stopped at the maximum count) or
     'disconnected' (some regions of interest could not be joined)."""
     seed_kinds: tuple[str, ...] = ()
-    """Per region: 'roi:<name>', 'extra', 'auto' (for coverage) or 'connect' (to join parts)."""
+    """Per region: 'roi:<name>', 'extra', 'shortcut' (along a shortest path), 'auto' (for coverage) or
+    'connect' (to join parts)."""
 
     @property
     def dimension(self) -> int:
@@ -196,9 +213,21 @@ def _iris_options(options: RegionCoverOptions) -> IrisOptions:
     return iris_options
 
 
-def _pulled_in(region: HPolyhedron, seed: np.ndarray, margin: float) -> HPolyhedron:
+def _pulled_in(region: HPolyhedron, seed: np.ndarray, margin: float,
+               obstacle_vertices: list[np.ndarray] = ()) -> HPolyhedron:
+    """Every face pulled in by ``margin`` (never past ``seed``), and the face that best separates an
+    obstacle (rows of vertices) from the region moved past it when it cuts in by less than
+    ``_REPAIR_DEPTH`` (IRIS places a hyperplane through an obstacle point only to solver tolerance, which
+    a thin starting ellipse magnifies)."""
     A, b = region.A(), region.b()
-    return HPolyhedron(A, np.maximum(b - margin * np.linalg.norm(A, axis=1), A @ seed))
+    norms = np.linalg.norm(A, axis=1)
+    b = b - margin * norms
+    for vertices in obstacle_vertices:
+        slack = (vertices @ A.T).min(axis=0) - b  # per face: >= 0 when the obstacle is beyond it
+        best = int(np.argmax(slack / norms))
+        if -_REPAIR_DEPTH * norms[best] < slack[best] < 0:
+            b[best] += slack[best] - margin * norms[best]
+    return HPolyhedron(A, np.maximum(b, A @ seed))
 
 
 def _separated(points: np.ndarray, ranked: np.ndarray, options: RegionCoverOptions) -> list[int]:
@@ -233,6 +262,7 @@ class _CoverBuilder:
         # IRIS gets the obstacles as HPolyhedron (fastest) and retries with VPolytope when Clarabel fails
         # on one of its sub-problems (seen on random maps).
         self.vertex_obstacles = [VPolytope(obstacle.vertices.T) for obstacle in scenario.obstacles]
+        self.obstacle_vertices = [np.asarray(obstacle.vertices, dtype=float) for obstacle in scenario.obstacles]
         self.domain = bounds_polyhedron(scenario)
         self.iris_options = _iris_options(options)
         # Coverage samples: one uniform point per grid cell (stratified), the obstacle-free ones kept.
@@ -265,7 +295,7 @@ class _CoverBuilder:
         for obstacles in (self.obstacles, self.vertex_obstacles):
             try:
                 region = Iris(obstacles, seed, self.domain, self.iris_options).ReduceInequalities()
-                return _pulled_in(region, seed, self.options.safety_margin)
+                return _pulled_in(region, seed, self.options.safety_margin, self.obstacle_vertices)
             except RuntimeError as failure:
                 error = failure
         raise GeometryError(f"IRIS failed to grow a region from {what} at {seed.tolist()}: {error}")
@@ -326,6 +356,95 @@ class _CoverBuilder:
             if len(open_) == 0:
                 return
             self.best_of(open_[np.argsort(-self.clearance[open_], kind="stable")], "auto")
+
+    def shortcut_samples(self) -> tuple[np.ndarray, np.ndarray]:
+        """Points along the pieces of the shortest free paths between every two regions of interest, and
+        per point whether the next point belongs to the same piece."""
+        scenario, options = self.scenario, self.options
+        names = list(self.roi_points)
+        visibility = visibility_paths([o.vertices for o in scenario.obstacles],
+                                      np.array([self.roi_points[n] for n in names]),
+                                      scenario.bounds_min, scenario.bounds_max,
+                                      clearance=options.shortcut_clearance)
+        pieces: set[tuple[int, int]] = set()
+        for i, j in itertools.combinations(range(len(names)), 2):
+            route = visibility.route(i, j)
+            pieces.update((min(u, v), max(u, v)) for u, v in itertools.pairwise(route))
+        points, joined = [], []
+        for u, v in sorted(pieces):
+            start, end = visibility.nodes[u], visibility.nodes[v]
+            steps = max(1, int(np.ceil(np.linalg.norm(end - start) / options.shortcut_spacing)))
+            t = np.linspace(0.0, 1.0, steps + 1)[:, None]
+            points.append((1 - t) * start + t * end)
+            joined.append(np.arange(steps + 1) < steps)
+        if not points:
+            return np.zeros((0, scenario.dimension)), np.zeros(0, dtype=bool)
+        return np.vstack(points), np.concatenate(joined)
+
+    def grow_along(self, start: np.ndarray, end: np.ndarray, room: float) -> HPolyhedron:
+        """An IRIS region grown from the midpoint of the free segment start -> end, starting from a thin
+        ellipse along it (``room``: its half width); if the region does not hold the whole segment, the
+        region of IRIS's first iteration (which holds the ellipse)."""
+        centre, axis = 0.5 * (start + end), end - start
+        half = max(0.5 * float(np.linalg.norm(axis)), room)
+        room = max(room, half / _ELLIPSE_ASPECT)  # thinner ellipses make IRIS's hyperplanes inexact
+        basis = np.linalg.svd(axis.reshape(1, -1) if half > room else np.eye(len(axis)))[2]
+        scale = np.full(len(axis), 1.0 / room)
+        scale[0] = 1.0 / half
+        ellipse = Hyperellipsoid(basis * scale[:, None], centre)
+        region = None
+        for limit in (self.options.iteration_limit, 1):
+            iris_options = _iris_options(self.options)
+            iris_options.starting_ellipse = ellipse
+            iris_options.iteration_limit = limit
+            error = None
+            for obstacles in (self.obstacles, self.vertex_obstacles):
+                try:
+                    region = Iris(obstacles, centre, self.domain, iris_options).ReduceInequalities()
+                    break
+                except RuntimeError as failure:
+                    error = failure
+            else:
+                raise GeometryError(f"IRIS failed to grow a region along {start.tolist()} -> {end.tolist()}: "
+                                    f"{error}")
+            region = _pulled_in(region, centre, self.options.safety_margin, self.obstacle_vertices)
+            if points_in(region, np.vstack([start, end])).all():
+                break
+        return region
+
+    def seed_for_shortcuts(self) -> None:
+        """Seed IRIS along the shortest free paths between the regions of interest until each path runs
+        through a chain of regions (every two consecutive check points share a region), or ``max_regions``.
+
+        Each new region is grown along the longest run of consecutive breaks in the chain (from a thin
+        ellipse on it, see :meth:`grow_along`), so it usually closes the whole run.
+        """
+        if not self.options.shortcuts or self.scenario.dimension != 2 or len(self.roi_points) < 2:
+            return
+        points, joined = self.shortcut_samples()
+        if len(points) == 0:
+            return
+        inside = np.column_stack([points_in(region, points) for region in self.regions])
+        clearance = _signed_distance_bound(self.obstacles, points) if self.obstacles else np.ones(len(points))
+        tried: set[tuple[int, int]] = set()
+        while len(self.regions) < self.options.max_regions:
+            shared = np.zeros(len(points), dtype=bool)
+            shared[:-1] = np.any(inside[:-1] & inside[1:], axis=1)
+            broken = np.concatenate([[False], joined & ~shared, [False]]).astype(np.int8)
+            steps = np.diff(broken)
+            runs = [(int(a), int(b)) for a, b in zip(np.flatnonzero(steps == 1), np.flatnonzero(steps == -1),
+                                                     strict=True) if (a, b) not in tried]
+            if not runs:
+                return
+            first, last = max(runs, key=lambda run: (run[1] - run[0], -run[0]))  # pairs first..last-1
+            tried.add((first, last))
+            room = float(np.clip(0.5 * clearance[first:last + 1].min(), 1e-4, 0.05))
+            try:
+                region = self.grow_along(points[first], points[last], room)
+            except GeometryError:
+                continue
+            self.add(region, 0.5 * (points[first] + points[last]), "shortcut")
+            inside = np.column_stack([inside, points_in(region, points)])
 
     def components(self) -> np.ndarray:
         labels = np.full(len(self.regions), -1)
@@ -398,6 +517,7 @@ def build_region_cover(scenario: Scenario, *, options: RegionCoverOptions | None
     builder = _CoverBuilder(scenario, options)
     builder.seed_rois()
     builder.seed_extra()
+    builder.seed_for_shortcuts()
     builder.seed_for_coverage()
     builder.seed_for_connection()
     return builder.result(began)
