@@ -33,7 +33,7 @@ from drake_mapp.geometry.graph import RegionGraph, build_region_graph
 from drake_mapp.geometry.linear import DistanceTable, LinearPath, LinearPathOptions, build_distance_table
 from drake_mapp.geometry.regions import RegionCover, RegionCoverOptions, build_region_cover
 from drake_mapp.scenario import Scenario
-from drake_mapp.trajectory.bezier import BezierOptions, solve_bezier_path
+from drake_mapp.trajectory.bezier import BezierOptions, enforce_turning_radius, solve_bezier_path
 from drake_mapp.trajectory.common import SmoothPath
 from drake_mapp.trajectory.gcs import GcsOptions, solve_gcs_restriction
 from drake_mapp.trajectory.metrics import PathQuality, evaluate_path, path_length
@@ -225,6 +225,9 @@ def with_reserve(scenario: Scenario, fraction: float) -> Scenario:
 def _consistency_loop(scenario, cover, graph, distances, options, stage, partial) -> MissionPlan:
     lengths = dict(distances.lengths())
     planned = with_reserve(scenario, options.energy_reserve)
+    # Smooth paths are shared by the vehicles, so they honour the largest turning radius of the fleet.
+    radii = [v.min_turning_radius for v in scenario.vehicles if v.min_turning_radius is not None]
+    radius = max(radii) if radii else None
     # Infeasibility that shows in the linear lengths (the shortest there are) is reported before any path.
     stage("mission diagnosis", lambda: diagnose_mission(planned, lengths), report=False)
     smooth: dict[tuple[str, str], SmoothPath] = {}
@@ -238,7 +241,8 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, partial
             return False
         if pair not in smooth:
             path = stage("smooth paths", lambda: solve_smooth_path(distances.paths[pair], cover,
-                                                                   method=options.method, options=options),
+                                                                   method=options.method, options=options,
+                                                                   min_turning_radius=radius),
                          report=False)
             if not path.ok:
                 refused[pair] = f"{path.solver}: {path.message or path.status}"
@@ -256,7 +260,14 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, partial
     for index in range(options.max_iterations):
         for pair in refused:
             lengths.pop(pair, None)
-        activity = stage("activity plan", lambda: plan_activities(planned, lengths, options=options.planner))
+        try:
+            activity = stage("activity plan", lambda: plan_activities(planned, lengths, options=options.planner))
+        except InfeasibleMission as error:
+            if not refused:
+                raise
+            unflown = "; ".join(f"{a}->{b}: {why}" for (a, b), why in sorted(refused.items()))
+            raise InfeasibleMission(f"{error.reason} (flights without an acceptable smooth path: {unflown})"
+                                    ) from None
         partial["activity"] = activity
         if not activity.ok:
             raise SolverFailure("activity plan", activity.engine or "portfolio", _planner_reason(activity))
@@ -265,14 +276,12 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, partial
         started = time.perf_counter()
         for pair in flown_pairs:
             if fly(pair) and pair not in checked:
-                quality = stage("path checks", lambda p=pair: _check(scenario, distances.paths[p], smooth[p]),
-                                report=False)
-                if quality.obstacle_free and quality.inside_bounds and quality.c2_continuous:
+                quality = stage("path checks", lambda p=pair: _check(scenario, distances.paths[p], smooth[p],
+                                                                       radius), report=False)
+                if quality.valid:
                     checked[pair] = quality
                 else:
-                    refused[pair] = (f"the independent check refused the {smooth[pair].method} path "
-                                     f"(clearance {quality.clearance:.3g}, in bounds {quality.inside_bounds}, "
-                                     f"C2 {quality.c2_continuous})")
+                    refused[pair] = f"the independent check refused the {smooth[pair].method} path: {_faults(quality)}"
         stage.report(f"{len(flights)} flown paths checked", time.perf_counter() - started)
         partial["smooth_paths"] = dict(smooth)
         unflyable = [pair for pair in flown_pairs if pair in refused]
@@ -315,11 +324,20 @@ def _planner_reason(activity: ActivityPlan) -> str:
 
 
 def solve_smooth_path(linear: LinearPath, cover: RegionCover, *, method: str = "bezier",
-                      options: MissionOptions | None = None) -> SmoothPath:
-    """The smooth path of ``method`` through the regions of ``linear``, between its fixed end points."""
+                      options: MissionOptions | None = None, min_turning_radius: float | None = None) -> SmoothPath:
+    """The smooth path of ``method`` through the regions of ``linear``, between its fixed end points.
+
+    With ``min_turning_radius`` the Bezier QP is tightened until curvature <= 1 / radius
+    (:func:`~drake_mapp.trajectory.bezier.enforce_turning_radius`); whether the bound holds is for the caller
+    to check (:func:`~drake_mapp.trajectory.metrics.evaluate_path`), as for the other methods.
+    """
     options = options or MissionOptions(method=method)
     regions = [cover.regions[i] for i in linear.region_path]
     start, goal = linear.waypoints[0], linear.waypoints[-1]
+    if method == "bezier" and min_turning_radius is not None:
+        tightened = enforce_turning_radius(regions, start, goal, min_turning_radius, waypoints=linear.waypoints,
+                                           options=options.bezier)
+        return replace(tightened.path, region_path=tuple(linear.region_path))
     if method == "bezier":
         return solve_bezier_path(regions, start, goal, waypoints=linear.waypoints, options=options.bezier,
                                  region_path=linear.region_path)
@@ -330,10 +348,25 @@ def solve_smooth_path(linear: LinearPath, cover: RegionCover, *, method: str = "
     raise ValueError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
 
 
-def _check(scenario: Scenario, linear: LinearPath, path: SmoothPath) -> PathQuality:
+def _check(scenario: Scenario, linear: LinearPath, path: SmoothPath, radius: float | None) -> PathQuality:
     """Measure a path and check it independently of the optimiser (against the obstacle polygons)."""
     return evaluate_path(path, scenario, start_roi=linear.origin, goal_roi=linear.destination,
-                         linear_length=linear.length)
+                         linear_length=linear.length, min_turning_radius=radius)
+
+
+def _faults(quality: PathQuality) -> str:
+    faults = []
+    if not quality.obstacle_free:
+        faults.append(f"it enters an obstacle (clearance {quality.clearance:.3g})")
+    if not quality.inside_bounds:
+        faults.append("it leaves the map")
+    if not quality.c2_continuous:
+        faults.append(f"it is not C2 at a joint (jumps {', '.join(f'{j:.2g}' for j in quality.max_joint_jump)})")
+    if not (quality.starts_in_roi and quality.ends_in_roi):
+        faults.append("it does not start and end in its regions of interest")
+    if quality.turning_radius_ok is False:
+        faults.append(f"its curvature {quality.max_curvature:.3g} exceeds 1 / the turning radius")
+    return "; ".join(faults)
 
 
 def _flown_path(index, action, distances, smooth, checked) -> FlownPath:

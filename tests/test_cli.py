@@ -34,7 +34,7 @@ def bezier_points(control_points: np.ndarray, samples: int) -> np.ndarray:
 @pytest.fixture(scope="module")
 def paper_out(tmp_path_factory):
     out = tmp_path_factory.mktemp("paper")
-    code = main(["plan", "--out", str(out), "--planner", "kairos", "--planner-time", "3"])
+    code = main(["plan", "--out", str(out)])
     assert code == 0
     return out
 

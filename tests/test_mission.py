@@ -13,7 +13,7 @@ from drake_mapp.mission import MissionOptions, as_flown, plan_mission
 from drake_mapp.scenario import load_scenario, scenario_from_dict
 from drake_mapp.trajectory.metrics import evaluate_path
 
-FAST_PLANNER = PortfolioOptions(engines=("kairos",), time_budget_s=3.0)
+FAST_PLANNER = PortfolioOptions(time_budget_s=5.0)  # the exact search first: deterministic and fast
 
 
 def corridor_world(initial_energy: float):
@@ -134,3 +134,22 @@ def test_no_reserve_reproduces_the_papers_zero_margin_and_a_reserve_keeps_it():
     assert min(e for _, e in kept.replay.energy["quad0"]) >= 5.0 - 1e-6
     assert not any(a.action == "recharge" for a in bare.schedule)
     assert any(a.action == "recharge" for a in kept.schedule) and kept.makespan > bare.makespan
+
+
+@pytest.mark.parametrize("radius", [2.0, 20.0])
+def test_a_turning_radius_is_met_by_every_flown_path_or_the_mission_is_refused_for_it(radius):
+    from dataclasses import replace
+
+    from drake_mapp.exceptions import InfeasibleMission
+
+    base = corridor_world(100.0)
+    scenario = replace(base, vehicles=tuple(replace(v, min_turning_radius=radius) for v in base.vehicles))
+    try:
+        plan = plan_mission(scenario)
+    except InfeasibleMission as error:
+        assert radius == 20.0 and "turning radius" in error.reason  # no path round the block turns that wide
+        return
+    assert plan.ok and radius == 2.0
+    for flown in plan.paths:
+        quality = evaluate_path(flown.smooth, scenario, min_turning_radius=radius)
+        assert quality.max_curvature <= 1.0 / radius and quality.turning_radius_ok
