@@ -1,6 +1,8 @@
 """Benchmark of the geometric stages on a scenario (default: the paper's): IRIS cover, region graph and
-the all-pairs linear paths. Prints the machine, the median time of each stage over several runs, and the
-figures to compare with the paper (20 regions, 59 edges).
+the all-pairs linear paths. Prints the machine, the median time of each stage over several runs, the
+figures to compare with the paper (20 regions, 59 edges), and (2D) how much longer the linear paths are
+than the exact shortest free paths between the same end points (visibility graph), with and without the
+cover's shortcut phase.
 
     python benchmarks/bench_geometry.py [--scenario scenarios/paper_delivery.yaml] [--repeats 5]
 """
@@ -8,6 +10,7 @@ figures to compare with the paper (20 regions, 59 edges).
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import platform
 import statistics
@@ -18,7 +21,8 @@ import numpy as np
 
 from drake_mapp.geometry.graph import build_region_graph
 from drake_mapp.geometry.linear import LinearPathOptions, build_distance_table
-from drake_mapp.geometry.regions import build_region_cover
+from drake_mapp.geometry.regions import RegionCoverOptions, build_region_cover
+from drake_mapp.geometry.visibility import visibility_paths
 from drake_mapp.scenario import load_scenario
 
 DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "paper_delivery.yaml"
@@ -77,6 +81,8 @@ def main(argv: list[str] | None = None) -> None:
               f"max {max(values):.3f}, {len(values)} runs)")
 
     print(f"  total CPU time of this process: median {statistics.median(cpu_total):.3f} s")
+    if scenario.dimension == 2:
+        _compare_with_shortest(scenario, table)
 
     hops = build_distance_table(scenario, cover, graph, options=LinearPathOptions(region_paths="hop_count"))
     gains = np.array([1 - table.length(*pair) / hops.length(*pair) for pair in table.paths])
@@ -86,6 +92,32 @@ def main(argv: list[str] | None = None) -> None:
     squared = build_distance_table(scenario, cover, graph, options=LinearPathOptions(objective="squared"))
     print(f"objective 'squared' (the paper's QP) vs 'length': total length "
           f"{sum(squared.lengths().values()) / 2:.2f} vs {sum(table.lengths().values()) / 2:.2f}")
+
+
+def _excess(scenario, cover, table) -> tuple[float, float, float, tuple[str, str]]:
+    """(sum of linear lengths, sum of shortest free lengths, worst ratio, its pair) over unordered pairs."""
+    names = scenario.roi_names
+    shortest = visibility_paths([o.vertices for o in scenario.obstacles],
+                                np.array([cover.roi_points[n] for n in names]),
+                                scenario.bounds_min, scenario.bounds_max)
+    ratios = {(a, b): table.length(a, b) / shortest.length(i, j)
+              for (i, a), (j, b) in itertools.combinations(enumerate(names), 2)}
+    worst = max(ratios, key=ratios.get)
+    total = sum(shortest.length(i, j) for i, j in itertools.combinations(range(len(names)), 2))
+    return sum(table.length(*pair) for pair in ratios), total, ratios[worst], worst
+
+
+def _compare_with_shortest(scenario, table) -> None:
+    print("linear paths vs exact shortest free paths (visibility graph, same fixed end points):")
+    for label, options in (("with shortcuts", None),
+                           ("no shortcuts", RegionCoverOptions.from_scenario(scenario, shortcuts=False))):
+        cover = build_region_cover(scenario, options=options)
+        graph = build_region_graph(scenario, cover)
+        table = build_distance_table(scenario, cover, graph)
+        linear, shortest, ratio, pair = _excess(scenario, cover, table)
+        print(f"  {label:>14}: {len(cover.regions)} regions, coverage {cover.coverage:.4f}; sum over pairs "
+              f"{linear:.2f} vs {shortest:.2f} (+{linear / shortest - 1:.2%}); worst {pair[0]}->{pair[1]} "
+              f"+{ratio - 1:.2%}")
 
 
 if __name__ == "__main__":

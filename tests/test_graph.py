@@ -18,7 +18,9 @@ from drake_mapp.geometry.graph import (
     candidate_region_paths,
     endpoint_regions,
     hop_count_region_path,
+    region_path_along,
 )
+from drake_mapp.geometry.linear import shortest_free_polylines
 from drake_mapp.geometry.regions import build_region_cover, roi_polyhedron
 
 PAPER = Path(__file__).resolve().parents[1] / "scenarios" / "paper_delivery.yaml"
@@ -106,6 +108,31 @@ def test_candidate_paths_are_loop_free_chains_of_overlaps(paper, endpoints):
             assert path[0] in endpoint_regions(graph, a, endpoints)
             assert path[-1] in endpoint_regions(graph, b, endpoints)
             assert all(graph.adjacency[i, j] for i, j in itertools.pairwise(path))
+
+
+def test_region_path_along_the_shortest_paths_holds_them(paper):
+    # The cover's shortcut phase puts a chain of regions along every exact shortest free path (corners
+    # rounded 0.2 out); the region path along it must hold that polyline, stretch by stretch, in order.
+    scenario, cover, graph = paper
+    guides = shortest_free_polylines(scenario, cover)
+    for (a, b), polyline in guides.items():
+        path = region_path_along(graph, cover.regions, polyline, a, b, endpoints="fixed")
+        assert path is not None, (a, b)
+        assert path[0] in graph.roi_point_regions[a] and path[-1] in graph.roi_point_regions[b]
+        assert all(graph.adjacency[i, j] for i, j in itertools.pairwise(path))
+        # every point along the polyline lies in some region of the path, and they come in order
+        t = np.linspace(0.0, 1.0, 50)[:, None]
+        points = np.vstack([(1 - t) * p + t * q for p, q in itertools.pairwise(polyline)])
+        holding = [[k for k, r in enumerate(path) if cover.regions[r].PointInSet(x, 1e-7)] for x in points]
+        current = 0
+        for now in holding:  # a monotone walk through the path's regions covers the polyline
+            later = [k for k in now if k >= current]
+            assert later, (a, b)
+            current = min(later)
+        assert current == len(path) - 1 or cover.regions[path[-1]].PointInSet(polyline[-1], 1e-7)
+    # a straight line through an obstacle (opcenter -> a crosses obstacle1) lies in no chain of regions
+    straight = np.vstack([cover.roi_points["opcenter"], cover.roi_points["a"]])
+    assert region_path_along(graph, cover.regions, straight, "opcenter", "a") is None
 
 
 def test_two_rooms_connect_through_the_door():

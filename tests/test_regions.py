@@ -161,6 +161,7 @@ def test_three_dimensional_cover_is_safe():
     options = RegionCoverOptions(coverage_target=0.9, coverage_samples=8000)
     cover = build_region_cover(scenario, options=options)
     assert cover.dimension == 3 and cover.coverage >= 0.9
+    assert "shortcut" not in cover.seed_kinds  # the shortcut phase is 2D only
     cube = obstacle_polyhedra(scenario)[0]
     rng = np.random.default_rng(3)
     for region, seed in zip(cover.regions, cover.seeds, strict=True):
@@ -199,6 +200,18 @@ def test_paper_cover_seeds_every_roi_first(paper_cover):
     np.testing.assert_allclose(cover.seeds[len(names)], [14, -6])
     for i, name in enumerate(names):
         np.testing.assert_array_equal(cover.seeds[i], cover.roi_points[name])
+
+
+def test_paper_cover_has_shortcut_regions_before_the_coverage_ones(paper_cover):
+    scenario, cover = paper_cover
+    kinds = cover.seed_kinds
+    shortcuts = [i for i, kind in enumerate(kinds) if kind == "shortcut"]
+    assert shortcuts and shortcuts[0] == len(scenario.roi_names) + 1  # right after the extra seed
+    assert all(kind in ("auto", "connect") for kind in kinds[shortcuts[-1] + 1:])
+    assert len(kinds) <= scenario.free_space.max_regions
+    plain = build_region_cover(scenario, options=RegionCoverOptions.from_scenario(
+        scenario, shortcuts=False, coverage_samples=10_000))
+    assert "shortcut" not in plain.seed_kinds and plain.coverage >= 0.95
 
 
 def test_several_seed_candidates_still_safe_and_not_more_regions():

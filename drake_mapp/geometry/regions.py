@@ -80,6 +80,9 @@ class RegionCoverOptions:
     (2D only; see :meth:`_CoverBuilder.seed_for_shortcuts`) so the linear paths can follow them."""
     shortcut_clearance: float = 0.2
     """The shortest paths round obstacle corners this far out (map units)."""
+    shortcut_iteration_limit: int = 10
+    """IrisOptions.iteration_limit for the regions grown along shortest paths (from a thin ellipse IRIS
+    needs many iterations to converge; 10 keeps most of the growth at a fraction of the time)."""
     shortcut_spacing: float = 0.1
     """The shortest paths are checked at points this far apart (map units)."""
     safety_margin: float = 1e-5
@@ -393,7 +396,7 @@ class _CoverBuilder:
         scale[0] = 1.0 / half
         ellipse = Hyperellipsoid(basis * scale[:, None], centre)
         region = None
-        for limit in (self.options.iteration_limit, 1):
+        for limit in (self.options.shortcut_iteration_limit, 1):
             iris_options = _iris_options(self.options)
             iris_options.starting_ellipse = ellipse
             iris_options.iteration_limit = limit
