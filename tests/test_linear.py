@@ -81,8 +81,8 @@ def test_paper_table_has_28_pairs_each_way_and_safe_paths(paper, paper_tables):
 def test_paper_linear_paths_are_nearly_the_true_shortest_paths(paper, paper_tables):
     # The independent exact shortest free path (visibility graph over the obstacle polygons, no regions)
     # between the same fixed end points bounds every linear path from below; the cover's shortcut regions
-    # and the visibility-guided region paths bring every pair within 2 % of it (measured: 0.4 % at worst,
-    # 744.07 against 743.80 summed over the 28 pairs; before the shortcut phase 36 % and 850.43).
+    # and the visibility-guided region paths bring every pair within 2 % of it (measured: 0.3 % at worst,
+    # 744.02 against 743.80 summed over the 28 pairs; before the shortcut phase 112 % and 850.43).
     scenario, cover, _ = paper
     table = paper_tables["length_aware"]
     shortest = shortest_free_lengths(scenario, cover.roi_points)

@@ -71,8 +71,8 @@ class RegionCoverOptions:
     """IrisOptions.relative_termination_threshold."""
     seed_candidates: int = 1
     """Automatic seeding grows IRIS from this many candidates (the uncovered samples farthest from obstacles
-    and regions, ``seed_separation`` apart) and keeps the region adding most coverage. 1 is fastest; 5 needs
-    22 instead of 26 regions on the paper map for about twice the cover time."""
+    and regions, ``seed_separation`` apart) and keeps the region adding most coverage. 1 is fastest; without
+    shortcuts, 5 needs 22 instead of 26 regions on the paper map for about twice the cover time."""
     seed_separation: float = 2.0
     """Minimum distance between the candidates of one automatic seeding step (map units)."""
     shortcuts: bool = True
