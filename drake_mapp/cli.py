@@ -27,6 +27,36 @@ def default_scenario() -> Path:
     return Path(__file__).resolve().parents[1] / "scenarios" / "paper_delivery.yaml"
 
 
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a whole number of at least 1, not {text}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    value = float(text)
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, not {text}")
+    return value
+
+
+def _engine(text: str) -> str:
+    from drake_mapp.activity.engines import ENGINES, engine_spec
+    from drake_mapp.exceptions import DrakeMappError
+
+    try:
+        return engine_spec(text).name
+    except DrakeMappError:
+        raise argparse.ArgumentTypeError(f"unknown planner {text!r}; known: {', '.join(ENGINES)}") from None
+
+
+def _bench_methods() -> tuple[str, ...]:
+    from drake_mapp.trajectory.benchmark import METHODS
+
+    return tuple(METHODS)
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drake-mapp", description="Plan missions that mix activities with smooth, obstacle-free motion.")
@@ -37,27 +67,28 @@ def _parser() -> argparse.ArgumentParser:
     plan.add_argument("--out", type=Path, help="output directory (default: out/<scenario name>/)")
     plan.add_argument("--method", choices=("bezier", "misocp", "gcs"), default="bezier",
                       help="smooth-path method for every navigate action (default: bezier)")
-    plan.add_argument("--planner", action="append", metavar="NAME",
+    plan.add_argument("--planner", action="append", metavar="NAME", type=_engine,
                       help="activity planner engine (repeat for a portfolio; default: the built-in portfolio)")
-    plan.add_argument("--planner-time", type=float, default=None, metavar="S",
+    plan.add_argument("--planner-time", type=_positive_float, default=None, metavar="S",
                       help="time budget of the planner portfolio per round, seconds")
-    plan.add_argument("--max-iterations", type=int, default=6, metavar="N",
+    plan.add_argument("--max-iterations", type=_positive_int, default=6, metavar="N",
                       help="plan-fly-replay rounds before giving up on consistency (default: 6)")
 
     bench = commands.add_parser("bench", help="time every smooth-path method on the mission's flights")
     bench.add_argument("scenario", nargs="?", type=Path, help="scenario YAML (default: the paper's)")
-    bench.add_argument("--methods", nargs="+", default=None, metavar="METHOD",
-                       help="methods to compare (default: all)")
-    bench.add_argument("--repeats", type=int, default=5, help="runs per fast method; the median is kept")
-    bench.add_argument("--time-limit", type=float, default=60.0, metavar="S",
+    bench.add_argument("--methods", nargs="+", default=None, metavar="METHOD", choices=_bench_methods(),
+                       help=f"methods to compare (default: all of {', '.join(_bench_methods())})")
+    bench.add_argument("--repeats", type=_positive_int, default=5, help="runs per fast method; the median is kept")
+    bench.add_argument("--time-limit", type=_positive_float, default=60.0, metavar="S",
                        help="time limit per mixed-integer solve, seconds")
     bench.add_argument("--out", type=Path, help="directory for the Markdown table and JSON rows")
 
     solve = commands.add_parser("solve-pddl", help="solve any PDDL domain and problem with the planner portfolio")
     solve.add_argument("domain", type=Path)
     solve.add_argument("problem", type=Path)
-    solve.add_argument("--planner", action="append", metavar="NAME", help="engine (repeat for a portfolio)")
-    solve.add_argument("--time", type=float, default=None, metavar="S", help="time budget, seconds")
+    solve.add_argument("--planner", action="append", metavar="NAME", type=_engine,
+                       help="engine (repeat for a portfolio)")
+    solve.add_argument("--time", type=_positive_float, default=None, metavar="S", help="time budget, seconds")
     solve.add_argument("--out", type=Path, help="write the plan here")
 
     check = commands.add_parser("check", help="validate a scenario file and print what it holds")
@@ -73,11 +104,11 @@ def _command_plan(args) -> int:
     from drake_mapp.activity.engines import PortfolioOptions
     from drake_mapp.exceptions import DrakeMappError
     from drake_mapp.mission import MissionOptions, plan_mission
-    from drake_mapp.report import write_geometry_files, write_mission_files
+    from drake_mapp.report import prepare_output, remove_mission_files, write_geometry_files, write_mission_files
     from drake_mapp.scenario import load_scenario
 
     scenario = load_scenario(args.scenario or default_scenario())
-    out = args.out or Path("out") / scenario.name
+    out = prepare_output(args.out or Path("out") / scenario.name)
     planner = PortfolioOptions()
     if args.planner:
         planner = PortfolioOptions(engines=tuple(args.planner), time_budget_s=planner.time_budget_s)
@@ -90,6 +121,7 @@ def _command_plan(args) -> int:
     except DrakeMappError as error:
         partial = getattr(error, "partial", None)
         if partial:
+            remove_mission_files(out)
             written = write_geometry_files(out, partial)
             print(f"partial results written to {out}/ ({len(written)} files)", file=sys.stderr)
         raise
@@ -97,9 +129,13 @@ def _command_plan(args) -> int:
     written = write_mission_files(plan, out)
     _progress("files and figures", time.perf_counter() - started)
     for iteration in plan.iterations:
-        state = "holds" if not iteration.violations and not iteration.replanned_pairs else (
-            f"{len(iteration.violations)} violation(s) when flown; replanned {len(iteration.replanned_pairs)} "
-            "pair(s) with smooth lengths")
+        if not iteration.violations and not iteration.replanned_pairs:
+            state = "holds"
+        elif iteration.violations:
+            state = (f"{len(iteration.violations)} violation(s) when flown ({iteration.violations[0]}); replanned "
+                     f"with {len(iteration.replanned_pairs)} smooth length(s)")
+        else:
+            state = f"holds, but {len(iteration.replanned_pairs)} smooth length(s) differ: replanned with them"
         print(f"  round {iteration.index + 1}: planned makespan {iteration.makespan:.2f} s "
               f"({iteration.planner}), flown {iteration.flown_makespan:.2f} s: {state}")
     print(f"wrote {len(written)} files to {out}/")
@@ -128,6 +164,8 @@ def _command_bench(args) -> int:
 def _command_solve_pddl(args) -> int:
     from drake_mapp.activity.engines import PortfolioOptions, solve_pddl
     from drake_mapp.activity.schedule import plan_text
+    from drake_mapp.exceptions import DrakeMappError
+    from drake_mapp.report import prepare_output
 
     options = PortfolioOptions()
     if args.planner or args.time is not None:
@@ -137,7 +175,17 @@ def _command_solve_pddl(args) -> int:
         if not path.is_file():
             print(f"error: {path}: no such file; give a PDDL domain and a PDDL problem", file=sys.stderr)
             return EXIT_BAD_INPUT
-    result = solve_pddl(args.domain, args.problem, options=options)
+    if args.out:
+        prepare_output(args.out.parent)
+    try:
+        result = solve_pddl(args.domain, args.problem, options=options)
+    except DrakeMappError:
+        raise
+    except Exception as error:  # UP's reader raises pyparsing and its own errors on bad PDDL
+        first = str(error).splitlines()[0] if str(error) else type(error).__name__
+        print(f"error: {args.domain} / {args.problem}: not a PDDL domain and problem UP can read: {first}",
+              file=sys.stderr)
+        return EXIT_BAD_INPUT
     for report in result.reports:
         makespan = "-" if report.makespan is None else f"{report.makespan:.3f}"
         print(f"  {report.engine:<12s} {report.status:<12s} {report.time_s:8.2f} s  makespan {makespan}")
@@ -179,6 +227,10 @@ def main(argv: list[str] | None = None) -> int:
     except DrakeMappError as error:
         print(f"error: {error}", file=sys.stderr)
         return EXIT_FAILED
+    except OSError as error:  # an output directory that cannot be written
+        print(f"error: {error.filename or ''}: {error.strerror or error}; give a writable directory with --out",
+              file=sys.stderr)
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

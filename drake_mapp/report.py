@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -24,6 +25,29 @@ PLAN_FORMAT = "drake_mapp.plan.v1"
 def _number(value: float) -> float | None:
     value = float(value)
     return value if math.isfinite(value) else None
+
+
+MISSION_FILES = ("plan.json", "domain.pddl", "problem.pddl", "plan.txt", "schedule.md", "figures/mission.png",
+                 "figures/schedule.png")
+"""What only a successful run writes; a failed run removes them so no stale plan sits beside new geometry."""
+
+
+def prepare_output(out: str | Path) -> Path:
+    """Create the output directory now, so that a bad ``--out`` fails before any planning.
+
+    Raises:
+        OSError: the directory cannot be created (for example, a file has that name).
+    """
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise NotADirectoryError(20, "exists and is not a directory", str(out))
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def remove_mission_files(out: Path) -> None:
+    for name in MISSION_FILES:
+        (out / name).unlink(missing_ok=True)
 
 
 def plan_to_json(plan) -> dict:
@@ -64,57 +88,60 @@ def plan_to_json(plan) -> dict:
 
 
 def write_geometry_files(out: Path, partial: Mapping) -> list[Path]:
-    """What the geometry stages computed (regions, linear paths) and their figures."""
-    from drake_mapp.plotting.geometry import plot_linear_paths, plot_region_graph, plot_regions, plot_scenario
-
+    """What the geometry stages computed (regions, linear paths), then their figures (2D scenarios only)."""
+    scenario, cover, graph = partial["scenario"], partial.get("cover"), partial.get("graph")
+    distances = partial.get("distances")
     written = []
-    scenario = partial["scenario"]
-    figures = out / "figures"
-    figures.mkdir(parents=True, exist_ok=True)
-    written.append(_save(plot_scenario(scenario), figures / "scenario.png"))
-    cover = partial.get("cover")
     if cover is not None:
         written.append(save_region_cover(cover, out / "regions.npz"))
-        written.append(_save(plot_regions(scenario, cover), figures / "regions.png"))
-    graph = partial.get("graph")
-    if graph is not None:
-        written.append(_save(plot_region_graph(scenario, cover, graph), figures / "region_graph.png"))
-    distances = partial.get("distances")
     if distances is not None:
         rows = [{"from": a, "to": b, "length": p.length, "region_path": list(p.region_path),
                  "waypoints": np.asarray(p.waypoints).tolist()} for (a, b), p in sorted(distances.paths.items())]
-        path = out / "linear_paths.json"
-        path.write_text(json.dumps(rows, indent=1), encoding="utf-8")
-        written.append(path)
+        written.append(_write_text(out / "linear_paths.json", json.dumps(rows, indent=1)))
+    if scenario.dimension != 2:
+        return written  # the figures are 2D
+    from drake_mapp.plotting.geometry import plot_linear_paths, plot_region_graph, plot_regions, plot_scenario
+
+    figures = out / "figures"
+    written.append(_save(plot_scenario(scenario), figures / "scenario.png"))
+    if cover is not None:
+        written.append(_save(plot_regions(scenario, cover), figures / "regions.png"))
+    if graph is not None:
+        written.append(_save(plot_region_graph(scenario, cover, graph), figures / "region_graph.png"))
+    if distances is not None:
         written.append(_save(plot_linear_paths(scenario, cover, distances), figures / "linear_paths.png"))
     return written
 
 
 def write_mission_files(plan, out: str | Path) -> list[Path]:
-    """Write every file of a consistent (or inconsistent) mission plan; returns the paths written."""
-    from drake_mapp.plotting.mission import plot_mission
-    from drake_mapp.plotting.schedule import plot_schedule
-
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    written = write_geometry_files(out, {"scenario": plan.scenario, "cover": plan.cover, "graph": plan.graph,
-                                         "distances": plan.distances})
-    document = plan_to_json(plan)
-    (out / "plan.json").write_text(json.dumps(document, indent=1), encoding="utf-8")
-    written.append(out / "plan.json")
+    """Write every file of a consistent (or inconsistent) mission plan, data before figures; returns the paths."""
+    out = prepare_output(out)
+    written = [_write_text(out / "plan.json", json.dumps(plan_to_json(plan), indent=1))]
     model = build_mission_model(plan.scenario, plan.lengths)
-    written.extend(model.write_pddl(out).values())
-    (out / "plan.txt").write_text(plan_text(plan.schedule, names=model.up_names), encoding="utf-8")
-    written.append(out / "plan.txt")
-    (out / "schedule.md").write_text(markdown_table(plan.schedule, energy=plan.replay.energy) + "\n",
-                                     encoding="utf-8")
-    written.append(out / "schedule.md")
-    written.append(_save(plot_mission(plan), out / "figures" / "mission.png"))
-    capacities = {v.name: v.energy_capacity for v in plan.scenario.vehicles}
-    figure = plot_schedule(plan.schedule, plan.replay, capacities=capacities,
-                           title=f"{plan.scenario.name}: schedule as flown (smooth paths), battery below")
-    written.append(_save(figure, out / "figures" / "schedule.png"))
+    with warnings.catch_warnings():
+        # UP warns for every real constant it prints as a decimal; the written files are validated together
+        # (tests/test_cli.py), and the energy reserve keeps the plan clear of the last decimal.
+        warnings.filterwarnings("ignore", message="The PDDL printer cannot exactly represent")
+        written.extend(model.write_pddl(out).values())
+    written.append(_write_text(out / "plan.txt", plan_text(plan.schedule, names=model.up_names)))
+    written.append(_write_text(out / "schedule.md", markdown_table(plan.schedule, energy=plan.replay.energy) + "\n"))
+    written.extend(write_geometry_files(out, {"scenario": plan.scenario, "cover": plan.cover, "graph": plan.graph,
+                                              "distances": plan.distances}))
+    if plan.scenario.dimension == 2:
+        from drake_mapp.plotting.mission import plot_mission
+        from drake_mapp.plotting.schedule import plot_schedule
+
+        written.append(_save(plot_mission(plan), out / "figures" / "mission.png"))
+        capacities = {v.name: v.energy_capacity for v in plan.scenario.vehicles}
+        figure = plot_schedule(plan.schedule, plan.replay, capacities=capacities,
+                               title=f"{plan.scenario.name}: schedule as flown (smooth paths), battery below")
+        written.append(_save(figure, out / "figures" / "schedule.png"))
     return written
+
+
+def _write_text(path: Path, text: str) -> Path:
+    path.write_text(text, encoding="utf-8")
+    return path
 
 
 def _save(figure, path: Path) -> Path:

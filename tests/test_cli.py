@@ -102,3 +102,28 @@ def test_an_infeasible_mission_exits_non_zero_and_keeps_the_geometry(tmp_path):
 def test_check_describes_a_valid_scenario():
     result = run_cli("check", "scenarios/paper_delivery.yaml")
     assert result.returncode == 0 and "24 obstacles" in result.stdout and "8 regions of interest" in result.stdout
+
+
+@pytest.mark.parametrize("args", [["plan", "--planner", "nosuch"], ["plan", "--max-iterations", "0"],
+                                  ["plan", "--planner-time", "-1"], ["bench", "--methods", "nosuch"],
+                                  ["bench", "--repeats", "0"]])
+def test_bad_options_are_refused_before_any_work(args, capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(args)
+    assert stop.value.code == 2 and "error: argument" in capsys.readouterr().err
+
+
+def test_an_output_path_that_is_a_file_is_refused_before_planning(tmp_path, capsys):
+    blocker = tmp_path / "taken"
+    blocker.write_text("")
+    assert main(["plan", "scenarios/two_rooms.yaml", "--out", str(blocker)]) == 2
+    assert "not a directory" in capsys.readouterr().err
+
+
+def test_a_failed_run_removes_the_previous_plan_and_keeps_its_own_geometry(tmp_path):
+    out = tmp_path / "out"
+    assert main(["plan", "scenarios/two_rooms.yaml", "--out", str(out)]) == 0
+    assert (out / "plan.json").is_file()
+    assert main(["plan", "scenarios/unreachable_customer.yaml", "--out", str(out)]) == 1
+    assert not (out / "plan.json").exists() and not (out / "plan.txt").exists()
+    assert (out / "regions.npz").is_file()
