@@ -15,7 +15,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from drake_mapp.trajectory.benchmark import machine_description
+from drake_mapp.environment import machine_description
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -21,8 +21,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import os
-import platform
 import sys
 import tempfile
 import time
@@ -43,6 +41,7 @@ from drake_mapp.activity.engines import (  # noqa: E402
 from drake_mapp.activity.model import MissionModelOptions, build_mission_model  # noqa: E402
 from drake_mapp.activity.reference import optimal_single_vehicle_plan  # noqa: E402
 from drake_mapp.activity.schedule import markdown_table  # noqa: E402
+from drake_mapp.environment import machine_description  # noqa: E402
 from drake_mapp.scenario import Package, load_scenario  # noqa: E402
 
 COLIN = {"makespan_s": 1114.08, "time_s": 54.31}
@@ -57,34 +56,8 @@ def paper_tables():
 
 
 def machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    from importlib.metadata import PackageNotFoundError, version
-
-    versions = []
-    for name in (
-        "unified-planning",
-        "up-kairos",
-        "kairos-planner",
-        "up-tamer",
-        "up-aries",
-        "up-lpg",
-        "up-enhsp",
-        "up-nextflap",
-    ):
-        try:
-            versions.append(f"{name} {version(name)}")
-        except PackageNotFoundError:
-            versions.append(f"{name} (not installed)")
-    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()}; " + ", ".join(
-        versions
-    )
+    return machine_description(("unified-planning", "up-kairos", "kairos-planner", "up-tamer", "up-aries", "up-lpg",
+                                "up-enhsp", "up-nextflap"))
 
 
 def gap(makespan, optimum) -> str:

@@ -9,8 +9,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from drake_mapp.environment import machine_description
 from drake_mapp.fuzz import fuzz_missions, fuzz_scenario_loading
-from drake_mapp.trajectory.benchmark import machine_description
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import statistics
 import time
 from collections.abc import Sequence
@@ -25,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_mapp.environment import machine_description
 from drake_mapp.scenario import Scenario, load_scenario
 from drake_mapp.trajectory.bezier import BezierOptions, solve_bezier_path
 from drake_mapp.trajectory.common import SmoothPath
@@ -74,31 +74,6 @@ class BenchmarkRow:
     message: str = ""
     turning_radius_ok: bool | None = None
     """max curvature <= 1 / the vehicle's min_turning_radius (None: the vehicle has no such limit)."""
-
-
-def machine_description() -> str:
-    import multiprocessing
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        import pyscipopt
-        scip = f"pyscipopt {pyscipopt.__version__}"
-    except ImportError:  # pragma: no cover
-        scip = "no pyscipopt"
-    try:
-        drake = version("drake")
-    except PackageNotFoundError:  # pragma: no cover
-        drake = "?"
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return (f"{cpu}, {multiprocessing.cpu_count()} cores, {platform.system()} {platform.release()}, "
-            f"Python {platform.python_version()}, drake {drake}, {scip}")
 
 
 def _solve(method: str, regions, start, goal, waypoints, region_path, cover_regions, time_limit_s) -> SmoothPath:
