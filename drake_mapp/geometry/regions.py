@@ -45,6 +45,7 @@ _INSIDE_TOLERANCE = 1e-9
 _FILE_FORMAT = "drake_mapp.region_cover.v1"
 _ELLIPSE_ASPECT = 100.0
 _REPAIR_DEPTH = 1e-3
+_SHORTCUT_POINTS = 50_000  # at most about this many check points along the shortest paths (large maps)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -84,7 +85,8 @@ class RegionCoverOptions:
     """IrisOptions.iteration_limit for the regions grown along shortest paths (from a thin ellipse IRIS
     needs many iterations to converge; 10 keeps most of the growth at a fraction of the time)."""
     shortcut_spacing: float = 0.1
-    """The shortest paths are checked at points this far apart (map units)."""
+    """The shortest paths are checked at points this far apart (map units; farther on large maps, at most
+    about 50 000 points)."""
     safety_margin: float = 1e-5
     """Every face of a region is pulled in by this distance (never past its seed): IRIS places its
     hyperplanes through obstacle points only to solver tolerance (about 1e-6), this leaves none inside."""
@@ -373,10 +375,12 @@ class _CoverBuilder:
         for i, j in itertools.combinations(range(len(names)), 2):
             route = visibility.route(i, j)
             pieces.update((min(u, v), max(u, v)) for u, v in itertools.pairwise(route))
+        total = sum(float(np.linalg.norm(visibility.nodes[v] - visibility.nodes[u])) for u, v in pieces)
+        spacing = max(options.shortcut_spacing, total / _SHORTCUT_POINTS)
         points, joined = [], []
         for u, v in sorted(pieces):
             start, end = visibility.nodes[u], visibility.nodes[v]
-            steps = max(1, int(np.ceil(np.linalg.norm(end - start) / options.shortcut_spacing)))
+            steps = max(1, int(np.ceil(np.linalg.norm(end - start) / spacing)))
             t = np.linspace(0.0, 1.0, steps + 1)[:, None]
             points.append((1 - t) * start + t * end)
             joined.append(np.arange(steps + 1) < steps)
