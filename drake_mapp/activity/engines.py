@@ -121,6 +121,16 @@ class PortfolioOptions:
     stop_when_optimal: bool = True
     """Stop every engine once one proves its plan optimal."""
 
+    def __post_init__(self):
+        if not self.engines:
+            raise ValueError(f"name at least one engine; known: {', '.join(ENGINES)}")
+        for name in self.engines:
+            engine_spec(name)  # an unknown name raises, listing the known ones
+        if not self.time_budget_s > 0:
+            raise ValueError(f"time_budget_s must be a positive number of seconds, not {self.time_budget_s!r}")
+        if self.max_parallel < 1:
+            raise ValueError(f"max_parallel must be at least 1, not {self.max_parallel!r}")
+
 
 @dataclass(frozen=True)
 class EngineReport:
