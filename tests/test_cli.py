@@ -127,3 +127,14 @@ def test_a_failed_run_removes_the_previous_plan_and_keeps_its_own_geometry(tmp_p
     assert main(["plan", "scenarios/unreachable_customer.yaml", "--out", str(out)]) == 1
     assert not (out / "plan.json").exists() and not (out / "plan.txt").exists()
     assert (out / "regions.npz").is_file()
+
+
+def test_the_same_scenario_gives_the_same_plan_json_apart_from_timings(tmp_path):
+    documents = []
+    for run in ("first", "second"):
+        assert main(["plan", "scenarios/two_quadcopters.yaml", "--out", str(tmp_path / run)]) == 0
+        document = json.loads((tmp_path / run / "plan.json").read_text())
+        document.pop("stage_times_s")
+        documents.append(document)
+    assert documents[0] == documents[1]
+    assert (tmp_path / "first" / "plan.txt").read_bytes() == (tmp_path / "second" / "plan.txt").read_bytes()
