@@ -1,0 +1,90 @@
+(define (domain paper_delivery-domain)
+ (:requirements :strips :typing :numeric-fluents :durative-actions :duration-inequalities :continuous-effects)
+ (:types
+    vehicle location package - object
+    recharge_station - location
+ )
+ (:predicates 
+             (vehicle_at ?v - vehicle ?l - location)
+             (idle ?v - vehicle)
+             (package_at ?p - package ?l - location)
+             (carrying ?v - vehicle ?p - package)
+             (destination ?p - package ?l - location)
+             (route ?a - location ?b - location)
+ )
+ (:functions 
+             (load ?v - vehicle)
+             (capacity ?v - vehicle)
+             (energy ?v - vehicle)
+             (energy_capacity ?v - vehicle)
+             (recharge_rate ?v - vehicle)
+             (flight_energy ?v - vehicle ?a - location ?b - location)
+             (distance ?a - location ?b - location)
+             (speed ?v - vehicle)
+ )
+ (:durative-action navigate
+  :parameters ( ?v - vehicle ?a - location ?b - location)
+  :duration (= ?duration (/ (distance ?a ?b) (speed ?v)))
+  :condition (and 
+                 (at start (idle ?v))
+                 (at start (vehicle_at ?v ?a))
+                 (at start (route ?a ?b))
+                 (at start (<= (flight_energy ?v ?a ?b) (energy ?v)))
+             )
+  :effect (and
+              (at start (not (idle ?v)))
+              (at start (not (vehicle_at ?v ?a)))
+              (at start (decrease (energy ?v) (flight_energy ?v ?a ?b)))
+              (at end (vehicle_at ?v ?b))
+              (at end (idle ?v))
+          )
+ )
+ (:durative-action pickup
+  :parameters ( ?v - vehicle ?p - package ?l - location)
+  :duration (= ?duration 2)
+  :condition (and 
+                 (at start (idle ?v))
+                 (at start (package_at ?p ?l))
+                 (at start (< (load ?v) (capacity ?v)))
+                 (at start (vehicle_at ?v ?l))(over all (vehicle_at ?v ?l))(at end (vehicle_at ?v ?l))
+             )
+  :effect (and
+              (at start (not (idle ?v)))
+              (at start (not (package_at ?p ?l)))
+              (at start (increase (load ?v) 1))
+              (at end (carrying ?v ?p))
+              (at end (idle ?v))
+          )
+ )
+ (:durative-action deliver
+  :parameters ( ?v - vehicle ?p - package ?l - location)
+  :duration (= ?duration 2)
+  :condition (and 
+                 (at start (idle ?v))
+                 (at start (carrying ?v ?p))
+                 (at start (destination ?p ?l))
+                 (at start (vehicle_at ?v ?l))(over all (vehicle_at ?v ?l))(at end (vehicle_at ?v ?l))
+             )
+  :effect (and
+              (at start (not (idle ?v)))
+              (at start (not (carrying ?v ?p)))
+              (at end (package_at ?p ?l))
+              (at end (decrease (load ?v) 1))
+              (at end (idle ?v))
+          )
+ )
+ (:durative-action recharge
+  :parameters ( ?v - vehicle ?s - recharge_station)
+  :duration (and (>= ?duration 0)(<= ?duration (/ (- (energy_capacity ?v) (energy ?v)) (recharge_rate ?v))))
+  :condition (and 
+                 (at start (idle ?v))
+                 (at start (<= (load ?v) 0))
+                 (at start (vehicle_at ?v ?s))(over all (vehicle_at ?v ?s))(at end (vehicle_at ?v ?s))
+             )
+  :effect (and
+              (at start (not (idle ?v)))
+              (at end (idle ?v))
+ (increase (energy ?v) (* #t (recharge_rate ?v)))
+          )
+ )
+)
