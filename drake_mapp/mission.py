@@ -236,7 +236,7 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, partial
     """Pairs with no acceptable smooth path (the optimiser failed, or the independent check refused it)."""
 
     def fly(pair) -> bool:
-        """Solve (once) and check (once) the smooth path of ``pair``; False if it cannot be flown."""
+        """Solve the smooth path of ``pair`` once (cached); False if it has none or was refused."""
         if pair in refused:
             return False
         if pair not in smooth:
@@ -305,7 +305,8 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, partial
     else:
         if unflyable:
             raise SolverFailure("smooth paths", options.method, iterations[-1].violations[0])
-    paths = tuple(_flown_path(i, a, distances, smooth, checked) for i, a in flights)
+    # Index the final schedule (as flown) so that schedule_index and durations are those of MissionPlan.schedule.
+    paths = tuple(_flown_path(i, a, distances, smooth, checked) for i, a in enumerate(flown) if a.action == "navigate")
     status = "consistent" if not stale and check.ok else "inconsistent"
     return MissionPlan(status=status, scenario=scenario, cover=cover, graph=graph, distances=distances,
                        activity=activity, schedule=flown, paths=paths, replay=check,
