@@ -32,6 +32,7 @@ def plot_mission(plan, *, ax: Axes | None = None, regions: bool = True) -> Figur
         middle = points[len(points) // 2]
         ax.annotate(str(number), middle, color=color, fontsize=8, weight="bold", zorder=7,
                     bbox={"boxstyle": "circle,pad=0.15", "facecolor": "white", "edgecolor": color})
-    ax.legend(loc="lower right", fontsize=6, framealpha=0.85, ncol=2)
+    if plan.paths:
+        ax.legend(loc="lower right", fontsize=6, framealpha=0.85, ncol=2)
     ax.set_title(f"{plan.scenario.name}: {len(plan.paths)} smooth paths, makespan {plan.makespan:.1f} s")
     return figure

@@ -85,7 +85,8 @@ def plot_schedule(
             if capacities and vehicle in capacities:
                 battery.axhline(capacities[vehicle], linestyle="--", linewidth=0.8, color="grey")
         battery.axhline(0.0, color="black", linewidth=0.8)
-        battery.legend(fontsize=8, loc="upper right")
+        if battery.get_legend_handles_labels()[0]:
+            battery.legend(fontsize=8, loc="upper right")
     battery.set_ylabel("energy")
     battery.set_xlabel("time (s)")
     battery.grid(alpha=0.3)
