@@ -12,13 +12,13 @@ from __future__ import annotations
 import argparse
 import itertools
 import os
-import platform
 import statistics
 import time
 from pathlib import Path
 
 import numpy as np
 
+from drake_mapp.environment import machine_description
 from drake_mapp.geometry.graph import build_region_graph
 from drake_mapp.geometry.linear import LinearPathOptions, build_distance_table
 from drake_mapp.geometry.regions import RegionCoverOptions, build_region_cover
@@ -28,16 +28,6 @@ from drake_mapp.scenario import load_scenario
 DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "paper_delivery.yaml"
 
 
-def _cpu_name() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown cpu"
-
-
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", type=Path, default=DEFAULT_SCENARIO)
@@ -45,8 +35,7 @@ def main(argv: list[str] | None = None) -> None:
     arguments = parser.parse_args(argv)
     scenario = load_scenario(arguments.scenario)
 
-    print(f"machine: {platform.platform()}, python {platform.python_version()}, "
-          f"{os.cpu_count()} cpus ({_cpu_name()})")
+    print(f"machine: {machine_description()}")
     print(f"scenario: {scenario.name} ({len(scenario.obstacles)} obstacles, "
           f"{len(scenario.regions_of_interest)} regions of interest)")
     if hasattr(os, "getloadavg"):
