@@ -186,3 +186,14 @@ def test_random_worlds_give_safe_paths(seed):
     graph = build_region_graph(scenario, cover)
     table = build_distance_table(scenario, cover, graph)
     assert_path_is_safe(scenario, cover, graph, table, "fixed")
+
+
+def test_solver_names_are_one_table_for_every_stage_in_any_case():
+    from drake_mapp.trajectory.bezier import BezierOptions, solve_bezier_path
+
+    box = HPolyhedron.MakeBox([0.0, 0.0], [2.0, 2.0])
+    for name in ("clarabel", "Clarabel", "CLARABEL"):
+        LinearPathOptions(solver=name)
+        assert solve_linear_path([box], np.array([0.5, 0.5]), np.array([1.5, 1.5]), solver=name).length > 0
+        assert solve_bezier_path([box], np.array([0.5, 0.5]), np.array([1.5, 1.5]),
+                                 options=BezierOptions(solver=name)).ok

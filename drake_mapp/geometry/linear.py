@@ -31,19 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.geometry.optimization import HPolyhedron
-from pydrake.solvers import (
-    ChooseBestSolver,
-    ClarabelSolver,
-    ClpSolver,
-    GurobiSolver,
-    IpoptSolver,
-    MakeSolver,
-    MathematicalProgram,
-    MosekSolver,
-    OsqpSolver,
-    ScsSolver,
-    SnoptSolver,
-)
+from pydrake.solvers import MathematicalProgram
 
 from drake_mapp.exceptions import GeometryError, SolverFailure
 from drake_mapp.geometry.graph import (
@@ -55,11 +43,10 @@ from drake_mapp.geometry.graph import (
 from drake_mapp.geometry.regions import RegionCover, roi_polyhedron
 from drake_mapp.geometry.visibility import visibility_paths
 from drake_mapp.scenario import Scenario
+from drake_mapp.solvers import check_solver_name, make_solver
 
 OBJECTIVES = ("length", "squared")
 REGION_PATH_RULES = ("length_aware", "hop_count")
-_SOLVERS = {cls.id().name(): cls for cls in (ClarabelSolver, ClpSolver, GurobiSolver, IpoptSolver,
-                                             MosekSolver, OsqpSolver, ScsSolver, SnoptSolver)}
 _STAGE = "linear path"
 
 
@@ -90,8 +77,7 @@ class LinearPathOptions:
             raise ValueError(f"endpoints = {self.endpoints!r}: must be 'fixed' or 'free'")
         if self.region_paths not in REGION_PATH_RULES:
             raise ValueError(f"region_paths = {self.region_paths!r}: must be one of {REGION_PATH_RULES}")
-        if self.solver is not None and self.solver not in _SOLVERS:
-            raise ValueError(f"solver = {self.solver!r}: must be None or one of {sorted(_SOLVERS)}")
+        check_solver_name(self.solver)
 
 
 @dataclass(frozen=True)
@@ -173,14 +159,6 @@ def _constrain_in(prog: MathematicalProgram, polyhedron: HPolyhedron, x) -> None
     prog.AddLinearConstraint(A, np.full(len(b), -np.inf), b, x)
 
 
-def _make_solver(name: str | None, prog: MathematicalProgram):
-    solver_id = ChooseBestSolver(prog) if name is None else _SOLVERS[name].id()
-    solver = MakeSolver(solver_id)
-    if not solver.available() or not solver.enabled():
-        raise SolverFailure(_STAGE, solver_id.name(), "the solver is not available or not licensed here")
-    return solver
-
-
 def solve_linear_path(regions: Sequence[HPolyhedron], start: np.ndarray | HPolyhedron,
                       goal: np.ndarray | HPolyhedron, *, objective: str = "length",
                       solver: str | None = None) -> WaypointSolution:
@@ -217,7 +195,7 @@ def solve_linear_path(regions: Sequence[HPolyhedron], start: np.ndarray | HPolyh
         else:
             prog.AddQuadraticCost(2 * difference.T @ difference, np.zeros(2 * dimension), segment,
                                   is_convex=True)
-    chosen = _make_solver(solver, prog)
+    chosen = make_solver(solver, prog, stage=_STAGE)
     began = time.perf_counter()
     result = chosen.Solve(prog)
     elapsed = time.perf_counter() - began

@@ -230,29 +230,7 @@ def failed_path(method: str, solver: str, solve_time_s: float, message: str,
 
 
 def make_solver(name: str):
-    """A Drake solver by short name: clarabel, osqp, scs, gurobi, mosek, snopt, ipopt.
+    """A Drake solver by name, for the smooth-path stage (see :func:`drake_mapp.solvers.make_solver`)."""
+    from drake_mapp.solvers import make_solver as make_named_solver
 
-    Raises:
-        ValueError: unknown name. SolverFailure: the solver is not available or not licensed here.
-    """
-    from pydrake.solvers import (
-        ClarabelSolver,
-        GurobiSolver,
-        IpoptSolver,
-        MosekSolver,
-        OsqpSolver,
-        ScsSolver,
-        SnoptSolver,
-    )
-
-    from drake_mapp.exceptions import SolverFailure
-
-    solvers = {"clarabel": ClarabelSolver, "osqp": OsqpSolver, "scs": ScsSolver, "gurobi": GurobiSolver,
-               "mosek": MosekSolver, "snopt": SnoptSolver, "ipopt": IpoptSolver}
-    key = name.lower()
-    if key not in solvers:
-        raise ValueError(f"unknown solver {name!r}; known: {', '.join(solvers)}")
-    solver = solvers[key]()
-    if not (solver.available() and solver.enabled()):
-        raise SolverFailure("smooth path", name, "not available or not licensed in this Drake build")
-    return solver
+    return make_named_solver(name, stage="smooth path")
