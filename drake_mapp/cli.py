@@ -20,11 +20,10 @@ EXIT_BAD_INPUT = 2
 
 
 def default_scenario() -> Path:
-    """``scenarios/paper_delivery.yaml`` of the working directory, else of the source tree."""
-    local = Path("scenarios") / "paper_delivery.yaml"
-    if local.is_file():
-        return local
-    return Path(__file__).resolve().parents[1] / "scenarios" / "paper_delivery.yaml"
+    """The bundled paper scenario (``scenarios/paper_delivery.yaml``, found by the examples registry)."""
+    from drake_mapp.examples import example_path
+
+    return example_path("paper_delivery")
 
 
 def _positive_int(text: str) -> int:
@@ -51,6 +50,24 @@ def _engine(text: str) -> str:
         raise argparse.ArgumentTypeError(f"unknown planner {text!r}; known: {', '.join(ENGINES)}") from None
 
 
+def _portfolio(engines: list[str] | None, budget_s: float | None):
+    """The default portfolio with the engines and budget given on the command line, if any."""
+    from dataclasses import replace
+
+    from drake_mapp.activity.engines import PortfolioOptions
+
+    overrides = {"engines": tuple(engines)} if engines else {}
+    if budget_s is not None:
+        overrides["time_budget_s"] = budget_s
+    return replace(PortfolioOptions(), **overrides)
+
+
+def _mission_methods() -> tuple[str, ...]:
+    from drake_mapp.mission import METHODS
+
+    return METHODS
+
+
 def _bench_methods() -> tuple[str, ...]:
     from drake_mapp.trajectory.benchmark import METHODS
 
@@ -65,7 +82,7 @@ def _parser() -> argparse.ArgumentParser:
     plan = commands.add_parser("plan", help="plan a mission end to end and write its files")
     plan.add_argument("scenario", nargs="?", type=Path, help="scenario YAML (default: the paper's)")
     plan.add_argument("--out", type=Path, help="output directory (default: out/<scenario name>/)")
-    plan.add_argument("--method", choices=("bezier", "misocp", "gcs"), default="bezier",
+    plan.add_argument("--method", choices=_mission_methods(), default="bezier",
                       help="smooth-path method for every navigate action (default: bezier)")
     plan.add_argument("--planner", action="append", metavar="NAME", type=_engine,
                       help="activity planner engine (repeat for a portfolio; default: the built-in portfolio)")
@@ -101,7 +118,6 @@ def _progress(name: str, seconds: float) -> None:
 
 
 def _command_plan(args) -> int:
-    from drake_mapp.activity.engines import PortfolioOptions
     from drake_mapp.exceptions import DrakeMappError
     from drake_mapp.mission import MissionOptions, plan_mission
     from drake_mapp.report import prepare_output, remove_mission_files, write_geometry_files, write_mission_files
@@ -109,12 +125,8 @@ def _command_plan(args) -> int:
 
     scenario = load_scenario(args.scenario or default_scenario())
     out = prepare_output(args.out or Path("out") / scenario.name)
-    planner = PortfolioOptions()
-    if args.planner:
-        planner = PortfolioOptions(engines=tuple(args.planner), time_budget_s=planner.time_budget_s)
-    if args.planner_time is not None:
-        planner = PortfolioOptions(engines=planner.engines, time_budget_s=args.planner_time)
-    options = MissionOptions(method=args.method, planner=planner, max_iterations=args.max_iterations)
+    options = MissionOptions(method=args.method, planner=_portfolio(args.planner, args.planner_time),
+                             max_iterations=args.max_iterations)
     print(f"drake-mapp plan: {scenario.name} ({scenario.source}), method {args.method}", flush=True)
     try:
         plan = plan_mission(scenario, options=options, progress=_progress)
@@ -162,15 +174,12 @@ def _command_bench(args) -> int:
 
 
 def _command_solve_pddl(args) -> int:
-    from drake_mapp.activity.engines import PortfolioOptions, solve_pddl
+    from drake_mapp.activity.engines import solve_pddl
     from drake_mapp.activity.schedule import plan_text
     from drake_mapp.exceptions import DrakeMappError
     from drake_mapp.report import prepare_output
 
-    options = PortfolioOptions()
-    if args.planner or args.time is not None:
-        options = PortfolioOptions(engines=tuple(args.planner) if args.planner else options.engines,
-                                 time_budget_s=args.time if args.time is not None else options.time_budget_s)
+    options = _portfolio(args.planner, args.time)
     for path in (args.domain, args.problem):
         if not path.is_file():
             print(f"error: {path}: no such file; give a PDDL domain and a PDDL problem", file=sys.stderr)

@@ -319,7 +319,7 @@ def _same(planned: float, flown: float) -> bool:
 
 
 def _planner_reason(activity: ActivityPlan) -> str:
-    parts = [f"{r.engine}: {r.status}" + (f" ({r.message})" if getattr(r, "message", "") else "")
+    parts = [f"{r.engine}: {r.status}" + (f" ({r.message})" if r.message else "")
              for r in activity.reports]
     return f"no validated plan ({activity.status}); " + "; ".join(parts) if parts else activity.status
 
