@@ -60,6 +60,13 @@ def machine() -> str:
                                 "up-enhsp", "up-nextflap"))
 
 
+def report_cells(report) -> tuple[str, str]:
+    """An engine report's makespan and best-plan time as table cells ('-' where there is none)."""
+    makespan = f"{report.makespan:.3f}" if report.makespan is not None else "-"
+    at = f"{report.best_plan_s:.2f}" if report.best_plan_s is not None else "-"
+    return makespan, at
+
+
 def gap(makespan, optimum) -> str:
     if makespan is None:
         return "-"
@@ -197,8 +204,7 @@ def main(argv=None) -> int:
                     variant, lengths, options=PortfolioOptions(engines=(name,), time_budget_s=args.budget / 2)
                 )
                 r = plan.reports[0]
-                makespan = f"{r.makespan:.3f}" if r.makespan is not None else "-"
-                at = f"{r.best_plan_s:.2f}" if r.best_plan_s is not None else "-"
+                makespan, at = report_cells(r)
                 print(
                     f"| {label} | {best.makespan:.3f} | {best.solve_time_s:.3f} | {name} | {r.status} | {makespan} "
                     f"| {gap(r.makespan, best.makespan)} | {at} |"
@@ -233,8 +239,7 @@ def main(argv=None) -> int:
                     fleet, lengths, options=PortfolioOptions(engines=(name,), time_budget_s=args.budget)
                 )
             r = plan.reports[0]
-            makespan = f"{r.makespan:.3f}" if r.makespan is not None else "-"
-            at = f"{r.best_plan_s:.2f}" if r.best_plan_s is not None else "-"
+            makespan, at = report_cells(r)
             print(
                 f"| {label} | {name} | {r.status} | {makespan} | {gap(r.makespan, best)} | {plan.solve_time_s:.2f} "
                 f"| {at} |"

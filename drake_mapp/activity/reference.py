@@ -157,11 +157,17 @@ def optimal_single_vehicle_plan(
                 heapq.heappush(heap, (successor.time, next(counter), successor))
     elapsed = time.monotonic() - started
     if best is None:
+        return _answer(scenario, None, float("inf"), lengths, energies, elapsed)
+    schedule = _schedule(best, vehicle, scenario, flight_time, flight_energy, stations, epsilon)
+    return _answer(scenario, schedule, max((a.end for a in schedule), default=0.0), lengths, energies, elapsed)
+
+
+def _answer(scenario, schedule, makespan, lengths, energies, elapsed) -> ActivityPlan:
+    """The search's result: 'optimal' with its replay, or 'infeasible' when there is no schedule."""
+    if schedule is None:
         return ActivityPlan(
             status="infeasible", schedule=(), makespan=float("inf"), engine="reference", solve_time_s=elapsed
         )
-    schedule = _schedule(best, vehicle, scenario, flight_time, flight_energy, stations, epsilon)
-    makespan = max((a.end for a in schedule), default=0.0)
     return ActivityPlan(
         status="optimal",
         schedule=schedule,
@@ -276,15 +282,6 @@ def optimal_plan(
             best_makespan, best_parts = makespan, parts
     elapsed = time.monotonic() - started
     if best_parts is None:
-        return ActivityPlan(
-            status="infeasible", schedule=(), makespan=float("inf"), engine="reference", solve_time_s=elapsed
-        )
+        return _answer(scenario, None, float("inf"), lengths, energies, elapsed)
     schedule = tuple(sorted((a for part in best_parts for a in part.schedule), key=lambda a: (a.start, a.vehicle)))
-    return ActivityPlan(
-        status="optimal",
-        schedule=schedule,
-        makespan=best_makespan,
-        engine="reference",
-        replay=replay(scenario, schedule, lengths, energies=energies),
-        solve_time_s=elapsed,
-    )
+    return _answer(scenario, schedule, best_makespan, lengths, energies, elapsed)
