@@ -10,7 +10,7 @@ import argparse
 import sys
 
 from drake_mapp.environment import machine_description
-from drake_mapp.fuzz import fuzz_missions, fuzz_scenario_loading
+from drake_mapp.testing.fuzz import fuzz_missions, fuzz_scenario_loading
 
 
 def main(argv: list[str] | None = None) -> int:

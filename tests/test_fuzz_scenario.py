@@ -1,6 +1,6 @@
 """Fuzzing the scenario loader: every malformed input ends in a valid Scenario or a readable ScenarioError.
 
-Hypothesis drives the mutations of ``drake_mapp.fuzz`` (wrong types, NaN, infinities, negative and huge
+Hypothesis drives the mutations of ``drake_mapp.testing.fuzz`` (wrong types, NaN, infinities, negative and huge
 numbers, missing and unknown keys, bad and clashing names, non-convex polygons, regions out of bounds or in
 obstacles) and also writes values and YAML text of its own. ``check_case`` is the oracle: a case that loads
 must round-trip through ``scenario_to_dict``; a case that is refused must list problems that each name
@@ -24,7 +24,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from drake_mapp.exceptions import ScenarioError
-from drake_mapp.fuzz import (
+from drake_mapp.testing.fuzz import (
     YAML_TOKENS,
     base_scenario_dicts,
     check_case,

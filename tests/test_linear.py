@@ -23,7 +23,7 @@ from drake_mapp.geometry.linear import (
 )
 from drake_mapp.geometry.regions import RegionCover, build_region_cover
 from drake_mapp.scenario import Scenario
-from drake_mapp.worlds import random_world
+from drake_mapp.testing.worlds import random_world
 
 PAPER = Path(__file__).resolve().parents[1] / "scenarios" / "paper_delivery.yaml"
 

@@ -1,4 +1,4 @@
-"""Properties of the whole pipeline on random and degenerate worlds (drake_mapp.worlds).
+"""Properties of the whole pipeline on random and degenerate worlds (drake_mapp.testing.worlds).
 
 For every world: a returned plan flies obstacle-free, in-bounds, C2 paths (checked by
 ``drake_mapp.trajectory.metrics`` against the obstacle polygons, not the regions) from and to the right
@@ -18,9 +18,9 @@ import pytest
 from drake_mapp.activity.engines import PortfolioOptions
 from drake_mapp.examples import get_example
 from drake_mapp.exceptions import GeometryError, InfeasibleMission
-from drake_mapp.fuzz import check_mission, fuzz_missions
+from drake_mapp.testing.fuzz import check_mission, fuzz_missions
 from drake_mapp.mission import MissionOptions, plan_mission
-from drake_mapp.worlds import DEGENERATE_WORLDS, WorldOptions, degenerate_world, random_world
+from drake_mapp.testing.worlds import DEGENERATE_WORLDS, WorldOptions, degenerate_world, random_world
 
 WORLDS = int(os.environ.get("DRAKE_MAPP_PROPERTY_WORLDS", "5"))
 OPTIONS = MissionOptions(planner=PortfolioOptions(time_budget_s=5.0))

@@ -15,7 +15,7 @@ import pytest
 
 from drake_mapp.exceptions import GeometryError
 from drake_mapp.scenario import scenario_from_dict, scenario_to_dict
-from drake_mapp.worlds import (
+from drake_mapp.testing.worlds import (
     DEGENERATE_WORLDS,
     UNSOLVABLE_REASONS,
     WorldOptions,
@@ -346,7 +346,7 @@ def test_worlds_are_identical_across_processes():
     import sys
 
     code = (
-        "import json; from drake_mapp.worlds import random_world, world_to_dict, WorldOptions; "
+        "import json; from drake_mapp.testing.worlds import random_world, world_to_dict, WorldOptions; "
         "print(json.dumps(world_to_dict(random_world(5, options=WorldOptions(unsolvable='sealed_customer')))))"
     )
     here = json.dumps(world_to_dict(random_world(5, options=WorldOptions(unsolvable="sealed_customer"))))

@@ -11,7 +11,7 @@ violation. :func:`fuzz_scenario_loading` runs many cases and returns the counts 
 The tests drive the same mutations from hypothesis (``tests/test_fuzz_scenario.py``).
 
 :func:`check_mission` and :func:`fuzz_missions` do the same for whole missions on random worlds
-(:mod:`drake_mapp.worlds`): a returned plan must fly obstacle-free, in-bounds, C2 paths from and to the right
+(:mod:`drake_mapp.testing.worlds`): a returned plan must fly obstacle-free, in-bounds, C2 paths from and to the right
 regions and replay with the battery never below zero; a world built to be unsolvable must be refused as
 such (``InfeasibleMission``, or ``GeometryError`` for a sealed region), naming the culprit; a solvable world
 must never be called infeasible.
@@ -144,7 +144,7 @@ def tiny_scenario_dict() -> dict[str, Any]:
 
 def base_scenario_dicts() -> list[dict[str, Any]]:
     """The valid scenarios that mutations start from."""
-    from drake_mapp.worlds import WorldOptions, random_world
+    from drake_mapp.testing.worlds import WorldOptions, random_world
 
     bases = [
         tiny_scenario_dict(),
@@ -531,7 +531,7 @@ def fuzz_missions(count: int = 12, *, seed: int = 0, world_options=None, mission
     """Plan ``count`` random worlds (solvable and each unsolvable kind in turn) and count how each ended."""
     from drake_mapp.activity.engines import PortfolioOptions
     from drake_mapp.mission import MissionOptions
-    from drake_mapp.worlds import UNSOLVABLE_REASONS, WorldOptions, random_world
+    from drake_mapp.testing.worlds import UNSOLVABLE_REASONS, WorldOptions, random_world
 
     base = world_options or WorldOptions(map_size=12.0, obstacle_count=3, clutter=0.12, customers=2, max_regions=15)
     options = mission_options or MissionOptions(planner=PortfolioOptions(time_budget_s=5.0))
