@@ -16,13 +16,14 @@ import time
 from pathlib import Path
 
 from drake_mapp.environment import machine_description
+from drake_mapp.examples import example_path
 
 REPO = Path(__file__).resolve().parents[1]
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("scenario", nargs="?", default=str(REPO / "scenarios" / "paper_delivery.yaml"))
+    parser.add_argument("scenario", nargs="?", default=str(example_path("paper_delivery")))
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--method", default="bezier")
     args = parser.parse_args(argv)

@@ -1,20 +1,51 @@
 """Table I of the paper, reproduced: every smooth-path method on every navigate action of the paper's plan.
 
-    python benchmarks/bench_paths.py [scenarios/paper_delivery.yaml] [--methods ...] [--repeats 5]
-        [--time-limit 60] [--out results/paths]
+    python benchmarks/bench_paths.py [SCENARIO] [--methods ...] [--repeats 5] [--time-limit 60]
+        [--out docs/benchmarks]
 
-A thin wrapper of :func:`drake_mapp.trajectory.benchmark.run_path_benchmark` (also ``drake-mapp bench``).
+With ``--out docs/benchmarks`` it rewrites the committed ``docs/benchmarks/paths.md`` and ``paths_rows.json``.
+The measuring is :func:`drake_mapp.trajectory.benchmark.run_path_benchmark` (also ``drake-mapp bench``).
 """
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
 
-from drake_mapp.trajectory.benchmark import main
+from drake_mapp.environment import machine_description
+from drake_mapp.examples import example_path
+from drake_mapp.trajectory.benchmark import (
+    DEFAULT_METHODS,
+    METHODS,
+    markdown_report,
+    print_row,
+    run_path_benchmark,
+    write_path_benchmark,
+)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("scenario", nargs="?", type=Path, default=None,
+                        help="scenario YAML (default: the bundled paper_delivery)")
+    parser.add_argument("--methods", nargs="+", default=list(DEFAULT_METHODS), choices=METHODS)
+    parser.add_argument("--repeats", type=int, default=5, help="runs per fast method; the median is kept (default 5)")
+    parser.add_argument("--time-limit", type=float, default=60.0, help="seconds per mixed-integer solve (default 60)")
+    parser.add_argument("--out", type=Path, default=None, help="directory for paths.md and paths_rows.json")
+    args = parser.parse_args(argv)
+    scenario = args.scenario or example_path("paper_delivery")
+    label = f"scenarios/{scenario.name}" if args.scenario is None else str(scenario)
+    rows = run_path_benchmark(scenario, methods=args.methods, repeats=args.repeats, time_limit_s=args.time_limit,
+                              progress=print_row)
+    report = markdown_report(rows, scenario_path=label, repeats=args.repeats, time_limit_s=args.time_limit,
+                             machine=machine_description())
+    print(report)
+    if args.out:
+        for path in write_path_benchmark(rows, report, args.out):
+            print(f"wrote {path}")
+    return 0
+
 
 if __name__ == "__main__":
-    arguments = sys.argv[1:]
-    if not arguments or arguments[0].startswith("-"):
-        arguments = [str(Path(__file__).resolve().parents[1] / "scenarios" / "paper_delivery.yaml"), *arguments]
-    sys.exit(main(arguments))
+    sys.exit(main())

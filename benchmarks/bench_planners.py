@@ -42,10 +42,11 @@ from drake_mapp.activity.model import MissionModelOptions, build_mission_model  
 from drake_mapp.activity.reference import optimal_single_vehicle_plan  # noqa: E402
 from drake_mapp.activity.schedule import markdown_table  # noqa: E402
 from drake_mapp.environment import machine_description  # noqa: E402
+from drake_mapp.examples import example_path  # noqa: E402
 from drake_mapp.scenario import Package, load_scenario  # noqa: E402
 
 COLIN = {"makespan_s": 1114.08, "time_s": 54.31}
-SEED = ROOT.parent / "shared" / "reference" / "seed_results.json"
+SEED = ROOT / "tests" / "data" / "seed_results.json"  # the paper's results, kept in the repo as test data
 
 
 def paper_tables():
@@ -118,7 +119,7 @@ def main(argv=None) -> int:
         + ", ".join(f"{n} ({'available' if engine_available(n)[0] else 'unavailable'})" for n in ENGINES)
         + "\n"
     )
-    scenario = load_scenario(ROOT / "scenarios" / "paper_delivery.yaml")
+    scenario = load_scenario(example_path("paper_delivery"))
     lengths, energies = paper_tables()
     all_engines = tuple(ENGINES)
 

@@ -26,6 +26,18 @@ def default_scenario() -> Path:
     return example_path("paper_delivery")
 
 
+def _scenario(text: str) -> Path:
+    """A scenario argument: a YAML file, or the name of a bundled example (``drake-mapp plan two_rooms``)."""
+    path = Path(text)
+    if path.suffix.lower() in (".yaml", ".yml", ".json") or path.exists():
+        return path
+    from drake_mapp.examples import EXAMPLES, example_path
+
+    if text in EXAMPLES:
+        return example_path(text)
+    return path  # load_scenario names the missing file
+
+
 def _positive_int(text: str) -> int:
     value = int(text)
     if value < 1:
@@ -74,13 +86,22 @@ def _bench_methods() -> tuple[str, ...]:
     return tuple(METHODS)
 
 
+def _example_names() -> str:
+    from drake_mapp.examples import EXAMPLES
+
+    return ", ".join(EXAMPLES)
+
+
+_SCENARIO_HELP = "scenario YAML, or a bundled example's name (default: paper_delivery)"
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drake-mapp", description="Plan missions that mix activities with smooth, obstacle-free motion.")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     plan = commands.add_parser("plan", help="plan a mission end to end and write its files")
-    plan.add_argument("scenario", nargs="?", type=Path, help="scenario YAML (default: the paper's)")
+    plan.add_argument("scenario", nargs="?", type=_scenario, help=_SCENARIO_HELP)
     plan.add_argument("--out", type=Path, help="output directory (default: out/<scenario name>/)")
     plan.add_argument("--method", choices=_mission_methods(), default="bezier",
                       help="smooth-path method for every navigate action (default: bezier)")
@@ -92,13 +113,14 @@ def _parser() -> argparse.ArgumentParser:
                       help="plan-fly-replay rounds before giving up on consistency (default: 6)")
 
     bench = commands.add_parser("bench", help="time every smooth-path method on the mission's flights")
-    bench.add_argument("scenario", nargs="?", type=Path, help="scenario YAML (default: the paper's)")
+    bench.add_argument("scenario", nargs="?", type=_scenario, help=_SCENARIO_HELP)
     bench.add_argument("--methods", nargs="+", default=None, metavar="METHOD", choices=_bench_methods(),
                        help=f"methods to compare (default: all of {', '.join(_bench_methods())})")
     bench.add_argument("--repeats", type=_positive_int, default=5, help="runs per fast method; the median is kept")
     bench.add_argument("--time-limit", type=_positive_float, default=60.0, metavar="S",
                        help="time limit per mixed-integer solve, seconds")
-    bench.add_argument("--out", type=Path, help="directory for the Markdown table and JSON rows")
+    bench.add_argument("--out", type=Path,
+                       help="directory for paths.md (the Markdown tables) and paths_rows.json (default: print only)")
 
     solve = commands.add_parser("solve-pddl", help="solve any PDDL domain and problem with the planner portfolio")
     solve.add_argument("domain", type=Path)
@@ -109,7 +131,7 @@ def _parser() -> argparse.ArgumentParser:
     solve.add_argument("--out", type=Path, help="write the plan here")
 
     check = commands.add_parser("check", help="validate a scenario file and print what it holds")
-    check.add_argument("scenario", type=Path)
+    check.add_argument("scenario", type=_scenario, help="scenario YAML, or a bundled example's name")
     return parser
 
 
@@ -162,15 +184,20 @@ def _command_plan(args) -> int:
 
 
 def _command_bench(args) -> int:
-    from drake_mapp.trajectory.benchmark import main as bench_main
+    from drake_mapp.environment import machine_description
+    from drake_mapp.trajectory.benchmark import markdown_report, print_row, run_path_benchmark, write_path_benchmark
 
-    argv = [str(args.scenario or default_scenario()), "--repeats", str(args.repeats),
-            "--time-limit", str(args.time_limit)]
-    if args.methods:
-        argv += ["--methods", *args.methods]
+    scenario = args.scenario or default_scenario()
+    methods = args.methods or _bench_methods()
+    rows = run_path_benchmark(scenario, methods=methods, repeats=args.repeats, time_limit_s=args.time_limit,
+                              progress=print_row)
+    report = markdown_report(rows, scenario_path=str(scenario), repeats=args.repeats, time_limit_s=args.time_limit,
+                             machine=machine_description())
+    print(report)
     if args.out:
-        argv += ["--out", str(args.out)]
-    return bench_main(argv)
+        for path in write_path_benchmark(rows, report, args.out):
+            print(f"wrote {path}")
+    return EXIT_OK
 
 
 def _command_solve_pddl(args) -> int:

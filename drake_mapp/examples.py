@@ -2,8 +2,10 @@
 
 Takes a name and gives back an :class:`ExampleScenario` (where its YAML file is, whether the mission is
 solvable, why not, and an upper bound on the optimal makespan where one is known) or the loaded
-:class:`~drake_mapp.scenario.Scenario`. The files live in ``scenarios/`` next to the package source tree (the
-project is installed in editable mode); ``DRAKE_MAPP_SCENARIOS`` may point elsewhere. No network.
+:class:`~drake_mapp.scenario.Scenario`. The files are package data, ``drake_mapp/data/scenarios/``, found with
+:mod:`importlib.resources` by :func:`scenarios_dir` alone (so a wheel install has them too); the top-level
+``scenarios/`` of a checkout is a link to that folder, not a copy. ``DRAKE_MAPP_SCENARIOS`` may point elsewhere.
+No network.
 
 Makespan bounds are proofs, not measurements: each is the makespan of one explicit valid plan flown over upper
 bounds of the shortest free path lengths, so the optimal makespan in the true geometry is at most that much.
@@ -15,6 +17,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 
 from drake_mapp.scenario import Scenario, load_scenario
@@ -101,24 +104,28 @@ EXAMPLES: dict[str, ExampleScenario] = {
 
 
 def scenarios_dir() -> Path:
-    """The folder of bundled scenarios: ``$DRAKE_MAPP_SCENARIOS``, else ``scenarios/`` beside the package.
+    """The folder of bundled scenarios: ``$DRAKE_MAPP_SCENARIOS`` if set, else the package's data.
+
+    The one place that finds the bundled scenarios (the CLI, the tests, the notebooks and the benchmarks all
+    ask here). The package data is read with :func:`importlib.resources.files`, so it works from a wheel as
+    from a checkout; the package must be installed as files (not zipped), as pip does.
 
     Raises:
-        FileNotFoundError: none of the places holds the scenarios (e.g. a non-editable install).
+        FileNotFoundError: ``$DRAKE_MAPP_SCENARIOS`` names a folder without the bundled scenarios, or the
+            installed package lacks its data (a broken install: reinstall drake-mapp).
     """
-    candidates = []
-    if os.environ.get("DRAKE_MAPP_SCENARIOS"):
-        candidates.append(Path(os.environ["DRAKE_MAPP_SCENARIOS"]))
-    package = Path(__file__).resolve().parent
-    candidates += [package.parent / "scenarios", package / "data"]
-    for folder in candidates:
-        if (folder / "paper_delivery.yaml").is_file():
-            return folder
-    raise FileNotFoundError(
-        "no bundled scenarios found in "
-        + ", ".join(map(str, candidates))
-        + "; install drake_mapp in editable mode from its source tree, or set DRAKE_MAPP_SCENARIOS"
-    )
+    override = os.environ.get("DRAKE_MAPP_SCENARIOS")
+    if override:
+        folder = Path(override)
+        if not (folder / "paper_delivery.yaml").is_file():
+            raise FileNotFoundError(f"DRAKE_MAPP_SCENARIOS={override}: no paper_delivery.yaml there; point it at a "
+                                    "folder of the bundled scenarios, or unset it to use the package's own")
+        return folder
+    folder = Path(str(resources.files("drake_mapp") / "data" / "scenarios"))
+    if not (folder / "paper_delivery.yaml").is_file():
+        raise FileNotFoundError(f"{folder}: the bundled scenarios are missing from this drake-mapp install; "
+                                "reinstall it (pip install drake-mapp), or set DRAKE_MAPP_SCENARIOS")
+    return folder
 
 
 def example_names(*, solvable: bool | None = None, quick: bool | None = None) -> tuple[str, ...]:

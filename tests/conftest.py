@@ -5,16 +5,16 @@ shortest free path length (visibility graph, no Drake)."""
 from __future__ import annotations
 
 import heapq
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from drake_mapp.examples import example_path
 from drake_mapp.geometry.graph import RegionGraph, build_region_graph
 from drake_mapp.geometry.regions import RegionCover, build_region_cover
 from drake_mapp.scenario import Scenario, load_scenario, scenario_from_dict
 
-PAPER = Path(__file__).resolve().parents[1] / "scenarios" / "paper_delivery.yaml"
+PAPER = example_path("paper_delivery")
 
 
 def two_rooms(door: bool = True, *, corner: bool = False) -> Scenario:

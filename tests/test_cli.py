@@ -14,6 +14,7 @@ from unified_planning.io import PDDLReader
 
 from drake_mapp.activity.engines import validate_plan
 from drake_mapp.cli import main
+from drake_mapp.examples import example_path
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -55,7 +56,7 @@ def test_plan_json_paths_are_self_contained_and_obstacle_free(paper_out):
     assert document["scenario"] == "paper_delivery" and document["status"] == "consistent"
     schedule = document["schedule"]
     assert document["makespan_s"] == pytest.approx(max(a["start_s"] + a["duration_s"] for a in schedule))
-    obstacles = [PolygonPath(o.vertices) for o in load_scenario(REPO / "scenarios/paper_delivery.yaml").obstacles]
+    obstacles = [PolygonPath(o.vertices) for o in load_scenario(example_path("paper_delivery")).obstacles]
     for path in document["paths"]:
         action = schedule[path["schedule_index"]]
         assert action["action"] == "navigate" and action["parameters"] == [path["vehicle"], path["from"], path["to"]]
@@ -90,7 +91,7 @@ def test_bad_scenarios_exit_non_zero_with_one_readable_message(tmp_path, text, e
 
 
 def test_an_infeasible_mission_exits_non_zero_and_keeps_the_geometry(tmp_path):
-    source = (REPO / "scenarios/paper_delivery.yaml").read_text()
+    source = example_path("paper_delivery").read_text()
     weak = tmp_path / "weak.yaml"
     weak.write_text(source.replace("initial_energy: 20", "initial_energy: 5"))
     result = run_cli("plan", str(weak), "--out", str(tmp_path / "out"))
@@ -116,15 +117,15 @@ def test_bad_options_are_refused_before_any_work(args, capsys):
 def test_an_output_path_that_is_a_file_is_refused_before_planning(tmp_path, capsys):
     blocker = tmp_path / "taken"
     blocker.write_text("")
-    assert main(["plan", "scenarios/two_rooms.yaml", "--out", str(blocker)]) == 2
+    assert main(["plan", str(example_path("two_rooms")), "--out", str(blocker)]) == 2
     assert "not a directory" in capsys.readouterr().err
 
 
 def test_a_failed_run_removes_the_previous_plan_and_keeps_its_own_geometry(tmp_path):
     out = tmp_path / "out"
-    assert main(["plan", "scenarios/two_rooms.yaml", "--out", str(out)]) == 0
+    assert main(["plan", str(example_path("two_rooms")), "--out", str(out)]) == 0
     assert (out / "plan.json").is_file()
-    assert main(["plan", "scenarios/unreachable_customer.yaml", "--out", str(out)]) == 1
+    assert main(["plan", str(example_path("unreachable_customer")), "--out", str(out)]) == 1
     assert not (out / "plan.json").exists() and not (out / "plan.txt").exists()
     assert (out / "regions.npz").is_file()
 
@@ -132,7 +133,7 @@ def test_a_failed_run_removes_the_previous_plan_and_keeps_its_own_geometry(tmp_p
 def test_the_same_scenario_gives_the_same_plan_json_apart_from_timings(tmp_path):
     documents = []
     for run in ("first", "second"):
-        assert main(["plan", "scenarios/two_quadcopters.yaml", "--out", str(tmp_path / run)]) == 0
+        assert main(["plan", str(example_path("two_quadcopters")), "--out", str(tmp_path / run)]) == 0
         document = json.loads((tmp_path / run / "plan.json").read_text())
         document.pop("stage_times_s")
         documents.append(document)

@@ -16,6 +16,7 @@ from drake_mapp.activity import engines
 from drake_mapp.activity.engines import EngineSpec, PortfolioOptions, plan_activities, solve_pddl
 from drake_mapp.activity.model import MissionModelOptions, build_mission_model
 from drake_mapp.activity.reference import optimal_single_vehicle_plan
+from drake_mapp.examples import example_path
 from drake_mapp.exceptions import InfeasibleMission
 from drake_mapp.scenario import load_scenario, scenario_from_dict
 from tests.test_model import PAPER_LENGTHS, with_vehicle
@@ -26,7 +27,7 @@ BUDGET = 3.0
 
 @pytest.fixture(scope="module")
 def paper():
-    return load_scenario(ROOT / "scenarios" / "paper_delivery.yaml")
+    return load_scenario(example_path("paper_delivery"))
 
 
 @pytest.fixture(scope="module")

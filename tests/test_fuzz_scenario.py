@@ -24,6 +24,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from drake_mapp.exceptions import ScenarioError
+from drake_mapp.scenario import load_scenario, scenario_from_dict
 from drake_mapp.testing.fuzz import (
     YAML_TOKENS,
     base_scenario_dicts,
@@ -32,7 +33,6 @@ from drake_mapp.testing.fuzz import (
     garbage_yaml,
     mutate_scenario,
 )
-from drake_mapp.scenario import load_scenario, scenario_from_dict
 
 EXAMPLES = int(os.environ.get("DRAKE_MAPP_FUZZ_EXAMPLES", "200"))
 FUZZ = settings(

@@ -6,12 +6,12 @@ from __future__ import annotations
 import itertools
 from collections import deque
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
 from conftest import two_rooms
 
+from drake_mapp.examples import example_path
 from drake_mapp.exceptions import GeometryError
 from drake_mapp.geometry.graph import (
     build_region_graph,
@@ -23,7 +23,7 @@ from drake_mapp.geometry.graph import (
 from drake_mapp.geometry.linear import shortest_free_polylines
 from drake_mapp.geometry.regions import build_region_cover, roi_polyhedron
 
-PAPER = Path(__file__).resolve().parents[1] / "scenarios" / "paper_delivery.yaml"
+PAPER = example_path("paper_delivery")
 
 
 def bfs_hops(adjacency: np.ndarray, start: int) -> np.ndarray:

@@ -5,13 +5,13 @@ solver), the length-aware choice is never longer than the paper's hop-count one,
 from __future__ import annotations
 
 import itertools
-from pathlib import Path
 
 import numpy as np
 import pytest
 from conftest import shortest_free_lengths, strictly_inside_polygon, two_rooms
 from pydrake.geometry.optimization import HPolyhedron
 
+from drake_mapp.examples import example_path
 from drake_mapp.exceptions import SolverFailure
 from drake_mapp.geometry.graph import RegionGraph, build_region_graph
 from drake_mapp.geometry.linear import (
@@ -25,7 +25,7 @@ from drake_mapp.geometry.regions import RegionCover, build_region_cover
 from drake_mapp.scenario import Scenario
 from drake_mapp.testing.worlds import random_world
 
-PAPER = Path(__file__).resolve().parents[1] / "scenarios" / "paper_delivery.yaml"
+PAPER = example_path("paper_delivery")
 
 
 def in_box(roi_vertices: np.ndarray, point: np.ndarray, tol: float = 1e-6) -> bool:

@@ -9,6 +9,7 @@ import pytest
 
 from drake_mapp.activity.engines import PortfolioOptions
 from drake_mapp.activity.schedule import replay
+from drake_mapp.examples import example_path
 from drake_mapp.mission import MissionOptions, as_flown, plan_mission
 from drake_mapp.scenario import load_scenario, scenario_from_dict
 from drake_mapp.trajectory.metrics import evaluate_path
@@ -45,7 +46,7 @@ def flown_lengths(plan) -> dict[tuple[str, str], float]:
 
 @pytest.fixture(scope="module")
 def paper_plan():
-    scenario = load_scenario("scenarios/paper_delivery.yaml")
+    scenario = load_scenario(example_path("paper_delivery"))
     return plan_mission(scenario, options=MissionOptions(planner=FAST_PLANNER))
 
 

@@ -12,6 +12,7 @@ from unified_planning.io import PDDLReader
 from drake_mapp.activity.engines import validate_plan
 from drake_mapp.activity.model import MissionModelOptions, build_mission_model, diagnose_mission
 from drake_mapp.activity.reference import optimal_single_vehicle_plan
+from drake_mapp.examples import example_path
 from drake_mapp.exceptions import InfeasibleMission
 from drake_mapp.scenario import load_scenario
 
@@ -52,7 +53,7 @@ PAPER_LENGTHS = {**PAPER_LENGTHS_HALF, **{(b, a): v for (a, b), v in PAPER_LENGT
 
 @pytest.fixture(scope="module")
 def paper():
-    return load_scenario(ROOT / "scenarios" / "paper_delivery.yaml")
+    return load_scenario(example_path("paper_delivery"))
 
 
 def with_vehicle(scenario, **changes):

@@ -10,6 +10,7 @@ import pytest
 from conftest import strictly_inside_polygon, two_rooms
 from pydrake.geometry.optimization import VPolytope
 
+from drake_mapp.examples import example_path
 from drake_mapp.exceptions import GeometryError
 from drake_mapp.geometry.regions import (
     RegionCover,
@@ -25,7 +26,7 @@ from drake_mapp.geometry.regions import (
 from drake_mapp.scenario import RegionOfInterest, Scenario, load_scenario, scenario_from_dict
 
 REPO = Path(__file__).resolve().parents[1]
-PAPER = REPO / "scenarios" / "paper_delivery.yaml"
+PAPER = example_path("paper_delivery")
 
 
 def sample_in_region(region, count: int, rng) -> np.ndarray:

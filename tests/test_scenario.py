@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import yaml
 
+from drake_mapp.examples import example_path
 from drake_mapp.exceptions import ScenarioError
 from drake_mapp.scenario import (
     Scenario,
@@ -21,8 +22,8 @@ from drake_mapp.scenario import (
 )
 
 REPO = Path(__file__).resolve().parents[1]
-PAPER = REPO / "scenarios" / "paper_delivery.yaml"
-SEED = REPO.parent / "shared" / "reference" / "seed_scenario.json"  # ../shared, beside the repo
+PAPER = example_path("paper_delivery")
+SEED = REPO / "tests" / "data" / "seed_scenario.json"  # the paper's reference scenario, as published
 
 
 @pytest.fixture(scope="module")

@@ -32,10 +32,11 @@ from typing import Any
 
 import yaml
 
+from drake_mapp.examples import example_path
 from drake_mapp.exceptions import ScenarioError
 from drake_mapp.scenario import Scenario, load_scenario, scenario_from_dict, scenario_to_dict
 
-PAPER_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "paper_delivery.yaml"
+PAPER_SCENARIO = example_path("paper_delivery")
 
 BAD_VALUES: tuple[Any, ...] = (
     math.nan,

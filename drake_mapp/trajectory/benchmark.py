@@ -6,7 +6,8 @@ pair of regions of interest (any other scenario). Gives rows
 ``{navigate, method, status, solve_time_s, length, max_curvature, snap, clearance, ...}`` and a Markdown
 report with the paper's figures beside ours and the machine in the header. Fast methods are run
 ``repeats`` times and the median time kept; GCS over the whole graph and the mixed-integer methods run once
-(the latter under ``time_limit_s``).
+(the latter under ``time_limit_s``). The command line is ``benchmarks/bench_paths.py`` (and ``drake-mapp bench``);
+:func:`write_path_benchmark` writes the files under the names they have in ``docs/benchmarks/``.
 
 Snap and jerk (integrals of their squares) are compared in one timing for all methods: each path retimed to
 its own length / the vehicle's speed (the mission's timing).
@@ -14,7 +15,6 @@ its own length / the vehicle's speed (the mission's timing).
 
 from __future__ import annotations
 
-import argparse
 import json
 import statistics
 import time
@@ -24,7 +24,6 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_mapp.environment import machine_description
 from drake_mapp.scenario import Scenario, load_scenario
 from drake_mapp.trajectory.bezier import BezierOptions, solve_bezier_path
 from drake_mapp.trajectory.common import SmoothPath
@@ -227,27 +226,26 @@ def markdown_report(rows: Sequence[BenchmarkRow], *, scenario_path: str, repeats
 
 
 def load_rows(path: str | Path) -> list[BenchmarkRow]:
-    """Rows written by :func:`main` (``rows.json``), e.g. to merge runs or redraw the table."""
+    """Rows written by :func:`write_path_benchmark` (``paths_rows.json``), e.g. to merge runs or redraw the table."""
     return [BenchmarkRow(**row) for row in json.loads(Path(path).read_text())]
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("scenario", type=Path)
-    parser.add_argument("--methods", nargs="+", default=list(DEFAULT_METHODS), choices=METHODS)
-    parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--time-limit", type=float, default=60.0)
-    parser.add_argument("--out", type=Path, default=None, help="directory for table.md and rows.json")
-    args = parser.parse_args(argv)
-    rows = run_path_benchmark(args.scenario, methods=args.methods, repeats=args.repeats,
-                              time_limit_s=args.time_limit,
-                              progress=lambda r: print(f"  {r.navigate:22s} {r.method:20s} {r.status:10s} "
-                                                       f"{r.solve_time_s:9.4f} s", flush=True))
-    report = markdown_report(rows, scenario_path=str(args.scenario), repeats=args.repeats,
-                             time_limit_s=args.time_limit, machine=machine_description())
-    print(report)
-    if args.out:
-        args.out.mkdir(parents=True, exist_ok=True)
-        (args.out / "table.md").write_text(report)
-        (args.out / "rows.json").write_text(json.dumps([asdict(r) for r in rows], indent=1, default=float))
-    return 0
+ROWS_FILE = "paths_rows.json"
+TABLE_FILE = "paths.md"
+"""The names the files have in ``docs/benchmarks/``, where ``benchmarks/bench_paths.py --out docs/benchmarks``
+writes them."""
+
+
+def write_path_benchmark(rows: Sequence[BenchmarkRow], report: str, out: str | Path) -> tuple[Path, Path]:
+    """Write the Markdown report and the rows (JSON) into ``out``; returns (table, rows) paths."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    table, data = out / TABLE_FILE, out / ROWS_FILE
+    table.write_text(report, encoding="utf-8")
+    data.write_text(json.dumps([asdict(r) for r in rows], indent=1, default=float), encoding="utf-8")
+    return table, data
+
+
+def print_row(row: BenchmarkRow) -> None:
+    """One progress line per (navigate, method), as each finishes."""
+    print(f"  {row.navigate:22s} {row.method:20s} {row.status:10s} {row.solve_time_s:9.4f} s", flush=True)
