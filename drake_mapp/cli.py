@@ -1,4 +1,4 @@
-"""The ``drake-mapp`` command: ``plan``, ``bench``, ``solve-pddl``, ``check``.
+"""The ``drake-mapp`` command: ``plan``, ``bench``, ``solve-pddl``, ``check``, ``batch``.
 
 The CLI only combines stages. Every error of the project's own (bad input, infeasible mission, solver
 failure) is printed as one line and exits non-zero, without a traceback; whatever was computed before a
@@ -95,6 +95,12 @@ def _example_names() -> str:
 _SCENARIO_HELP = "scenario YAML, or a bundled example's name (default: paper_delivery)"
 
 
+def _batch_keys() -> str:
+    from drake_mapp.batch import OPTION_KEYS
+
+    return "; ".join(f"{key} ({meaning})" for key, meaning in OPTION_KEYS.items())
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drake-mapp", description="Plan missions that mix activities with smooth, obstacle-free motion.")
@@ -129,6 +135,27 @@ def _parser() -> argparse.ArgumentParser:
                        help="engine (repeat for a portfolio)")
     solve.add_argument("--time", type=_positive_float, default=None, metavar="S", help="time budget, seconds")
     solve.add_argument("--out", type=Path, help="write the plan here")
+
+    batch = commands.add_parser(
+        "batch", help="run many missions (files, globs, examples, random worlds) x a grid of options on Dask",
+        description="Run every scenario under every combination of --grid values on Dask distributed; one JSON line "
+                    "per run in OUT/runs.jsonl, OUT/summary.md and OUT/summary.png. A re-run skips recorded runs.")
+    batch.add_argument("sources", nargs="+", metavar="SOURCE",
+                       help="scenario YAML, glob ('maps/*.yaml'), bundled example name, random:COUNT[:FIRST_SEED] "
+                            "(random worlds solvable by construction) or random-mixed:COUNT[:FIRST_SEED] (some built "
+                            "unsolvable)")
+    batch.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2",
+                       help="option values to try (repeat for a grid); keys: " + _batch_keys())
+    batch.add_argument("--out", type=Path, default=Path("out/batch"), help="output directory (default: out/batch)")
+    batch.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                       help="Dask scheduler address, e.g. tcp://host:8786 (default: a LocalCluster here)")
+    batch.add_argument("--workers", type=_positive_int, default=2, metavar="N",
+                       help="LocalCluster workers, one process each (default: 2)")
+    batch.add_argument("--timeout", type=_positive_float, default=600.0, metavar="S",
+                       help="wall-clock limit of one run, seconds; a run over it is a timed_out row (default: 600)")
+    batch.add_argument("--retry-failed", action="store_true",
+                       help="run again the recorded runs that crashed, timed out or failed (default: skip them)")
+    batch.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     check = commands.add_parser("check", help="validate a scenario file and print what it holds")
     check.add_argument("scenario", type=_scenario, help="scenario YAML, or a bundled example's name")
@@ -236,6 +263,36 @@ def _command_solve_pddl(args) -> int:
     return EXIT_OK
 
 
+def _command_batch(args) -> int:
+    from drake_mapp.batch import BatchOptions, run_batch
+
+    grid: dict[str, list[str]] = {}
+    for item in args.grid:
+        key, sep, values = item.partition("=")
+        if not sep or not values:
+            print(f"error: --grid {item}: write KEY=V1,V2 (keys: {_batch_keys()})", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        grid.setdefault(key.strip().replace("-", "_"), []).extend(v.strip() for v in values.split(","))
+    options = BatchOptions(out=args.out, scheduler=args.scheduler, workers=args.workers, timeout_s=args.timeout,
+                           retry_failed=args.retry_failed, progress=not args.no_progress)
+    try:
+        result = run_batch(args.sources, grid, options=options)
+    except (ValueError, ImportError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    counts: dict[str, int] = {}
+    for row in result.rows:
+        counts[row["status"]] = counts.get(row["status"], 0) + 1
+    print(f"{len(result.rows)} runs ({result.ran} now, {result.skipped} already recorded) in {result.wall_s:.1f} s: "
+          + ", ".join(f"{n} {status}" for status, n in sorted(counts.items())))
+    print("wrote " + ", ".join(str(path) for path in result.files))
+    if not result.ok:
+        print("interrupted: the finished runs are written; run the same command again to do the rest",
+              file=sys.stderr)
+        return 130
+    return EXIT_OK
+
+
 def _command_check(args) -> int:
     from drake_mapp.scenario import load_scenario
 
@@ -247,7 +304,7 @@ def _command_check(args) -> int:
 
 
 COMMANDS = {"plan": _command_plan, "bench": _command_bench, "solve-pddl": _command_solve_pddl,
-            "check": _command_check}
+            "check": _command_check, "batch": _command_batch}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,461 @@
+"""Many missions on Dask: a list of scenarios times a grid of options, one JSON line per run.
+
+Takes scenario sources (YAML files, glob patterns, bundled example names, ``random:COUNT[:FIRST_SEED]`` for
+seeded random worlds that are solvable by construction, ``random-mixed:COUNT[:FIRST_SEED]`` for worlds of which
+some are built unsolvable) and a grid of :func:`mission_options` keys, and gives back a :class:`BatchResult`:
+the rows of every run (``runs.jsonl``, one JSON object a line), a Markdown summary and a plot (both written by
+:mod:`drake_mapp.batch_report`).
+
+Where it runs: Dask distributed, a ``LocalCluster`` on this machine by default or the scheduler at
+``BatchOptions.scheduler``. Each task takes plain data (a scenario source and a dict of options) and returns
+plain data (a row): no Drake object crosses a process boundary. By default each run is a child process of
+its worker (``isolate=True``), so a run over its ``timeout_s`` is killed and recorded as ``timed_out``, and a
+crash of a solver is a ``crashed`` row; the cost is the child's imports (2-4 s a run). A failed, timed-out or
+crashed run is a row with its reason, never a lost batch. Rows are appended to ``runs.jsonl`` as they come
+in, so Ctrl-C (or a lost cluster) keeps every finished run, and a re-run skips the runs already recorded
+(keyed by the scenario's content and the options).
+"""
+
+from __future__ import annotations
+
+import glob
+import hashlib
+import itertools
+import json
+import os
+import subprocess
+import sys
+import time
+import traceback
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from enum import Enum
+from pathlib import Path
+from typing import Any
+
+from drake_mapp.exceptions import ScenarioError, ScenarioProblem
+
+__all__ = [
+    "BatchOptions",
+    "BatchResult",
+    "BatchStatus",
+    "OPTION_KEYS",
+    "RunStatus",
+    "expand_grid",
+    "expand_sources",
+    "mission_options",
+    "read_rows",
+    "run_batch",
+    "run_task",
+]
+
+ROWS_FILE = "runs.jsonl"
+
+
+class RunStatus(str, Enum):
+    """How one run of a batch ended (the string values are what ``runs.jsonl`` holds)."""
+
+    CONSISTENT = "consistent"
+    """A plan whose flown smooth paths keep it valid."""
+    INCONSISTENT = "inconsistent"
+    """A plan that stayed inconsistent after ``max_iterations`` rounds."""
+    INFEASIBLE = "infeasible"
+    """The mission was proved or diagnosed impossible (InfeasibleMission)."""
+    GEOMETRY_FAILED = "geometry_failed"
+    """The free space did not connect the regions of interest (GeometryError)."""
+    SOLVER_FAILED = "solver_failed"
+    BAD_INPUT = "bad_input"
+    """The scenario or the options are wrong."""
+    ERROR = "error"
+    """An exception that is not one of the project's own (a bug): the row holds its traceback's last line."""
+    TIMED_OUT = "timed_out"
+    CRASHED = "crashed"
+    """The run's process died (e.g. a solver crashed); the row holds the end of its stderr."""
+
+    @property
+    def ok(self) -> bool:
+        return self is RunStatus.CONSISTENT
+
+
+class BatchStatus(str, Enum):
+    """How the whole batch ended."""
+
+    COMPLETE = "complete"
+    """Every run has a row (whatever its status)."""
+    INTERRUPTED = "interrupted"
+    """Stopped early (Ctrl-C): the rows so far are written; run it again to do the rest."""
+
+    @property
+    def ok(self) -> bool:
+        return self is BatchStatus.COMPLETE
+
+
+OPTION_KEYS = {
+    "method": "smooth-path method (bezier, misocp, gcs)",
+    "max_iterations": "plan-fly-replay rounds",
+    "first_lengths": "smooth or linear",
+    "energy_reserve": "fraction of capacity kept in the battery",
+    "engines": "planner engines joined by '+' (e.g. reference+kairos)",
+    "planner_time": "planner portfolio budget per round, seconds",
+}
+"""The keys a grid may vary, and what each means (:func:`mission_options` turns them into MissionOptions)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class BatchOptions:
+    """Where and how a batch runs."""
+
+    out: Path = Path("out/batch")
+    """Folder of ``runs.jsonl``, ``summary.md`` and ``summary.png``."""
+    scheduler: str | None = None
+    """Address of a Dask scheduler (``tcp://host:8786``); None starts a LocalCluster."""
+    workers: int = 2
+    """Workers of the LocalCluster (one process each, one thread each)."""
+    timeout_s: float = 600.0
+    """Wall-clock limit of one run, seconds (enforced when ``isolate``)."""
+    isolate: bool = True
+    """Each run in a child process of its worker (timeouts and crashes become rows); False runs it in the
+    worker itself (no start-up cost, but a run cannot be stopped and a crash loses the worker)."""
+    retry_failed: bool = False
+    """On a re-run, run again the runs recorded with a status other than consistent/inconsistent/infeasible."""
+    progress: bool = True
+    """A progress bar on stderr."""
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """What :func:`run_batch` did. ``rows`` holds every recorded run of the batch (old and new)."""
+
+    status: BatchStatus
+    rows: tuple[dict[str, Any], ...]
+    ran: int
+    """Runs done in this call."""
+    skipped: int
+    """Runs already recorded in ``runs.jsonl`` and not run again."""
+    wall_s: float
+    files: tuple[Path, ...] = field(default_factory=tuple)
+
+    @property
+    def ok(self) -> bool:
+        return self.status.ok
+
+
+def expand_sources(sources: Sequence[str]) -> list[dict[str, Any]]:
+    """Scenario sources as plain task specs: ``{"kind": "file", "path", "label"}`` or ``{"kind": "random", ...}``.
+
+    Raises:
+        ScenarioError: a source names no file, no example and no random spec (the message lists the forms).
+    """
+    from drake_mapp.examples import EXAMPLES, example_path
+
+    specs: list[dict[str, Any]] = []
+    for source in sources:
+        head, _, rest = source.partition(":")
+        if head in ("random", "random-mixed") and rest:
+            count, _, first = rest.partition(":")
+            try:
+                count_value, first_seed = int(count), int(first or 0)
+            except ValueError:
+                raise ScenarioError(ScenarioProblem(source, "<source>", source,
+                                                    "write random:COUNT[:FIRST_SEED] with whole numbers")) from None
+            for seed in range(first_seed, first_seed + count_value):
+                specs.append({"kind": "random", "seed": seed, "mixed": head == "random-mixed",
+                              "label": f"{head}-{seed}"})
+            continue
+        if source in EXAMPLES:
+            paths = [example_path(source)]
+        else:
+            paths = sorted(Path(p) for p in glob.glob(source, recursive=True)) if glob.has_magic(source) else (
+                [Path(source)] if Path(source).is_file() else [])
+        if not paths:
+            raise ScenarioError(ScenarioProblem(
+                source, "<source>", source, "no such scenario file, glob match or bundled example; give YAML files, "
+                f"a glob ('maps/*.yaml'), an example ({', '.join(EXAMPLES)}) or random:COUNT[:SEED]"))
+        for path in paths:
+            specs.append({"kind": "file", "path": str(path.resolve()), "label": path.stem,
+                          "sha1": hashlib.sha1(path.read_bytes()).hexdigest()})
+    return specs
+
+
+def expand_grid(grid: Mapping[str, Sequence[Any]] | None) -> list[dict[str, Any]]:
+    """Every combination of the grid's values (one empty dict for no grid: the default options)."""
+    grid = dict(grid or {})
+    unknown = sorted(set(grid) - set(OPTION_KEYS))
+    if unknown:
+        raise ValueError(f"unknown option(s) {unknown} in the grid; known: {', '.join(OPTION_KEYS)}")
+    keys = sorted(grid)
+    return [dict(zip(keys, values, strict=True)) for values in itertools.product(*(grid[k] for k in keys))]
+
+
+def mission_options(point: Mapping[str, Any]):
+    """The :class:`~drake_mapp.mission.MissionOptions` of one grid point (plain values, see OPTION_KEYS)."""
+    from drake_mapp.activity.engines import PortfolioOptions
+    from drake_mapp.mission import MissionOptions
+
+    unknown = sorted(set(point) - set(OPTION_KEYS))
+    if unknown:
+        raise ValueError(f"unknown option(s) {unknown}; known: {', '.join(OPTION_KEYS)}")
+    planner = PortfolioOptions()
+    if "engines" in point:
+        planner = replace(planner, engines=tuple(str(point["engines"]).split("+")))
+    if "planner_time" in point:
+        planner = replace(planner, time_budget_s=float(point["planner_time"]))
+    fields = {"planner": planner}
+    for key, cast in (("method", str), ("max_iterations", int), ("first_lengths", str), ("energy_reserve", float)):
+        if key in point:
+            fields[key] = cast(point[key])
+    return MissionOptions(**fields)
+
+
+def run_id(spec: Mapping[str, Any], point: Mapping[str, Any]) -> str:
+    """A run's key: the scenario (its file's content, or its seed) and the options."""
+    identity = {k: v for k, v in spec.items() if k not in ("path", "label")}
+    text = json.dumps({"scenario": identity, "options": dict(point)}, sort_keys=True)
+    return hashlib.sha1(text.encode()).hexdigest()[:16]
+
+
+def _world(spec: Mapping[str, Any]):
+    from drake_mapp.testing.worlds import UNSOLVABLE_REASONS, WorldOptions, random_world
+
+    kinds = (None, None, *UNSOLVABLE_REASONS) if spec.get("mixed") else (None,)
+    options = WorldOptions(map_size=12.0, obstacle_count=3, clutter=0.12, customers=2, max_regions=15,
+                           unsolvable=kinds[spec["seed"] % len(kinds)])
+    return random_world(spec["seed"], options=options)
+
+
+def run_task(task: Mapping[str, Any]) -> dict[str, Any]:
+    """Run one mission in this process; plain data in (``{"spec", "options", "id"}``) and out (a row)."""
+    from drake_mapp.exceptions import DrakeMappError, GeometryError, InfeasibleMission, SolverFailure
+    from drake_mapp.mission import plan_mission
+    from drake_mapp.scenario import load_scenario
+
+    spec, point = task["spec"], task["options"]
+    row: dict[str, Any] = {"id": task["id"], "scenario": spec["label"], "source": spec, "options": dict(point),
+                           "host": os.uname().nodename, "pid": os.getpid()}
+    started = time.perf_counter()
+    try:
+        if spec["kind"] == "random":
+            world = _world(spec)
+            scenario = world.scenario
+            row["expected"] = {"solvable": world.solvable, "reason_code": world.reason_code}
+        else:
+            scenario = load_scenario(spec["path"])
+        options = mission_options(point)
+        plan = plan_mission(scenario, options=options)
+    except (ScenarioError, ValueError) as error:
+        return _ended(row, RunStatus.BAD_INPUT, error, started)
+    except InfeasibleMission as error:
+        return _ended(row, RunStatus.INFEASIBLE, error, started)
+    except GeometryError as error:
+        return _ended(row, RunStatus.GEOMETRY_FAILED, error, started)
+    except SolverFailure as error:
+        return _ended(row, RunStatus.SOLVER_FAILED, error, started)
+    except DrakeMappError as error:
+        return _ended(row, RunStatus.ERROR, error, started)
+    except Exception as error:  # a bug: recorded, never a lost batch
+        last = traceback.format_exc().strip().splitlines()[-1]
+        return _ended(row, RunStatus.ERROR, f"{type(error).__name__}: {error} ({last})", started)
+    row.update(_plan_figures(plan))
+    row["status"] = RunStatus.CONSISTENT.value if plan.ok else RunStatus.INCONSISTENT.value
+    row["reason"] = "" if plan.ok else _inconsistency(plan)
+    row["wall_s"] = time.perf_counter() - started
+    return row
+
+
+def _ended(row: dict[str, Any], status: RunStatus, error: Exception | str, started: float) -> dict[str, Any]:
+    row.update(status=status.value, reason=str(error).splitlines()[0][:500] if str(error) else type(error).__name__,
+               wall_s=time.perf_counter() - started)
+    partial = getattr(error, "partial", None) or {}
+    if "cover" in partial:
+        row["regions"] = len(partial["cover"].regions)
+    return row
+
+
+def _inconsistency(plan) -> str:
+    last = plan.iterations[-1]
+    return last.violations[0] if last.violations else "smooth lengths still differ from the planned ones"
+
+
+def _plan_figures(plan) -> dict[str, Any]:
+    paths = plan.paths
+    energies = [e for trace in plan.replay.energy.values() for _, e in trace]
+    return {
+        "makespan_s": plan.makespan,
+        "stage_times_s": dict(plan.stage_times_s),
+        "regions": len(plan.cover.regions),
+        "rounds": len(plan.iterations),
+        "planner": plan.activity.engine,
+        "actions": len(plan.schedule),
+        "paths": len(paths),
+        "path_length": sum(p.quality.length for p in paths),
+        "max_curvature": max((p.quality.max_curvature for p in paths), default=0.0),
+        "min_clearance": min((p.quality.clearance for p in paths), default=float("inf")),
+        "lowest_energy": min(energies, default=float("nan")),
+    }
+
+
+def run_isolated(task: Mapping[str, Any], timeout_s: float) -> dict[str, Any]:
+    """:func:`run_task` in a child process, killed after ``timeout_s`` (a ``timed_out`` row)."""
+    started = time.perf_counter()
+    base = {"id": task["id"], "scenario": task["spec"]["label"], "source": task["spec"],
+            "options": dict(task["options"]), "host": os.uname().nodename}
+    try:
+        child = subprocess.run([sys.executable, "-m", "drake_mapp.batch"], input=json.dumps(task),
+                               capture_output=True, text=True, timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        return {**base, "status": RunStatus.TIMED_OUT.value, "wall_s": time.perf_counter() - started,
+                "reason": f"over the run time limit of {timeout_s:g} s (raise --timeout)"}
+    lines = child.stdout.strip().splitlines()
+    if child.returncode == 0 and lines:
+        try:
+            return {**json.loads(lines[-1]), "wall_s": time.perf_counter() - started}
+        except json.JSONDecodeError:
+            pass
+    tail = " | ".join(child.stderr.strip().splitlines()[-3:])
+    return {**base, "status": RunStatus.CRASHED.value, "wall_s": time.perf_counter() - started,
+            "reason": f"the run's process exited with code {child.returncode}: {tail[-400:]}"}
+
+
+def _run_on_worker(task: dict[str, Any], isolate: bool, timeout_s: float) -> dict[str, Any]:
+    from distributed import get_worker
+
+    row = run_isolated(task, timeout_s) if isolate else run_task(task)
+    return {**row, "worker": get_worker().address}
+
+
+def read_rows(path: str | Path) -> list[dict[str, Any]]:
+    """The rows of a ``runs.jsonl`` (a last line cut short by a kill is ignored)."""
+    rows = []
+    path = Path(path)
+    if not path.is_file():
+        return rows
+    for line in path.read_text(encoding="utf-8").splitlines():
+        try:
+            rows.append(json.loads(line))
+        except json.JSONDecodeError:
+            continue
+    return rows
+
+
+FINAL = {RunStatus.CONSISTENT.value, RunStatus.INCONSISTENT.value, RunStatus.INFEASIBLE.value}
+
+
+def run_batch(sources: Sequence[str], grid: Mapping[str, Sequence[Any]] | None = None, *,
+              options: BatchOptions | None = None) -> BatchResult:
+    """Run every source under every grid point on Dask; rows go to ``options.out / runs.jsonl`` as they come.
+
+    Raises:
+        ScenarioError: a source is not a file, a glob match, an example or a random spec.
+        ValueError: the grid names an unknown option.
+        ImportError: Dask distributed is not installed (``pip install drake-mapp[batch]``).
+    """
+    from drake_mapp.batch_report import write_summary
+
+    options = options or BatchOptions()
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError as error:
+        raise ImportError("drake-mapp batch needs Dask distributed: pip install 'drake-mapp[batch]'") from error
+    points = expand_grid(grid)
+    for point in points:
+        mission_options(point)  # bad values fail here, before any cluster starts
+    tasks = [{"id": run_id(spec, point), "spec": spec, "options": point}
+             for spec in expand_sources(sources) for point in points]
+    out = Path(options.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows_path = out / ROWS_FILE
+    wanted = {task["id"] for task in tasks}
+    recorded = {row["id"]: row for row in read_rows(rows_path) if row.get("id") in wanted}
+    if options.retry_failed:
+        recorded = {k: row for k, row in recorded.items() if row.get("status") in FINAL}
+    todo = [task for task in tasks if task["id"] not in recorded]
+    started = time.perf_counter()
+    status, new_rows = BatchStatus.COMPLETE, []
+    cluster = None
+    if todo:
+        if options.scheduler is None:
+            cluster = LocalCluster(n_workers=options.workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
+        client = Client(options.scheduler or cluster)
+        futures = [client.submit(_run_on_worker, task, options.isolate, options.timeout_s, key=f"run-{task['id']}",
+                                 pure=False) for task in todo]
+        by_future = dict(zip(futures, todo, strict=True))
+        bar = _bar(len(todo), len(recorded), options.progress)
+        try:
+            with rows_path.open("a", encoding="utf-8") as stream:
+                for future in as_completed(futures):
+                    task = by_future[future]
+                    try:
+                        row = future.result()
+                    except Exception as error:  # the worker itself died or the cluster lost the task
+                        row = {"id": task["id"], "scenario": task["spec"]["label"], "source": task["spec"],
+                               "options": task["options"], "status": RunStatus.CRASHED.value, "wall_s": float("nan"),
+                               "reason": f"the task was lost: {type(error).__name__}: {str(error)[:300]}"}
+                    stream.write(json.dumps(row, default=_plain) + "\n")
+                    stream.flush()
+                    new_rows.append(row)
+                    bar.update(row)
+        except KeyboardInterrupt:
+            status = BatchStatus.INTERRUPTED
+            client.cancel(futures)
+        finally:
+            bar.close()
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    rows = [row for row in read_rows(rows_path) if row.get("id") in wanted]
+    rows = list({row["id"]: row for row in rows}.values())  # the last record of a run wins (a retry)
+    wall = time.perf_counter() - started
+    files = write_summary(rows, out, wall_s=wall, scheduler=options.scheduler or f"LocalCluster({options.workers})",
+                          interrupted=status is BatchStatus.INTERRUPTED)
+    return BatchResult(status=status, rows=tuple(rows), ran=len(new_rows), skipped=len(tasks) - len(todo),
+                       wall_s=wall, files=(rows_path, *files))
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, Enum):
+        return value.value
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    return str(value)
+
+
+class _Bar:
+    """A tqdm bar (a line per run where tqdm is missing) naming the last run and how it ended."""
+
+    def __init__(self, total: int, done: int, enabled: bool):
+        self.enabled, self.total, self.count = enabled, total, 0
+        self.tqdm = None
+        if enabled:
+            try:
+                from tqdm import tqdm
+
+                self.tqdm = tqdm(total=total, unit="run", file=sys.stderr, dynamic_ncols=True,
+                                 desc=f"batch ({done} already done)" if done else "batch")
+            except ImportError:
+                pass
+
+    def update(self, row: Mapping[str, Any]) -> None:
+        self.count += 1
+        text = f"{row['scenario']} {row['status']} {row.get('wall_s', float('nan')):.1f} s"
+        if self.tqdm is not None:
+            self.tqdm.set_postfix_str(text, refresh=False)
+            self.tqdm.update(1)
+        elif self.enabled:
+            print(f"  [{self.count}/{self.total}] {text}", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.tqdm is not None:
+            self.tqdm.close()
+
+
+def _bar(total: int, done: int, enabled: bool) -> _Bar:
+    return _Bar(total, done, enabled)
+
+
+if __name__ == "__main__":  # one isolated run: a task on stdin, its row as the last line of stdout
+    import warnings
+
+    warnings.filterwarnings("ignore")
+    result = run_task(json.loads(sys.stdin.read()))
+    sys.stdout.write("\n" + json.dumps(result, default=_plain) + "\n")
