@@ -22,7 +22,8 @@ from drake_mapp.activity import (
     replay,
     solve_pddl,
 )
-from drake_mapp.examples import EXAMPLES, example_path, load_example
+from drake_mapp.batch import BatchOptions, BatchResult, run_batch
+from drake_mapp.examples import EXAMPLES, example_path, load_example, scenarios_dir
 from drake_mapp.exceptions import (
     DrakeMappError,
     GeometryError,
@@ -58,6 +59,7 @@ from drake_mapp.scenario import (
     scenario_from_dict,
     scenario_to_dict,
 )
+from drake_mapp.status import ActivityStatus, BatchStatus, EngineStatus, MissionStatus, PathStatus, RunStatus
 from drake_mapp.trajectory import (
     BezierOptions,
     BezierSegment,
@@ -73,6 +75,16 @@ from drake_mapp.trajectory import (
 
 __all__ = [
     "EXAMPLES",
+    "ActivityStatus",
+    "BatchOptions",
+    "BatchResult",
+    "BatchStatus",
+    "EngineStatus",
+    "MissionStatus",
+    "PathStatus",
+    "RunStatus",
+    "run_batch",
+    "scenarios_dir",
     "ActionDurations",
     "ActivityPlan",
     "BezierOptions",

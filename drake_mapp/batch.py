@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from drake_mapp.exceptions import ScenarioError, ScenarioProblem
+from drake_mapp.status import BatchStatus, RunStatus
 
 __all__ = [
     "BatchOptions",
@@ -50,44 +51,6 @@ __all__ = [
 ]
 
 ROWS_FILE = "runs.jsonl"
-
-
-class RunStatus(str, Enum):
-    """How one run of a batch ended (the string values are what ``runs.jsonl`` holds)."""
-
-    CONSISTENT = "consistent"
-    """A plan whose flown smooth paths keep it valid."""
-    INCONSISTENT = "inconsistent"
-    """A plan that stayed inconsistent after ``max_iterations`` rounds."""
-    INFEASIBLE = "infeasible"
-    """The mission was proved or diagnosed impossible (InfeasibleMission)."""
-    GEOMETRY_FAILED = "geometry_failed"
-    """The free space did not connect the regions of interest (GeometryError)."""
-    SOLVER_FAILED = "solver_failed"
-    BAD_INPUT = "bad_input"
-    """The scenario or the options are wrong."""
-    ERROR = "error"
-    """An exception that is not one of the project's own (a bug): the row holds its traceback's last line."""
-    TIMED_OUT = "timed_out"
-    CRASHED = "crashed"
-    """The run's process died (e.g. a solver crashed); the row holds the end of its stderr."""
-
-    @property
-    def ok(self) -> bool:
-        return self is RunStatus.CONSISTENT
-
-
-class BatchStatus(str, Enum):
-    """How the whole batch ended."""
-
-    COMPLETE = "complete"
-    """Every run has a row (whatever its status)."""
-    INTERRUPTED = "interrupted"
-    """Stopped early (Ctrl-C): the rows so far are written; run it again to do the rest."""
-
-    @property
-    def ok(self) -> bool:
-        return self is BatchStatus.COMPLETE
 
 
 OPTION_KEYS = {

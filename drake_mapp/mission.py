@@ -33,6 +33,7 @@ from drake_mapp.geometry.graph import RegionGraph, build_region_graph
 from drake_mapp.geometry.linear import DistanceTable, LinearPath, LinearPathOptions, build_distance_table
 from drake_mapp.geometry.regions import RegionCover, RegionCoverOptions, build_region_cover
 from drake_mapp.scenario import Scenario
+from drake_mapp.status import MissionStatus
 from drake_mapp.trajectory.bezier import BezierOptions, enforce_turning_radius, solve_bezier_path
 from drake_mapp.trajectory.common import SmoothPath
 from drake_mapp.trajectory.gcs import GcsOptions, solve_gcs_restriction
@@ -118,9 +119,9 @@ class Iteration:
 
 @dataclass(frozen=True)
 class MissionPlan:
-    """Everything :func:`plan_mission` computed. ``status`` is 'consistent' or 'inconsistent'."""
+    """Everything :func:`plan_mission` computed. ``status`` is 'consistent' or 'inconsistent' (MissionStatus)."""
 
-    status: str
+    status: MissionStatus
     scenario: Scenario
     cover: RegionCover
     graph: RegionGraph
@@ -138,9 +139,12 @@ class MissionPlan:
     """Pairs left out of the table because no acceptable smooth path joins them, with the reason."""
     stage_times_s: Mapping[str, float]
 
+    def __post_init__(self):
+        object.__setattr__(self, "status", MissionStatus(self.status))
+
     @property
     def ok(self) -> bool:
-        return self.status == "consistent"
+        return self.status.ok
 
     @property
     def makespan(self) -> float:

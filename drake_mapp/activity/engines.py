@@ -42,6 +42,7 @@ from unified_planning.plans import ActionInstance, SequentialPlan, TimeTriggered
 from drake_mapp.activity.model import Lengths, MissionModel, MissionModelOptions, build_mission_model
 from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
 from drake_mapp.exceptions import DrakeMappError
+from drake_mapp.status import EngineStatus
 
 _GRACE_S = 2.0
 """Seconds an engine may overrun the budget before its process group is killed."""
@@ -136,13 +137,13 @@ class PortfolioOptions:
 class EngineReport:
     """What one engine did.
 
-    ``status``: 'optimal' (proved), 'solved', 'timeout' (no plan in time), 'unsolvable' (proved),
-    'no-plan', 'unsupported', 'unavailable', 'error', 'invalid' (plans found but none validated),
-    'not-run' (the budget was spent before it could start).
+    ``status`` (:class:`~drake_mapp.status.EngineStatus`): 'optimal' (proved), 'solved', 'timeout' (no plan in
+    time), 'unsolvable' (proved), 'no-plan', 'unsupported', 'unavailable', 'error', 'invalid' (plans found but
+    none validated), 'not-run' (the budget was spent before it could start), 'stopped' (another proved optimal).
     """
 
     engine: str
-    status: str
+    status: EngineStatus
     time_s: float
     makespan: float | None = None
     plans_found: int = 0
@@ -150,6 +151,14 @@ class EngineReport:
     first_plan_s: float | None = None
     best_plan_s: float | None = None
     message: str = ""
+
+    def __post_init__(self):
+        try:
+            status = EngineStatus(self.status)
+        except ValueError:  # a word of UP's that this vocabulary lacks: an error, the word kept in the message
+            status = EngineStatus.ERROR
+            object.__setattr__(self, "message", f"status {self.status}; {self.message}".rstrip("; "))
+        object.__setattr__(self, "status", status)
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from drake_mapp.scenario import Scenario
+from drake_mapp.status import ActivityStatus
 
 ACTIONS = ("navigate", "pickup", "deliver", "recharge")
 TIME_TOLERANCE = 1e-6
@@ -49,12 +50,13 @@ class ScheduledAction:
 class ActivityPlan:
     """The activity stage's result: the best validated schedule and what every engine did.
 
-    ``status`` is 'solved' (a plan that both validators accept), 'unsolved' (no engine found one in
+    ``status`` (:class:`~drake_mapp.status.ActivityStatus`) is 'optimal' (proved, the exact search) or
+    'solved' (a plan that both validators accept), 'unsolved' (no engine found one in
     time), 'infeasible' (proved or diagnosed) or 'failed'. ``reports`` holds one
     :class:`~drake_mapp.activity.engines.EngineReport` per engine run.
     """
 
-    status: str
+    status: ActivityStatus
     schedule: tuple[ScheduledAction, ...]
     makespan: float
     engine: str
@@ -62,9 +64,13 @@ class ActivityPlan:
     replay: Replay | None = None
     solve_time_s: float = 0.0
 
+    def __post_init__(self):
+        object.__setattr__(self, "status", ActivityStatus(self.status))
+
     @property
     def ok(self) -> bool:
-        return self.status == "solved"
+        """A validated plan: 'optimal' or 'solved'."""
+        return self.status.ok
 
 
 @dataclass(frozen=True)

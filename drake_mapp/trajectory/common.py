@@ -22,8 +22,9 @@ from pydrake.geometry.optimization import HPolyhedron
 from pydrake.trajectories import BezierCurve, CompositeTrajectory
 
 from drake_mapp.exceptions import GeometryError
+from drake_mapp.status import PathStatus
 
-STATUSES = ("optimal", "time_limit", "suboptimal", "failed")
+STATUSES = tuple(status.value for status in PathStatus)
 """Every status a smooth-path method reports: ``optimal`` (solver proved optimal, or within the gap asked
 for), ``time_limit`` (stopped by the time limit with a feasible path; see ``gap``), ``suboptimal`` (feasible,
 not proven optimal), ``failed`` (no path; ``segments`` is empty)."""
@@ -61,7 +62,7 @@ class SmoothPath:
     """
 
     method: str
-    status: str
+    status: PathStatus
     segments: tuple[BezierSegment, ...]
     solver: str
     solve_time_s: float
@@ -71,9 +72,12 @@ class SmoothPath:
     message: str = ""
     _trajectory: CompositeTrajectory | None = field(default=None, repr=False, compare=False)
 
+    def __post_init__(self):
+        object.__setattr__(self, "status", PathStatus(self.status))
+
     @property
     def ok(self) -> bool:
-        return self.status != "failed" and len(self.segments) > 0
+        return self.status.ok and len(self.segments) > 0
 
     @property
     def durations(self) -> np.ndarray:

@@ -1,0 +1,140 @@
+"""One status vocabulary: an enum per kind of result, with ``.ok`` meaning what a user expects.
+
+Takes nothing; gives the enums that the result dataclasses hold in their ``status`` field (as
+unified-planning's ``PlanGenerationResultStatus``). Each is a ``str`` enum: a member equals its string value
+(``plan.status == "optimal"`` holds), prints and formats as that value, and serialises to JSON as it, so files
+and messages keep their words. A result coerces the string it is built with into its enum in
+``__post_init__``, so a word outside the vocabulary fails where it is written, not where it is read.
+"""
+
+from __future__ import annotations
+
+from enum import Enum
+
+__all__ = ["ActivityStatus", "BatchStatus", "EngineStatus", "MissionStatus", "PathStatus", "RunStatus", "Status"]
+
+
+class Status(str, Enum):
+    """Base of the vocabularies: a string enum that prints as its value on every Python version."""
+
+    def __str__(self) -> str:
+        return str(self.value)
+
+    def __format__(self, spec: str) -> str:
+        return format(str(self.value), spec)
+
+    @property
+    def ok(self) -> bool:  # overridden by each kind
+        raise NotImplementedError
+
+
+class MissionStatus(Status):
+    """How :func:`~drake_mapp.mission.plan_mission` ended (it raises when there is no plan at all)."""
+
+    CONSISTENT = "consistent"
+    """The plan still holds once every flight takes its smooth path."""
+    INCONSISTENT = "inconsistent"
+    """The plan stayed inconsistent after ``max_iterations`` plan-fly-replay rounds."""
+
+    @property
+    def ok(self) -> bool:
+        return self is MissionStatus.CONSISTENT
+
+
+class ActivityStatus(Status):
+    """The activity stage's result (:class:`~drake_mapp.activity.schedule.ActivityPlan`)."""
+
+    OPTIMAL = "optimal"
+    """A validated plan proved optimal (the exact search)."""
+    SOLVED = "solved"
+    """A plan that both validators accept (the portfolio's best; optimal only if a report says so)."""
+    UNSOLVED = "unsolved"
+    """No engine found a valid plan in time."""
+    INFEASIBLE = "infeasible"
+    """No plan exists (proved, or diagnosed from the data)."""
+    FAILED = "failed"
+
+    @property
+    def ok(self) -> bool:
+        return self in (ActivityStatus.OPTIMAL, ActivityStatus.SOLVED)
+
+
+class EngineStatus(Status):
+    """What one planning engine of the portfolio did (:class:`~drake_mapp.activity.engines.EngineReport`)."""
+
+    OPTIMAL = "optimal"
+    """Its plan is proved optimal."""
+    SOLVED = "solved"
+    TIMEOUT = "timeout"
+    """No plan in time."""
+    UNSOLVABLE = "unsolvable"
+    """Proved that no plan exists."""
+    NO_PLAN = "no-plan"
+    """Gave up without a plan and without a proof."""
+    UNSUPPORTED = "unsupported"
+    UNAVAILABLE = "unavailable"
+    """Its package does not import here."""
+    ERROR = "error"
+    INVALID = "invalid"
+    """Plans found, none validated."""
+    NOT_RUN = "not-run"
+    """The budget was spent, or the optimum proved, before it started."""
+    STOPPED = "stopped"
+    """Stopped because another engine proved its plan optimal."""
+
+    @property
+    def ok(self) -> bool:
+        return self in (EngineStatus.OPTIMAL, EngineStatus.SOLVED)
+
+
+class PathStatus(Status):
+    """How a smooth-path method ended (:class:`~drake_mapp.trajectory.common.SmoothPath`)."""
+
+    OPTIMAL = "optimal"
+    """Proved optimal, or within the gap asked for."""
+    TIME_LIMIT = "time_limit"
+    """Stopped by the time limit with a feasible path (see its ``gap``)."""
+    SUBOPTIMAL = "suboptimal"
+    """Feasible, not proved optimal."""
+    FAILED = "failed"
+    """No path."""
+
+    @property
+    def ok(self) -> bool:
+        return self is not PathStatus.FAILED
+
+
+class RunStatus(Status):
+    """How one run of a batch ended (:mod:`drake_mapp.batch`; the values are what ``runs.jsonl`` holds)."""
+
+    CONSISTENT = "consistent"
+    INCONSISTENT = "inconsistent"
+    INFEASIBLE = "infeasible"
+    """The mission was proved or diagnosed impossible (InfeasibleMission)."""
+    GEOMETRY_FAILED = "geometry_failed"
+    """The free space did not connect the regions of interest (GeometryError)."""
+    SOLVER_FAILED = "solver_failed"
+    BAD_INPUT = "bad_input"
+    """The scenario or the options are wrong."""
+    ERROR = "error"
+    """An exception that is not one of the project's own (a bug)."""
+    TIMED_OUT = "timed_out"
+    CRASHED = "crashed"
+    """The run's process died (e.g. a solver crashed)."""
+
+    @property
+    def ok(self) -> bool:
+        return self is RunStatus.CONSISTENT
+
+
+class BatchStatus(Status):
+    """How a whole batch ended."""
+
+    COMPLETE = "complete"
+    """Every run has a row (whatever its status)."""
+    INTERRUPTED = "interrupted"
+    """Stopped early (Ctrl-C): the rows so far are written; run it again to do the rest."""
+
+    @property
+    def ok(self) -> bool:
+        return self is BatchStatus.COMPLETE

@@ -1,0 +1,49 @@
+"""The status vocabulary: each kind of result holds its enum, ``.ok`` means what a user expects (an optimal
+plan is ok), the enums still compare, print and serialise as their words, and a word outside a vocabulary
+fails where the result is built."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from drake_mapp.activity.engines import EngineReport
+from drake_mapp.activity.schedule import ActivityPlan
+from drake_mapp.status import ActivityStatus, EngineStatus, MissionStatus, PathStatus, RunStatus
+from drake_mapp.trajectory.common import BezierSegment, SmoothPath
+
+
+def test_an_optimal_activity_plan_is_ok():
+    optimal = ActivityPlan(status="optimal", schedule=(), makespan=1.0, engine="reference")
+    assert optimal.status is ActivityStatus.OPTIMAL and optimal.ok
+    assert ActivityPlan(status="solved", schedule=(), makespan=1.0, engine="kairos").ok
+    for word in ("unsolved", "infeasible", "failed"):
+        assert not ActivityPlan(status=word, schedule=(), makespan=float("inf"), engine="").ok
+
+
+def test_statuses_compare_print_and_serialise_as_their_words():
+    status = ActivityStatus("optimal")
+    assert status == "optimal" and status in ("optimal", "solved") and f"{status:>8}" == " optimal"
+    assert str(status) == "optimal" and json.dumps({"status": status}) == '{"status": "optimal"}'
+    assert {MissionStatus.CONSISTENT: 1}["consistent"] == 1
+
+
+def test_a_word_outside_the_vocabulary_fails_where_it_is_written():
+    with pytest.raises(ValueError, match="optimum"):
+        ActivityPlan(status="optimum", schedule=(), makespan=1.0, engine="x")
+    with pytest.raises(ValueError):
+        SmoothPath("hand", "done", (), "-", 0.0)
+    report = EngineReport("up-x", "memout", 1.0, message="ran out")
+    assert report.status is EngineStatus.ERROR and "memout" in report.message and "ran out" in report.message
+
+
+def test_ok_of_paths_engines_and_runs():
+    segment = BezierSegment(1.0, np.zeros((2, 2)))
+    assert SmoothPath("hand", "time_limit", (segment,), "-", 0.0).ok
+    assert not SmoothPath("hand", "failed", (), "-", 0.0).ok
+    assert PathStatus("suboptimal").ok and not PathStatus.FAILED.ok
+    assert {s for s in EngineStatus if s.ok} == {EngineStatus.OPTIMAL, EngineStatus.SOLVED}
+    assert [s for s in RunStatus if s.ok] == [RunStatus.CONSISTENT]
+    assert [s for s in MissionStatus if s.ok] == [MissionStatus.CONSISTENT]
