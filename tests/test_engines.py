@@ -288,12 +288,17 @@ def test_no_engine_beats_the_exact_search_and_none_solves_what_it_proves_infeasi
     scenario, lengths = _random_mission(seed)
     exact = optimal_plan(scenario, lengths, epsilon=0.001)
     engine = plan_activities(scenario, lengths, options=PortfolioOptions(engines=("kairos",), time_budget_s=1.5))
+    (report,) = engine.reports
     if exact.status == "infeasible":
-        assert engine.status != "solved"
-    else:
-        assert exact.replay.ok
-        if engine.status == "solved":
-            assert engine.makespan >= exact.makespan - 1e-6
+        assert not engine.ok and engine.schedule == () and report.plans_valid == 0
+        return
+    assert exact.replay.ok
+    # A mission with a plan: kairos may run out of time, never claim there is none.
+    assert engine.status in ("solved", "unsolved") and report.status != "unsolvable", report
+    if engine.ok:
+        assert engine.replay.ok and engine.makespan >= exact.makespan - 1e-6
+    else:  # then it says why: no valid plan in its budget
+        assert engine.schedule == () and report.plans_valid == 0 and report.status in ("timeout", "no-plan", "invalid")
 
 
 def test_a_mission_the_exact_search_proves_impossible_is_reported_infeasible():

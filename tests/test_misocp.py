@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -70,13 +71,23 @@ def test_drake_branch_and_bound_cross_check_agrees_with_scip():
 
 
 def test_time_limit_is_reported_honestly():
+    # The 8-segment SOS model needs over a minute and 11 nodes to prove its optimum here; 0.05 s cannot.
     options = MisocpOptions(containment="sos", segments=8, time_limit_s=0.05)
-    path = solve_misocp_path(L_REGIONS, START, L_GOAL, options=options)
-    assert path.status in ("time_limit", "failed", "optimal")
-    if path.status == "time_limit":
-        assert path.ok and path.gap > 0
-    if path.status == "failed":
-        assert not path.segments and "timelimit" in path.message
+    cold = solve_misocp_path(L_REGIONS, START, L_GOAL, options=options)
+    assert cold.status in ("time_limit", "failed"), (cold.status, cold.message)  # never a claimed optimum
+    assert cold.solve_time_s < 20, "the limit was obeyed (building the program included)"
+    if cold.status == "failed":
+        assert not cold.ok and not cold.segments and "timelimit" in cold.message
+    else:
+        assert cold.ok and cold.gap > 0
+    # Warm-started from the Bezier-containment path, SCIP holds a feasible incumbent from the start: stopped by
+    # the limit, it must hand that path back as 'time_limit' with its open gap, not fail and not claim optimal.
+    warm = solve_misocp_path(L_REGIONS, START, L_GOAL, options=replace(options, warm_start=True))
+    assert warm.status == "time_limit" and warm.ok and warm.gap > 0, (warm.status, warm.message)
+    assert len(warm.segments) == 8 and "timelimit" in warm.message
+    points = warm.trajectory
+    assert np.allclose(points.value(points.start_time()).ravel(), START, atol=1e-5)
+    assert np.allclose(points.value(points.end_time()).ravel(), L_GOAL, atol=1e-5)
 
 
 def test_unlicensed_solver_is_refused_not_faked():

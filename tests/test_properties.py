@@ -47,14 +47,16 @@ def test_degenerate_geometry_never_yields_an_unsafe_path(name):
         assert outcome in ("solved", "gave_up"), detail
 
 
-def test_an_optimal_plan_respects_the_worlds_makespan_bound():
-    world = random_world(101, options=SMALL)
-    plan = plan_mission(world.scenario, options=OPTIONS)
-    assert plan.ok
+@pytest.mark.parametrize("seed", [101, 103])
+def test_an_optimal_plan_respects_the_worlds_makespan_bound(seed):
+    world = random_world(seed, options=SMALL)
+    # The exact search alone, so the plan is optimal for the lengths it was given (or the test fails here).
+    exact = MissionOptions(planner=PortfolioOptions(engines=("reference",), time_budget_s=20.0))
+    plan = plan_mission(world.scenario, options=exact)
+    assert plan.ok and plan.activity.reports[-1].status == "optimal", plan.activity.reports
     # The bound holds for an optimal planner whose lengths are within the world's length bounds.
     assert all(plan.lengths[pair] <= world.length_bound[pair] for pair in plan.lengths)
-    if any(report.status == "optimal" for report in plan.activity.reports):
-        assert plan.makespan <= world.makespan_bound + 1e-6
+    assert plan.makespan <= world.makespan_bound + 1e-6
 
 
 def test_unreachable_customer_example_is_refused_naming_the_customer():
