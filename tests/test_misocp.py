@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import os
 from dataclasses import replace
 
 import numpy as np
@@ -153,3 +154,16 @@ def test_sos_warm_start_is_an_exact_feasible_point_of_the_sos_program():
     warm = solve_misocp_path(L_REGIONS, START, L_GOAL,
                              options=MisocpOptions(containment="sos", warm_start=True, **SMALL))
     assert warm.status == "optimal" and warm.cost <= bezier.cost * (1 + 1e-6)
+
+
+def test_soplex_gmp_notes_are_kept_off_the_terminal_and_other_output_is_not(capfd):
+    from drake_mapp.trajectory.scip_bridge import quiet_gmp_notes
+
+    with quiet_gmp_notes():  # written at the file-descriptor level, as SoPlex's C++ does
+        os.write(1, b"Cannot set feasibility tolerance to small value 1e-12 without GMP - using 1e-10.\n")
+        os.write(2, b"SCIP: a real warning\n")
+        os.write(1, b"Cannot set optimality tolerance to small value 1e-12 without GMP - using 1e-10.\n")
+    print("after")
+    out, err = capfd.readouterr()
+    assert "GMP" not in out + err
+    assert "SCIP: a real warning" in err and "after" in out

@@ -13,10 +13,19 @@ Written the way SCIP solves it fast (measured on the mixed-integer baseline):
 * a Lorentz cone ``z0 >= |z_1..|`` is written ``|z_1..|^2 - z0^2 <= 0`` with ``z0 >= 0``.
 
 Any other constraint or cost type is refused (:class:`~drake_mapp.exceptions.SolverFailure`), never dropped.
+
+SoPlex writes "Cannot set feasibility tolerance to small value ... without GMP" straight to the C streams
+whenever SCIP tightens its LP tolerances (numerical trouble), which ``hideOutput`` does not silence; while SCIP
+solves, :func:`quiet_gmp_notes` captures file descriptors 1 and 2 and passes on every other line.
 """
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import os
+import sys
+import tempfile
 import time
 from dataclasses import dataclass
 
@@ -29,6 +38,36 @@ from drake_mapp.exceptions import SolverFailure
 _SUPPORTED_CONSTRAINTS = ("linear_constraints", "linear_equality_constraints", "bounding_box_constraints",
                           "lorentz_cone_constraints", "rotated_lorentz_cone_constraints")
 _SUPPORTED_COSTS = ("linear_costs", "quadratic_costs")
+
+
+GMP_NOTE = "without GMP"
+"""The part of SoPlex's tolerance note that marks it (the rest names the tolerance and values)."""
+
+
+@contextlib.contextmanager
+def quiet_gmp_notes():
+    """While inside, C-level output to stdout and stderr is captured; on leaving, every line but SoPlex's
+    "... without GMP ..." notes is written to stderr (the order of lines is kept, stdout's among them)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = {fd: os.dup(fd) for fd in (1, 2)}
+    with tempfile.TemporaryFile() as capture:
+        try:
+            for fd in saved:
+                os.dup2(capture.fileno(), fd)
+            yield
+        finally:
+            with contextlib.suppress(Exception):  # C stdio buffers (SoPlex's std::cout is synced with them)
+                ctypes.CDLL(None).fflush(None)
+            for fd, copy in saved.items():
+                os.dup2(copy, fd)
+                os.close(copy)
+            capture.seek(0)
+            kept = [line for line in capture.read().decode(errors="replace").splitlines(keepends=True)
+                    if GMP_NOTE not in line]
+            if kept:
+                sys.stderr.write("".join(kept))
+                sys.stderr.flush()
 
 
 @dataclass(frozen=True)
@@ -193,7 +232,8 @@ def solve_with_scip(program: MathematicalProgram, *, time_limit_s: float = 120.0
         for index, value in partial_solution.items():
             model.setSolVal(guess, scip_vars[index], float(value))
         model.addSol(guess)
-    model.optimize()
+    with quiet_gmp_notes():
+        model.optimize()
     scip_status = model.getStatus()
     elapsed = time.perf_counter() - clock
     nodes = int(model.getNNodes())
