@@ -101,20 +101,48 @@ def _batch_keys() -> str:
     return "; ".join(f"{key} ({meaning})" for key, meaning in OPTION_KEYS.items())
 
 
+def _default_budget() -> float:
+    from drake_mapp.activity.engines import PortfolioOptions
+
+    return PortfolioOptions().time_budget_s
+
+
+def _engines_help() -> str:
+    from drake_mapp.activity.engines import DEFAULT_ENGINES, ENGINES, PortfolioOptions
+
+    return (f"engines: {', '.join(ENGINES)} (default portfolio: {' + '.join(DEFAULT_ENGINES)}, "
+            f"{PortfolioOptions().time_budget_s:g} s a round; 'reference' is the exact search)")
+
+
+def _overview() -> str:
+    return "\n".join([
+        "smooth-path methods (plan --method): bezier (default; the paper's QP, time-scaled), misocp (Deits-Tedrake "
+        "mixed-integer, SCIP), gcs (Drake GCS on the region path)",
+        "benchmark methods (bench --methods): " + ", ".join(_bench_methods()),
+        "planner " + _engines_help(),
+        "bundled examples (give a name where a scenario is asked for): " + _example_names(),
+        f"exit codes: {EXIT_OK} plan consistent / done, {EXIT_FAILED} infeasible, solver failure or inconsistent "
+        f"plan, {EXIT_BAD_INPUT} bad input, 130 interrupted (partial results written)",
+        "each command has its own --help",
+    ])
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="drake-mapp", description="Plan missions that mix activities with smooth, obstacle-free motion.")
+        prog="drake-mapp", description="Plan missions that mix activities with smooth, obstacle-free motion.",
+        epilog=_overview(), formatter_class=argparse.RawDescriptionHelpFormatter)
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     plan = commands.add_parser("plan", help="plan a mission end to end and write its files")
     plan.add_argument("scenario", nargs="?", type=_scenario, help=_SCENARIO_HELP)
     plan.add_argument("--out", type=Path, help="output directory (default: out/<scenario name>/)")
     plan.add_argument("--method", choices=_mission_methods(), default="bezier",
-                      help="smooth-path method for every navigate action (default: bezier)")
+                      help="smooth-path method for every navigate action: bezier (the paper's QP, time-scaled), "
+                           "misocp (mixed-integer, SCIP, a line per path), gcs (default: bezier)")
     plan.add_argument("--planner", action="append", metavar="NAME", type=_engine,
-                      help="activity planner engine (repeat for a portfolio; default: the built-in portfolio)")
+                      help="activity planner engine, repeat for a portfolio; " + _engines_help())
     plan.add_argument("--planner-time", type=_positive_float, default=None, metavar="S",
-                      help="time budget of the planner portfolio per round, seconds")
+                      help=f"time budget of the planner portfolio per round, seconds (default: {_default_budget():g})")
     plan.add_argument("--max-iterations", type=_positive_int, default=6, metavar="N",
                       help="plan-fly-replay rounds before giving up on consistency (default: 6)")
 
@@ -122,19 +150,21 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("scenario", nargs="?", type=_scenario, help=_SCENARIO_HELP)
     bench.add_argument("--methods", nargs="+", default=None, metavar="METHOD", choices=_bench_methods(),
                        help=f"methods to compare (default: all of {', '.join(_bench_methods())})")
-    bench.add_argument("--repeats", type=_positive_int, default=5, help="runs per fast method; the median is kept")
+    bench.add_argument("--repeats", type=_positive_int, default=5,
+                       help="runs per fast method; the median is kept (default: 5)")
     bench.add_argument("--time-limit", type=_positive_float, default=60.0, metavar="S",
-                       help="time limit per mixed-integer solve, seconds")
+                       help="time limit per mixed-integer solve, seconds (default: 60)")
     bench.add_argument("--out", type=Path,
                        help="directory for paths.md (the Markdown tables) and paths_rows.json (default: print only)")
 
     solve = commands.add_parser("solve-pddl", help="solve any PDDL domain and problem with the planner portfolio")
-    solve.add_argument("domain", type=Path)
-    solve.add_argument("problem", type=Path)
+    solve.add_argument("domain", type=Path, help="PDDL domain file")
+    solve.add_argument("problem", type=Path, help="PDDL problem file")
     solve.add_argument("--planner", action="append", metavar="NAME", type=_engine,
-                       help="engine (repeat for a portfolio)")
-    solve.add_argument("--time", type=_positive_float, default=None, metavar="S", help="time budget, seconds")
-    solve.add_argument("--out", type=Path, help="write the plan here")
+                       help="engine, repeat for a portfolio; " + _engines_help())
+    solve.add_argument("--time", type=_positive_float, default=None, metavar="S",
+                       help=f"time budget of the portfolio, seconds (default: {_default_budget():g})")
+    solve.add_argument("--out", type=Path, help="write the plan here (default: print it only)")
 
     batch = commands.add_parser(
         "batch", help="run many missions (files, globs, examples, random worlds) x a grid of options on Dask",
@@ -145,7 +175,8 @@ def _parser() -> argparse.ArgumentParser:
                             "(random worlds solvable by construction) or random-mixed:COUNT[:FIRST_SEED] (some built "
                             "unsolvable)")
     batch.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2",
-                       help="option values to try (repeat for a grid); keys: " + _batch_keys())
+                       help="option values to try, repeat for a grid (default: none, each scenario once with plan's "
+                            "defaults); keys: " + _batch_keys())
     batch.add_argument("--out", type=Path, default=Path("out/batch"), help="output directory (default: out/batch)")
     batch.add_argument("--scheduler", metavar="ADDRESS", default=None,
                        help="Dask scheduler address, e.g. tcp://host:8786 (default: a LocalCluster here)")
@@ -179,7 +210,7 @@ def _command_plan(args) -> int:
     print(f"drake-mapp plan: {scenario.name} ({scenario.source}), method {args.method}", flush=True)
     try:
         plan = plan_mission(scenario, options=options, progress=_progress)
-    except DrakeMappError as error:
+    except (DrakeMappError, KeyboardInterrupt) as error:
         partial = getattr(error, "partial", None)
         if partial:
             remove_mission_files(out)

@@ -204,8 +204,8 @@ def plan_mission(scenario: Scenario, *, options: MissionOptions | None = None, c
         distances = stage("linear paths", lambda: build_distance_table(scenario, cover, graph, options=options.linear))
         partial["distances"] = distances
         return _consistency_loop(scenario, cover, graph, distances, options, stage, partial)
-    except DrakeMappError as error:
-        error.partial = partial  # nothing computed is lost: the CLI writes what is there
+    except (DrakeMappError, KeyboardInterrupt) as error:
+        error.partial = partial  # nothing computed is lost (a failure, or Ctrl-C): the CLI writes what is there
         raise
 
 
@@ -248,6 +248,8 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, partial
                                                                    method=options.method, options=options,
                                                                    min_turning_radius=radius),
                          report=False)
+            if options.method == "misocp":  # seconds to minutes a path: a line each, so long work shows
+                stage.report(f"  path {pair[0]}->{pair[1]}: {path.status}", path.solve_time_s)
             if not path.ok:
                 refused[pair] = f"{path.solver}: {path.message or path.status}"
                 return False

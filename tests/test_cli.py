@@ -139,3 +139,27 @@ def test_the_same_scenario_gives_the_same_plan_json_apart_from_timings(tmp_path)
         documents.append(document)
     assert documents[0] == documents[1]
     assert (tmp_path / "first" / "plan.txt").read_bytes() == (tmp_path / "second" / "plan.txt").read_bytes()
+
+
+def test_help_names_the_engines_methods_examples_and_every_default():
+    import argparse
+
+    from drake_mapp.activity.engines import DEFAULT_ENGINES, ENGINES
+    from drake_mapp.cli import _parser
+    from drake_mapp.examples import EXAMPLES
+    from drake_mapp.mission import METHODS
+    from drake_mapp.trajectory.benchmark import METHODS as BENCH_METHODS
+
+    parser = _parser()
+    text = parser.format_help()
+    for word in [*ENGINES, *METHODS, *BENCH_METHODS, *EXAMPLES, " + ".join(DEFAULT_ENGINES)]:
+        assert word in text, word
+    (commands,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    assert set(commands.choices) >= {"plan", "bench", "solve-pddl", "check", "batch"}
+    for name, command in commands.choices.items():
+        for action in command._actions:
+            if isinstance(action, (argparse._HelpAction, argparse._StoreTrueAction)):
+                continue
+            assert action.help, f"{name} {action.dest} has no help"
+            if action.option_strings or action.nargs == "?":  # optional: its default must be said
+                assert "default" in action.help, f"drake-mapp {name} {action.option_strings or action.dest}"
