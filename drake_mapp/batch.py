@@ -18,13 +18,16 @@ in, so Ctrl-C (or a lost cluster) keeps every finished run, and a re-run skips t
 
 from __future__ import annotations
 
+import ctypes
 import glob
 import hashlib
 import itertools
 import json
 import os
+import signal
 import subprocess
 import sys
+import threading
 import time
 import traceback
 from collections.abc import Mapping, Sequence
@@ -264,7 +267,7 @@ def run_isolated(task: Mapping[str, Any], timeout_s: float) -> dict[str, Any]:
             "options": dict(task["options"]), "host": os.uname().nodename}
     try:
         child = subprocess.run([sys.executable, "-m", "drake_mapp.batch"], input=json.dumps(task),
-                               capture_output=True, text=True, timeout=timeout_s)
+                               capture_output=True, text=True, timeout=timeout_s, preexec_fn=_die_with_parent)
     except subprocess.TimeoutExpired:
         return {**base, "status": RunStatus.TIMED_OUT.value, "wall_s": time.perf_counter() - started,
                 "reason": f"over the run time limit of {timeout_s:g} s (raise --timeout)"}
@@ -277,6 +280,14 @@ def run_isolated(task: Mapping[str, Any], timeout_s: float) -> dict[str, Any]:
     tail = " | ".join(child.stderr.strip().splitlines()[-3:])
     return {**base, "status": RunStatus.CRASHED.value, "wall_s": time.perf_counter() - started,
             "reason": f"the run's process exited with code {child.returncode}: {tail[-400:]}"}
+
+
+def _die_with_parent() -> None:
+    """In the run's child: be killed when its worker dies (Linux), so a stopped batch leaves no orphans."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
 
 
 def _run_on_worker(task: dict[str, Any], isolate: bool, timeout_s: float) -> dict[str, Any]:
@@ -337,8 +348,16 @@ def run_batch(sources: Sequence[str], grid: Mapping[str, Sequence[Any]] | None =
     cluster = None
     if todo:
         if options.scheduler is None:
-            cluster = LocalCluster(n_workers=options.workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None)
+            # The workers ignore Ctrl-C (the client handles it and closes them), so it stops without their
+            # tracebacks; started with SIGINT ignored, they inherit that.
+            main = threading.current_thread() is threading.main_thread()  # signals can be set only there
+            handler = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+            try:
+                cluster = LocalCluster(n_workers=options.workers, threads_per_worker=1, processes=True,
+                                       dashboard_address=None)
+            finally:
+                if main:
+                    signal.signal(signal.SIGINT, handler)
         client = Client(options.scheduler or cluster)
         futures = [client.submit(_run_on_worker, task, options.isolate, options.timeout_s, key=f"run-{task['id']}",
                                  pure=False) for task in todo]
