@@ -13,29 +13,25 @@ its worker (``isolate=True``), so a run over its ``timeout_s`` is killed and rec
 crash of a solver is a ``crashed`` row; the cost is the child's imports (2-4 s a run). A failed, timed-out or
 crashed run is a row with its reason, never a lost batch. Rows are appended to ``runs.jsonl`` as they come
 in, so Ctrl-C (or a lost cluster) keeps every finished run, and a re-run skips the runs already recorded
-(keyed by the scenario's content and the options).
+(keyed by the scenario's content and the options). What runs on a worker is :mod:`drake_mapp.batch_task`.
 """
 
 from __future__ import annotations
 
-import ctypes
 import glob
 import hashlib
 import itertools
 import json
-import os
 import signal
-import subprocess
 import sys
 import threading
 import time
-import traceback
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field, replace
-from enum import Enum
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from drake_mapp.batch_task import OPTION_KEYS, mission_options, plain, run_task, run_worker_task
 from drake_mapp.exceptions import ScenarioError, ScenarioProblem
 from drake_mapp.status import BatchStatus, RunStatus
 
@@ -54,17 +50,6 @@ __all__ = [
 ]
 
 ROWS_FILE = "runs.jsonl"
-
-
-OPTION_KEYS = {
-    "method": "smooth-path method (bezier, misocp, gcs)",
-    "max_iterations": "plan-fly-replay rounds",
-    "first_lengths": "smooth or linear",
-    "energy_reserve": "fraction of capacity kept in the battery",
-    "engines": "planner engines joined by '+' (e.g. reference+kairos)",
-    "planner_time": "planner portfolio budget per round, seconds",
-}
-"""The keys a grid may vary, and what each means (:func:`mission_options` turns them into MissionOptions)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -153,148 +138,11 @@ def expand_grid(grid: Mapping[str, Sequence[Any]] | None) -> list[dict[str, Any]
     return [dict(zip(keys, values, strict=True)) for values in itertools.product(*(grid[k] for k in keys))]
 
 
-def mission_options(point: Mapping[str, Any]):
-    """The :class:`~drake_mapp.mission.MissionOptions` of one grid point (plain values, see OPTION_KEYS)."""
-    from drake_mapp.activity.engines import PortfolioOptions
-    from drake_mapp.mission import MissionOptions
-
-    unknown = sorted(set(point) - set(OPTION_KEYS))
-    if unknown:
-        raise ValueError(f"unknown option(s) {unknown}; known: {', '.join(OPTION_KEYS)}")
-    planner = PortfolioOptions()
-    if "engines" in point:
-        planner = replace(planner, engines=tuple(str(point["engines"]).split("+")))
-    if "planner_time" in point:
-        planner = replace(planner, time_budget_s=float(point["planner_time"]))
-    fields = {"planner": planner}
-    for key, cast in (("method", str), ("max_iterations", int), ("first_lengths", str), ("energy_reserve", float)):
-        if key in point:
-            fields[key] = cast(point[key])
-    return MissionOptions(**fields)
-
-
 def run_id(spec: Mapping[str, Any], point: Mapping[str, Any]) -> str:
     """A run's key: the scenario (its file's content, or its seed) and the options."""
     identity = {k: v for k, v in spec.items() if k not in ("path", "label")}
     text = json.dumps({"scenario": identity, "options": dict(point)}, sort_keys=True)
     return hashlib.sha1(text.encode()).hexdigest()[:16]
-
-
-def _world(spec: Mapping[str, Any]):
-    from drake_mapp.testing.worlds import UNSOLVABLE_REASONS, WorldOptions, random_world
-
-    kinds = (None, None, *UNSOLVABLE_REASONS) if spec.get("mixed") else (None,)
-    options = WorldOptions(map_size=12.0, obstacle_count=3, clutter=0.12, customers=2, max_regions=15,
-                           unsolvable=kinds[spec["seed"] % len(kinds)])
-    return random_world(spec["seed"], options=options)
-
-
-def run_task(task: Mapping[str, Any]) -> dict[str, Any]:
-    """Run one mission in this process; plain data in (``{"spec", "options", "id"}``) and out (a row)."""
-    from drake_mapp.exceptions import DrakeMappError, GeometryError, InfeasibleMission, SolverFailure
-    from drake_mapp.mission import plan_mission
-    from drake_mapp.scenario import load_scenario
-
-    spec, point = task["spec"], task["options"]
-    row: dict[str, Any] = {"id": task["id"], "scenario": spec["label"], "source": spec, "options": dict(point),
-                           "host": os.uname().nodename, "pid": os.getpid()}
-    started = time.perf_counter()
-    try:
-        if spec["kind"] == "random":
-            world = _world(spec)
-            scenario = world.scenario
-            row["expected"] = {"solvable": world.solvable, "reason_code": world.reason_code}
-        else:
-            scenario = load_scenario(spec["path"])
-        options = mission_options(point)
-        plan = plan_mission(scenario, options=options)
-    except (ScenarioError, ValueError) as error:
-        return _ended(row, RunStatus.BAD_INPUT, error, started)
-    except InfeasibleMission as error:
-        return _ended(row, RunStatus.INFEASIBLE, error, started)
-    except GeometryError as error:
-        return _ended(row, RunStatus.GEOMETRY_FAILED, error, started)
-    except SolverFailure as error:
-        return _ended(row, RunStatus.SOLVER_FAILED, error, started)
-    except DrakeMappError as error:
-        return _ended(row, RunStatus.ERROR, error, started)
-    except Exception as error:  # a bug: recorded, never a lost batch
-        last = traceback.format_exc().strip().splitlines()[-1]
-        return _ended(row, RunStatus.ERROR, f"{type(error).__name__}: {error} ({last})", started)
-    row.update(_plan_figures(plan))
-    row["status"] = RunStatus.CONSISTENT.value if plan.ok else RunStatus.INCONSISTENT.value
-    row["reason"] = "" if plan.ok else _inconsistency(plan)
-    row["wall_s"] = time.perf_counter() - started
-    return row
-
-
-def _ended(row: dict[str, Any], status: RunStatus, error: Exception | str, started: float) -> dict[str, Any]:
-    row.update(status=status.value, reason=str(error).splitlines()[0][:500] if str(error) else type(error).__name__,
-               wall_s=time.perf_counter() - started)
-    partial = getattr(error, "partial", None) or {}
-    if "cover" in partial:
-        row["regions"] = len(partial["cover"].regions)
-    return row
-
-
-def _inconsistency(plan) -> str:
-    last = plan.iterations[-1]
-    return last.violations[0] if last.violations else "smooth lengths still differ from the planned ones"
-
-
-def _plan_figures(plan) -> dict[str, Any]:
-    paths = plan.paths
-    energies = [e for trace in plan.replay.energy.values() for _, e in trace]
-    return {
-        "makespan_s": plan.makespan,
-        "stage_times_s": dict(plan.stage_times_s),
-        "regions": len(plan.cover.regions),
-        "rounds": len(plan.iterations),
-        "planner": plan.activity.engine,
-        "actions": len(plan.schedule),
-        "paths": len(paths),
-        "path_length": sum(p.quality.length for p in paths),
-        "max_curvature": max((p.quality.max_curvature for p in paths), default=0.0),
-        "min_clearance": min((p.quality.clearance for p in paths), default=float("inf")),
-        "lowest_energy": min(energies, default=float("nan")),
-    }
-
-
-def run_isolated(task: Mapping[str, Any], timeout_s: float) -> dict[str, Any]:
-    """:func:`run_task` in a child process, killed after ``timeout_s`` (a ``timed_out`` row)."""
-    started = time.perf_counter()
-    base = {"id": task["id"], "scenario": task["spec"]["label"], "source": task["spec"],
-            "options": dict(task["options"]), "host": os.uname().nodename}
-    try:
-        child = subprocess.run([sys.executable, "-m", "drake_mapp.batch"], input=json.dumps(task),
-                               capture_output=True, text=True, timeout=timeout_s, preexec_fn=_die_with_parent)
-    except subprocess.TimeoutExpired:
-        return {**base, "status": RunStatus.TIMED_OUT.value, "wall_s": time.perf_counter() - started,
-                "reason": f"over the run time limit of {timeout_s:g} s (raise --timeout)"}
-    lines = child.stdout.strip().splitlines()
-    if child.returncode == 0 and lines:
-        try:
-            return {**json.loads(lines[-1]), "wall_s": time.perf_counter() - started}
-        except json.JSONDecodeError:
-            pass
-    tail = " | ".join(child.stderr.strip().splitlines()[-3:])
-    return {**base, "status": RunStatus.CRASHED.value, "wall_s": time.perf_counter() - started,
-            "reason": f"the run's process exited with code {child.returncode}: {tail[-400:]}"}
-
-
-def _die_with_parent() -> None:
-    """In the run's child: be killed when its worker dies (Linux), so a stopped batch leaves no orphans."""
-    try:
-        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
-
-
-def _run_on_worker(task: dict[str, Any], isolate: bool, timeout_s: float) -> dict[str, Any]:
-    from distributed import get_worker
-
-    row = run_isolated(task, timeout_s) if isolate else run_task(task)
-    return {**row, "worker": get_worker().address}
 
 
 def read_rows(path: str | Path) -> list[dict[str, Any]]:
@@ -359,7 +207,7 @@ def run_batch(sources: Sequence[str], grid: Mapping[str, Sequence[Any]] | None =
                 if main:
                     signal.signal(signal.SIGINT, handler)
         client = Client(options.scheduler or cluster)
-        futures = [client.submit(_run_on_worker, task, options.isolate, options.timeout_s, key=f"run-{task['id']}",
+        futures = [client.submit(run_worker_task, task, options.isolate, options.timeout_s, key=f"run-{task['id']}",
                                  pure=False) for task in todo]
         by_future = dict(zip(futures, todo, strict=True))
         bar = _bar(len(todo), len(recorded), options.progress)
@@ -373,7 +221,7 @@ def run_batch(sources: Sequence[str], grid: Mapping[str, Sequence[Any]] | None =
                         row = {"id": task["id"], "scenario": task["spec"]["label"], "source": task["spec"],
                                "options": task["options"], "status": RunStatus.CRASHED.value, "wall_s": float("nan"),
                                "reason": f"the task was lost: {type(error).__name__}: {str(error)[:300]}"}
-                    stream.write(json.dumps(row, default=_plain) + "\n")
+                    stream.write(json.dumps(row, default=plain) + "\n")
                     stream.flush()
                     new_rows.append(row)
                     bar.update(row)
@@ -392,14 +240,6 @@ def run_batch(sources: Sequence[str], grid: Mapping[str, Sequence[Any]] | None =
                           interrupted=status is BatchStatus.INTERRUPTED)
     return BatchResult(status=status, rows=tuple(rows), ran=len(new_rows), skipped=len(tasks) - len(todo),
                        wall_s=wall, files=(rows_path, *files))
-
-
-def _plain(value: Any) -> Any:
-    if isinstance(value, Enum):
-        return value.value
-    if hasattr(value, "tolist"):
-        return value.tolist()
-    return str(value)
 
 
 class _Bar:
@@ -433,11 +273,3 @@ class _Bar:
 
 def _bar(total: int, done: int, enabled: bool) -> _Bar:
     return _Bar(total, done, enabled)
-
-
-if __name__ == "__main__":  # one isolated run: a task on stdin, its row as the last line of stdout
-    import warnings
-
-    warnings.filterwarnings("ignore")
-    result = run_task(json.loads(sys.stdin.read()))
-    sys.stdout.write("\n" + json.dumps(result, default=_plain) + "\n")
