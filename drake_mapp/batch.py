@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from drake_mapp.batch_task import OPTION_KEYS, mission_options, plain, run_task, run_worker_task
+from drake_mapp.batch_task import OPTION_KEYS, OPTION_TYPES, mission_options, plain, run_task, run_worker_task
 from drake_mapp.exceptions import ScenarioError, ScenarioProblem
 from drake_mapp.status import BatchStatus, RunStatus
 
@@ -134,8 +134,15 @@ def expand_grid(grid: Mapping[str, Sequence[Any]] | None) -> list[dict[str, Any]
     unknown = sorted(set(grid) - set(OPTION_KEYS))
     if unknown:
         raise ValueError(f"unknown option(s) {unknown} in the grid; known: {', '.join(OPTION_KEYS)}")
-    keys = sorted(grid)
-    return [dict(zip(keys, values, strict=True)) for values in itertools.product(*(grid[k] for k in keys))]
+    typed = {}
+    for key in sorted(grid):
+        try:
+            typed[key] = [OPTION_TYPES[key](value) for value in grid[key]]
+        except (TypeError, ValueError):
+            raise ValueError(f"grid {key}={list(grid[key])}: each value must be a {OPTION_TYPES[key].__name__} "
+                             f"({OPTION_KEYS[key]})") from None
+    keys = list(typed)
+    return [dict(zip(keys, values, strict=True)) for values in itertools.product(*typed.values())]
 
 
 def run_id(spec: Mapping[str, Any], point: Mapping[str, Any]) -> str:

@@ -24,7 +24,7 @@ from typing import Any
 from drake_mapp.exceptions import ScenarioError
 from drake_mapp.status import RunStatus
 
-__all__ = ["OPTION_KEYS", "mission_options", "plain", "run_isolated", "run_task", "run_worker_task"]
+__all__ = ["OPTION_KEYS", "OPTION_TYPES", "mission_options", "plain", "run_isolated", "run_task", "run_worker_task"]
 
 OPTION_KEYS = {
     "method": "smooth-path method (bezier, misocp, gcs)",
@@ -35,6 +35,9 @@ OPTION_KEYS = {
     "planner_time": "planner portfolio budget per round, seconds",
 }
 """The keys a grid may vary, and what each means (:func:`mission_options` turns them into MissionOptions)."""
+OPTION_TYPES = {"method": str, "max_iterations": int, "first_lengths": str, "energy_reserve": float,
+                "engines": str, "planner_time": float}
+"""The type of each key's values (the command line gives strings; a run's key is computed from typed values)."""
 
 
 def mission_options(point: Mapping[str, Any]):

@@ -72,4 +72,8 @@ def test_sources_and_grid_are_checked_before_any_cluster(tmp_path):
     assert [s["seed"] for s in specs] == [10, 11, 12, 0, 1] and specs[3]["mixed"] and not specs[0]["mixed"]
     assert expand_grid({"method": ["bezier", "gcs"], "max_iterations": [2]}) == [
         {"max_iterations": 2, "method": "bezier"}, {"max_iterations": 2, "method": "gcs"}]
+    assert expand_grid({"max_iterations": ["3"], "planner_time": ["2.5"]}) == [
+        {"max_iterations": 3, "planner_time": 2.5}], "command-line strings are typed, so a run keeps its key"
+    with pytest.raises(ValueError, match="max_iterations.*int"):
+        expand_grid({"max_iterations": ["many"]})
     assert not (tmp_path / "runs.jsonl").exists()
