@@ -31,6 +31,7 @@ from drake_mapp.exceptions import (
     ScenarioProblem,
     SolverFailure,
 )
+from drake_mapp.flight import DubinsInputs, QuadrotorInputs, QuadrotorParams, dubins_inputs, quadrotor_inputs
 from drake_mapp.geometry import (
     DistanceTable,
     LinearPath,
@@ -129,4 +130,9 @@ __all__ = [
     "solve_misocp_path",
     "solve_pddl",
     "solve_smooth_path",
+    "DubinsInputs",
+    "QuadrotorInputs",
+    "QuadrotorParams",
+    "dubins_inputs",
+    "quadrotor_inputs",
 ]
