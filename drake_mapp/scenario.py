@@ -20,11 +20,16 @@ The format (every length in map units, every time in seconds; see ``scenarios/pa
     vehicles:
       - {name: quad0, start: opcenter, finish: opcenter, speed: 0.25, energy_capacity: 100,
          initial_energy: 20, energy_per_length: 0.6, recharge_rate: 5,
-         min_turning_radius: null, capacity: 1}
+         min_turning_radius: null, capacity: 1,
+         model: quadrotor,             # optional: point (default) | quadrotor | dubins
+         quadrotor: {mass_kg: 0.775},  # optional, quadrotor only: QuadrotorParams (defaults: Drake's QuadrotorPlant)
+         limits: {max_tilt_deg: 30}}   # optional: VehicleLimits (max_speed, max_acceleration, max_tilt_deg,
+                                       #   max_thrust_to_weight, max_rotor_thrust, max_body_rate_deg, max_turn_rate_deg)
     packages:
       - {name: packet-ae, from: a, to: e}
     actions: {pickup_duration: 2.0, deliver_duration: 2.0}
     free_space: {seeds: [[14, -6]], coverage_target: 0.95, max_regions: 40, random_seed: 0}
+    altitude: 1.0                   # optional, metres: the height at which a 2D mission is flown (default 1)
 
 Names of regions of interest, vehicles and packages become PDDL objects: they must start with a letter, hold
 only letters, digits, ``-`` and ``_``, and differ from each other ignoring case.
@@ -52,6 +57,7 @@ from drake_mapp.scenario_checks import (
     free_point,
     halfspaces,
 )
+from drake_mapp.vehicles import VEHICLE_MODELS, QuadrotorParams, VehicleLimits
 
 __all__ = [
     "ROI_KINDS",
@@ -118,6 +124,12 @@ class Vehicle:
     """Dubins-style limit: paths should keep curvature <= 1 / radius. None means no limit."""
     capacity: int = 1
     """How many packages it may carry at once."""
+    model: str = "point"
+    """The vehicle model (:data:`~drake_mapp.vehicles.VEHICLE_MODELS`): point, quadrotor or dubins."""
+    quadrotor: QuadrotorParams = field(default_factory=QuadrotorParams)
+    """A quadrotor's physical parameters (used when ``model == 'quadrotor'``)."""
+    limits: VehicleLimits = field(default_factory=VehicleLimits)
+    """What the vehicle can do (speed, acceleration, tilt, thrust, body rate, turn rate); none by default."""
 
 
 @dataclass(frozen=True)
@@ -165,6 +177,8 @@ class Scenario:
     free_space: FreeSpaceOptions = field(default_factory=FreeSpaceOptions)
     source: str = "<dict>"
     description: str = ""
+    altitude: float = 1.0
+    """Metres: the height at which a 2D mission is flown (the z of its flights, setpoints and simulation)."""
 
     def region_of_interest(self, name: str) -> RegionOfInterest:
         for roi in self.regions_of_interest:
@@ -303,6 +317,7 @@ def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
             "recharge_rate": float(v.recharge_rate),
             "min_turning_radius": None if v.min_turning_radius is None else float(v.min_turning_radius),
             "capacity": int(v.capacity),
+            **_vehicle_model_to_dict(v),
         }
         for v in scenario.vehicles
     ]
@@ -318,6 +333,23 @@ def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
         "max_regions": int(fs.max_regions),
         "random_seed": int(fs.random_seed),
     }
+    if scenario.altitude != 1.0:
+        data["altitude"] = float(scenario.altitude)
+    return data
+
+
+def _vehicle_model_to_dict(vehicle: Vehicle) -> dict[str, Any]:
+    """The model fields of a vehicle that differ from the defaults (a point vehicle's file stays as it was)."""
+    data: dict[str, Any] = {}
+    if vehicle.model != "point":
+        data["model"] = vehicle.model
+    if vehicle.quadrotor != QuadrotorParams():
+        params = vehicle.quadrotor
+        data["quadrotor"] = {"mass_kg": params.mass_kg, "arm_length_m": params.arm_length_m,
+                             "inertia_kg_m2": [float(v) for v in params.inertia_kg_m2],
+                             "force_constant": params.force_constant, "moment_constant": params.moment_constant}
+    if vehicle.limits.given():
+        data["limits"] = {name: float(value) for name, value in vehicle.limits.given().items()}
     return data
 
 
@@ -358,6 +390,7 @@ class _Validator(Checker):
             "packages",
             "actions",
             "free_space",
+            "altitude",
         )
         self.unknown_keys(data, allowed, "")
         for key in ("bounds", "regions_of_interest", "vehicles"):
@@ -380,6 +413,7 @@ class _Validator(Checker):
         packages = self.packages(data.get("packages"), roi_names, pddl_names)
         actions = self.actions(data.get("actions"))
         free_space = self.free_space(data.get("free_space"), dimension, bounds, obstacles)
+        altitude = self.optional(lambda: self.number(data.get("altitude", 1.0), "altitude", positive=True))
         if self.problems:
             raise ScenarioError(self.problems)
         assert dimension is not None and bounds is not None
@@ -396,6 +430,7 @@ class _Validator(Checker):
             free_space=free_space,
             source=self.source,
             description=description or "",
+            altitude=1.0 if altitude is None else altitude,
         )
 
     def bounds(self, value: Any, dimension: int) -> tuple[np.ndarray, np.ndarray]:
@@ -542,6 +577,9 @@ class _Validator(Checker):
             "recharge_rate",
             "min_turning_radius",
             "capacity",
+            "model",
+            "quadrotor",
+            "limits",
         )
         checks = {
             "name": lambda v, f: self.object_name(v, f, pddl_names, "vehicle"),
@@ -554,6 +592,9 @@ class _Validator(Checker):
             "recharge_rate": lambda v, f: self.number(v, f, nonnegative=True),
             "min_turning_radius": lambda v, f: None if v is None else self.number(v, f, positive=True),
             "capacity": lambda v, f: self.integer(v, f, minimum=1, maximum=1000),
+            "model": lambda v, f: self.vehicle_model(v, f),
+            "quadrotor": lambda v, f: self.quadrotor_params(v, f),
+            "limits": lambda v, f: self.vehicle_limits(v, f),
         }
         vehicles = []
         for i, item in enumerate(items):
@@ -583,8 +624,60 @@ class _Validator(Checker):
                     f"must not exceed energy_capacity ({fields['energy_capacity']:g})",
                 )
                 continue
+            if not self.limits_fit_model(fields, where):
+                continue
             vehicles.append(Vehicle(**fields))
         return vehicles
+
+    # ---- vehicle models (issue 11) ----
+
+    def vehicle_model(self, value: Any, name: str) -> str:
+        if value not in VEHICLE_MODELS:
+            raise self.fail(name, value, f"must be one of {', '.join(VEHICLE_MODELS)}")
+        return value
+
+    def quadrotor_params(self, value: Any, name: str) -> QuadrotorParams:
+        data = self.mapping(value, name)
+        keys = ("mass_kg", "arm_length_m", "inertia_kg_m2", "force_constant", "moment_constant")
+        self.unknown_keys(data, keys, name)
+        params = {}
+        for key in keys[:2] + keys[3:]:
+            if key in data:
+                params[key] = self.number(data[key], f"{name}.{key}", positive=True)
+        if "inertia_kg_m2" in data:
+            inertia = data["inertia_kg_m2"]
+            if not isinstance(inertia, list) or len(inertia) != 3:
+                raise self.fail(f"{name}.inertia_kg_m2", inertia, "must be the 3 principal moments [Ixx, Iyy, Izz]")
+            params["inertia_kg_m2"] = tuple(self.number(v, f"{name}.inertia_kg_m2[{i}]", positive=True)
+                                            for i, v in enumerate(inertia))
+        return QuadrotorParams(**params)
+
+    def vehicle_limits(self, value: Any, name: str) -> VehicleLimits:
+        data = self.mapping(value, name)
+        self.unknown_keys(data, VehicleLimits.names(), name)
+        given = {}
+        for key in VehicleLimits.names():
+            if data.get(key) is not None:
+                given[key] = self.number(data[key], f"{name}.{key}", positive=True)
+        if given.get("max_tilt_deg", 0) >= 90:
+            raise self.fail(f"{name}.max_tilt_deg", given["max_tilt_deg"], "must be below 90 degrees")
+        return VehicleLimits(**given)
+
+    def limits_fit_model(self, fields: dict, where: str) -> bool:
+        """Each limit set must mean something for the model; quadrotor parameters only on a quadrotor."""
+        model = fields.get("model", "point")
+        fits = True
+        if "quadrotor" in fields and model != "quadrotor":
+            self.fail(f"{where}.quadrotor", "(given)", f"is for model: quadrotor, but the model is {model}")
+            fits = False
+        limits = fields.get("limits", VehicleLimits())
+        for key in limits.given():
+            if key not in VehicleLimits.applicable(model):
+                self.fail(f"{where}.limits.{key}", limits.given()[key],
+                          f"does not apply to a {model} vehicle; its limits are: "
+                          + ", ".join(VehicleLimits.applicable(model)))
+                fits = False
+        return fits
 
     def packages(self, value, roi_names: set[str], pddl_names: dict[str, str]) -> list[Package]:
         if value is None:

@@ -41,47 +41,10 @@ import numpy as np
 from pydrake.trajectories import Trajectory
 from scipy.spatial.transform import Rotation
 
-GRAVITY = 9.81
-"""m/s^2, as ``QuadrotorPlant.g()``."""
+from drake_mapp.vehicles import GRAVITY, QuadrotorParams
 
-
-@dataclass(frozen=True, kw_only=True)
-class QuadrotorParams:
-    """A quadrotor's physical parameters; the defaults are ``pydrake.examples.QuadrotorPlant()``'s."""
-
-    mass_kg: float = 0.775
-    arm_length_m: float = 0.15
-    """Distance from the centre of mass to each rotor (Drake's ``L``)."""
-    inertia_kg_m2: tuple[float, float, float] = (0.0015, 0.0025, 0.0035)
-    """Principal moments of inertia about the body x, y, z axes (a diagonal inertia, as Drake's default)."""
-    force_constant: float = 1.0
-    """Drake's ``kF``: rotor thrust (N) = kF x the plant's input."""
-    moment_constant: float = 0.0245
-    """Drake's ``kM``: rotor drag moment (N m) = kM x the plant's input."""
-    gravity: float = GRAVITY
-
-    @property
-    def inertia(self) -> np.ndarray:
-        return np.diag(np.asarray(self.inertia_kg_m2, dtype=float))
-
-    @property
-    def hover_thrust_n(self) -> float:
-        return self.mass_kg * self.gravity
-
-    def mixer(self) -> np.ndarray:
-        """``M`` (4 x 4) with ``[thrust, Mx, My, Mz] = M @ u`` for the plant's input ``u``."""
-        kf, km, arm = self.force_constant, self.moment_constant, self.arm_length_m
-        return np.array([[kf, kf, kf, kf],
-                         [0.0, arm * kf, 0.0, -arm * kf],
-                         [-arm * kf, 0.0, arm * kf, 0.0],
-                         [km, -km, km, -km]])
-
-    def make_plant(self):
-        """Drake's ``QuadrotorPlant`` with these parameters."""
-        from pydrake.examples import QuadrotorPlant
-
-        return QuadrotorPlant(self.mass_kg, self.arm_length_m, self.inertia, self.force_constant,
-                              self.moment_constant)
+__all__ = ["GRAVITY", "DubinsInputs", "QuadrotorInputs", "QuadrotorParams", "dubins_inputs", "flat_outputs",
+           "quadrotor_inputs", "segment_sample_times"]
 
 
 @dataclass(frozen=True)
