@@ -187,6 +187,11 @@ def _body_rates(rpy: np.ndarray, rpy_rates: np.ndarray) -> np.ndarray:
                      -dp * math.sin(roll) + dy * math.cos(roll) * math.cos(pitch)])
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross`` of two 3-vectors, without its generality (the controller calls it at every update)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 class TrackingController(LeafSystem):
     """Geometric tracking controller with flatness feed-forward, at a fixed rate (see the module doc).
 
@@ -224,18 +229,18 @@ class TrackingController(LeafSystem):
         force = self._mass * (ref[6:9] + np.array([0.0, 0.0, g])) - self._kp * (x[0:3] - ref[0:3]) \
             - self._kv * (x[6:9] - ref[3:6])
         thrust = float(force @ rotation[:, 2])
-        z_d = force / np.linalg.norm(force)
+        z_d = force / math.sqrt(force @ force)
         y_c = np.array([-math.sin(ref[9]), math.cos(ref[9]), 0.0])
-        x_d = np.cross(y_c, z_d)
-        x_d /= np.linalg.norm(x_d)
-        desired = np.column_stack([x_d, np.cross(z_d, x_d), z_d])
+        x_d = _cross(y_c, z_d)
+        x_d /= math.sqrt(x_d @ x_d)
+        desired = np.column_stack([x_d, _cross(z_d, x_d), z_d])
         error_matrix = desired.T @ rotation - rotation.T @ desired
         attitude_error = 0.5 * np.array([error_matrix[2, 1], error_matrix[0, 2], error_matrix[1, 0]])
         relative = rotation.T @ desired
         rates_ref, acceleration_ref = relative @ ref[10:13], relative @ ref[13:16]
         inertia = self._inertia
-        moment = (-self._kr * attitude_error - self._kw * (rates - rates_ref) + np.cross(rates, inertia * rates)
-                  - inertia * (np.cross(rates, rates_ref) - acceleration_ref))
+        moment = (-self._kr * attitude_error - self._kw * (rates - rates_ref) + _cross(rates, inertia * rates)
+                  - inertia * (_cross(rates, rates_ref) - acceleration_ref))
         command = self._unmix @ np.concatenate([[thrust], moment])
         return np.clip(command, 0.0, self._max_input)
 

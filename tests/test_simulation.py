@@ -1,0 +1,95 @@
+"""The closed-loop simulation in Drake: short flights through the two-room map's door, measured independently."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import two_rooms
+
+from drake_mapp.flight.simulation import SimulationOptions, SimulationStatus, simulate_mission
+from drake_mapp.flight.timeline import MissionFlight
+from drake_mapp.trajectory.common import BezierSegment, segments_to_trajectory
+
+WALLS = [((4.5, 0.0), (5.5, 2.0)), ((4.5, 3.0), (5.5, 5.0))]  # the two_rooms() fixture's boxes, (min, max)
+
+
+def box_distance(points: np.ndarray, lower, upper) -> np.ndarray:
+    """Signed distance from 2D points to an axis-aligned box (negative inside), by hand."""
+    centre, half = (np.add(lower, upper)) / 2, (np.subtract(upper, lower)) / 2
+    q = np.abs(points - centre) - half
+    return np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
+
+
+def rest_to_rest(points: list[list[float]], duration: float) -> BezierSegment:
+    """A Bezier with these control points, the first and last tripled (so it starts and ends at rest)."""
+    control = [points[0]] * 3 + points[1:-1] + [points[-1]] * 3
+    return BezierSegment(duration, np.array(control, dtype=float))
+
+
+def through_the_door(start_s: float = 1.0, duration: float = 5.0) -> MissionFlight:
+    segment = rest_to_rest([[1.5, 1.5], [5.0, 2.5], [8.5, 3.5]], duration)
+    return MissionFlight(0, "quad0", "depot", "shop", start_s, segments_to_trajectory([segment]))
+
+
+def test_a_flight_through_the_door_is_tracked_and_clears_the_walls():
+    scenario = two_rooms()
+    flight = through_the_door()
+    result = simulate_mission(scenario, [flight], options=SimulationOptions(settle_s=3.0))
+    assert result.ok and result.status is SimulationStatus.CLEAR
+    (measured,) = result.flights
+    simulated = result.vehicles["quad0"]
+    times, flown = simulated.track.times, simulated.track.positions
+
+    # Tracking error against the flight's own Drake trajectory, recomputed here.
+    window = (times >= flight.start_s) & (times <= flight.end_s)
+    planned = np.asarray(flight.trajectory.vector_values((times[window] - flight.start_s).tolist())).T
+    planned = np.column_stack([planned, np.full(len(planned), scenario.altitude)])  # a 2D map flies at altitude
+    error = np.linalg.norm(flown[window] - planned, axis=1)
+    assert measured.max_error_m == pytest.approx(error.max(), rel=1e-6, abs=1e-9)
+    assert measured.max_error_m < 0.01  # millimetres, at up to ~2.5 m/s
+    np.testing.assert_allclose(flown[:, 2], scenario.altitude, atol=0.02)  # flown at the scenario's altitude
+
+    # Clearance from the flown positions to the walls, by hand.
+    clearance = min(box_distance(flown[window, :2], *wall).min() for wall in WALLS)
+    assert measured.clearance_m == pytest.approx(clearance, abs=1e-9)
+    assert clearance > 0.3
+
+    # It hovers at the start before the flight and settles at the goal after it, holding its weight.
+    assert np.linalg.norm(flown[times < flight.start_s][:, :2] - [1.5, 1.5], axis=1).max() < 1e-6
+    np.testing.assert_allclose(flown[-1, :2], [8.5, 3.5], atol=0.01)
+    weight = simulated.params.mass_kg * simulated.params.gravity
+    assert simulated.rotor_thrusts[-1].sum() == pytest.approx(weight, rel=0.01)
+    assert 0.0 < measured.max_tilt_deg < 30.0
+
+
+def test_a_flight_that_clips_a_wall_is_a_failure():
+    scenario = two_rooms()
+    segment = rest_to_rest([[1.5, 1.5], [5.0, 1.9], [8.5, 1.5]], 6.0)  # dips into wall_low's corner
+    flight = MissionFlight(0, "quad0", "depot", "shop", 0.0, segments_to_trajectory([segment]))
+    result = simulate_mission(scenario, [flight], options=SimulationOptions(settle_s=0.5))
+    (measured,) = result.flights
+    flown = result.vehicles["quad0"].track.positions
+    assert min(box_distance(flown[:, :2], *wall).min() for wall in WALLS) < 0
+    assert measured.clearance_m < 0 and measured.status is SimulationStatus.TOO_CLOSE
+    assert not result.ok and result.status is SimulationStatus.TOO_CLOSE
+
+
+def test_two_flights_and_the_hover_between_them_are_one_simulated_mission():
+    scenario = two_rooms()
+    out = through_the_door(0.0, 5.0)
+    back_segment = rest_to_rest([[8.5, 3.5], [5.0, 2.5], [1.5, 1.5]], 5.0)
+    back = MissionFlight(2, "quad0", "shop", "depot", 8.0, segments_to_trajectory([back_segment]))
+    result = simulate_mission(scenario, [back, out], options=SimulationOptions(settle_s=1.0))
+    assert [f.schedule_index for f in result.flights] == [0, 2]  # in time order
+    track = result.vehicles["quad0"].track
+    waiting = (track.times > 6.0) & (track.times < 8.0)  # hovering at the shop between the flights
+    assert np.linalg.norm(track.positions[waiting, :2] - [8.5, 3.5], axis=1).max() < 0.02
+    assert track.times[-1] == pytest.approx(14.0, abs=0.02)
+    assert all(f.status is SimulationStatus.CLEAR for f in result.flights)
+
+
+def test_options_refuse_nonsense():
+    with pytest.raises(ValueError, match="control_rate_hz"):
+        SimulationOptions(control_rate_hz=0.0)
+    with pytest.raises(ValueError, match="settle_s"):
+        SimulationOptions(settle_s=-1.0)
