@@ -1,4 +1,4 @@
-"""The ``drake-mapp`` command: ``plan``, ``bench``, ``solve-pddl``, ``check``.
+"""The ``drake-mapp`` command: ``plan``, ``bench``, ``solve-pddl``, ``check``, ``simulate``.
 
 The CLI only combines stages. Every error of the project's own (bad input, infeasible mission, solver
 failure) is printed as one line and exits non-zero, without a traceback; whatever was computed before a
@@ -90,6 +90,10 @@ def _parser() -> argparse.ArgumentParser:
                       help="time budget of the planner portfolio per round, seconds")
     plan.add_argument("--max-iterations", type=_positive_int, default=6, metavar="N",
                       help="plan-fly-replay rounds before giving up on consistency (default: 6)")
+    plan.add_argument("--simulate", action="store_true",
+                      help="fly the mission in a Drake simulation: simulation.json and figures/simulation_*.png")
+    plan.add_argument("--animate", action="store_true",
+                      help="write mission.html: the mission in 3D (Meshcat), opens in a browser with no server")
 
     bench = commands.add_parser("bench", help="time every smooth-path method on the mission's flights")
     bench.add_argument("scenario", nargs="?", type=Path, help="scenario YAML (default: the paper's)")
@@ -107,6 +111,14 @@ def _parser() -> argparse.ArgumentParser:
                        help="engine (repeat for a portfolio)")
     solve.add_argument("--time", type=_positive_float, default=None, metavar="S", help="time budget, seconds")
     solve.add_argument("--out", type=Path, help="write the plan here")
+
+    simulate = commands.add_parser("simulate", help="fly a planned mission (plan.json) in a Drake simulation")
+    simulate.add_argument("plan_dir", type=Path, metavar="PLAN_DIR", help="a directory drake-mapp plan wrote")
+    simulate.add_argument("--scenario", type=Path, help="the scenario (default: the one plan.json carries)")
+    simulate.add_argument("--out", type=Path, help="output directory (default: PLAN_DIR)")
+    simulate.add_argument("--control-rate", type=_positive_float, default=200.0, metavar="HZ",
+                          help="the tracking controller's rate (default: 200 Hz)")
+    simulate.add_argument("--animate", action="store_true", help="also write mission.html (Meshcat, in 3D)")
 
     check = commands.add_parser("check", help="validate a scenario file and print what it holds")
     check.add_argument("scenario", type=Path)
@@ -151,6 +163,11 @@ def _command_plan(args) -> int:
         print(f"  round {iteration.index + 1}: planned makespan {iteration.makespan:.2f} s "
               f"({iteration.planner}), flown {iteration.flown_makespan:.2f} s: {state}")
     print(f"wrote {len(written)} files to {out}/")
+    flown_ok = True
+    if args.simulate or args.animate:
+        from drake_mapp.flight.timeline import mission_flights
+
+        flown_ok = _fly(scenario, mission_flights(plan), out, simulate=args.simulate, animate=args.animate)
     if not plan.ok:
         last = plan.iterations[-1]
         reason = last.violations[0] if last.violations else "smooth lengths still differ from the planned ones"
@@ -158,7 +175,43 @@ def _command_plan(args) -> int:
         return EXIT_FAILED
     print(f"consistent plan: makespan {plan.makespan:.2f} s, {len(plan.paths)} smooth paths, "
           f"lowest battery {min(e for trace in plan.replay.energy.values() for _, e in trace):.2f}")
-    return EXIT_OK
+    return EXIT_OK if flown_ok else EXIT_FAILED
+
+
+def _fly(scenario, flights, out: Path, *, simulate: bool, animate: bool, control_rate_hz: float = 200.0) -> bool:
+    """Simulate and/or animate the flights, write their files, print a line per flight; False if one failed."""
+    from drake_mapp.flight.animation import animate_mission
+    from drake_mapp.flight.simulation import SimulationOptions, simulate_mission
+    from drake_mapp.report import write_simulation_files
+
+    tracks, ok = None, True
+    if simulate:
+        started = time.perf_counter()
+        simulation = simulate_mission(scenario, flights, options=SimulationOptions(control_rate_hz=control_rate_hz))
+        _progress("simulation (Drake)", time.perf_counter() - started)
+        written = write_simulation_files(simulation, scenario, out)
+        for f in simulation.flights:
+            print(f"  flight {f.schedule_index:>2d} {f.vehicle} {f.origin}->{f.destination}: {f.status.value:<9s} "
+                  f"tracking error max {f.max_error_m:.4f} m, RMS {f.rms_error_m:.4f} m; clearance "
+                  f"{f.clearance_m:.4f} m (planned {f.planned_clearance_m:.4f}, radius {f.radius_m:g}); "
+                  f"tilt <= {f.max_tilt_deg:.1f} deg")
+        print(f"simulation: {simulation.status.value}; wrote {', '.join(str(p.relative_to(out)) for p in written)}")
+        tracks = {name: v.track for name, v in simulation.vehicles.items()}
+        if not simulation.ok:
+            bad = next(f for f in simulation.flights if f.status.value != "clear")
+            print(f"error: simulation: flight {bad.schedule_index} ({bad.origin}->{bad.destination}) is "
+                  f"{bad.status.value}: clearance {bad.clearance_m:.4f} m against a radius of {bad.radius_m:g} m, "
+                  f"tracking error up to {bad.max_error_m:.4f} m; a vehicle radius (inflated obstacles) or a "
+                  "slower flight would help", file=sys.stderr)
+            ok = False
+    if animate:
+        started = time.perf_counter()
+        animation = animate_mission(scenario, flights, tracks=tracks)
+        path = animation.save(out / "mission.html")
+        _progress("animation (Meshcat)", time.perf_counter() - started)
+        print(f"animation: {path} ({animation.frames} frames, {animation.playback_duration_s:.0f} s of playback "
+              f"for {animation.mission_duration_s:.0f} s of mission)")
+    return ok
 
 
 def _command_bench(args) -> int:
@@ -219,8 +272,20 @@ def _command_check(args) -> int:
     return EXIT_OK
 
 
+def _command_simulate(args) -> int:
+    from drake_mapp.report import prepare_output, read_plan_file
+    from drake_mapp.scenario import load_scenario
+
+    scenario, flights = read_plan_file(args.plan_dir, load_scenario(args.scenario) if args.scenario else None)
+    out = prepare_output(args.out or (args.plan_dir if args.plan_dir.is_dir() else args.plan_dir.parent))
+    print(f"drake-mapp simulate: {scenario.name}, {len(flights)} flight(s), controller at {args.control_rate:g} Hz",
+          flush=True)
+    ok = _fly(scenario, flights, out, simulate=True, animate=args.animate, control_rate_hz=args.control_rate)
+    return EXIT_OK if ok else EXIT_FAILED
+
+
 COMMANDS = {"plan": _command_plan, "bench": _command_bench, "solve-pddl": _command_solve_pddl,
-            "check": _command_check}
+            "check": _command_check, "simulate": _command_simulate}
 
 
 def main(argv: list[str] | None = None) -> int:

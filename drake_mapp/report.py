@@ -18,6 +18,7 @@ import numpy as np
 from drake_mapp.activity.model import build_mission_model
 from drake_mapp.activity.schedule import markdown_table, plan_text
 from drake_mapp.geometry.regions import save_region_cover
+from drake_mapp.scenario import scenario_from_dict, scenario_to_dict
 
 PLAN_FORMAT = "drake_mapp.plan.v1"
 
@@ -84,6 +85,7 @@ def plan_to_json(plan) -> dict:
         "regions": len(plan.cover.regions),
         "coverage": plan.cover.coverage,
         "stage_times_s": dict(plan.stage_times_s),
+        "scenario_definition": scenario_to_dict(plan.scenario),  # so `drake-mapp simulate` needs only this file
     }
 
 
@@ -136,6 +138,50 @@ def write_mission_files(plan, out: str | Path) -> list[Path]:
         figure = plot_schedule(plan.schedule, plan.replay, capacities=capacities,
                                title=f"{plan.scenario.name}: schedule as flown (smooth paths), battery below")
         written.append(_save(figure, out / "figures" / "schedule.png"))
+    return written
+
+
+def read_plan_file(plan_dir: str | Path, scenario=None):
+    """The scenario and flights of a ``plan.json`` (a directory holding one, or the file itself).
+
+    ``scenario`` overrides the definition the file carries (older files carry none: then it is required).
+
+    Raises:
+        ScenarioError: no readable plan.json, or no scenario to fly it in.
+    """
+    from drake_mapp.exceptions import ScenarioError, ScenarioProblem
+    from drake_mapp.flight.timeline import mission_flights_from_document
+
+    path = Path(plan_dir)
+    path = path / "plan.json" if path.is_dir() else path
+    try:
+        document = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as error:
+        raise ScenarioError(ScenarioProblem(str(path), "plan.json", type(error).__name__,
+                                            "a readable plan.json: give the directory drake-mapp plan wrote")) from None
+    if not isinstance(document, dict) or document.get("format") != PLAN_FORMAT:
+        found = document.get("format") if isinstance(document, dict) else type(document).__name__
+        raise ScenarioError(ScenarioProblem(str(path), "format", found,
+                                            f"{PLAN_FORMAT}: give the directory drake-mapp plan wrote"))
+    if scenario is None:
+        definition = document.get("scenario_definition")
+        if definition is None:
+            raise ScenarioError(ScenarioProblem(str(path), "scenario_definition", None,
+                                                "the scenario (older plan.json files hold none): give it with "
+                                                "--scenario FILE"))
+        scenario = scenario_from_dict(definition, source=f"{path}: scenario_definition")
+    return scenario, mission_flights_from_document(document, source=str(path))
+
+
+def write_simulation_files(simulation, scenario, out: str | Path) -> list[Path]:
+    """``simulation.json`` and, per vehicle, ``figures/simulation_<vehicle>.png`` (planned against flown)."""
+    from drake_mapp.plotting.flight_sim import plot_simulation
+
+    out = prepare_output(out)
+    written = [_write_text(out / "simulation.json", json.dumps(simulation.to_json(), indent=1))]
+    for vehicle in simulation.vehicles:
+        written.append(_save(plot_simulation(simulation, scenario, vehicle),
+                             out / "figures" / f"simulation_{vehicle}.png"))
     return written
 
 

@@ -104,10 +104,11 @@ def _draw_vehicle(meshcat: Meshcat, path: str, size: float, colour: Rgba) -> Non
 
 
 def _pose(track: Track | None, timeline, t: float) -> RigidTransform:
+    """Where the vehicle is drawn at mission time ``t``: as simulated when a track covers ``t``, else as planned."""
     if track is not None and track.times.size and track.times[0] <= t <= track.times[-1]:
         position = np.array([np.interp(t, track.times, track.positions[:, k]) for k in range(3)])
         if track.rpy is not None:
-            rpy = np.array([np.interp(t, track.times, np.unwrap(track.rpy[:, k])) for k in range(3)])
+            rpy = np.array([np.interp(t, track.times, track.rpy[:, k]) for k in range(3)])
             return RigidTransform(RollPitchYaw(rpy), position)
         return RigidTransform(position)
     return RigidTransform(timeline.reference(t, 0)[0])
@@ -117,7 +118,9 @@ def animate_mission(scenario: Scenario, flights: Sequence[MissionFlight], *,
                     tracks: Mapping[str, Track] | None = None,
                     options: AnimationOptions = AnimationOptions()) -> MissionAnimation:
     """Draw the scenario, record every vehicle flying its mission, and return the page (see the module doc)."""
-    tracks = dict(tracks or {})
+    tracks = {name: Track(np.asarray(track.times), np.asarray(track.positions),
+                          None if track.rpy is None else np.unwrap(np.asarray(track.rpy), axis=0))
+              for name, track in (tracks or {}).items()}  # unwrapped once, so interpolated angles do not jump
     altitude = options.altitude if options.altitude is not None else flight_altitude(scenario)
     span = float(np.max(scenario.bounds_max - scenario.bounds_min))
     size = options.vehicle_size or max(0.3, 0.03 * span)
@@ -135,7 +138,8 @@ def animate_mission(scenario: Scenario, flights: Sequence[MissionFlight], *,
             drawn.append(path)
         for name, track in tracks.items():
             path = f"/paths/simulated/{name}"
-            meshcat.SetLine(path, np.asfortranarray(np.asarray(track.positions, dtype=float).T), 2.0,
+            every = max(1, len(track.positions) // 20000)  # a line of at most ~20000 points
+            meshcat.SetLine(path, np.asfortranarray(np.asarray(track.positions[::every], dtype=float).T), 2.0,
                             SIMULATED_COLOUR)
             drawn.append(path)
         colours = (Rgba(0.85, 0.1, 0.1, 1), Rgba(0.1, 0.55, 0.85, 1), Rgba(0.55, 0.1, 0.8, 1),

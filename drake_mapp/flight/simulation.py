@@ -69,12 +69,16 @@ class SimulationOptions:
     """Seconds simulated after the last flight (the vehicle stops and hovers at its finish)."""
     log_period_s: float = 0.01
     divergence_m: float = 5.0
+    radius: float | None = None
+    """Metres: a flight coming closer than this to an obstacle fails (None: the vehicle's ``radius``, 0 without)."""
 
     def __post_init__(self):
         for name in ("control_rate_hz", "position_bandwidth", "attitude_bandwidth", "damping", "log_period_s",
                      "divergence_m"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"SimulationOptions.{name} must be positive, not {getattr(self, name)!r}")
+        if self.radius is not None and self.radius < 0:
+            raise ValueError(f"SimulationOptions.radius must be >= 0 or None, not {self.radius!r}")
         if self.settle_s < 0:
             raise ValueError(f"SimulationOptions.settle_s must be >= 0, not {self.settle_s!r}")
 
@@ -306,7 +310,7 @@ def simulate_mission(scenario: Scenario, flights: Sequence[MissionFlight], *,
                                       options=options,
                                       max_rotor_thrust=getattr(limits, "max_rotor_thrust", None))
         results[name] = simulation
-        radius = float(getattr(vehicle, "radius", 0.0) or 0.0)
+        radius = options.radius if options.radius is not None else float(getattr(vehicle, "radius", 0.0) or 0.0)
         for flight in timeline.flights:
             measured.append(_measure(flight, simulation, scenario, radius, timeline.altitude, options))
     order = (SimulationStatus.CLEAR, SimulationStatus.TOO_CLOSE, SimulationStatus.DIVERGED)

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.trajectories import CompositeTrajectory
 
-from drake_mapp.exceptions import ScenarioError
+from drake_mapp.exceptions import ScenarioError, ScenarioProblem
 from drake_mapp.trajectory.common import BezierSegment, segments_to_trajectory
 
 DEFAULT_ALTITUDE_M = 1.0
@@ -61,7 +61,7 @@ def mission_flights(plan) -> tuple[MissionFlight, ...]:
     return tuple(sorted(flights, key=lambda f: (f.vehicle, f.start_s)))
 
 
-def mission_flights_from_document(document: Mapping) -> tuple[MissionFlight, ...]:
+def mission_flights_from_document(document: Mapping, *, source: str = "plan.json") -> tuple[MissionFlight, ...]:
     """The flights of a ``plan.json`` document (see :mod:`drake_mapp.report`).
 
     Raises:
@@ -69,21 +69,22 @@ def mission_flights_from_document(document: Mapping) -> tuple[MissionFlight, ...
     """
     paths, schedule = document.get("paths"), document.get("schedule")
     if not isinstance(paths, list) or not isinstance(schedule, list):
-        raise ScenarioError("plan.json: needs a list of 'paths' and a 'schedule' (write it with drake-mapp plan)")
+        raise ScenarioError(ScenarioProblem(source, "paths", type(paths).__name__,
+                                            "a list of paths and a schedule: write it with drake-mapp plan"))
     flights = []
     for number, path in enumerate(paths):
-        where = f"plan.json: paths[{number}]"
+        where = f"paths[{number}]"
         try:
             index = int(path["schedule_index"])
             start = float(schedule[index]["start_s"])
             segments = [BezierSegment(float(s["duration_s"]), np.asarray(s["control_points"], dtype=float))
                         for s in path["segments"]]
         except (KeyError, IndexError, TypeError, ValueError) as error:
-            raise ScenarioError(f"{where}: needs schedule_index (into 'schedule') and segments, each with "
-                                f"duration_s and control_points: {error!r}") from None
+            raise ScenarioError(ScenarioProblem(source, where, repr(error), "schedule_index (into 'schedule') "
+                                                "and segments, each with duration_s and control_points")) from None
         if not segments or any(not s.duration_s > 0 or s.control_points.ndim != 2 for s in segments):
-            raise ScenarioError(f"{where}: every segment needs a positive duration_s and a list of control "
-                                "points [[x, y], ...]")
+            raise ScenarioError(ScenarioProblem(source, f"{where}.segments", len(segments), "segments with a "
+                                                "positive duration_s and control points [[x, y], ...]"))
         flights.append(MissionFlight(index, str(path["vehicle"]), str(path["from"]), str(path["to"]), start,
                                      segments_to_trajectory(segments)))
     return tuple(sorted(flights, key=lambda f: (f.vehicle, f.start_s)))
