@@ -31,7 +31,20 @@ from drake_mapp.exceptions import (
     ScenarioProblem,
     SolverFailure,
 )
-from drake_mapp.flight import DubinsInputs, QuadrotorInputs, QuadrotorParams, dubins_inputs, quadrotor_inputs
+from drake_mapp.flight import (
+    AnimationOptions,
+    DubinsInputs,
+    MissionFlight,
+    MissionSimulation,
+    QuadrotorInputs,
+    QuadrotorParams,
+    SimulationOptions,
+    animate_mission,
+    dubins_inputs,
+    mission_flights,
+    quadrotor_inputs,
+    simulate_mission,
+)
 from drake_mapp.geometry import (
     DistanceTable,
     LinearPath,
@@ -135,4 +148,11 @@ __all__ = [
     "QuadrotorParams",
     "dubins_inputs",
     "quadrotor_inputs",
+    "AnimationOptions",
+    "MissionFlight",
+    "MissionSimulation",
+    "SimulationOptions",
+    "animate_mission",
+    "mission_flights",
+    "simulate_mission",
 ]

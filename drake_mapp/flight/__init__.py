@@ -5,6 +5,7 @@ Reads the smooth paths and the schedule and returns flown results: vehicle model
 setpoints for an autopilot and the Meshcat animation. The mission loop decides what to replan.
 """
 
+from drake_mapp.flight.animation import AnimationOptions, MissionAnimation, animate_mission
 from drake_mapp.flight.flatness import (
     DubinsInputs,
     QuadrotorInputs,
@@ -13,6 +14,23 @@ from drake_mapp.flight.flatness import (
     flat_outputs,
     quadrotor_inputs,
     segment_sample_times,
+)
+from drake_mapp.flight.simulation import (
+    FlightTracking,
+    MissionSimulation,
+    SimulationOptions,
+    SimulationStatus,
+    TrackingController,
+    VehicleSimulation,
+    simulate_mission,
+)
+from drake_mapp.flight.timeline import (
+    MissionFlight,
+    Track,
+    VehicleTimeline,
+    mission_flights,
+    mission_flights_from_document,
+    vehicle_timelines,
 )
 
 __all__ = [
@@ -23,4 +41,20 @@ __all__ = [
     "flat_outputs",
     "quadrotor_inputs",
     "segment_sample_times",
+    "AnimationOptions",
+    "MissionAnimation",
+    "animate_mission",
+    "FlightTracking",
+    "MissionSimulation",
+    "SimulationOptions",
+    "SimulationStatus",
+    "TrackingController",
+    "VehicleSimulation",
+    "simulate_mission",
+    "MissionFlight",
+    "Track",
+    "VehicleTimeline",
+    "mission_flights",
+    "mission_flights_from_document",
+    "vehicle_timelines",
 ]
