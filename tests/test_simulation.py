@@ -93,3 +93,22 @@ def test_options_refuse_nonsense():
         SimulationOptions(control_rate_hz=0.0)
     with pytest.raises(ValueError, match="settle_s"):
         SimulationOptions(settle_s=-1.0)
+
+
+def test_in_flight_the_commanded_rotor_thrusts_are_the_flatness_maps():
+    # Feedback only corrects what the feed-forward misses: in flight, the controller's rotor thrusts must be
+    # those the flatness map computes for the planned chain (so the plant's conventions and the map's agree).
+    from drake_mapp.flight.flatness import quadrotor_inputs
+
+    scenario = two_rooms()
+    flight = through_the_door(0.5, 3.0)
+    result = simulate_mission(scenario, [flight], options=SimulationOptions(settle_s=0.0))
+    simulated = result.vehicles["quad0"]
+    times = simulated.track.times
+    middle = (times > flight.start_s + 0.1) & (times < flight.end_s - 0.1)
+    expected = quadrotor_inputs(flight.trajectory, times[middle] - flight.start_s, yaw=0.0,
+                                altitude=scenario.altitude).rotor_thrusts
+    hover_rotor = simulated.params.hover_thrust_n / 4
+    assert np.ptp(expected) > 0.08 * hover_rotor  # the flight does ask for different thrusts over time
+    # The logged command was computed at the last controller tick (at most 5 ms earlier): compare loosely.
+    np.testing.assert_allclose(simulated.rotor_thrusts[middle], expected, atol=0.03 * hover_rotor)

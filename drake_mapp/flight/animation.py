@@ -9,8 +9,8 @@ the convex hull of its vertices); every region of interest as a translucent slab
 kind; each flight's planned path (blue) and, when given, the simulated one (orange) beside it; and every vehicle
 flying its whole mission in time (hovering at pickups, deliveries and recharges), tilted as simulated when a
 track is given, level otherwise. The vehicle marker is drawn larger than life (``vehicle_size``) to be seen on a
-map tens of metres wide. Playback runs ``speedup`` times faster than the mission (Meshcat's own controls can
-slow it down or scrub through it).
+map tens of metres wide. Playback runs ``speedup`` times faster than the mission (by default the whole mission
+in at most a minute; Meshcat's own controls can slow it down or scrub through it).
 """
 
 from __future__ import annotations
@@ -42,8 +42,9 @@ class AnimationOptions:
     """Flight altitude of a 2D scenario, metres (None: the scenario's, else 1 m)."""
     obstacle_height: float | None = None
     """Height of a 2D scenario's extruded obstacles, metres (None: twice the altitude, at least 2 m)."""
-    speedup: float = 20.0
-    """Mission seconds per second of playback."""
+    speedup: float | None = None
+    """Mission seconds per second of playback (None: real time for a mission up to a minute long, else the
+    whole mission in a minute)."""
     frames_per_second: float = 24.0
     vehicle_size: float | None = None
     """Width of the vehicle marker, metres (None: 3 % of the map's larger side, at least 0.3 m)."""
@@ -51,10 +52,10 @@ class AnimationOptions:
     """Samples of the planned path per second of flight, for its drawn line (at least 50 per flight)."""
 
     def __post_init__(self):
-        for name in ("speedup", "frames_per_second", "path_samples_per_second"):
+        for name in ("frames_per_second", "path_samples_per_second"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"AnimationOptions.{name} must be positive, not {getattr(self, name)!r}")
-        for name in ("altitude", "obstacle_height", "vehicle_size"):
+        for name in ("speedup", "altitude", "obstacle_height", "vehicle_size"):
             value = getattr(self, name)
             if value is not None and not value > 0:
                 raise ValueError(f"AnimationOptions.{name} must be positive or None, not {value!r}")
@@ -150,13 +151,14 @@ def animate_mission(scenario: Scenario, flights: Sequence[MissionFlight], *,
             drawn.append(f"/vehicles/{name}")
         mission_end = max((t.end_s for t in timelines.values()), default=0.0)
         frames = 0
+        speedup = options.speedup or max(1.0, mission_end / 60.0)
         if timelines:
-            frames = int(np.ceil(mission_end / options.speedup * options.frames_per_second)) + 1
+            frames = int(np.ceil(mission_end / speedup * options.frames_per_second)) + 1
             meshcat.StartRecording(frames_per_second=options.frames_per_second,
                                    set_visualizations_while_recording=False)
             for frame in range(frames):
                 playback_t = frame / options.frames_per_second
-                t = min(playback_t * options.speedup, mission_end)
+                t = min(playback_t * speedup, mission_end)
                 for name, timeline in timelines.items():
                     meshcat.SetTransform(f"/vehicles/{name}", _pose(tracks.get(name), timeline, t), playback_t)
             meshcat.StopRecording()
@@ -169,7 +171,7 @@ def animate_mission(scenario: Scenario, flights: Sequence[MissionFlight], *,
     finally:
         del meshcat  # closes its server
     return MissionAnimation("recorded" if frames else "static", html, frames, mission_end,
-                            mission_end / options.speedup, tuple(drawn))
+                            mission_end / speedup, tuple(drawn))
 
 
 def _draw_scene(meshcat: Meshcat, scenario: Scenario, height: float) -> list[str]:
