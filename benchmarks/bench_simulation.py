@@ -2,7 +2,7 @@
 (``QuadrotorPlant`` + the geometric controller with flatness feed-forward), with per flight the tracking error
 and the simulated clearance to the original obstacles, and which flights a vehicle of a given radius would fail.
 
-    python benchmarks/bench_flight.py [SCENARIO] [--control-rate 200] [--radius 0.15] [--out DIR]
+    python benchmarks/bench_simulation.py [SCENARIO] [--control-rate 200] [--radius 0.15] [--out DIR]
 
 ``--out`` also writes the simulation's files there (``simulation.json``, ``figures/simulation_<vehicle>.png``
 and, with ``--animate``, ``mission.html``).
