@@ -29,6 +29,7 @@ from drake_mapp.activity.engines import PortfolioOptions, plan_activities
 from drake_mapp.activity.model import diagnose_mission
 from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction, replay
 from drake_mapp.exceptions import DrakeMappError, InfeasibleMission, SolverFailure
+from drake_mapp.flight.limits import FlightTimes, LimitCheck, LimitOptions, check_limits, has_limits
 from drake_mapp.geometry.graph import RegionGraph, build_region_graph
 from drake_mapp.geometry.linear import DistanceTable, LinearPath, LinearPathOptions, build_distance_table
 from drake_mapp.geometry.regions import RegionCover, RegionCoverOptions, build_region_cover
@@ -76,6 +77,9 @@ class MissionOptions:
             return self.first_lengths
         return "linear" if self.method == "misocp" else "smooth"
 
+    limits: LimitOptions = field(default_factory=LimitOptions)
+    """How flights are checked against the vehicles' limits and slowed down until they hold them."""
+
     def __post_init__(self):
         if self.method not in METHODS:
             raise ValueError(f"method must be one of {', '.join(METHODS)}, not {self.method!r}")
@@ -98,6 +102,8 @@ class FlownPath:
     linear: LinearPath
     smooth: SmoothPath
     quality: PathQuality
+    limits: LimitCheck | None = None
+    """The vehicle's limits checked on ``smooth`` as flown (None: a point vehicle without limits)."""
 
 
 @dataclass(frozen=True)
@@ -137,6 +143,9 @@ class MissionPlan:
     refused_pairs: Mapping[tuple[str, str], str]
     """Pairs left out of the table because no acceptable smooth path joins them, with the reason."""
     stage_times_s: Mapping[str, float]
+    slowdowns: Mapping[tuple[str, str], float] = field(default_factory=dict)
+    """Per flown pair, the factor k >= 1 by which its flights were slowed to hold the vehicles' limits (the
+    planner was told length x k, so each navigate lasts k x length / speed; energy stays per length)."""
 
     @property
     def ok(self) -> bool:
@@ -247,8 +256,15 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, partial
             if not path.ok:
                 refused[pair] = f"{path.solver}: {path.message or path.status}"
                 return False
+            refusal = stage("flight limits", lambda: slow.admit(pair, path), report=False)
+            if refusal:
+                refused[pair] = refusal
+                return False
             smooth[pair] = path
         return True
+
+    slow = FlightTimes(scenario, options.limits)
+    """Flights slowed to hold the vehicles' limits, and the planner's tables with their longer durations."""
 
     if options.first_round_lengths == "smooth":
         started = time.perf_counter()
@@ -261,7 +277,10 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, partial
         for pair in refused:
             lengths.pop(pair, None)
         try:
-            activity = stage("activity plan", lambda: plan_activities(planned, lengths, options=options.planner))
+            planned_slow = dict(slow.factors)
+            activity = stage("activity plan", lambda: plan_activities(planned, slow.lengths(lengths),
+                                                                      energies=slow.energies(lengths),
+                                                                      options=options.planner))
         except InfeasibleMission as error:
             if not refused:
                 raise
@@ -293,9 +312,10 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, partial
                                                          for a, b in unflyable),
                                         replanned_pairs=tuple(unflyable), planner=activity.engine))
             continue
-        flown = as_flown(scenario, activity.schedule, flown_lengths)
-        check = replay(scenario, flown, flown_lengths)
-        stale = [pair for pair in flown_pairs if not _same(lengths[pair], flown_lengths[pair])]
+        flown = as_flown(scenario, activity.schedule, slow.lengths(flown_lengths))
+        check = replay(scenario, flown, slow.lengths(flown_lengths), energies=slow.energies(flown_lengths))
+        stale = [pair for pair in flown_pairs if not _same(lengths[pair], flown_lengths[pair])
+                 or slow.factors.get(pair, 1.0) != planned_slow.get(pair, 1.0)]
         iterations.append(Iteration(index=index, makespan=activity.makespan, flown_makespan=check.makespan,
                                     violations=check.violations, replanned_pairs=tuple(stale),
                                     planner=activity.engine))
@@ -307,11 +327,14 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, partial
             raise SolverFailure("smooth paths", options.method, iterations[-1].violations[0])
     # Index the final schedule (as flown) so that schedule_index and durations are those of MissionPlan.schedule.
     paths = tuple(_flown_path(i, a, distances, smooth, checked) for i, a in enumerate(flown) if a.action == "navigate")
+    paths = tuple(stage("flight limits", lambda p=p: _with_limits(scenario, p, options.limits), report=False)
+                  for p in paths)
     status = "consistent" if not stale and check.ok else "inconsistent"
     return MissionPlan(status=status, scenario=scenario, cover=cover, graph=graph, distances=distances,
                        activity=activity, schedule=flown, paths=paths, replay=check,
                        iterations=tuple(iterations), lengths=dict(lengths), refused_pairs=dict(refused),
-                       stage_times_s=dict(stage.times))
+                       stage_times_s=dict(stage.times),
+                       slowdowns={pair: k for pair, k in slow.factors.items() if pair in flown_pairs})
 
 
 def _same(planned: float, flown: float) -> bool:
@@ -376,6 +399,14 @@ def _flown_path(index, action, distances, smooth, checked) -> FlownPath:
     return FlownPath(schedule_index=index, vehicle=vehicle, origin=origin, destination=destination,
                      linear=distances.paths[pair], smooth=smooth[pair].retimed(action.duration),
                      quality=checked[pair])
+
+
+def _with_limits(scenario: Scenario, path: FlownPath, options: LimitOptions) -> FlownPath:
+    """The flight with its vehicle's limits checked on it as flown (its own duration)."""
+    vehicle = scenario.vehicle(path.vehicle)
+    if not has_limits(vehicle):
+        return path
+    return replace(path, limits=check_limits(path.smooth, vehicle, altitude=scenario.altitude, options=options))
 
 
 def as_flown(scenario: Scenario, schedule, lengths: Mapping[tuple[str, str], float]
