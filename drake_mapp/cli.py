@@ -40,6 +40,13 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _positive_rate(text: str) -> float:
+    value = float(text)
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a positive number of samples per second, not {text}")
+    return value
+
+
 def _engine(text: str) -> str:
     from drake_mapp.activity.engines import ENGINES, engine_spec
     from drake_mapp.exceptions import DrakeMappError
@@ -90,6 +97,10 @@ def _parser() -> argparse.ArgumentParser:
                       help="time budget of the planner portfolio per round, seconds")
     plan.add_argument("--max-iterations", type=_positive_int, default=6, metavar="N",
                       help="plan-fly-replay rounds before giving up on consistency (default: 6)")
+    plan.add_argument("--setpoint-rate", type=_positive_rate, default=50.0, metavar="HZ",
+                      help="samples per second of the setpoints_<vehicle>.csv files (default: 50)")
+    plan.add_argument("--frame", choices=("enu", "ned"), default="enu",
+                      help="frame of the setpoints: enu (the map's, default) or ned (PX4's)")
 
     bench = commands.add_parser("bench", help="time every smooth-path method on the mission's flights")
     bench.add_argument("scenario", nargs="?", type=Path, help="scenario YAML (default: the paper's)")
@@ -138,8 +149,12 @@ def _command_plan(args) -> int:
             print(f"partial results written to {out}/ ({len(written)} files)", file=sys.stderr)
         raise
     started = time.perf_counter()
-    written = write_mission_files(plan, out)
+    from drake_mapp.flight.setpoints import SetpointOptions
+
+    setpoints = SetpointOptions(rate_hz=args.setpoint_rate, frame=args.frame)
+    written = write_mission_files(plan, out, setpoints=setpoints)
     _progress("files and figures", time.perf_counter() - started)
+    _print_limits(plan)
     for iteration in plan.iterations:
         if not iteration.violations and not iteration.replanned_pairs:
             state = "holds"
@@ -159,6 +174,17 @@ def _command_plan(args) -> int:
     print(f"consistent plan: makespan {plan.makespan:.2f} s, {len(plan.paths)} smooth paths, "
           f"lowest battery {min(e for trace in plan.replay.energy.values() for _, e in trace):.2f}")
     return EXIT_OK
+
+
+def _print_limits(plan) -> None:
+    """Each limited flight's slow-down and the peak of every limit against its bound (issue 11)."""
+    for flown in plan.paths:
+        if flown.limits is None:
+            continue
+        k = plan.slowdowns.get((flown.origin, flown.destination), 1.0)
+        state = "held" if flown.limits.ok else "BROKEN"
+        print(f"  limits {flown.vehicle} {flown.origin}->{flown.destination} ({flown.smooth.total_duration_s:.1f} s, "
+              f"slowed {k:.3g} x): {state}: {flown.limits.describe()}")
 
 
 def _command_bench(args) -> int:

@@ -48,6 +48,8 @@ def prepare_output(out: str | Path) -> Path:
 def remove_mission_files(out: Path) -> None:
     for name in MISSION_FILES:
         (out / name).unlink(missing_ok=True)
+    for stale in out.glob("setpoints_*.csv"):  # one per vehicle (issue 11)
+        stale.unlink()
 
 
 def plan_to_json(plan) -> dict:
@@ -113,10 +115,20 @@ def write_geometry_files(out: Path, partial: Mapping) -> list[Path]:
     return written
 
 
-def write_mission_files(plan, out: str | Path) -> list[Path]:
-    """Write every file of a consistent (or inconsistent) mission plan, data before figures; returns the paths."""
+def write_mission_files(plan, out: str | Path, *, setpoints=None) -> list[Path]:
+    """Write every file of a consistent (or inconsistent) mission plan, data before figures; returns the paths.
+
+    ``setpoints``: the :class:`~drake_mapp.flight.setpoints.SetpointOptions` of the ``setpoints_<vehicle>.csv``
+    files (default: 50 Hz, ENU).
+    """
+    from drake_mapp.flight.setpoints import mission_setpoints, write_setpoints_csv
+
     out = prepare_output(out)
     written = [_write_text(out / "plan.json", json.dumps(plan_to_json(plan), indent=1))]
+    for stale in out.glob("setpoints_*.csv"):
+        stale.unlink()
+    for name, stream in mission_setpoints(plan, setpoints).items():
+        written.append(write_setpoints_csv(stream, out / f"setpoints_{name}.csv", scenario_name=plan.scenario.name))
     model = build_mission_model(plan.scenario, plan.lengths)
     with warnings.catch_warnings():
         # UP warns for every real constant it prints as a decimal; the written files are validated together
