@@ -31,7 +31,19 @@ from drake_mapp.exceptions import (
     ScenarioProblem,
     SolverFailure,
 )
-from drake_mapp.flight import DubinsInputs, QuadrotorInputs, QuadrotorParams, dubins_inputs, quadrotor_inputs
+from drake_mapp.flight import (
+    DubinsInputs,
+    LimitCheck,
+    LimitOptions,
+    QuadrotorInputs,
+    QuadrotorParams,
+    SetpointOptions,
+    check_limits,
+    dubins_inputs,
+    mission_setpoints,
+    quadrotor_inputs,
+    retime_to_limits,
+)
 from drake_mapp.geometry import (
     DistanceTable,
     LinearPath,
@@ -71,6 +83,7 @@ from drake_mapp.trajectory import (
     solve_gcs_restriction,
     solve_misocp_path,
 )
+from drake_mapp.vehicles import VehicleLimits
 
 __all__ = [
     "EXAMPLES",
@@ -135,4 +148,11 @@ __all__ = [
     "QuadrotorParams",
     "dubins_inputs",
     "quadrotor_inputs",
+    "LimitCheck",
+    "LimitOptions",
+    "SetpointOptions",
+    "VehicleLimits",
+    "check_limits",
+    "mission_setpoints",
+    "retime_to_limits",
 ]

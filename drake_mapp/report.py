@@ -28,7 +28,7 @@ def _number(value: float) -> float | None:
 
 
 MISSION_FILES = ("plan.json", "domain.pddl", "problem.pddl", "plan.txt", "schedule.md", "figures/mission.png",
-                 "figures/schedule.png")
+                 "figures/schedule.png", "figures/flight_inputs.png")
 """What only a successful run writes; a failed run removes them so no stale plan sits beside new geometry."""
 
 
@@ -127,7 +127,8 @@ def write_mission_files(plan, out: str | Path, *, setpoints=None) -> list[Path]:
     written = [_write_text(out / "plan.json", json.dumps(plan_to_json(plan), indent=1))]
     for stale in out.glob("setpoints_*.csv"):
         stale.unlink()
-    for name, stream in mission_setpoints(plan, setpoints).items():
+    streams = mission_setpoints(plan, setpoints)
+    for name, stream in streams.items():
         written.append(write_setpoints_csv(stream, out / f"setpoints_{name}.csv", scenario_name=plan.scenario.name))
     model = build_mission_model(plan.scenario, plan.lengths)
     with warnings.catch_warnings():
@@ -148,6 +149,10 @@ def write_mission_files(plan, out: str | Path, *, setpoints=None) -> list[Path]:
         figure = plot_schedule(plan.schedule, plan.replay, capacities=capacities,
                                title=f"{plan.scenario.name}: schedule as flown (smooth paths), battery below")
         written.append(_save(figure, out / "figures" / "schedule.png"))
+    if any(v.model != "point" or v.limits.given() for v in plan.scenario.vehicles):
+        from drake_mapp.plotting.flight import plot_inputs_against_limits
+
+        written.append(_save(plot_inputs_against_limits(streams, plan.scenario), out / "figures" / "flight_inputs.png"))
     return written
 
 

@@ -14,6 +14,23 @@ from drake_mapp.flight.flatness import (
     quadrotor_inputs,
     segment_sample_times,
 )
+from drake_mapp.flight.limits import (
+    FleetRetiming,
+    LimitCheck,
+    LimitMeasure,
+    LimitOptions,
+    Retiming,
+    check_limits,
+    retime_for_fleet,
+    retime_to_limits,
+)
+from drake_mapp.flight.setpoints import (
+    SetpointOptions,
+    SetpointStream,
+    mission_setpoints,
+    read_setpoints_csv,
+    write_setpoints_csv,
+)
 
 __all__ = [
     "DubinsInputs",
@@ -23,4 +40,17 @@ __all__ = [
     "flat_outputs",
     "quadrotor_inputs",
     "segment_sample_times",
+    "FleetRetiming",
+    "LimitCheck",
+    "LimitMeasure",
+    "LimitOptions",
+    "Retiming",
+    "check_limits",
+    "retime_for_fleet",
+    "retime_to_limits",
+    "SetpointOptions",
+    "SetpointStream",
+    "mission_setpoints",
+    "read_setpoints_csv",
+    "write_setpoints_csv",
 ]

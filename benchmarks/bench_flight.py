@@ -1,0 +1,94 @@
+"""The paper mission flown by a quadrotor: every flight's inputs against the vehicle's limits, and the slow-down.
+
+Plans the paper scenario with its vehicle made a quadrotor (Drake's ``QuadrotorPlant`` parameters) with the
+limits below, at the paper's speed (0.25 m/s) and at a fast cruise speed that breaks them; prints per flight
+the slow-down factor and the peak of every limit against its bound (checked on the flights as flown), the
+makespan, the stage times, and optionally writes the figure of the inputs against the limits.
+
+    python benchmarks/bench_flight.py [--fast-speed 3.0] [--figure docs/flight/paper_quadrotor_inputs.png]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from dataclasses import replace
+from pathlib import Path
+
+from drake_mapp.activity.engines import PortfolioOptions
+from drake_mapp.environment import machine_description
+from drake_mapp.flight.setpoints import mission_setpoints
+from drake_mapp.mission import MissionOptions, plan_mission
+from drake_mapp.scenario import load_scenario
+from drake_mapp.vehicles import VehicleLimits
+
+REPO = Path(__file__).resolve().parents[1]
+LIMITS = VehicleLimits(max_speed=5.0, max_acceleration=3.0, max_tilt_deg=30.0, max_thrust_to_weight=2.0,
+                       max_rotor_thrust=3.8, max_body_rate_deg=200.0)
+"""A small delivery quadrotor's envelope (0.775 kg: thrust-to-weight 2 is 3.8 N a rotor)."""
+CAREFUL = replace(LIMITS, max_speed=3.2, max_acceleration=1.0, max_tilt_deg=5.0)
+"""A careful profile for a fast cruise (a fragile parcel): what the fast run must respect."""
+
+
+def run(scenario, speed: float, limits: VehicleLimits, budget_s: float):
+    vehicle = replace(scenario.vehicles[0], model="quadrotor", speed=speed, limits=limits)
+    quad = replace(scenario, vehicles=(vehicle,), name=f"{scenario.name}_quadrotor")
+    started = time.perf_counter()
+    plan = plan_mission(quad, options=MissionOptions(planner=PortfolioOptions(time_budget_s=budget_s)))
+    return plan, time.perf_counter() - started
+
+
+def report(plan, wall_s: float, speed: float, limits: VehicleLimits) -> bool:
+    given = ", ".join(f"{k} {v:g}" for k, v in limits.given().items())
+    print(f"\n## cruise {speed:g} m/s; limits: {given}")
+    print(f"status {plan.status}, makespan {plan.makespan:.1f} s, planned in {wall_s:.1f} s "
+          f"(flight limits {plan.stage_times_s.get('flight limits', 0.0):.2f} s of it)\n")
+    names = [m.name for m in plan.paths[0].limits.measures]
+    print("| flight | length m | cruise s | k | flown s | " + " | ".join(names) + " |")
+    print("|---|---:|---:|---:|---:|" + "---:|" * len(names))
+    every = True
+    for flown in plan.paths:
+        check = flown.limits
+        every &= check.ok
+        k = plan.slowdowns.get((flown.origin, flown.destination), 1.0)
+        cruise = flown.quality.length / speed
+        cells = [f"{m.peak:.3g} {'<=' if m.kind == 'max' else '>='} {m.bound:.3g}{'' if m.held else ' BROKEN'}"
+                 for m in check.measures]
+        start_speed = float((flown.smooth.trajectory.EvalDerivative(0.0, 1) ** 2).sum() ** 0.5)
+        print(f"| {flown.origin}->{flown.destination} | {flown.quality.length:.2f} | {cruise:.1f} | {k:.3f} | "
+              f"{flown.smooth.total_duration_s:.1f} | " + " | ".join(cells) + f" |  (starts at {start_speed:.2f} m/s)")
+    print(f"\nevery limit held on every flight as flown: {'yes' if every else 'NO'}")
+    return every
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("scenario", nargs="?", default=str(REPO / "scenarios" / "paper_delivery.yaml"))
+    parser.add_argument("--fast-speed", type=float, default=3.0, help="the fast run's cruise speed, m/s")
+    parser.add_argument("--planner-time", type=float, default=5.0, help="planner budget per round, s")
+    parser.add_argument("--figure", type=Path, help="write the paper-speed and fast runs' inputs against limits")
+    args = parser.parse_args(argv)
+    print(f"# bench_flight: {Path(args.scenario).name}, quadrotor = Drake's QuadrotorPlant (0.775 kg)")
+    print(f"# machine: {machine_description()}")
+    scenario = load_scenario(args.scenario)
+    held = True
+    figures = []
+    for speed, limits in ((scenario.vehicles[0].speed, LIMITS), (args.fast_speed, CAREFUL)):
+        plan, wall = run(scenario, speed, limits, args.planner_time)
+        held &= report(plan, wall, speed, limits)
+        figures.append((plan, speed))
+    if args.figure:
+        from drake_mapp.plotting.flight import plot_inputs_against_limits
+        from drake_mapp.report import _save
+
+        for plan, speed in figures:
+            figure = plot_inputs_against_limits(mission_setpoints(plan), plan.scenario,
+                                                title=f"paper mission, quadrotor at {speed:g} m/s cruise: "
+                                                      "inputs (50 Hz setpoints) against limits")
+            path = args.figure.with_name(f"{args.figure.stem}_{speed:g}ms{args.figure.suffix}")
+            print(f"wrote {_save(figure, path)}")
+    return 0 if held else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
