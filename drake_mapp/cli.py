@@ -101,6 +101,9 @@ def _parser() -> argparse.ArgumentParser:
                       help="samples per second of the setpoints_<vehicle>.csv files (default: 50)")
     plan.add_argument("--frame", choices=("enu", "ned"), default="enu",
                       help="frame of the setpoints: enu (the map's, default) or ned (PX4's)")
+    plan.add_argument("--rest-to-rest", action="store_true",
+                      help="every flight starts and ends at rest (zero velocity and acceleration), joining the hovers "
+                           "without a jump, as a quadrotor that stops must (bezier method, degree 5)")
 
     bench = commands.add_parser("bench", help="time every smooth-path method on the mission's flights")
     bench.add_argument("scenario", nargs="?", type=Path, help="scenario YAML (default: the paper's)")
@@ -138,6 +141,14 @@ def _command_plan(args) -> int:
     out = prepare_output(args.out or Path("out") / scenario.name)
     options = MissionOptions(method=args.method, planner=_portfolio(args.planner, args.planner_time),
                              max_iterations=args.max_iterations)
+    if args.rest_to_rest:
+        if args.method != "bezier":
+            print(f"error: --rest-to-rest needs --method bezier (the {args.method} paths have free end velocities)",
+                  file=sys.stderr)
+            return EXIT_BAD_INPUT
+        from dataclasses import replace
+
+        options = replace(options, bezier=replace(options.bezier, rest_at_ends=2, degree=5))
     print(f"drake-mapp plan: {scenario.name} ({scenario.source}), method {args.method}", flush=True)
     try:
         plan = plan_mission(scenario, options=options, progress=_progress)

@@ -96,3 +96,27 @@ def json_makespan(path) -> float:
     import json
 
     return json.loads(path.read_text())["makespan_s"]
+
+
+def test_rest_to_rest_flights_join_the_hovers_without_a_jump():
+    from drake_mapp.trajectory.bezier import BezierOptions
+
+    scenario = corridor_world(100)
+    vehicle = replace(scenario.vehicles[0], model="quadrotor", speed=2.0)
+    scenario = replace(scenario, vehicles=(vehicle,))
+    free = plan_mission(scenario, options=MissionOptions(planner=FAST_PLANNER))
+    rest = plan_mission(scenario, options=MissionOptions(
+        planner=FAST_PLANNER, bezier=BezierOptions(variant="time_scaled", rest_at_ends=2, degree=5)))
+    assert free.ok and rest.ok
+    for plan, jumps in ((free, True), (rest, False)):
+        trajectory = plan.paths[0].smooth.trajectory
+        end_speeds = [np.linalg.norm(trajectory.EvalDerivative(t, 1)) for t in (0.0, trajectory.end_time())]
+        end_accelerations = [np.linalg.norm(trajectory.EvalDerivative(t, 2)) for t in (0.0, trajectory.end_time())]
+        stream = mission_setpoints(plan, SetpointOptions(rate_hz=200))["quad0"]
+        speed = np.hypot(stream.column("vx"), stream.column("vy"))
+        largest_step = np.abs(np.diff(speed)).max()
+        if jumps:  # the paper's QP leaves the end velocities free: the stream jumps from a hover to cruise speed
+            assert max(end_speeds) > 1.0 and largest_step > 1.0
+        else:
+            assert max(end_speeds) < 1e-6 and max(end_accelerations) < 1e-6
+            assert largest_step < 0.05  # 200 Hz: a continuous speed changes little between samples

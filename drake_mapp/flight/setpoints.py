@@ -151,10 +151,11 @@ def write_setpoints_csv(stream: SetpointStream, path: str | Path, *, scenario_na
     ]
     with path.open("w", newline="", encoding="utf-8") as handle:
         handle.write("\n".join(header) + "\n")
-        writer = csv.writer(handle)
-        writer.writerow(stream.columns)
-        for time, phase, row in zip(stream.times, stream.phases, stream.values, strict=True):
-            writer.writerow([f"{time:.6f}", phase, *(f"{v + 0.0:.9g}" for v in row)])  # + 0.0: no "-0"
+        csv.writer(handle).writerow(stream.columns)
+        line = "%.6f,%s," + ",".join(["%.9g"] * stream.values.shape[1]) + "\n"
+        values = stream.values + 0.0  # no "-0"
+        handle.writelines(line % (time, phase, *row)
+                          for time, phase, row in zip(stream.times, stream.phases, values.tolist(), strict=True))
     return path
 
 

@@ -75,6 +75,11 @@ class BezierOptions:
     solver: str = "clarabel"
     """Any Drake QP solver by name: clarabel, osqp, scs, gurobi, mosek."""
     solver_options: tuple[tuple[str, object], ...] = ()
+    rest_at_ends: int = 0
+    """Derivatives 1..``rest_at_ends`` are zero at the start and at the goal (0: free, the paper's; 2: the
+    flight starts and ends at rest with zero acceleration, so it joins a hover without a jump, as a quadrotor
+    that stops to pick up, deliver or recharge must). A one-segment path is raised to degree 2 x rest_at_ends + 1
+    if lower (the rest conditions at its two ends need that many control points)."""
 
     def degrees(self, count: int) -> tuple[int, ...]:
         if isinstance(self.degree, int):
@@ -164,6 +169,8 @@ def solve_bezier_path(regions: Sequence[HPolyhedron], start: Endpoint, goal: End
     dimension = check_inputs(regions, start, goal)
     count = len(regions)
     degrees = options.degrees(count)
+    if count == 1 and degrees[0] < 2 * options.rest_at_ends + 1:  # room for both ends' rest conditions
+        degrees = (2 * options.rest_at_ends + 1,)
     if min(degrees) < options.continuity + 1:
         raise ValueError(f"degree {min(degrees)} cannot carry C{options.continuity} joins; use >= "
                          f"{options.continuity + 1}")
@@ -228,6 +235,14 @@ def solve_bezier_path(regions: Sequence[HPolyhedron], start: Endpoint, goal: End
                 row += 1
     equality_rows.append(continuity)
     equality_values.append(np.zeros(joins * dimension))
+    for order in range(1, options.rest_at_ends + 1):  # at rest at both ends
+        for i, at_end in ((0, False), (count - 1, True)):
+            rest = np.zeros((dimension, size))
+            derivative = end_derivative_rows(degrees[i], order, durations[i], at_end=at_end)
+            for c in range(dimension):
+                rest[c, offsets[i] + c:offsets[i + 1]:dimension] = derivative
+            equality_rows.append(rest)
+            equality_values.append(np.zeros(dimension))
 
     program = MathematicalProgram()
     x = program.NewContinuousVariables(size, "p")
