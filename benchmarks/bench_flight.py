@@ -6,6 +6,9 @@ the slow-down factor and the peak of every limit against its bound (checked on t
 makespan, the stage times, and optionally writes the figure of the inputs against the limits.
 
     python benchmarks/bench_flight.py [--fast-speed 3.0] [--figure docs/flight/paper_quadrotor_inputs.png]
+
+The fast run is flown twice: with the paper's free end velocities (each flight starts and ends at cruise
+speed, so the stream jumps at every hover) and rest-to-rest (``BezierOptions.rest_at_ends=2``).
 """
 
 from __future__ import annotations
@@ -30,17 +33,21 @@ CAREFUL = replace(LIMITS, max_speed=3.2, max_acceleration=1.0, max_tilt_deg=5.0)
 """A careful profile for a fast cruise (a fragile parcel): what the fast run must respect."""
 
 
-def run(scenario, speed: float, limits: VehicleLimits, budget_s: float):
+def run(scenario, speed: float, limits: VehicleLimits, budget_s: float, rest: bool):
     vehicle = replace(scenario.vehicles[0], model="quadrotor", speed=speed, limits=limits)
     quad = replace(scenario, vehicles=(vehicle,), name=f"{scenario.name}_quadrotor")
+    options = MissionOptions(planner=PortfolioOptions(time_budget_s=budget_s))
+    if rest:
+        options = replace(options, bezier=replace(options.bezier, rest_at_ends=2, degree=5))
     started = time.perf_counter()
-    plan = plan_mission(quad, options=MissionOptions(planner=PortfolioOptions(time_budget_s=budget_s)))
+    plan = plan_mission(quad, options=options)
     return plan, time.perf_counter() - started
 
 
-def report(plan, wall_s: float, speed: float, limits: VehicleLimits) -> bool:
+def report(plan, wall_s: float, speed: float, limits: VehicleLimits, rest: bool) -> bool:
     given = ", ".join(f"{k} {v:g}" for k, v in limits.given().items())
-    print(f"\n## cruise {speed:g} m/s; limits: {given}")
+    ends = "rest-to-rest flights (degree 5)" if rest else "free end velocities (the paper's QP)"
+    print(f"\n## cruise {speed:g} m/s, {ends}; limits: {given}")
     print(f"status {plan.status}, makespan {plan.makespan:.1f} s, planned in {wall_s:.1f} s "
           f"(flight limits {plan.stage_times_s.get('flight limits', 0.0):.2f} s of it)\n")
     names = [m.name for m in plan.paths[0].limits.measures]
@@ -73,19 +80,23 @@ def main(argv: list[str] | None = None) -> int:
     scenario = load_scenario(args.scenario)
     held = True
     figures = []
-    for speed, limits in ((scenario.vehicles[0].speed, LIMITS), (args.fast_speed, CAREFUL)):
-        plan, wall = run(scenario, speed, limits, args.planner_time)
-        held &= report(plan, wall, speed, limits)
-        figures.append((plan, speed))
+    runs = [(scenario.vehicles[0].speed, LIMITS, False), (args.fast_speed, CAREFUL, False),
+            (args.fast_speed, CAREFUL, True)]
+    for speed, limits, rest in runs:
+        plan, wall = run(scenario, speed, limits, args.planner_time, rest)
+        held &= report(plan, wall, speed, limits, rest)
+        figures.append((plan, speed, rest))
     if args.figure:
         from drake_mapp.plotting.flight import plot_inputs_against_limits
         from drake_mapp.report import _save
 
-        for plan, speed in figures:
+        for plan, speed, rest in figures:
+            ends = ", rest-to-rest" if rest else ""
             figure = plot_inputs_against_limits(mission_setpoints(plan), plan.scenario,
-                                                title=f"paper mission, quadrotor at {speed:g} m/s cruise: "
+                                                title=f"paper mission, quadrotor at {speed:g} m/s cruise{ends}: "
                                                       "inputs (50 Hz setpoints) against limits")
-            path = args.figure.with_name(f"{args.figure.stem}_{speed:g}ms{args.figure.suffix}")
+            tail = "_rest" if rest else ""
+            path = args.figure.with_name(f"{args.figure.stem}_{speed:g}ms{tail}{args.figure.suffix}")
             print(f"wrote {_save(figure, path)}")
     return 0 if held else 1
 

@@ -67,6 +67,7 @@ def plan_to_json(plan) -> dict:
             "region_path": list(flown.linear.region_path),
             "segments": [{"duration_s": s.duration_s, "control_points": np.asarray(s.control_points).tolist()}
                          for s in flown.smooth.segments],
+            **_limits_json(plan, flown),
         })
     energy = [{"vehicle": vehicle, "time_s": t, "energy": e}
               for vehicle, trace in plan.replay.energy.items() for t, e in trace]
@@ -87,6 +88,16 @@ def plan_to_json(plan) -> dict:
         "coverage": plan.cover.coverage,
         "stage_times_s": dict(plan.stage_times_s),
     }
+
+
+def _limits_json(plan, flown) -> dict:
+    """The flight's slow-down and its limits as flown (issue 11); nothing for an unlimited point vehicle."""
+    if getattr(flown, "limits", None) is None:
+        return {}
+    slowdown = getattr(plan, "slowdowns", {}).get((flown.origin, flown.destination), 1.0)
+    return {"slowdown": slowdown, "limits_held": flown.limits.ok,
+            "limits": [{"name": m.name, "kind": m.kind, "peak": m.peak, "bound": m.bound, "unit": m.unit,
+                        "at_time_s": m.at_time_s, "held": m.held} for m in flown.limits.measures]}
 
 
 def write_geometry_files(out: Path, partial: Mapping) -> list[Path]:
