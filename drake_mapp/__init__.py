@@ -34,15 +34,21 @@ from drake_mapp.exceptions import (
 from drake_mapp.flight import (
     AnimationOptions,
     DubinsInputs,
+    LimitCheck,
+    LimitOptions,
     MissionFlight,
     MissionSimulation,
     QuadrotorInputs,
     QuadrotorParams,
+    SetpointOptions,
     SimulationOptions,
     animate_mission,
+    check_limits,
     dubins_inputs,
     mission_flights,
+    mission_setpoints,
     quadrotor_inputs,
+    retime_to_limits,
     simulate_mission,
 )
 from drake_mapp.geometry import (
@@ -84,6 +90,7 @@ from drake_mapp.trajectory import (
     solve_gcs_restriction,
     solve_misocp_path,
 )
+from drake_mapp.vehicles import VehicleLimits
 
 __all__ = [
     "EXAMPLES",
@@ -155,4 +162,11 @@ __all__ = [
     "animate_mission",
     "mission_flights",
     "simulate_mission",
+    "LimitCheck",
+    "LimitOptions",
+    "SetpointOptions",
+    "VehicleLimits",
+    "check_limits",
+    "mission_setpoints",
+    "retime_to_limits",
 ]

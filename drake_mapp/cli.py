@@ -40,6 +40,13 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _positive_rate(text: str) -> float:
+    value = float(text)
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a positive number of samples per second, not {text}")
+    return value
+
+
 def _engine(text: str) -> str:
     from drake_mapp.activity.engines import ENGINES, engine_spec
     from drake_mapp.exceptions import DrakeMappError
@@ -94,6 +101,13 @@ def _parser() -> argparse.ArgumentParser:
                       help="fly the mission in a Drake simulation: simulation.json and figures/simulation_*.png")
     plan.add_argument("--animate", action="store_true",
                       help="write mission.html: the mission in 3D (Meshcat), opens in a browser with no server")
+    plan.add_argument("--setpoint-rate", type=_positive_rate, default=50.0, metavar="HZ",
+                      help="samples per second of the setpoints_<vehicle>.csv files (default: 50)")
+    plan.add_argument("--frame", choices=("enu", "ned"), default="enu",
+                      help="frame of the setpoints: enu (the map's, default) or ned (PX4's)")
+    plan.add_argument("--rest-to-rest", action="store_true",
+                      help="every flight starts and ends at rest (zero velocity and acceleration), joining the hovers "
+                           "without a jump, as a quadrotor that stops must (bezier method, degree 5)")
 
     bench = commands.add_parser("bench", help="time every smooth-path method on the mission's flights")
     bench.add_argument("scenario", nargs="?", type=Path, help="scenario YAML (default: the paper's)")
@@ -139,6 +153,14 @@ def _command_plan(args) -> int:
     out = prepare_output(args.out or Path("out") / scenario.name)
     options = MissionOptions(method=args.method, planner=_portfolio(args.planner, args.planner_time),
                              max_iterations=args.max_iterations)
+    if args.rest_to_rest:
+        if args.method != "bezier":
+            print(f"error: --rest-to-rest needs --method bezier (the {args.method} paths have free end velocities)",
+                  file=sys.stderr)
+            return EXIT_BAD_INPUT
+        from dataclasses import replace
+
+        options = replace(options, bezier=replace(options.bezier, rest_at_ends=2, degree=5))
     print(f"drake-mapp plan: {scenario.name} ({scenario.source}), method {args.method}", flush=True)
     try:
         plan = plan_mission(scenario, options=options, progress=_progress)
@@ -150,8 +172,12 @@ def _command_plan(args) -> int:
             print(f"partial results written to {out}/ ({len(written)} files)", file=sys.stderr)
         raise
     started = time.perf_counter()
-    written = write_mission_files(plan, out)
+    from drake_mapp.flight.setpoints import SetpointOptions
+
+    setpoints = SetpointOptions(rate_hz=args.setpoint_rate, frame=args.frame)
+    written = write_mission_files(plan, out, setpoints=setpoints)
     _progress("files and figures", time.perf_counter() - started)
+    _print_limits(plan)
     for iteration in plan.iterations:
         if not iteration.violations and not iteration.replanned_pairs:
             state = "holds"
@@ -212,6 +238,17 @@ def _fly(scenario, flights, out: Path, *, simulate: bool, animate: bool, control
         print(f"animation: {path} ({animation.frames} frames, {animation.playback_duration_s:.0f} s of playback "
               f"for {animation.mission_duration_s:.0f} s of mission)")
     return ok
+
+
+def _print_limits(plan) -> None:
+    """Each limited flight's slow-down and the peak of every limit against its bound (issue 11)."""
+    for flown in plan.paths:
+        if flown.limits is None:
+            continue
+        k = plan.slowdowns.get((flown.origin, flown.destination), 1.0)
+        state = "held" if flown.limits.ok else "BROKEN"
+        print(f"  limits {flown.vehicle} {flown.origin}->{flown.destination} ({flown.smooth.total_duration_s:.1f} s, "
+              f"slowed {k:.3g} x): {state}: {flown.limits.describe()}")
 
 
 def _command_bench(args) -> int:

@@ -29,7 +29,7 @@ def _number(value: float) -> float | None:
 
 
 MISSION_FILES = ("plan.json", "domain.pddl", "problem.pddl", "plan.txt", "schedule.md", "figures/mission.png",
-                 "figures/schedule.png")
+                 "figures/schedule.png", "figures/flight_inputs.png")
 """What only a successful run writes; a failed run removes them so no stale plan sits beside new geometry."""
 
 
@@ -49,6 +49,8 @@ def prepare_output(out: str | Path) -> Path:
 def remove_mission_files(out: Path) -> None:
     for name in MISSION_FILES:
         (out / name).unlink(missing_ok=True)
+    for stale in out.glob("setpoints_*.csv"):  # one per vehicle (issue 11)
+        stale.unlink()
 
 
 def plan_to_json(plan) -> dict:
@@ -66,6 +68,7 @@ def plan_to_json(plan) -> dict:
             "region_path": list(flown.linear.region_path),
             "segments": [{"duration_s": s.duration_s, "control_points": np.asarray(s.control_points).tolist()}
                          for s in flown.smooth.segments],
+            **_limits_json(plan, flown),
         })
     energy = [{"vehicle": vehicle, "time_s": t, "energy": e}
               for vehicle, trace in plan.replay.energy.items() for t, e in trace]
@@ -87,6 +90,16 @@ def plan_to_json(plan) -> dict:
         "stage_times_s": dict(plan.stage_times_s),
         "scenario_definition": scenario_to_dict(plan.scenario),  # so `drake-mapp simulate` needs only this file
     }
+
+
+def _limits_json(plan, flown) -> dict:
+    """The flight's slow-down and its limits as flown (issue 11); nothing for an unlimited point vehicle."""
+    if getattr(flown, "limits", None) is None:
+        return {}
+    slowdown = getattr(plan, "slowdowns", {}).get((flown.origin, flown.destination), 1.0)
+    return {"slowdown": slowdown, "limits_held": flown.limits.ok,
+            "limits": [{"name": m.name, "kind": m.kind, "peak": m.peak, "bound": m.bound, "unit": m.unit,
+                        "at_time_s": m.at_time_s, "held": m.held} for m in flown.limits.measures]}
 
 
 def write_geometry_files(out: Path, partial: Mapping) -> list[Path]:
@@ -115,10 +128,21 @@ def write_geometry_files(out: Path, partial: Mapping) -> list[Path]:
     return written
 
 
-def write_mission_files(plan, out: str | Path) -> list[Path]:
-    """Write every file of a consistent (or inconsistent) mission plan, data before figures; returns the paths."""
+def write_mission_files(plan, out: str | Path, *, setpoints=None) -> list[Path]:
+    """Write every file of a consistent (or inconsistent) mission plan, data before figures; returns the paths.
+
+    ``setpoints``: the :class:`~drake_mapp.flight.setpoints.SetpointOptions` of the ``setpoints_<vehicle>.csv``
+    files (default: 50 Hz, ENU).
+    """
+    from drake_mapp.flight.setpoints import mission_setpoints, write_setpoints_csv
+
     out = prepare_output(out)
     written = [_write_text(out / "plan.json", json.dumps(plan_to_json(plan), indent=1))]
+    for stale in out.glob("setpoints_*.csv"):
+        stale.unlink()
+    streams = mission_setpoints(plan, setpoints)
+    for name, stream in streams.items():
+        written.append(write_setpoints_csv(stream, out / f"setpoints_{name}.csv", scenario_name=plan.scenario.name))
     model = build_mission_model(plan.scenario, plan.lengths)
     with warnings.catch_warnings():
         # UP warns for every real constant it prints as a decimal; the written files are validated together
@@ -138,6 +162,10 @@ def write_mission_files(plan, out: str | Path) -> list[Path]:
         figure = plot_schedule(plan.schedule, plan.replay, capacities=capacities,
                                title=f"{plan.scenario.name}: schedule as flown (smooth paths), battery below")
         written.append(_save(figure, out / "figures" / "schedule.png"))
+    if any(v.model != "point" or v.limits.given() for v in plan.scenario.vehicles):
+        from drake_mapp.plotting.flight import plot_inputs_against_limits
+
+        written.append(_save(plot_inputs_against_limits(streams, plan.scenario), out / "figures" / "flight_inputs.png"))
     return written
 
 

@@ -15,6 +15,23 @@ from drake_mapp.flight.flatness import (
     quadrotor_inputs,
     segment_sample_times,
 )
+from drake_mapp.flight.limits import (
+    FleetRetiming,
+    LimitCheck,
+    LimitMeasure,
+    LimitOptions,
+    Retiming,
+    check_limits,
+    retime_for_fleet,
+    retime_to_limits,
+)
+from drake_mapp.flight.setpoints import (
+    SetpointOptions,
+    SetpointStream,
+    mission_setpoints,
+    read_setpoints_csv,
+    write_setpoints_csv,
+)
 from drake_mapp.flight.simulation import (
     FlightTracking,
     MissionSimulation,
@@ -57,4 +74,17 @@ __all__ = [
     "mission_flights",
     "mission_flights_from_document",
     "vehicle_timelines",
+    "FleetRetiming",
+    "LimitCheck",
+    "LimitMeasure",
+    "LimitOptions",
+    "Retiming",
+    "check_limits",
+    "retime_for_fleet",
+    "retime_to_limits",
+    "SetpointOptions",
+    "SetpointStream",
+    "mission_setpoints",
+    "read_setpoints_csv",
+    "write_setpoints_csv",
 ]
