@@ -112,3 +112,33 @@ def test_in_flight_the_commanded_rotor_thrusts_are_the_flatness_maps():
     assert np.ptp(expected) > 0.08 * hover_rotor  # the flight does ask for different thrusts over time
     # The logged command was computed at the last controller tick (at most 5 ms earlier): compare loosely.
     np.testing.assert_allclose(simulated.rotor_thrusts[middle], expected, atol=0.03 * hover_rotor)
+
+
+def test_a_three_dimensional_mission_is_flown_and_drawn():
+    from drake_mapp.flight.animation import animate_mission
+    from drake_mapp.scenario import scenario_from_dict
+
+    scenario = scenario_from_dict({
+        "dimension": 3,
+        "bounds": {"min": [0, 0, 0], "max": [4, 4, 4]},
+        "obstacles": [{"name": "cube", "box": {"min": [1.5, 1.5, 0], "max": [2.5, 2.5, 4]}}],
+        "regions_of_interest": {
+            "here": {"kind": "depot", "box": {"min": [0.2, 0.2, 1.5], "max": [1, 1, 2.5]}},
+            "there": {"kind": "customer", "box": {"min": [3, 0.2, 1.5], "max": [3.8, 1, 2.5]}},
+        },
+        "vehicles": [{"name": "q", "start": "here", "finish": "here", "speed": 1.0, "energy_capacity": 10,
+                      "initial_energy": 10, "energy_per_length": 0.1, "recharge_rate": 1}],
+        "packages": [],
+    })
+    # Along y = 0.6 at z = 2 and back up to z = 2.5: beside the cube, 0.9 from its face y = 1.5.
+    segment = rest_to_rest([[0.6, 0.6, 2.0], [2.0, 0.6, 2.0], [3.4, 0.6, 2.5]], 4.0)
+    flight = MissionFlight(0, "q", "here", "there", 0.0, segments_to_trajectory([segment]))
+    result = simulate_mission(scenario, [flight], options=SimulationOptions(settle_s=0.5))
+    (measured,) = result.flights
+    flown = result.vehicles["q"].track.positions
+    assert abs(flown[-1] - [3.4, 0.6, 2.5]).max() < 0.01  # z is flown as planned, not at an altitude
+    low, high = np.array([1.5, 1.5, 0.0]), np.array([2.5, 2.5, 4.0])
+    by_hand = np.linalg.norm(np.maximum(np.maximum(low - flown, flown - high), 0.0), axis=1).min()
+    assert measured.clearance_m == pytest.approx(by_hand, abs=1e-3) and by_hand == pytest.approx(0.9, abs=0.01)
+    animation = animate_mission(scenario, [flight], tracks={"q": result.vehicles["q"].track})
+    assert {"/obstacles/cube", "/regions_of_interest/there", "/paths/simulated/q"} <= set(animation.scene_paths)
