@@ -59,7 +59,7 @@ def fly(scenario, *, rest: bool, control_rate: float, radius: float, out: Path |
     mission_s = max(f.end_s for f in flights) + simulation_options.settle_s
     print(f"simulation: {simulate_s:.1f} s wall for {mission_s:.0f} s of mission ({mission_s / simulate_s:.1f}x "
           f"real time), controller at {control_rate:g} Hz, status {simulation.status.value}")
-    print(f"\n| flight | from -> to | duration (s) | max error (cm) | RMS (cm) | cruise max (cm) | "
+    print(f"\n| flight | from -> to | duration (s) | max error (mm) | RMS (mm) | cruise max (mm) | "
           f"clearance sim. (m) | planned (m) | max tilt (deg) | max body rate (deg/s) | "
           f"rotor thrust (N) | r = {radius:g} m |")
     print("| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- |")
@@ -68,14 +68,14 @@ def fly(scenario, *, rest: bool, control_rate: float, radius: float, out: Path |
         times = track.track.times
         cruise = (times > flight.start_s + TRANSITION_S) & (times < flight.end_s - TRANSITION_S)
         cruise_error = np.linalg.norm(track.track.positions[cruise] - track.planned[cruise], axis=1)
-        cruise_text = f"{100 * cruise_error.max():.3f}" if cruise.any() else "-"
+        cruise_text = f"{1000 * cruise_error.max():.4f}" if cruise.any() else "-"
         print(f"| {flight.schedule_index} | {flight.origin} -> {flight.destination} | "
-              f"{flight.end_s - flight.start_s:.1f} | {100 * flight.max_error_m:.2f} | "
-              f"{100 * flight.rms_error_m:.3f} | {cruise_text} | {flight.clearance_m:.4f} | "
+              f"{flight.end_s - flight.start_s:.1f} | {1000 * flight.max_error_m:.3f} | "
+              f"{1000 * flight.rms_error_m:.4f} | {cruise_text} | {flight.clearance_m:.4f} | "
               f"{flight.planned_clearance_m:.4f} | {flight.max_tilt_deg:.1f} | {flight.max_body_rate_deg:.0f} | "
               f"{flight.min_rotor_thrust_n:.2f}-{flight.max_rotor_thrust_n:.2f} | "
               f"{'clear' if holds else 'TOO CLOSE'} |")
-    print(f"\nworst tracking error {100 * max(f.max_error_m for f in simulation.flights):.2f} cm; smallest "
+    print(f"\nworst tracking error {1000 * max(f.max_error_m for f in simulation.flights):.3f} mm; smallest "
           f"simulated clearance {min(f.clearance_m for f in simulation.flights):.4f} m; "
           f"{sum(not s for s in strict)} of {len(strict)} flights come closer than {radius:g} m")
     if out:

@@ -41,8 +41,8 @@ def plot_simulation(simulation, scenario: Scenario, vehicle: str) -> Figure:
     ours = [f for f in simulation.flights if f.vehicle == vehicle]
     worst = max((f.max_error_m for f in ours), default=0.0)
     closest = min((f.clearance_m for f in ours), default=float("inf"))
-    map_ax.set_title(f"{scenario.name}, {vehicle}: {simulation.status.value}; max tracking error {worst:.3f} m, "
-                     f"clearance {closest:.3f} m", fontsize=9)
+    map_ax.set_title(f"{scenario.name}, {vehicle}: {simulation.status.value}; max tracking error "
+                     f"{1000 * worst:.3g} mm, clearance {closest:.4f} m", fontsize=9)
 
     times = flown.track.times
     axes = [figure.add_subplot(grid[row, 1]) for row in range(4)]
@@ -51,8 +51,8 @@ def plot_simulation(simulation, scenario: Scenario, vehicle: str) -> Figure:
             ax.axvspan(flight.start_s, flight.end_s, color="0.9", zorder=0)
         ax.grid(alpha=0.3)
     error = np.linalg.norm(positions - planned, axis=1)
-    axes[0].plot(times, error * 100.0, color="tab:orange", linewidth=0.8)
-    axes[0].set_ylabel("tracking\nerror (cm)")
+    axes[0].plot(times, error * 1000.0, color="tab:orange", linewidth=0.8)
+    axes[0].set_ylabel("tracking\nerror (mm)")
     axes[1].plot(times, flown.tilt_deg, color="tab:purple", linewidth=0.8)
     _limit(axes[1], getattr(limits, "max_tilt_deg", None), "max tilt")
     axes[1].set_ylabel("tilt (deg)")
