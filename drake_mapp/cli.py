@@ -47,6 +47,13 @@ def _positive_rate(text: str) -> float:
     return value
 
 
+def _nonnegative_metres(text: str) -> float:
+    value = float(text)
+    if not 0 <= value < float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a distance of 0 metres or more, not {text}")
+    return value
+
+
 def _engine(text: str) -> str:
     from drake_mapp.activity.engines import ENGINES, engine_spec
     from drake_mapp.exceptions import DrakeMappError
@@ -132,6 +139,8 @@ def _parser() -> argparse.ArgumentParser:
     simulate.add_argument("--out", type=Path, help="output directory (default: PLAN_DIR)")
     simulate.add_argument("--control-rate", type=_positive_float, default=200.0, metavar="HZ",
                           help="the tracking controller's rate (default: 200 Hz)")
+    simulate.add_argument("--radius", type=_nonnegative_metres, default=None, metavar="M",
+                          help="a flight closer than this to an obstacle fails (default: the vehicle's radius, or 0)")
     simulate.add_argument("--animate", action="store_true", help="also write mission.html (Meshcat, in 3D)")
 
     check = commands.add_parser("check", help="validate a scenario file and print what it holds")
@@ -204,7 +213,8 @@ def _command_plan(args) -> int:
     return EXIT_OK if flown_ok else EXIT_FAILED
 
 
-def _fly(scenario, flights, out: Path, *, simulate: bool, animate: bool, control_rate_hz: float = 200.0) -> bool:
+def _fly(scenario, flights, out: Path, *, simulate: bool, animate: bool, control_rate_hz: float = 200.0,
+         radius: float | None = None) -> bool:
     """Simulate and/or animate the flights, write their files, print a line per flight; False if one failed."""
     from drake_mapp.flight.animation import animate_mission
     from drake_mapp.flight.simulation import SimulationOptions, simulate_mission
@@ -213,7 +223,8 @@ def _fly(scenario, flights, out: Path, *, simulate: bool, animate: bool, control
     tracks, ok = None, True
     if simulate:
         started = time.perf_counter()
-        simulation = simulate_mission(scenario, flights, options=SimulationOptions(control_rate_hz=control_rate_hz))
+        options = SimulationOptions(control_rate_hz=control_rate_hz, radius=radius)
+        simulation = simulate_mission(scenario, flights, options=options)
         _progress("simulation (Drake)", time.perf_counter() - started)
         written = write_simulation_files(simulation, scenario, out)
         for f in simulation.flights:
@@ -317,7 +328,8 @@ def _command_simulate(args) -> int:
     out = prepare_output(args.out or (args.plan_dir if args.plan_dir.is_dir() else args.plan_dir.parent))
     print(f"drake-mapp simulate: {scenario.name}, {len(flights)} flight(s), controller at {args.control_rate:g} Hz",
           flush=True)
-    ok = _fly(scenario, flights, out, simulate=True, animate=args.animate, control_rate_hz=args.control_rate)
+    ok = _fly(scenario, flights, out, simulate=True, animate=args.animate, control_rate_hz=args.control_rate,
+              radius=args.radius)
     return EXIT_OK if ok else EXIT_FAILED
 
 

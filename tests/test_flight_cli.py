@@ -48,3 +48,14 @@ def test_simulate_refuses_what_is_not_a_plan(tmp_path, capsys):
     (tmp_path / "plan.json").write_text(json.dumps({"format": "drake_mapp.plan.v1", "paths": [], "schedule": []}))
     assert main(["simulate", str(tmp_path)]) == 2
     assert "--scenario" in capsys.readouterr().err
+
+
+def test_a_flight_closer_than_the_radius_fails_the_simulation(flown, tmp_path, capsys):
+    simulation = json.loads((flown / "simulation.json").read_text())
+    closest = min(f["clearance_m"] for f in simulation["flights"])
+    assert main(["simulate", str(flown), "--out", str(tmp_path), "--radius", str(closest + 0.05)]) == 1
+    err = capsys.readouterr().err
+    assert "too_close" in err and "radius" in err
+    judged = json.loads((tmp_path / "simulation.json").read_text())
+    assert judged["status"] == "too_close"
+    assert any(f["status"] == "too_close" and f["clearance_m"] < f["radius_m"] for f in judged["flights"])
