@@ -64,7 +64,14 @@ def report(plan, wall_s: float, speed: float, limits: VehicleLimits, rest: bool)
         start_speed = float((flown.smooth.trajectory.EvalDerivative(0.0, 1) ** 2).sum() ** 0.5)
         print(f"| {flown.origin}->{flown.destination} | {flown.quality.length:.2f} | {cruise:.1f} | {k:.3f} | "
               f"{flown.smooth.total_duration_s:.1f} | " + " | ".join(cells) + f" |  (starts at {start_speed:.2f} m/s)")
-    print(f"\nevery limit held on every flight as flown: {'yes' if every else 'NO'}")
+    def peak(name):
+        return max(m.peak for f in plan.paths for m in f.limits.measures if m.name == name)
+
+    slowed = [k for k in plan.slowdowns.values() if k > 1.0]
+    print(f"\nflights slowed: {len(slowed)} of {len(plan.paths)} (largest k {max(slowed, default=1.0):.4g}); peaks: "
+          f"tilt {peak('max_tilt_deg'):.4g} deg, speed {peak('max_speed'):.4g} m/s, thrust/weight "
+          f"{peak('max_thrust_to_weight'):.5g}, body rate {peak('max_body_rate_deg'):.4g} deg/s")
+    print(f"every limit held on every flight as flown: {'yes' if every else 'NO'}")
     return every
 
 
