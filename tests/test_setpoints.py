@@ -120,3 +120,29 @@ def test_rest_to_rest_flights_join_the_hovers_without_a_jump():
         else:
             assert max(end_speeds) < 1e-6 and max(end_accelerations) < 1e-6
             assert largest_step < 0.05  # 200 Hz: a continuous speed changes little between samples
+
+
+def test_plan_of_a_limited_quadrotor_prints_and_writes_its_limits(tmp_path, capsys):
+    import json
+
+    import yaml
+
+    from drake_mapp.cli import main
+    from drake_mapp.scenario import scenario_to_dict
+
+    data = scenario_to_dict(corridor_world(100))
+    data["vehicles"][0].update(model="quadrotor", speed=6.0, limits={"max_tilt_deg": 3.0, "max_body_rate_deg": 90})
+    path = tmp_path / "quad_rooms.yaml"
+    path.write_text(yaml.safe_dump(data))
+    out = tmp_path / "out"
+    assert main(["plan", str(path), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "limits quad0 depot->customer" in printed and "held: max_tilt_deg" in printed
+    document = json.loads((out / "plan.json").read_text())
+    flights = document["paths"]
+    assert all(f["limits_held"] for f in flights) and max(f["slowdown"] for f in flights) > 1.0
+    tilt = [m for f in flights for m in f["limits"] if m["name"] == "max_tilt_deg"]
+    assert tilt and all(m["peak"] <= 3.0 + 1e-6 for m in tilt)
+    assert (out / "figures" / "flight_inputs.png").stat().st_size > 0
+    header, _ = read_setpoints_csv(out / "setpoints_quad0.csv")
+    assert "thrust_n" in header and "q_w" in header
