@@ -88,6 +88,9 @@ def test_limits_that_no_speed_meets_are_unreachable_and_say_why():
     fast = replace(base, model="quadrotor", speed=4.0, limits=VehicleLimits(max_tilt_deg=1.0))
     retiming = retime_to_limits(path, fast, options=LimitOptions(max_slowdown=2.0))
     assert not retiming.ok and retiming.cause == "max_slowdown" and "max_slowdown" in retiming.message
+    slow_enough = replace(fast, limits=VehicleLimits(max_speed=0.1))  # speed alone asks for about 40 x
+    retiming = retime_to_limits(path, slow_enough, options=LimitOptions(max_slowdown=10.0))
+    assert not retiming.ok and retiming.cause == "max_slowdown" and "would need" in retiming.message
     fleet = retime_for_fleet(path, (base, fast), options=LimitOptions(max_slowdown=2.0))
     assert not fleet.ok and [r.vehicle for r in fleet.unreachable] == [fast.name]
 

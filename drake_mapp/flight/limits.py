@@ -224,6 +224,12 @@ def retime_to_limits(path: SmoothPath, vehicle: Vehicle, *, altitude: float = 1.
         elif measure.name == "max_acceleration":
             high = max(high, math.sqrt(measure.peak / measure.bound))
     high *= 1.0 + options.factor_tolerance
+    if high > options.max_slowdown:
+        broken = ", ".join(f"{m.name} ({m.peak:.4g} against {m.bound:.4g} {m.unit})" for m in first.broken)
+        return result("unreachable", math.nan, first, first.broken[0].name,
+                      f"{vehicle.name} breaks {broken} at cruise speed and would need {high:.4g} x slower, more than "
+                      f"LimitOptions.max_slowdown = {options.max_slowdown:g}; raise it or relax the limit",
+                      "max_slowdown")
     check = at(high)
     while not check.ok:
         low = high

@@ -47,7 +47,8 @@ class SetpointOptions:
     frame: str = "enu"
     """``enu`` (the map's frame) or ``ned`` (PX4's)."""
     yaw: float | str = 0.0
-    """A quadrotor's yaw: a constant in radians (ENU) or ``"velocity"`` (along the velocity; held while hovering)."""
+    """A quadrotor's yaw: a constant in radians (ENU) or ``"velocity"`` (along the velocity; held while hovering).
+    Keep it the same as ``LimitOptions.yaw`` (both default to 0) so that the body rates streamed are those checked."""
 
     def __post_init__(self):
         if self.frame not in FRAMES:
