@@ -20,6 +20,7 @@ from pathlib import Path
 
 from drake_mapp.activity.engines import PortfolioOptions
 from drake_mapp.environment import machine_description
+from drake_mapp.flight.limits import LimitOptions
 from drake_mapp.flight.setpoints import mission_setpoints
 from drake_mapp.mission import MissionOptions, plan_mission
 from drake_mapp.scenario import load_scenario
@@ -33,10 +34,15 @@ CAREFUL = replace(LIMITS, max_speed=3.2, max_acceleration=1.0, max_tilt_deg=5.0)
 """A careful profile for a fast cruise (a fragile parcel): what the fast run must respect."""
 
 
-def run(scenario, speed: float, limits: VehicleLimits, budget_s: float, rest: bool):
+REWEIGHTS = ((1e-6, 0.0), (1e-6, 1.0), (1e-6, 10.0))
+"""(k_snap, k_acceleration) re-solves tried for a slowed flight with ``--reweights``."""
+
+
+def run(scenario, speed: float, limits: VehicleLimits, budget_s: float, rest: bool, reweights: bool = False):
     vehicle = replace(scenario.vehicles[0], model="quadrotor", speed=speed, limits=limits)
     quad = replace(scenario, vehicles=(vehicle,), name=f"{scenario.name}_quadrotor")
-    options = MissionOptions(planner=PortfolioOptions(time_budget_s=budget_s))
+    options = MissionOptions(planner=PortfolioOptions(time_budget_s=budget_s),
+                             limits=LimitOptions(reweights=REWEIGHTS if reweights else ()))
     if rest:
         options = replace(options, bezier=replace(options.bezier, rest_at_ends=2, degree=5))
     started = time.perf_counter()
@@ -81,18 +87,26 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--fast-speed", type=float, default=3.0, help="the fast run's cruise speed, m/s")
     parser.add_argument("--planner-time", type=float, default=5.0, help="planner budget per round, s")
     parser.add_argument("--figure", type=Path, help="write the paper-speed and fast runs' inputs against limits")
+    parser.add_argument("--reweights", action="store_true",
+                        help=f"also fly the fast runs with slowed flights re-solved with (k_snap, k_acceleration) in "
+                             f"{REWEIGHTS}, keeping the one flown soonest")
     args = parser.parse_args(argv)
     print(f"# bench_flight: {Path(args.scenario).name}, quadrotor = Drake's QuadrotorPlant (0.775 kg)")
     print(f"# machine: {machine_description()}")
     scenario = load_scenario(args.scenario)
     held = True
     figures = []
-    runs = [(scenario.vehicles[0].speed, LIMITS, False), (args.fast_speed, CAREFUL, False),
-            (args.fast_speed, CAREFUL, True)]
-    for speed, limits, rest in runs:
-        plan, wall = run(scenario, speed, limits, args.planner_time, rest)
+    runs = [(scenario.vehicles[0].speed, LIMITS, False, False), (args.fast_speed, CAREFUL, False, False),
+            (args.fast_speed, CAREFUL, True, False)]
+    if args.reweights:
+        runs += [(args.fast_speed, CAREFUL, False, True), (args.fast_speed, CAREFUL, True, True)]
+    for speed, limits, rest, reweights in runs:
+        plan, wall = run(scenario, speed, limits, args.planner_time, rest, reweights)
+        if reweights:
+            print("\n(slowed flights re-solved with the weights of --reweights, the soonest flown kept)")
         held &= report(plan, wall, speed, limits, rest)
-        figures.append((plan, speed, rest))
+        if not reweights:
+            figures.append((plan, speed, rest))
     if args.figure:
         from drake_mapp.plotting.flight import plot_inputs_against_limits
         from drake_mapp.report import _save

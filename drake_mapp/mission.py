@@ -256,7 +256,12 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, partial
             if not path.ok:
                 refused[pair] = f"{path.solver}: {path.message or path.status}"
                 return False
-            refusal = stage("flight limits", lambda: slow.admit(pair, path), report=False)
+            resolve = None
+            if options.method == "bezier" and radius is None:  # re-solves with other weights (LimitOptions.reweights)
+                def resolve(k_snap, k_acceleration):
+                    bezier = replace(options.bezier, k_snap=k_snap, k_acceleration=k_acceleration)
+                    return solve_smooth_path(distances.paths[pair], cover, options=replace(options, bezier=bezier))
+            refusal, path = stage("flight limits", lambda: slow.admit(pair, path, resolve), report=False)
             if refusal:
                 refused[pair] = refusal
                 return False

@@ -144,3 +144,15 @@ def test_a_flight_no_speed_can_fly_is_named_when_the_mission_fails(corridor):
     options = MissionOptions(planner=FAST_PLANNER, limits=LimitOptions(max_slowdown=1.5))
     with pytest.raises(InfeasibleMission, match=r"depot->customer.*max_tilt_deg.*max_slowdown"):
         plan_mission(quadrotor(corridor, max_tilt_deg=2.0), options=options)
+
+
+def test_reweighted_resolves_keep_the_flight_that_is_flown_soonest(corridor):
+    scenario = quadrotor(corridor, max_tilt_deg=10.0)
+    plain = plan_mission(scenario, options=MissionOptions(planner=FAST_PLANNER))
+    weights = ((1e-6, 0.0), (1e-6, 1.0), (1e-6, 10.0))
+    tried = plan_mission(scenario, options=MissionOptions(planner=FAST_PLANNER, limits=LimitOptions(reweights=weights)))
+    assert plain.ok and tried.ok
+    (before,), (after,) = plain.paths, tried.paths
+    assert after.smooth.total_duration_s < 0.95 * before.smooth.total_duration_s  # measured 5.44 s against 6.65 s
+    assert after.limits.ok and after.quality.valid  # held, and the independent obstacle check accepted it
+    assert independent_peak_tilt_deg(after.smooth.trajectory) <= 10.0 + 1e-3

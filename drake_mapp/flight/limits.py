@@ -48,6 +48,10 @@ class LimitOptions:
     """A peak within this fraction above its bound counts as held."""
     factor_tolerance: float = 1e-3
     """Bisection on k stops when the bracket is this fraction of k (the returned k always holds)."""
+    reweights: tuple[tuple[float, float], ...] = ()
+    """In a mission with Bezier paths (no turning radius): ``(k_snap, k_acceleration)`` weights with which a flight
+    that must be slowed is re-solved; the path flown soonest (k x length / speed) is kept. Empty: re-time only.
+    E.g. ``((1e-6, 0.0), (1e-6, 1.0), (1e-6, 10.0))``: the weights that measured best on the paper's flights."""
 
 
 @dataclass(frozen=True)
@@ -314,23 +318,38 @@ class FlightTimes:
         self.factors: dict[tuple[str, str], float] = {}
         self.active = any(has_limits(v) for v in scenario.vehicles)
 
-    def admit(self, pair: tuple[str, str], path: SmoothPath) -> str:
-        """Re-time ``pair``'s flight for the fleet; the reason it is refused ('' if admitted).
+    def admit(self, pair: tuple[str, str], path: SmoothPath, resolve=None) -> tuple[str, SmoothPath]:
+        """Re-time ``pair``'s flight for the fleet: (the reason it is refused or '', the path to fly).
+
+        ``resolve(k_snap, k_acceleration)``, if given, re-solves the flight with other cost weights; when the flight
+        must be slowed, each of ``LimitOptions.reweights`` is tried and the path flown soonest (k x length) is kept.
 
         Raises:
             InfeasibleMission: a vehicle breaks a limit even hovering (it can fly nothing).
         """
         if not self.active:
-            return ""
-        fleet = retime_for_fleet(path, self.scenario.vehicles, altitude=self.scenario.altitude, options=self.options)
+            return "", path
+        fleet = self._fleet(path)
         for retiming in fleet.unreachable:
             why = f"flight {pair[0]}->{pair[1]}: {retiming.message}"
             if retiming.cause == "hover":
                 raise InfeasibleMission(why)
-            return why
+            return why, path
+        if fleet.factor > 1.0 and resolve is not None:
+            best = (fleet.factor * path_length(path), fleet, path)
+            for k_snap, k_acceleration in self.options.reweights:
+                candidate = resolve(k_snap, k_acceleration)
+                if candidate.ok:
+                    other = self._fleet(candidate)
+                    if other.ok and other.factor * path_length(candidate) < best[0]:
+                        best = (other.factor * path_length(candidate), other, candidate)
+            _, fleet, path = best
         if fleet.factor > 1.0:
             self.factors[pair] = fleet.factor
-        return ""
+        return "", path
+
+    def _fleet(self, path: SmoothPath) -> FleetRetiming:
+        return retime_for_fleet(path, self.scenario.vehicles, altitude=self.scenario.altitude, options=self.options)
 
     def lengths(self, table):
         """The planner's lengths: a slowed pair counts k x its length."""
