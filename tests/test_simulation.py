@@ -142,3 +142,23 @@ def test_a_three_dimensional_mission_is_flown_and_drawn():
     assert measured.clearance_m == pytest.approx(by_hand, abs=1e-3) and by_hand == pytest.approx(0.9, abs=0.01)
     animation = animate_mission(scenario, [flight], tracks={"q": result.vehicles["q"].track})
     assert {"/obstacles/cube", "/regions_of_interest/there", "/paths/simulated/q"} <= set(animation.scene_paths)
+
+
+def test_rotors_too_weak_for_the_flight_lose_it_and_it_is_reported():
+    # Rotors clipped at 2.0 N (hover needs 1.9 N each) cannot tilt and lift at once: the vehicle falls behind.
+    from dataclasses import replace
+
+    from drake_mapp.vehicles import VehicleLimits
+
+    scenario = two_rooms()
+    weak = replace(scenario.vehicles[0], model="quadrotor", limits=VehicleLimits(max_rotor_thrust=2.0))
+    scenario = replace(scenario, vehicles=(weak,))
+    flight = through_the_door(0.0, 2.5)  # about 2.8 m/s on average, 7 m in 2.5 s
+    result = simulate_mission(scenario, [flight], options=SimulationOptions(settle_s=0.0, divergence_m=0.25))
+    (measured,) = result.flights
+    simulated = result.vehicles["quad0"]
+    assert simulated.rotor_thrusts.max() <= 2.0 + 1e-9  # the clip held
+    assert measured.max_error_m > 0.25 and measured.status is SimulationStatus.DIVERGED
+    assert result.status is SimulationStatus.DIVERGED and not result.ok
+    strong = simulate_mission(two_rooms(), [flight], options=SimulationOptions(settle_s=0.0, divergence_m=0.25))
+    assert strong.ok and strong.flights[0].max_error_m < 0.05  # the same flight, with rotors that can fly it
