@@ -162,3 +162,18 @@ def test_rotors_too_weak_for_the_flight_lose_it_and_it_is_reported():
     assert result.status is SimulationStatus.DIVERGED and not result.ok
     strong = simulate_mission(two_rooms(), [flight], options=SimulationOptions(settle_s=0.0, divergence_m=0.25))
     assert strong.ok and strong.flights[0].max_error_m < 0.05  # the same flight, with rotors that can fly it
+
+
+def test_the_controllers_attitude_formulas_are_drakes_roll_pitch_yaw():
+    # The controller evaluates these at every update without building Drake objects; they must agree with Drake.
+    from pydrake.math import RollPitchYaw
+
+    from drake_mapp.flight.simulation import _body_rates, _rotation
+
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        rpy, rates = rng.uniform(-1.2, 1.2, 3), rng.uniform(-3, 3, 3)
+        drake = RollPitchYaw(rpy)
+        np.testing.assert_allclose(_rotation(*rpy), drake.ToRotationMatrix().matrix(), atol=1e-12)
+        np.testing.assert_allclose(_body_rates(rpy, rates), drake.CalcAngularVelocityInChildFromRpyDt(rates),
+                                   atol=1e-12)
