@@ -59,3 +59,9 @@ def test_a_flight_closer_than_the_radius_fails_the_simulation(flown, tmp_path, c
     judged = json.loads((tmp_path / "simulation.json").read_text())
     assert judged["status"] == "too_close"
     assert any(f["status"] == "too_close" and f["clearance_m"] < f["radius_m"] for f in judged["flights"])
+
+
+def test_simulate_with_the_wrong_scenario_names_what_does_not_match(flown, tmp_path, capsys):
+    assert main(["simulate", str(flown), "--out", str(tmp_path), "--scenario", "scenarios/two_quadcopters.yaml"]) == 2
+    err = capsys.readouterr().err
+    assert "quad0" in err and "scenario's vehicles" in err and "Traceback" not in err

@@ -32,6 +32,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector, DiagramBuilder, EventStatus, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput
 
+from drake_mapp.exceptions import ScenarioError, ScenarioProblem
 from drake_mapp.flight.flatness import quadrotor_inputs
 from drake_mapp.flight.timeline import MissionFlight, Track, VehicleTimeline, lift, vehicle_timelines
 from drake_mapp.scenario import Scenario
@@ -299,7 +300,19 @@ def obstacle_clearance(points: np.ndarray, scenario: Scenario) -> np.ndarray:
 
 def simulate_mission(scenario: Scenario, flights: Sequence[MissionFlight], *,
                      options: SimulationOptions = SimulationOptions()) -> MissionSimulation:
-    """Fly every vehicle's mission in Drake and measure each flight (see the module doc)."""
+    """Fly every vehicle's mission in Drake and measure each flight (see the module doc).
+
+    Raises:
+        ScenarioError: a flight's vehicle is not in the scenario, or its dimension is not the scenario's.
+    """
+    for flight in flights:
+        where = f"flight {flight.schedule_index} ({flight.origin} -> {flight.destination})"
+        if flight.vehicle not in {v.name for v in scenario.vehicles}:
+            raise ScenarioError(ScenarioProblem(scenario.source, f"{where}.vehicle", flight.vehicle,
+                                                "one of the scenario's vehicles: is this the plan's scenario?"))
+        if flight.trajectory.rows() != scenario.dimension:
+            raise ScenarioError(ScenarioProblem(scenario.source, f"{where}.dimension", flight.trajectory.rows(),
+                                                f"the scenario's dimension, {scenario.dimension}"))
     timelines = vehicle_timelines(flights, scenario, altitude=options.altitude)
     results, measured = {}, []
     for name, timeline in timelines.items():
