@@ -146,3 +146,18 @@ def test_plan_of_a_limited_quadrotor_prints_and_writes_its_limits(tmp_path, caps
     assert (out / "figures" / "flight_inputs.png").stat().st_size > 0
     header, _ = read_setpoints_csv(out / "setpoints_quad0.csv")
     assert "thrust_n" in header and "q_w" in header
+
+
+def test_yaw_along_the_velocity_is_held_through_the_hovers(plan):
+    stream = mission_setpoints(plan, SetpointOptions(yaw="velocity", rate_hz=20))["quad0"]
+    yaw, vx, vy = stream.column("yaw"), stream.column("vx"), stream.column("vy")
+    flying = np.array([p.startswith("navigate") for p in stream.phases])
+    np.testing.assert_allclose(np.cos(yaw[flying]), vx[flying] / np.hypot(vx[flying], vy[flying]), atol=1e-9)
+    after = np.flatnonzero(~flying & (stream.times > stream.times[flying].max()))
+    assert len(after) > 0 and np.allclose(yaw[after], yaw[np.flatnonzero(flying)[-1]], atol=0.05)
+    # The attitude's heading is that yaw: the body x axis points along it.
+    w, x, y, z = (stream.column(c) for c in ("q_w", "q_x", "q_y", "q_z"))
+    body_x = np.column_stack([1 - 2 * (y**2 + z**2), 2 * (x * y + w * z)])
+    np.testing.assert_allclose(np.arctan2(body_x[:, 1], body_x[:, 0]), np.angle(np.exp(1j * yaw)), atol=1e-9)
+    before = np.flatnonzero(~flying & (stream.times < stream.times[flying].min()))
+    assert np.allclose(yaw[before], yaw[np.flatnonzero(flying)[0]], atol=0.05)  # no turn at the first take-off

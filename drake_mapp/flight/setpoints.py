@@ -47,7 +47,8 @@ class SetpointOptions:
     frame: str = "enu"
     """``enu`` (the map's frame) or ``ned`` (PX4's)."""
     yaw: float | str = 0.0
-    """A quadrotor's yaw: a constant in radians (ENU) or ``"velocity"`` (along the velocity; held while hovering).
+    """A quadrotor's yaw: a constant in radians (ENU) or ``"velocity"`` (along the velocity; held while hovering,
+    from the first flight's heading; at a flight's start it steps from the last heading to the new one).
     Keep it the same as ``LimitOptions.yaw`` (both default to 0) so that the body rates streamed are those checked."""
 
     def __post_init__(self):
@@ -107,7 +108,7 @@ def vehicle_setpoints(plan, vehicle_name: str, *, options: SetpointOptions | Non
     width = len(BASE_COLUMNS) - 2 + (len(QUADROTOR_COLUMNS) if quadrotor else 0)
     values = np.full((len(times), width), np.nan)
     position = _start_point(scenario, vehicle, flights)
-    yaw = float(options.yaw) if not isinstance(options.yaw, str) else 0.0
+    yaw = float(options.yaw) if not isinstance(options.yaw, str) else _start_heading(flights)
     cursor = 0.0
     for action, flight in flights + [(None, None)]:
         hover_end = action.start if action is not None else np.inf
@@ -203,6 +204,16 @@ def _to_frame(values: np.ndarray, columns: tuple[str, ...], frame: str) -> np.nd
         rates = [index["roll_rate"], index["pitch_rate"], index["yaw_rate"]]
         values[:, rates] = values[:, rates] @ _FLU_TO_FRD.T
     return values
+
+
+def _start_heading(flights) -> float:
+    """The direction the first flight leaves in (its tangent just after the start, defined even from rest)."""
+    if not flights:
+        return 0.0
+    trajectory = flights[0][1].smooth.trajectory
+    start, end = trajectory.start_time(), trajectory.end_time()
+    step = trajectory.value(start + 1e-3 * (end - start)).ravel() - trajectory.value(start).ravel()
+    return float(np.arctan2(step[1], step[0])) if np.hypot(step[0], step[1]) > 0 else 0.0
 
 
 def _start_point(scenario, vehicle, flights) -> np.ndarray:
