@@ -410,6 +410,7 @@ class _Validator(Checker):
             rois, roi_names = self.regions_of_interest(data["regions_of_interest"], dimension, bounds, obstacles)
         pddl_names = {n.lower(): f"region of interest {n!r}" for n in roi_names}
         vehicles = self.vehicles(data["vehicles"], roi_names, pddl_names) if "vehicles" in data else []
+        self.models_fit_dimension(vehicles, dimension)
         packages = self.packages(data.get("packages"), roi_names, pddl_names)
         actions = self.actions(data.get("actions"))
         free_space = self.free_space(data.get("free_space"), dimension, bounds, obstacles)
@@ -662,6 +663,12 @@ class _Validator(Checker):
         if given.get("max_tilt_deg", 0) >= 90:
             raise self.fail(f"{name}.max_tilt_deg", given["max_tilt_deg"], "must be below 90 degrees")
         return VehicleLimits(**given)
+
+    def models_fit_dimension(self, vehicles: list[Vehicle], dimension: int | None) -> None:
+        """A Dubins vehicle is planar: it needs a 2D scenario."""
+        for i, vehicle in enumerate(vehicles):
+            if vehicle.model == "dubins" and dimension == 3:
+                self.fail(f"vehicles[{i}].model", vehicle.model, "is planar: a 3D scenario needs point or quadrotor")
 
     def limits_fit_model(self, fields: dict, where: str) -> bool:
         """Each limit set must mean something for the model; quadrotor parameters only on a quadrotor."""

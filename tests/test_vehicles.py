@@ -61,3 +61,16 @@ def test_altitude_must_be_positive():
     data["altitude"] = 0
     with pytest.raises(ScenarioError, match="altitude = 0.0: must be greater than 0"):
         scenario_from_dict(data)
+
+
+def test_a_dubins_vehicle_needs_a_planar_scenario():
+    data = {
+        "dimension": 3, "bounds": {"min": [0, 0, 0], "max": [4, 4, 4]},
+        "regions_of_interest": {"here": {"kind": "depot", "box": {"min": [0.2, 0.2, 0.2], "max": [1, 1, 1]}}},
+        "vehicles": [{"name": "q", "start": "here", "finish": "here", "speed": 1.0, "energy_capacity": 10,
+                      "initial_energy": 10, "energy_per_length": 0.1, "recharge_rate": 1, "model": "dubins"}],
+    }
+    with pytest.raises(ScenarioError, match=r"vehicles\[0\].model = 'dubins': is planar"):
+        scenario_from_dict(data)
+    data["vehicles"][0]["model"] = "quadrotor"
+    assert scenario_from_dict(data).vehicles[0].model == "quadrotor"
