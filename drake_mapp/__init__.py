@@ -32,6 +32,26 @@ from drake_mapp.exceptions import (
     ScenarioProblem,
     SolverFailure,
 )
+from drake_mapp.flight import (
+    AnimationOptions,
+    DubinsInputs,
+    LimitCheck,
+    LimitOptions,
+    MissionFlight,
+    MissionSimulation,
+    QuadrotorInputs,
+    QuadrotorParams,
+    SetpointOptions,
+    SimulationOptions,
+    animate_mission,
+    check_limits,
+    dubins_inputs,
+    mission_flights,
+    mission_setpoints,
+    quadrotor_inputs,
+    retime_to_limits,
+    simulate_mission,
+)
 from drake_mapp.geometry import (
     DistanceTable,
     LinearPath,
@@ -72,6 +92,7 @@ from drake_mapp.trajectory import (
     solve_gcs_restriction,
     solve_misocp_path,
 )
+from drake_mapp.vehicles import VehicleLimits
 
 __all__ = [
     "EXAMPLES",
@@ -141,4 +162,23 @@ __all__ = [
     "solve_misocp_path",
     "solve_pddl",
     "solve_smooth_path",
+    "DubinsInputs",
+    "QuadrotorInputs",
+    "QuadrotorParams",
+    "dubins_inputs",
+    "quadrotor_inputs",
+    "AnimationOptions",
+    "MissionFlight",
+    "MissionSimulation",
+    "SimulationOptions",
+    "animate_mission",
+    "mission_flights",
+    "simulate_mission",
+    "LimitCheck",
+    "LimitOptions",
+    "SetpointOptions",
+    "VehicleLimits",
+    "check_limits",
+    "mission_setpoints",
+    "retime_to_limits",
 ]

@@ -1,4 +1,4 @@
-"""The ``drake-mapp`` command: ``plan``, ``bench``, ``solve-pddl``, ``check``, ``batch``.
+"""The ``drake-mapp`` command: ``plan``, ``bench``, ``solve-pddl``, ``check``, ``batch``, ``simulate``.
 
 The CLI only combines stages. Every error of the project's own (bad input, infeasible mission, solver
 failure) is printed as one line and exits non-zero, without a traceback; whatever was computed before a
@@ -49,6 +49,20 @@ def _positive_float(text: str) -> float:
     value = float(text)
     if not value > 0 or value == float("inf"):
         raise argparse.ArgumentTypeError(f"must be a positive number of seconds, not {text}")
+    return value
+
+
+def _positive_rate(text: str) -> float:
+    value = float(text)
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a positive number of samples per second, not {text}")
+    return value
+
+
+def _nonnegative_metres(text: str) -> float:
+    value = float(text)
+    if not 0 <= value < float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a distance of 0 metres or more, not {text}")
     return value
 
 
@@ -145,6 +159,17 @@ def _parser() -> argparse.ArgumentParser:
                       help=f"time budget of the planner portfolio per round, seconds (default: {_default_budget():g})")
     plan.add_argument("--max-iterations", type=_positive_int, default=6, metavar="N",
                       help="plan-fly-replay rounds before giving up on consistency (default: 6)")
+    plan.add_argument("--simulate", action="store_true",
+                      help="fly the mission in a Drake simulation: simulation.json and figures/simulation_*.png")
+    plan.add_argument("--animate", action="store_true",
+                      help="write mission.html: the mission in 3D (Meshcat), opens in a browser with no server")
+    plan.add_argument("--setpoint-rate", type=_positive_rate, default=50.0, metavar="HZ",
+                      help="samples per second of the setpoints_<vehicle>.csv files (default: 50)")
+    plan.add_argument("--frame", choices=("enu", "ned"), default="enu",
+                      help="frame of the setpoints: enu (the map's, default) or ned (PX4's)")
+    plan.add_argument("--rest-to-rest", action="store_true",
+                      help="every flight starts and ends at rest (zero velocity and acceleration), joining the hovers "
+                           "without a jump, as a quadrotor that stops must (bezier method, degree 5)")
 
     bench = commands.add_parser("bench", help="time every smooth-path method on the mission's flights")
     bench.add_argument("scenario", nargs="?", type=_scenario, help=_SCENARIO_HELP)
@@ -188,6 +213,16 @@ def _parser() -> argparse.ArgumentParser:
                        help="run again the recorded runs that crashed, timed out or failed (default: skip them)")
     batch.add_argument("--no-progress", action="store_true", help="no progress bar")
 
+    simulate = commands.add_parser("simulate", help="fly a planned mission (plan.json) in a Drake simulation")
+    simulate.add_argument("plan_dir", type=Path, metavar="PLAN_DIR", help="a directory drake-mapp plan wrote")
+    simulate.add_argument("--scenario", type=Path, help="the scenario (default: the one plan.json carries)")
+    simulate.add_argument("--out", type=Path, help="output directory (default: PLAN_DIR)")
+    simulate.add_argument("--control-rate", type=_positive_float, default=200.0, metavar="HZ",
+                          help="the tracking controller's rate (default: 200 Hz)")
+    simulate.add_argument("--radius", type=_nonnegative_metres, default=None, metavar="M",
+                          help="a flight closer than this to an obstacle fails (default: the vehicle's radius, or 0)")
+    simulate.add_argument("--animate", action="store_true", help="also write mission.html (Meshcat, in 3D)")
+
     check = commands.add_parser("check", help="validate a scenario file and print what it holds")
     check.add_argument("scenario", type=_scenario, help="scenario YAML, or a bundled example's name")
     return parser
@@ -207,6 +242,14 @@ def _command_plan(args) -> int:
     out = prepare_output(args.out or Path("out") / scenario.name)
     options = MissionOptions(method=args.method, planner=_portfolio(args.planner, args.planner_time),
                              max_iterations=args.max_iterations)
+    if args.rest_to_rest:
+        if args.method != "bezier":
+            print(f"error: --rest-to-rest needs --method bezier (the {args.method} paths have free end velocities)",
+                  file=sys.stderr)
+            return EXIT_BAD_INPUT
+        from dataclasses import replace
+
+        options = replace(options, bezier=replace(options.bezier, rest_at_ends=2, degree=5))
     print(f"drake-mapp plan: {scenario.name} ({scenario.source}), method {args.method}", flush=True)
     try:
         plan = plan_mission(scenario, options=options, progress=_progress)
@@ -218,8 +261,12 @@ def _command_plan(args) -> int:
             print(f"partial results written to {out}/ ({len(written)} files)", file=sys.stderr)
         raise
     started = time.perf_counter()
-    written = write_mission_files(plan, out)
+    from drake_mapp.flight.setpoints import SetpointOptions
+
+    setpoints = SetpointOptions(rate_hz=args.setpoint_rate, frame=args.frame)
+    written = write_mission_files(plan, out, setpoints=setpoints)
     _progress("files and figures", time.perf_counter() - started)
+    _print_limits(plan)
     for iteration in plan.iterations:
         if not iteration.violations and not iteration.replanned_pairs:
             state = "holds"
@@ -231,6 +278,11 @@ def _command_plan(args) -> int:
         print(f"  round {iteration.index + 1}: planned makespan {iteration.makespan:.2f} s "
               f"({iteration.planner}), flown {iteration.flown_makespan:.2f} s: {state}")
     print(f"wrote {len(written)} files to {out}/")
+    flown_ok = True
+    if args.simulate or args.animate:
+        from drake_mapp.flight.timeline import mission_flights
+
+        flown_ok = _fly(scenario, mission_flights(plan), out, simulate=args.simulate, animate=args.animate)
     if not plan.ok:
         last = plan.iterations[-1]
         reason = last.violations[0] if last.violations else "smooth lengths still differ from the planned ones"
@@ -238,7 +290,56 @@ def _command_plan(args) -> int:
         return EXIT_FAILED
     print(f"consistent plan: makespan {plan.makespan:.2f} s, {len(plan.paths)} smooth paths, "
           f"lowest battery {min(e for trace in plan.replay.energy.values() for _, e in trace):.2f}")
-    return EXIT_OK
+    return EXIT_OK if flown_ok else EXIT_FAILED
+
+
+def _fly(scenario, flights, out: Path, *, simulate: bool, animate: bool, control_rate_hz: float = 200.0,
+         radius: float | None = None) -> bool:
+    """Simulate and/or animate the flights, write their files, print a line per flight; False if one failed."""
+    from drake_mapp.flight.animation import animate_mission
+    from drake_mapp.flight.simulation import SimulationOptions, simulate_mission
+    from drake_mapp.report import write_simulation_files
+
+    tracks, ok = None, True
+    if simulate:
+        started = time.perf_counter()
+        options = SimulationOptions(control_rate_hz=control_rate_hz, radius=radius)
+        simulation = simulate_mission(scenario, flights, options=options)
+        _progress("simulation (Drake)", time.perf_counter() - started)
+        written = write_simulation_files(simulation, scenario, out)
+        for f in simulation.flights:
+            print(f"  flight {f.schedule_index:>2d} {f.vehicle} {f.origin}->{f.destination}: {f.status.value:<9s} "
+                  f"tracking error max {f.max_error_m:.4f} m, RMS {f.rms_error_m:.4f} m; clearance "
+                  f"{f.clearance_m:.4f} m (planned {f.planned_clearance_m:.4f}, radius {f.radius_m:g}); "
+                  f"tilt <= {f.max_tilt_deg:.1f} deg")
+        print(f"simulation: {simulation.status.value}; wrote {', '.join(str(p.relative_to(out)) for p in written)}")
+        tracks = {name: v.track for name, v in simulation.vehicles.items()}
+        if not simulation.ok:
+            bad = next(f for f in simulation.flights if f.status.value != "clear")
+            print(f"error: simulation: flight {bad.schedule_index} ({bad.origin}->{bad.destination}) is "
+                  f"{bad.status.value}: clearance {bad.clearance_m:.4f} m against a radius of {bad.radius_m:g} m, "
+                  f"tracking error up to {bad.max_error_m:.4f} m; a vehicle radius (inflated obstacles) or a "
+                  "slower flight would help", file=sys.stderr)
+            ok = False
+    if animate:
+        started = time.perf_counter()
+        animation = animate_mission(scenario, flights, tracks=tracks)
+        path = animation.save(out / "mission.html")
+        _progress("animation (Meshcat)", time.perf_counter() - started)
+        print(f"animation: {path} ({animation.frames} frames, {animation.playback_duration_s:.0f} s of playback "
+              f"for {animation.mission_duration_s:.0f} s of mission)")
+    return ok
+
+
+def _print_limits(plan) -> None:
+    """Each limited flight's slow-down and the peak of every limit against its bound (issue 11)."""
+    for flown in plan.paths:
+        if flown.limits is None:
+            continue
+        k = plan.slowdowns.get((flown.origin, flown.destination), 1.0)
+        state = "held" if flown.limits.ok else "BROKEN"
+        print(f"  limits {flown.vehicle} {flown.origin}->{flown.destination} ({flown.smooth.total_duration_s:.1f} s, "
+              f"slowed {k:.3g} x): {state}: {flown.limits.describe()}")
 
 
 def _command_bench(args) -> int:
@@ -334,8 +435,21 @@ def _command_check(args) -> int:
     return EXIT_OK
 
 
+def _command_simulate(args) -> int:
+    from drake_mapp.report import prepare_output, read_plan_file
+    from drake_mapp.scenario import load_scenario
+
+    scenario, flights = read_plan_file(args.plan_dir, load_scenario(args.scenario) if args.scenario else None)
+    out = prepare_output(args.out or (args.plan_dir if args.plan_dir.is_dir() else args.plan_dir.parent))
+    print(f"drake-mapp simulate: {scenario.name}, {len(flights)} flight(s), controller at {args.control_rate:g} Hz",
+          flush=True)
+    ok = _fly(scenario, flights, out, simulate=True, animate=args.animate, control_rate_hz=args.control_rate,
+              radius=args.radius)
+    return EXIT_OK if ok else EXIT_FAILED
+
+
 COMMANDS = {"plan": _command_plan, "bench": _command_bench, "solve-pddl": _command_solve_pddl,
-            "check": _command_check, "batch": _command_batch}
+            "check": _command_check, "batch": _command_batch, "simulate": _command_simulate}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -18,6 +18,7 @@ import numpy as np
 from drake_mapp.activity.model import build_mission_model
 from drake_mapp.activity.schedule import markdown_table, plan_text
 from drake_mapp.geometry.regions import save_region_cover
+from drake_mapp.scenario import scenario_from_dict, scenario_to_dict
 
 PLAN_FORMAT = "drake_mapp.plan.v1"
 
@@ -28,7 +29,7 @@ def _number(value: float) -> float | None:
 
 
 MISSION_FILES = ("plan.json", "domain.pddl", "problem.pddl", "plan.txt", "schedule.md", "figures/mission.png",
-                 "figures/schedule.png")
+                 "figures/schedule.png", "figures/flight_inputs.png")
 """What only a successful run writes; a failed run removes them so no stale plan sits beside new geometry."""
 
 
@@ -48,6 +49,8 @@ def prepare_output(out: str | Path) -> Path:
 def remove_mission_files(out: Path) -> None:
     for name in MISSION_FILES:
         (out / name).unlink(missing_ok=True)
+    for stale in out.glob("setpoints_*.csv"):  # one per vehicle (issue 11)
+        stale.unlink()
 
 
 def plan_to_json(plan) -> dict:
@@ -65,6 +68,7 @@ def plan_to_json(plan) -> dict:
             "region_path": list(flown.linear.region_path),
             "segments": [{"duration_s": s.duration_s, "control_points": np.asarray(s.control_points).tolist()}
                          for s in flown.smooth.segments],
+            **_limits_json(plan, flown),
         })
     energy = [{"vehicle": vehicle, "time_s": t, "energy": e}
               for vehicle, trace in plan.replay.energy.items() for t, e in trace]
@@ -84,7 +88,18 @@ def plan_to_json(plan) -> dict:
         "regions": len(plan.cover.regions),
         "coverage": plan.cover.coverage,
         "stage_times_s": dict(plan.stage_times_s),
+        "scenario_definition": scenario_to_dict(plan.scenario),  # so `drake-mapp simulate` needs only this file
     }
+
+
+def _limits_json(plan, flown) -> dict:
+    """The flight's slow-down and its limits as flown (issue 11); nothing for an unlimited point vehicle."""
+    if getattr(flown, "limits", None) is None:
+        return {}
+    slowdown = getattr(plan, "slowdowns", {}).get((flown.origin, flown.destination), 1.0)
+    return {"slowdown": slowdown, "limits_held": flown.limits.ok,
+            "limits": [{"name": m.name, "kind": m.kind, "peak": m.peak, "bound": m.bound, "unit": m.unit,
+                        "at_time_s": m.at_time_s, "held": m.held} for m in flown.limits.measures]}
 
 
 def write_geometry_files(out: Path, partial: Mapping) -> list[Path]:
@@ -113,10 +128,21 @@ def write_geometry_files(out: Path, partial: Mapping) -> list[Path]:
     return written
 
 
-def write_mission_files(plan, out: str | Path) -> list[Path]:
-    """Write every file of a consistent (or inconsistent) mission plan, data before figures; returns the paths."""
+def write_mission_files(plan, out: str | Path, *, setpoints=None) -> list[Path]:
+    """Write every file of a consistent (or inconsistent) mission plan, data before figures; returns the paths.
+
+    ``setpoints``: the :class:`~drake_mapp.flight.setpoints.SetpointOptions` of the ``setpoints_<vehicle>.csv``
+    files (default: 50 Hz, ENU).
+    """
+    from drake_mapp.flight.setpoints import mission_setpoints, write_setpoints_csv
+
     out = prepare_output(out)
     written = [_write_text(out / "plan.json", json.dumps(plan_to_json(plan), indent=1))]
+    for stale in out.glob("setpoints_*.csv"):
+        stale.unlink()
+    streams = mission_setpoints(plan, setpoints)
+    for name, stream in streams.items():
+        written.append(write_setpoints_csv(stream, out / f"setpoints_{name}.csv", scenario_name=plan.scenario.name))
     model = build_mission_model(plan.scenario, plan.lengths)
     with warnings.catch_warnings():
         # UP warns for every real constant it prints as a decimal; the written files are validated together
@@ -136,6 +162,54 @@ def write_mission_files(plan, out: str | Path) -> list[Path]:
         figure = plot_schedule(plan.schedule, plan.replay, capacities=capacities,
                                title=f"{plan.scenario.name}: schedule as flown (smooth paths), battery below")
         written.append(_save(figure, out / "figures" / "schedule.png"))
+    if any(v.model != "point" or v.limits.given() for v in plan.scenario.vehicles):
+        from drake_mapp.plotting.flight import plot_inputs_against_limits
+
+        written.append(_save(plot_inputs_against_limits(streams, plan.scenario), out / "figures" / "flight_inputs.png"))
+    return written
+
+
+def read_plan_file(plan_dir: str | Path, scenario=None):
+    """The scenario and flights of a ``plan.json`` (a directory holding one, or the file itself).
+
+    ``scenario`` overrides the definition the file carries (older files carry none: then it is required).
+
+    Raises:
+        ScenarioError: no readable plan.json, or no scenario to fly it in.
+    """
+    from drake_mapp.exceptions import ScenarioError, ScenarioProblem
+    from drake_mapp.flight.timeline import mission_flights_from_document
+
+    path = Path(plan_dir)
+    path = path / "plan.json" if path.is_dir() else path
+    try:
+        document = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as error:
+        raise ScenarioError(ScenarioProblem(str(path), "plan.json", type(error).__name__,
+                                            "a readable plan.json: give the directory drake-mapp plan wrote")) from None
+    if not isinstance(document, dict) or document.get("format") != PLAN_FORMAT:
+        found = document.get("format") if isinstance(document, dict) else type(document).__name__
+        raise ScenarioError(ScenarioProblem(str(path), "format", found,
+                                            f"{PLAN_FORMAT}: give the directory drake-mapp plan wrote"))
+    if scenario is None:
+        definition = document.get("scenario_definition")
+        if definition is None:
+            raise ScenarioError(ScenarioProblem(str(path), "scenario_definition", None,
+                                                "the scenario (older plan.json files hold none): give it with "
+                                                "--scenario FILE"))
+        scenario = scenario_from_dict(definition, source=f"{path}: scenario_definition")
+    return scenario, mission_flights_from_document(document, source=str(path))
+
+
+def write_simulation_files(simulation, scenario, out: str | Path) -> list[Path]:
+    """``simulation.json`` and, per vehicle, ``figures/simulation_<vehicle>.png`` (planned against flown)."""
+    from drake_mapp.plotting.flight_sim import plot_simulation
+
+    out = prepare_output(out)
+    written = [_write_text(out / "simulation.json", json.dumps(simulation.to_json(), indent=1))]
+    for vehicle in simulation.vehicles:
+        written.append(_save(plot_simulation(simulation, scenario, vehicle),
+                             out / "figures" / f"simulation_{vehicle}.png"))
     return written
 
 
