@@ -196,6 +196,12 @@ def _print_limits(plan) -> None:
         state = "held" if flown.limits.ok else "BROKEN"
         print(f"  limits {flown.vehicle} {flown.origin}->{flown.destination} ({flown.smooth.total_duration_s:.1f} s, "
               f"slowed {k:.3g} x): {state}: {flown.limits.describe()}")
+    quadrotor_flights = [f for f in plan.paths if plan.scenario.vehicle(f.vehicle).model == "quadrotor"]
+    end_speeds = [float((f.smooth.trajectory.EvalDerivative(t, 1) ** 2).sum() ** 0.5) for f in quadrotor_flights
+                  for t in (f.smooth.trajectory.start_time(), f.smooth.trajectory.end_time())]
+    if end_speeds and max(end_speeds) > 1e-6:
+        print(f"  note: quadrotor flights start or end at up to {max(end_speeds):.3g} m/s, so the setpoints jump from "
+              "and to the hovers; --rest-to-rest makes every flight start and stop at rest")
 
 
 def _command_bench(args) -> int:

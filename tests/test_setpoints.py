@@ -138,6 +138,7 @@ def test_plan_of_a_limited_quadrotor_prints_and_writes_its_limits(tmp_path, caps
     assert main(["plan", str(path), "--out", str(out)]) == 0
     printed = capsys.readouterr().out
     assert "limits quad0 depot->customer" in printed and "held: max_tilt_deg" in printed
+    assert "--rest-to-rest makes every flight start and stop at rest" in printed
     document = json.loads((out / "plan.json").read_text())
     flights = document["paths"]
     assert all(f["limits_held"] for f in flights) and max(f["slowdown"] for f in flights) > 1.0
