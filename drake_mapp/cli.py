@@ -259,6 +259,10 @@ def _command_check(args) -> int:
     print(f"{scenario.source}: valid scenario {scenario.name!r}: {scenario.dimension}D, "
           f"{len(scenario.obstacles)} obstacles, {len(scenario.regions_of_interest)} regions of interest, "
           f"{len(scenario.vehicles)} vehicle(s), {len(scenario.packages)} package(s)")
+    for vehicle in scenario.vehicles:
+        if vehicle.model != "point" or vehicle.limits.given():
+            limits = ", ".join(f"{k} {v:g}" for k, v in vehicle.limits.given().items()) or "no limits"
+            print(f"  {vehicle.name}: {vehicle.model}, cruise {vehicle.speed:g} m/s; {limits}")
     return EXIT_OK
 
 
