@@ -74,3 +74,14 @@ def test_a_dubins_vehicle_needs_a_planar_scenario():
         scenario_from_dict(data)
     data["vehicles"][0]["model"] = "quadrotor"
     assert scenario_from_dict(data).vehicles[0].model == "quadrotor"
+
+
+def test_check_lists_the_vehicle_models(tmp_path, capsys):
+    import yaml
+
+    from drake_mapp.cli import main
+
+    path = tmp_path / "quad.yaml"
+    path.write_text(yaml.safe_dump(with_vehicle(model="quadrotor", limits={"max_tilt_deg": 12})))
+    assert main(["check", str(path)]) == 0
+    assert "quad0: quadrotor, cruise 1 m/s; max_tilt_deg 12" in capsys.readouterr().out
