@@ -340,6 +340,12 @@ def _print_limits(plan) -> None:
         state = "held" if flown.limits.ok else "BROKEN"
         print(f"  limits {flown.vehicle} {flown.origin}->{flown.destination} ({flown.smooth.total_duration_s:.1f} s, "
               f"slowed {k:.3g} x): {state}: {flown.limits.describe()}")
+    quadrotor_flights = [f for f in plan.paths if plan.scenario.vehicle(f.vehicle).model == "quadrotor"]
+    end_speeds = [float((f.smooth.trajectory.EvalDerivative(t, 1) ** 2).sum() ** 0.5) for f in quadrotor_flights
+                  for t in (f.smooth.trajectory.start_time(), f.smooth.trajectory.end_time())]
+    if end_speeds and max(end_speeds) > 1e-6:
+        print(f"  note: quadrotor flights start or end at up to {max(end_speeds):.3g} m/s, so the setpoints jump from "
+              "and to the hovers; --rest-to-rest makes every flight start and stop at rest")
 
 
 def _command_bench(args) -> int:
@@ -432,6 +438,10 @@ def _command_check(args) -> int:
     print(f"{scenario.source}: valid scenario {scenario.name!r}: {scenario.dimension}D, "
           f"{len(scenario.obstacles)} obstacles, {len(scenario.regions_of_interest)} regions of interest, "
           f"{len(scenario.vehicles)} vehicle(s), {len(scenario.packages)} package(s)")
+    for vehicle in scenario.vehicles:
+        if vehicle.model != "point" or vehicle.limits.given():
+            limits = ", ".join(f"{k} {v:g}" for k, v in vehicle.limits.given().items()) or "no limits"
+            print(f"  {vehicle.name}: {vehicle.model}, cruise {vehicle.speed:g} m/s; {limits}")
     return EXIT_OK
 
 
