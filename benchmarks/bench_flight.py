@@ -20,13 +20,13 @@ from pathlib import Path
 
 from drake_mapp.activity.engines import PortfolioOptions
 from drake_mapp.environment import machine_description
+from drake_mapp.examples import example_path
 from drake_mapp.flight.limits import LimitOptions
 from drake_mapp.flight.setpoints import mission_setpoints
 from drake_mapp.mission import MissionOptions, plan_mission
 from drake_mapp.scenario import load_scenario
 from drake_mapp.vehicles import VehicleLimits
 
-REPO = Path(__file__).resolve().parents[1]
 LIMITS = VehicleLimits(max_speed=5.0, max_acceleration=3.0, max_tilt_deg=30.0, max_thrust_to_weight=2.0,
                        max_rotor_thrust=3.8, max_body_rate_deg=200.0)
 """A small delivery quadrotor's envelope (0.775 kg: thrust-to-weight 2 is 3.8 N a rotor)."""
@@ -83,7 +83,7 @@ def report(plan, wall_s: float, speed: float, limits: VehicleLimits, rest: bool)
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("scenario", nargs="?", default=str(REPO / "scenarios" / "paper_delivery.yaml"))
+    parser.add_argument("scenario", nargs="?", default=str(example_path("paper_delivery")))
     parser.add_argument("--fast-speed", type=float, default=3.0, help="the fast run's cruise speed, m/s")
     parser.add_argument("--planner-time", type=float, default=5.0, help="planner budget per round, s")
     parser.add_argument("--figure", type=Path, help="write the paper-speed and fast runs' inputs against limits")

@@ -22,6 +22,7 @@ import numpy as np
 from bench_flight import LIMITS  # the same quadrotor envelope as the inputs-against-limits benchmark
 
 from drake_mapp.environment import machine_description
+from drake_mapp.examples import example_path
 from drake_mapp.flight.animation import animate_mission
 from drake_mapp.flight.simulation import SimulationOptions, simulate_mission
 from drake_mapp.flight.timeline import mission_flights
@@ -29,7 +30,6 @@ from drake_mapp.mission import MissionOptions, plan_mission
 from drake_mapp.report import write_simulation_files
 from drake_mapp.scenario import load_scenario
 
-REPO = Path(__file__).resolve().parents[1]
 TRANSITION_S = 3.0
 """Seconds after a departure and before an arrival left out of the 'cruise' error (the hover-to-flight steps)."""
 
@@ -90,7 +90,7 @@ def fly(scenario, *, rest: bool, control_rate: float, radius: float, out: Path |
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("scenario", nargs="?", default=str(REPO / "scenarios" / "paper_delivery.yaml"))
+    parser.add_argument("scenario", nargs="?", default=str(example_path("paper_delivery")))
     parser.add_argument("--control-rate", type=float, default=200.0)
     parser.add_argument("--radius", type=float, default=0.15,
                         help="a vehicle radius to judge the simulated clearances against (default: Drake's "
