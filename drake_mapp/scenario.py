@@ -17,6 +17,8 @@ The format (every length in map units, every time in seconds; see ``scenarios/pa
       - {name: o2, box: {min: [x, y], max: [x, y]}}
     regions_of_interest:            # named convex regions the vehicles visit; each needs free space
       a: {kind: customer, box: {min: [x, y], max: [x, y]}}    # kind: depot | customer | recharge
+      s: {kind: recharge, box: ..., capacity: 2}   # optional: vehicles picking up, delivering or
+                                    # recharging there at once (default: 1 at a recharge station, else any)
     vehicles:
       - {name: quad0, start: opcenter, finish: opcenter, speed: 0.25, energy_capacity: 100,
          initial_energy: 20, energy_per_length: 0.6, recharge_rate: 5,
@@ -93,6 +95,17 @@ class RegionOfInterest:
     name: str
     kind: str
     vertices: np.ndarray
+    capacity: int | None = None
+    """How many vehicles may use the place at once (picking up, delivering or recharging there).
+    None: any number, except at a recharge station, where None means one vehicle charging at a time
+    (see :attr:`vehicles_at_once`)."""
+
+    @property
+    def vehicles_at_once(self) -> int | None:
+        """The capacity in force: ``capacity``, else 1 at a recharge station, else None (no limit)."""
+        if self.capacity is not None:
+            return self.capacity
+        return 1 if self.kind == "recharge" else None
 
     @property
     def center(self) -> np.ndarray:
@@ -289,7 +302,9 @@ def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
     data["bounds"] = {"min": _floats(scenario.bounds_min), "max": _floats(scenario.bounds_max)}
     data["obstacles"] = [{"name": o.name, "vertices": _floats(o.vertices)} for o in scenario.obstacles]
     data["regions_of_interest"] = {
-        r.name: {"kind": r.kind, "vertices": _floats(r.vertices)} for r in scenario.regions_of_interest
+        r.name: {"kind": r.kind, "vertices": _floats(r.vertices)}
+        | ({} if r.capacity is None else {"capacity": int(r.capacity)})
+        for r in scenario.regions_of_interest
     }
     data["vehicles"] = [
         {
@@ -465,7 +480,8 @@ class _Validator(Checker):
             names.add(name)
             try:
                 entry = self.mapping(item, where)
-                self.unknown_keys(entry, ("kind", "vertices", "box"), where)
+                self.unknown_keys(entry, ("kind", "vertices", "box", "capacity"), where)
+                capacity = self.roi_capacity(entry.get("capacity"), f"{where}.capacity")
                 kind = entry.get("kind", "customer")
                 kind_ok = isinstance(kind, str) and kind in ROI_KINDS
                 if not kind_ok:
@@ -499,8 +515,14 @@ class _Validator(Checker):
                 )
                 continue
             if kind_ok:
-                rois.append(RegionOfInterest(name, kind, vertices))
+                rois.append(RegionOfInterest(name, kind, vertices, capacity))
         return rois, names
+
+    def roi_capacity(self, value: Any, field_name: str) -> int | None:
+        """A region's optional capacity: null (the default for its kind) or a whole number of vehicles >= 1."""
+        if value is None:
+            return None
+        return self.integer(value, field_name, minimum=1, maximum=MAX_ITEMS)
 
     def object_name(self, value, field_name: str, pddl_names: dict[str, str], what: str) -> str:
         name = self.name(value, field_name)

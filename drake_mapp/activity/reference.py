@@ -24,7 +24,7 @@ import itertools
 import time
 from dataclasses import dataclass
 
-from drake_mapp.activity.model import Lengths, _vehicle_flights
+from drake_mapp.activity.tables import Lengths, vehicle_flights
 from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
 from drake_mapp.exceptions import DrakeMappError
 from drake_mapp.scenario import Scenario
@@ -75,7 +75,7 @@ def optimal_single_vehicle_plan(
         raise DrakeMappError("the exact reference search plans exactly one vehicle")
     started = time.monotonic()
     vehicle = scenario.vehicles[0]
-    flight_time, flight_energy = _vehicle_flights(vehicle, lengths, energies)
+    flight_time, flight_energy = vehicle_flights(vehicle, lengths, energies)
     stations = {r.name for r in scenario.regions_of_interest if r.kind == "recharge"}
     packages = scenario.packages
     neighbours: dict[str, list[str]] = {}
