@@ -24,17 +24,22 @@ import itertools
 import time
 from dataclasses import dataclass
 
-from drake_mapp.activity.tables import Lengths, vehicle_flights
 from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
+from drake_mapp.activity.tables import Lengths, vehicle_flights
 from drake_mapp.exceptions import DrakeMappError
 from drake_mapp.scenario import Scenario
 
 _EPS = 1e-9
 
 
+OBJECTIVES = ("makespan", "energy")
+"""What the exact searches minimise: the end of the last action, or the energy flown (all vehicles)."""
+
+
 @dataclass(frozen=True)
 class _Label:
     time: float
+    spent: float  # energy flown so far
     energy: float
     headroom: float
     place: str
@@ -43,9 +48,9 @@ class _Label:
     parent: _Label | None
 
 
-def _dominated(label: _Label, front: list[_Label]) -> bool:
+def _dominated(label: _Label, front: list[_Label], by_energy: bool = False) -> bool:
     return any(
-        o.time <= label.time + _EPS
+        (o.spent <= label.spent + _EPS if by_energy else o.time <= label.time + _EPS)
         and o.energy >= label.energy - _EPS
         and o.energy + o.headroom >= label.energy + label.headroom - _EPS
         for o in front
@@ -60,8 +65,12 @@ def optimal_single_vehicle_plan(
     epsilon: float = 0.0,
     max_labels: int = 2_000_000,
     time_limit_s: float | None = None,
+    objective: str = "makespan",
 ) -> ActivityPlan:
     """The minimum-makespan plan of a one-vehicle mission (status 'optimal'), or status 'infeasible'.
+
+    With ``objective="energy"`` the plan flies the least energy instead (the fastest among those is
+    not guaranteed); ``ActivityPlan.objective_value`` holds the optimum of the objective without epsilon.
 
     ``epsilon`` seconds separate consecutive actions in the returned schedule, as PDDL validators
     require (UP and Kairos use 0.001); the optimum itself is found without it, so with ``epsilon = 0``
@@ -73,6 +82,9 @@ def optimal_single_vehicle_plan(
     """
     if len(scenario.vehicles) != 1:
         raise DrakeMappError("the exact reference search plans exactly one vehicle")
+    if objective not in OBJECTIVES:
+        raise ValueError(f"objective must be one of {OBJECTIVES}, not {objective!r}")
+    by_energy = objective == "energy"
     started = time.monotonic()
     vehicle = scenario.vehicles[0]
     flight_time, flight_energy = vehicle_flights(vehicle, lengths, energies)
@@ -87,13 +99,13 @@ def optimal_single_vehicle_plan(
         if label.place in stations and 1 not in label.packages:
             headroom = vehicle.energy_capacity - label.energy
             if headroom > label.headroom:
-                return _Label(label.time, label.energy, headroom, label.place, label.packages, label.move, label.parent)
+                return dataclasses.replace(label, headroom=headroom)
         return label
 
-    start = settle(_Label(0.0, vehicle.initial_energy, 0.0, vehicle.start, (0,) * len(packages), None, None))
+    start = settle(_Label(0.0, 0.0, vehicle.initial_energy, 0.0, vehicle.start, (0,) * len(packages), None, None))
     fronts: dict[tuple[str, tuple[int, ...]], list[_Label]] = {}
     counter = itertools.count()
-    heap = [(0.0, next(counter), start)]
+    heap = [((0.0, 0.0), next(counter), start)]
     goal = (2,) * len(packages)
     created = 0
     best = None
@@ -101,7 +113,7 @@ def optimal_single_vehicle_plan(
         _, _, label = heapq.heappop(heap)
         key = (label.place, label.packages)
         front = fronts.setdefault(key, [])
-        if _dominated(label, front):
+        if _dominated(label, front, by_energy):
             continue
         front.append(label)
         if label.packages == goal and label.place == vehicle.finish:
@@ -117,6 +129,7 @@ def optimal_single_vehicle_plan(
             successors.append(
                 _Label(
                     label.time + draw_time + flight_time[label.place, target],
+                    label.spent + need,
                     label.energy + shortfall - need,
                     label.headroom - shortfall,
                     target,
@@ -138,6 +151,7 @@ def optimal_single_vehicle_plan(
             successors.append(
                 _Label(
                     label.time + duration,
+                    label.spent,
                     label.energy,
                     label.headroom,
                     label.place,
@@ -148,18 +162,21 @@ def optimal_single_vehicle_plan(
             )
         for successor in successors:
             successor = settle(successor)
-            if not _dominated(successor, fronts.get((successor.place, successor.packages), [])):
+            if not _dominated(successor, fronts.get((successor.place, successor.packages), []), by_energy):
                 created += 1
                 if time_limit_s is not None and created % 1024 == 0 and time.monotonic() - started > time_limit_s:
                     raise DrakeMappError(f"the exact search exceeded its {time_limit_s:g} s time limit")
                 if created > max_labels:
                     raise DrakeMappError(f"the exact search exceeded {max_labels} labels; the mission is too big")
-                heapq.heappush(heap, (successor.time, next(counter), successor))
+                cost = (successor.spent, successor.time) if by_energy else (successor.time, successor.spent)
+                heapq.heappush(heap, (cost, next(counter), successor))
     elapsed = time.monotonic() - started
     if best is None:
         return _answer(scenario, None, float("inf"), lengths, energies, elapsed)
     schedule = _schedule(best, vehicle, scenario, flight_time, flight_energy, stations, epsilon)
-    return _answer(scenario, schedule, max((a.end for a in schedule), default=0.0), lengths, energies, elapsed)
+    plan = _answer(scenario, schedule, max((a.end for a in schedule), default=0.0), lengths, energies, elapsed)
+    value = best.spent if by_energy else best.time
+    return dataclasses.replace(plan, objective=objective, objective_value=value, lower_bound=value, gap=0.0)
 
 
 def _answer(scenario, schedule, makespan, lengths, energies, elapsed) -> ActivityPlan:

@@ -49,8 +49,9 @@ class ScheduledAction:
 class ActivityPlan:
     """The activity stage's result: the best validated schedule and what every engine did.
 
-    ``status`` is 'solved' (a plan that both validators accept), 'unsolved' (no engine found one in
-    time), 'infeasible' (proved or diagnosed) or 'failed'. ``reports`` holds one
+    ``status`` is 'solved' (a plan that both validators accept), 'optimal' (from an exact search or the
+    fleet optimiser, proved), 'unsolved' (no engine found one in time), 'infeasible' (proved or diagnosed)
+    or 'failed'. ``reports`` holds one
     :class:`~drake_mapp.activity.engines.EngineReport` per engine run.
     """
 
@@ -61,6 +62,14 @@ class ActivityPlan:
     reports: tuple[Any, ...] = ()
     replay: Replay | None = None
     solve_time_s: float = 0.0
+    objective: str = "makespan"
+    """What the planner minimised: 'makespan' (s) or 'energy' (energy flown by every vehicle)."""
+    objective_value: float | None = None
+    """The plan's value of that objective (None when the planner did not say)."""
+    lower_bound: float | None = None
+    """A proven lower bound on the objective over every plan of the mission (None: none proven)."""
+    gap: float | None = None
+    """(objective_value - lower_bound) / objective_value: 0 for a proven optimum, None without a bound."""
 
     @property
     def ok(self) -> bool:
@@ -96,10 +105,12 @@ def replay(
     """Re-run a schedule against the scenario and report every rule it breaks.
 
     Checks: known actions and names; no two actions of one vehicle overlap; a vehicle starts each
-    action where the previous one left it; a navigate lasts at least length / speed and its energy is
-    available at its start; the battery is never below zero; recharge happens at a recharge station
-    with nothing on board; a package is picked up where it lies, carried within capacity and delivered
-    at its destination; at the end every package is at its destination and every vehicle at its finish.
+    action where the previous one left it; no place is used (pickup, deliver, recharge) by more vehicles
+    at once than its capacity (a recharge station: one, unless it says more); a navigate lasts at least
+    length / speed and its energy is available at its start; the battery is never below zero; recharge
+    happens at a recharge station with nothing on board; a package is picked up where it lies, carried
+    within capacity and delivered at its destination; at the end every package is at its
+    destination and every vehicle at its finish.
 
     A flight needs its whole energy at its start (the planning model's convention, as in the paper);
     the trace draws the battery down linearly over the flight. A recharge gains energy linearly at the
@@ -210,6 +221,7 @@ def replay(
         for v in scenario.vehicles
         if location[v.name] != v.finish
     ]
+    violations += _over_capacity(scenario, schedule)
     for name in trace:
         trace[name].append((max(makespan, trace[name][-1][0]), energy[name]))
     return Replay(
@@ -220,6 +232,43 @@ def replay(
         makespan=makespan,
         final_locations=dict(location),
     )
+
+
+def _over_capacity(scenario: Scenario, schedule: Sequence[ScheduledAction]) -> list[str]:
+    """Places used by more vehicles at once than they take (pickup, deliver, recharge hold the place)."""
+    found = []
+    for roi in scenario.regions_of_interest:
+        limit = roi.capacity if roi.capacity is not None else (1 if roi.kind == "recharge" else None)
+        if limit is None:
+            continue
+        uses = [
+            item
+            for item in schedule
+            if item.action in ("pickup", "deliver", "recharge")
+            and item.parameters
+            and item.parameters[-1] == roi.name
+            and item.duration > TIME_TOLERANCE
+        ]
+        # two uses overlap when each starts before the other ends (touching within the tolerance is fine)
+        events = sorted(
+            [(u.start, 1, i) for i, u in enumerate(uses)]
+            + [(u.end - TIME_TOLERANCE, -1, i) for i, u in enumerate(uses)],
+            key=lambda e: (e[0], e[1]),
+        )
+        present: set[int] = set()
+        for _, step, index in events:
+            if step < 0:
+                present.discard(index)
+                continue
+            present.add(index)
+            if len(present) > limit:
+                who = ", ".join(
+                    sorted(
+                        f"{u.vehicle} ({u.action} {u.start:.3f}-{u.end:.3f})" for u in map(uses.__getitem__, present)
+                    )
+                )
+                found.append(f"t={uses[index].start:.3f}: {roi.name} takes {limit} vehicle(s) at once, used by {who}")
+    return found
 
 
 def markdown_table(schedule: Sequence[ScheduledAction], *, energy: Mapping[str, Sequence] | None = None) -> str:

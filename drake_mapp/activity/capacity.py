@@ -1,0 +1,86 @@
+"""Capacity of places: vehicles that want one place at once take turns, waiting on the ground.
+
+Takes a scenario and a schedule whose vehicles were planned apart (each vehicle's actions in order, as
+the exact search and the fleet optimiser plan them, ignoring one another) and gives back a
+:class:`Serialised` schedule in which no place is used (pickup, deliver, recharge) by more vehicles at
+once than it takes (:attr:`~drake_mapp.scenario.RegionOfInterest.vehicles_at_once`; a recharge station
+takes one unless it says more). A vehicle that finds the place full waits where it stands until a slot
+frees, and everything it does afterwards moves later by as much; each action keeps at least the gap it
+had after the previous one (the validators' epsilon). Vehicles are served in the order they become
+ready, so no one waits for ever (every use of a place lasts a finite time). The result says how much
+later the last action ends, so a planner knows whether its capacity-free optimum still stands.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from drake_mapp.activity.schedule import ScheduledAction
+from drake_mapp.activity.tables import place_capacities
+from drake_mapp.scenario import Scenario
+
+GROUND_ACTIONS = ("pickup", "deliver", "recharge")
+"""Actions that hold a slot of the place they happen at, from their start to their end."""
+
+
+@dataclass(frozen=True)
+class Serialised:
+    """A schedule that respects the capacity of places, and what taking turns cost."""
+
+    schedule: tuple[ScheduledAction, ...]
+    waits: int
+    """How many actions had to wait for a free slot."""
+    makespan_before: float
+    makespan: float
+
+
+def _fits(uses: list[tuple[float, float]], start: float, duration: float, epsilon: float, limit: int) -> bool:
+    """Whether [start, start + duration] overlaps fewer than ``limit`` uses, each kept ``epsilon`` apart."""
+    end = start + duration
+    overlapping = [(s, e) for s, e in uses if s < end + epsilon - 1e-12 and start < e + epsilon - 1e-12]
+    if len(overlapping) < limit:
+        return True
+    # the most uses at one instant is reached where one of them (widened by epsilon) begins
+    points = [start] + [max(start, s - epsilon) for s, _ in overlapping]
+    return all(
+        sum(1 for s, e in overlapping if s - epsilon < t + 1e-12 and t < e + epsilon - 1e-12) < limit for t in points
+    )
+
+
+def serialise_places(scenario: Scenario, schedule: Sequence[ScheduledAction], *, epsilon: float = 0.001) -> Serialised:
+    """The schedule with uses of each place beyond its capacity delayed (see the module docstring)."""
+    limits = place_capacities(scenario)
+    before = max((a.end for a in schedule), default=0.0)
+    if not limits:
+        return Serialised(tuple(schedule), 0, before, before)
+    queues: dict[str, list[ScheduledAction]] = {}
+    for item in sorted(schedule, key=lambda a: (a.start, a.end)):
+        queues.setdefault(item.vehicle, []).append(item)
+    position = {name: 0 for name in queues}
+    ready = {name: items[0].start for name, items in queues.items()}  # earliest start of the next action
+    shift = {name: 0.0 for name in queues}
+    uses: dict[str, list[tuple[float, float]]] = {place: [] for place in limits}
+    placed, waits = [], 0
+    while any(position[name] < len(queues[name]) for name in queues):
+        name = min((n for n in queues if position[n] < len(queues[n])), key=lambda n: (ready[n], n))
+        item = queues[name][position[name]]
+        start = ready[name]
+        place = item.parameters[-1]
+        if item.action in GROUND_ACTIONS and place in limits and item.duration > 0:
+            candidates = sorted({start} | {e + epsilon for _, e in uses[place] if e + epsilon > start})
+            start = next(t for t in candidates if _fits(uses[place], t, item.duration, epsilon, limits[place]))
+            uses[place].append((start, start + item.duration))
+        if start > ready[name] + 1e-12:
+            waits += 1
+        shift[name] = start - item.start
+        placed.append(
+            ScheduledAction(start=start, duration=item.duration, action=item.action, parameters=item.parameters)
+        )
+        position[name] += 1
+        if position[name] < len(queues[name]):
+            following = queues[name][position[name]]
+            gap = max(0.0, following.start - item.end)
+            ready[name] = max(start + item.duration + gap, following.start + shift[name])
+    ordered = tuple(sorted(placed, key=lambda a: (a.start, a.vehicle)))
+    return Serialised(ordered, waits, before, max((a.end for a in ordered), default=0.0))

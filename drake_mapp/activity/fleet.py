@@ -1,0 +1,361 @@
+"""The fleet optimiser: packages assigned to vehicles by branch and bound, with a proven lower bound and gap.
+
+Takes a scenario with any number of vehicles, the path lengths (optionally the paper's energy table) and
+:class:`FleetOptions` (the objective: ``"makespan"``, the paper's, or ``"energy"``, the energy flown by the
+whole fleet; a time limit; a gap at which to stop), and gives back an
+:class:`~drake_mapp.activity.schedule.ActivityPlan` (engine ``"fleet"``) whose ``lower_bound`` is proven and
+whose ``gap`` is ``(value - lower_bound) / value``, with the search's :class:`FleetStats` in ``reports``.
+
+The method (chosen by measuring, ``benchmarks/bench_fleet.py``): in this model vehicles share nothing but
+the places (no hand-overs: a package is delivered by the vehicle that picked it up), so a fleet plan is an
+assignment of packages to vehicles plus each vehicle's own plan, and the capacity-free optimum of an
+assignment is each vehicle's exact single-vehicle optimum (the oracle,
+:func:`~drake_mapp.activity.reference.optimal_single_vehicle_plan`, memoised per vehicle kind and set of
+packages). A vehicle's optimum never falls when it is given one more package (drop that package's pickup
+and delivery from a plan and it stays a plan, flights unchanged), which gives the bound of a partial
+assignment: the vehicles' values so far, and, for every package still unassigned, the least any vehicle's
+value would become with it added (makespan: the largest of these; energy: the largest least increase).
+Best-first search on that bound, started from a greedy assignment improved by moves and swaps, proves the
+optimum or, when time runs out, reports the smallest bound still open. Identical vehicles with identical
+loads are branched on once.
+
+Capacity of places (one vehicle charging at a time at a station by default) is not in the bound: the
+chosen assignment's plans take turns where a place is full (:func:`~drake_mapp.activity.capacity.serialise_places`).
+The capacity-free optimum is still a valid lower bound; when taking turns delays the end, the plan is
+'solved' with the gap that delay leaves, not 'optimal'.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import heapq
+import itertools
+import math
+import time
+from dataclasses import dataclass
+
+from drake_mapp.activity.capacity import serialise_places
+from drake_mapp.activity.reference import OBJECTIVES, optimal_single_vehicle_plan
+from drake_mapp.activity.schedule import ActivityPlan, replay
+from drake_mapp.activity.tables import Lengths, place_capacities
+from drake_mapp.exceptions import DrakeMappError
+from drake_mapp.scenario import Scenario, Vehicle
+
+_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True, kw_only=True)
+class FleetOptions:
+    """What the fleet optimiser minimises and how long it may search."""
+
+    objective: str = "makespan"
+    """'makespan' (seconds until the last action ends, the paper's) or 'energy' (energy flown by every vehicle)."""
+    time_limit_s: float | None = 30.0
+    """Wall-clock seconds for the search; the best plan so far and the smallest open bound are returned then."""
+    relative_gap: float = 0.0
+    """Stop once the plan is proven within this fraction of the optimum (0: prove the optimum)."""
+    epsilon: float = 0.001
+    """Seconds between consecutive actions of a vehicle in the returned schedule (as PDDL validators need)."""
+    max_labels: int = 2_000_000
+    """Cap on one single-vehicle search (labels created); beyond it the search stops with what it has."""
+    improve: bool = True
+    """Improve the greedy first assignment by moving and swapping packages before the tree search."""
+
+    def __post_init__(self):
+        if self.objective not in OBJECTIVES:
+            raise ValueError(f"objective must be one of {OBJECTIVES}, not {self.objective!r}")
+        if self.time_limit_s is not None and not self.time_limit_s > 0:
+            raise ValueError(f"time_limit_s must be a positive number of seconds or None, not {self.time_limit_s!r}")
+        if not 0 <= self.relative_gap < 1:
+            raise ValueError(f"relative_gap must be in [0, 1), not {self.relative_gap!r}")
+        if self.epsilon < 0:
+            raise ValueError(f"epsilon must not be negative, not {self.epsilon!r}")
+
+
+@dataclass(frozen=True)
+class FleetStats:
+    """What the search did."""
+
+    nodes: int
+    """Partial assignments expanded."""
+    oracle_calls: int
+    """Single-vehicle exact searches run (each vehicle kind and package set once)."""
+    proved: bool
+    """The search closed: no assignment can beat the plan (capacity aside, see the module docstring)."""
+    stopped_because: str
+    first_value: float
+    """The greedy (and improved) assignment's value, before the tree search."""
+    capacity_waits: int = 0
+
+
+class _Oracle:
+    """Each vehicle's exact optimum per set of packages (a bit mask), memoised by vehicle kind."""
+
+    def __init__(self, scenario: Scenario, lengths: Lengths, energies, options: FleetOptions, deadline: float | None):
+        self.scenario, self.lengths, self.energies, self.options, self.deadline = (
+            scenario,
+            lengths,
+            energies,
+            options,
+            deadline,
+        )
+        self.kinds = [_kind(v) for v in scenario.vehicles]
+        self.memo: dict[tuple, float] = {}
+        self.plans: dict[tuple, ActivityPlan] = {}
+        self.calls = 0
+
+    def part(self, v: int, mask: int) -> Scenario:
+        packages = tuple(p for i, p in enumerate(self.scenario.packages) if mask >> i & 1)
+        return dataclasses.replace(self.scenario, vehicles=(self.scenario.vehicles[v],), packages=packages)
+
+    def value(self, v: int, mask: int) -> float:
+        key = (self.kinds[v], mask)
+        if key not in self.memo:
+            left = None if self.deadline is None else self.deadline - time.monotonic()
+            if left is not None and left <= 0:
+                raise DrakeMappError("the fleet optimiser reached its time limit")
+            self.calls += 1
+            plan = optimal_single_vehicle_plan(
+                self.part(v, mask),
+                self.lengths,
+                energies=self.energies,
+                objective=self.options.objective,
+                time_limit_s=left,
+                max_labels=self.options.max_labels,
+                epsilon=self.options.epsilon,
+            )
+            self.memo[key] = plan.objective_value if plan.status == "optimal" else math.inf
+            self.plans[key] = plan
+        return self.memo[key]
+
+    def schedule(self, v: int, mask: int):
+        """The vehicle's plan for these packages, scheduled with epsilon, its own name on every action."""
+        self.value(v, mask)
+        plan = self.plans[self.kinds[v], mask]
+        name = self.scenario.vehicles[v].name
+        return [dataclasses.replace(a, parameters=(name, *a.parameters[1:])) for a in plan.schedule]
+
+
+def _kind(vehicle: Vehicle) -> tuple:
+    """Everything but the name: vehicles of one kind have the same optimum for the same packages."""
+    return tuple(getattr(vehicle, f.name) for f in dataclasses.fields(vehicle) if f.name != "name")
+
+
+class _Search:
+    def __init__(self, oracle: _Oracle, objective: str):
+        self.oracle, self.makespan = oracle, objective == "makespan"
+        self.vehicles = range(len(oracle.scenario.vehicles))
+        self.limited = bool(place_capacities(oracle.scenario))
+
+    def combine(self, values) -> float:
+        return max(values) if self.makespan else sum(values)
+
+    def total(self, masks) -> float:
+        return self.combine([self.oracle.value(v, m) for v, m in zip(self.vehicles, masks, strict=True)])
+
+    def bound(self, masks, unassigned) -> float:
+        values = [self.oracle.value(v, m) for v, m in zip(self.vehicles, masks, strict=True)]
+        base = self.combine(values)
+        if math.isinf(base):
+            return math.inf
+        ahead = 0.0
+        for p in unassigned:
+            bit = 1 << p
+            if self.makespan:
+                least = min(self.oracle.value(v, masks[v] | bit) for v in self.vehicles)
+            else:
+                least = min(self.oracle.value(v, masks[v] | bit) - values[v] for v in self.vehicles)
+            ahead = max(ahead, least)
+            if math.isinf(ahead):
+                return math.inf
+        return max(base, ahead) if self.makespan else base + ahead
+
+    def with_turns(self, masks, free: float) -> float:
+        """A whole assignment's value once its vehicles take turns at full places (makespan: the delay added)."""
+        if not self.makespan or math.isinf(free) or not self.limited:
+            return free
+        taken = serialise_places(
+            self.oracle.scenario,
+            [a for v, m in zip(self.vehicles, masks, strict=True) for a in self.oracle.schedule(v, m)],
+            epsilon=self.oracle.options.epsilon,
+        )
+        return free + max(0.0, taken.makespan - taken.makespan_before)
+
+    def branches(self, masks):
+        """Vehicles to try for the next package: one of each (kind, load) class."""
+        seen = set()
+        for v in self.vehicles:
+            key = (self.oracle.kinds[v], masks[v])
+            if key not in seen:
+                seen.add(key)
+                yield v
+
+    def greedy(self, order) -> tuple[int, ...]:
+        masks = [0] * len(self.vehicles)
+        for p in order:
+
+            def after(v, p=p):
+                trial = list(masks)
+                trial[v] |= 1 << p
+                return (self.total(trial), sum(self.oracle.value(u, m) for u, m in enumerate(trial)))
+
+            masks[min(self.vehicles, key=after)] |= 1 << p
+        return tuple(masks)
+
+    def improve(self, masks, packages: int, stop: float | None) -> tuple[int, ...]:
+        """Moves of one package and swaps of two, while the (objective, total) pair falls."""
+
+        def score(m):
+            return (self.total(m), sum(self.oracle.value(v, x) for v, x in enumerate(m)))
+
+        best, best_score, better = list(masks), score(masks), True
+        while better and (stop is None or time.monotonic() < stop):
+            better = False
+            owner = {p: v for v in self.vehicles for p in range(packages) if best[v] >> p & 1}
+            moves = [("move", p, v) for p in range(packages) for v in self.vehicles if v != owner[p]]
+            moves += [("swap", p, q) for p, q in itertools.combinations(range(packages), 2) if owner[p] != owner[q]]
+            for how, p, other in moves:
+                trial = list(best)
+                if how == "move":
+                    trial[owner[p]] &= ~(1 << p)
+                    trial[other] |= 1 << p
+                else:  # p and q change vehicles
+                    both = (1 << p) | (1 << other)
+                    trial[owner[p]] ^= both
+                    trial[owner[other]] ^= both
+                trial_score = score(trial)
+                if trial_score < best_score:
+                    best, best_score, better = trial, trial_score, True
+                    break
+                if stop is not None and time.monotonic() > stop:
+                    break
+        return tuple(best)
+
+
+def optimise_fleet(
+    scenario: Scenario, lengths: Lengths, *, energies: Lengths | None = None, options: FleetOptions | None = None
+) -> ActivityPlan:
+    """The best fleet plan found, its proven lower bound and gap (see the module docstring).
+
+    Status: 'optimal' (the search closed and taking turns at full places delayed nothing), 'solved' (a
+    plan, with the gap to the bound still open), 'infeasible' (no assignment has a plan: proven, as the
+    capacity-free problem is a relaxation) or 'unsolved' (time or a single-vehicle search's label cap ran
+    out before any plan; the reason is in the stats).
+    """
+    options = options or FleetOptions()
+    started = time.monotonic()
+    deadline = None if options.time_limit_s is None else started + options.time_limit_s
+    oracle = _Oracle(scenario, lengths, energies, options, deadline)
+    search = _Search(oracle, options.objective)
+    count = len(scenario.packages)
+    nodes, incumbent, value, first, lower = 0, None, math.inf, math.inf, 0.0
+    heap: list = []
+    floor = math.inf  # the least capacity-free value among whole assignments that had to take turns
+    stopped = "the search closed"
+    try:
+        # hardest packages first: the ones whose best vehicle alone already needs the most
+        alone = {p: min(oracle.value(v, 1 << p) for v in search.vehicles) for p in range(count)}
+        order = sorted(range(count), key=lambda p: -alone[p])
+        incumbent = search.greedy(order)
+        if options.improve:
+            quarter = None if deadline is None else started + 0.25 * (deadline - started)
+            incumbent = search.improve(incumbent, count, quarter)
+        value = first = search.with_turns(incumbent, search.total(incumbent))
+        floor = search.total(incumbent) if value > search.total(incumbent) + _TOLERANCE else math.inf
+        if math.isinf(value):
+            incumbent = None
+        root = ((0,) * len(scenario.vehicles), 0)
+        counter = itertools.count()
+        heap = [(search.bound(root[0], order), 0, next(counter), root)]
+        while heap:
+            bound, _, _, (masks, k) = heap[0]
+            lower = min(bound, value, floor)
+            if bound >= value * (1 - options.relative_gap) - _TOLERANCE:
+                break  # every open bound is at least this one: the plan is proven within the gap
+            if deadline is not None and time.monotonic() > deadline:
+                raise DrakeMappError("the fleet optimiser reached its time limit")
+            nodes += 1
+            if k == count:  # a whole assignment: its bound is its capacity-free value
+                heapq.heappop(heap)
+                worth = search.with_turns(masks, bound)
+                floor = min(floor, bound) if worth > bound + _TOLERANCE else floor
+                if worth < value:
+                    value, incumbent = worth, masks
+                continue
+            p = order[k]
+            children = []
+            for v in search.branches(masks):
+                child = list(masks)
+                child[v] |= 1 << p
+                children.append((search.bound(child, order[k + 1 :]), tuple(child)))
+            heapq.heappop(heap)  # only once its children are known: a stop while bounding them keeps it open
+            for child_bound, child in children:
+                if child_bound < value * (1 - options.relative_gap) - _TOLERANCE:
+                    heapq.heappush(heap, (child_bound, -(k + 1), next(counter), (child, k + 1)))
+        else:
+            lower = min(value, floor)
+    except DrakeMappError as error:
+        stopped = str(error)
+        open_bounds = [entry[0] for entry in heap]
+        lower = min([value, floor, *open_bounds]) if open_bounds else 0.0
+    proved = stopped == "the search closed"
+    if proved and lower < value - _TOLERANCE * max(1.0, abs(value)):
+        stopped = (
+            "the search closed, but vehicles take turns at a full place; the bound without capacity leaves this gap"
+            if lower >= floor - _TOLERANCE
+            else f"proven within the relative gap {options.relative_gap:g}"
+        )
+        proved = False
+    return _fleet_plan(
+        scenario,
+        lengths,
+        energies,
+        options,
+        oracle,
+        incumbent,
+        lower,
+        proved,
+        started,
+        FleetStats(nodes, oracle.calls, proved, stopped, first),
+    )
+
+
+def _fleet_plan(scenario, lengths, energies, options, oracle, masks, lower, proved, started, stats) -> ActivityPlan:
+    """The chosen assignment's plans, scheduled with epsilon, taking turns at full places, and replayed."""
+    if masks is None:
+        status = "infeasible" if stats.proved or stats.stopped_because == "the search closed" else "unsolved"
+        return ActivityPlan(
+            status=status,
+            schedule=(),
+            makespan=math.inf,
+            engine="fleet",
+            reports=(stats,),
+            solve_time_s=time.monotonic() - started,
+            objective=options.objective,
+            lower_bound=lower if proved else lower or None,
+        )
+    parts = [oracle.plans[oracle.kinds[v], mask] for v, mask in enumerate(masks)]
+    own = [a for v, mask in enumerate(masks) for a in oracle.schedule(v, mask)]
+    taken = serialise_places(scenario, own, epsilon=options.epsilon)
+    schedule = taken.schedule
+    makespan = max((a.end for a in schedule), default=0.0)
+    if options.objective == "makespan":
+        value = makespan
+        delayed = taken.makespan > taken.makespan_before + _TOLERANCE
+    else:
+        value = sum(part.objective_value for part in parts)
+        delayed = False
+    gap = max(0.0, (value - lower) / value) if value > 0 else 0.0
+    return ActivityPlan(
+        status="optimal" if proved and not delayed else "solved",
+        schedule=schedule,
+        makespan=makespan,
+        engine="fleet",
+        reports=(dataclasses.replace(stats, capacity_waits=taken.waits),),
+        replay=replay(scenario, schedule, lengths, energies=energies),
+        solve_time_s=time.monotonic() - started,
+        objective=options.objective,
+        objective_value=value,
+        lower_bound=lower,
+        gap=gap,
+    )
