@@ -74,6 +74,9 @@ def plan_to_json(plan) -> dict:
         "status": plan.status,
         "makespan_s": plan.makespan,
         "planner": plan.activity.engine,
+        # the proven lower bound on the planned makespan (the fleet optimiser's or an exact optimum) and the gap
+        "planner_lower_bound_s": _number(plan.activity.lower_bound) if plan.activity.lower_bound is not None else None,
+        "planner_gap": plan.activity.gap,
         "schedule": schedule,
         "paths": paths,
         "energy": energy,

@@ -12,7 +12,8 @@ the problem the engine solved and, for missions, by the independent :func:`~drak
 only plans that pass are kept. Engines whose package is not installed are reported ``unavailable``.
 
 Engines: 'reference' is this project's exact search (:mod:`drake_mapp.activity.reference`, run in
-this process, first); the others are UP engines. Measured on the paper mission
+this process, first), 'fleet' its fleet optimiser (:mod:`drake_mapp.activity.fleet`, in this process,
+next: a proven lower bound and gap, carried into the plan); the others are UP engines. Measured on the paper mission
 (``benchmarks/bench_planners.py``): Kairos (anytime, planner-chosen recharge) finds a first plan in
 ~0.2 s and its best in ~3-5 s; Tamer solves only with fixed recharge durations and no metric, in
 ~1-4 s; Aries reads only the integer variant and times out; LPG's temporal plans cannot be parsed
@@ -62,6 +63,8 @@ class EngineSpec:
 ENGINES: dict[str, EngineSpec] = {
     # this project's exact search (drake_mapp.activity.reference), run in this process, first
     "reference": EngineSpec("reference", "", "drake_mapp.activity.reference", MissionModelOptions()),
+    # the fleet optimiser (drake_mapp.activity.fleet): proven bound and gap, run in this process after 'reference'
+    "fleet": EngineSpec("fleet", "", "drake_mapp.activity.fleet", MissionModelOptions()),
     "kairos": EngineSpec("kairos", "kairos", "up_kairos", MissionModelOptions(), anytime=True),
     "tamer": EngineSpec(
         "tamer", "tamer", "up_tamer", MissionModelOptions(recharge="fixed", stations="fluent", metric=False)
@@ -75,11 +78,14 @@ ENGINES: dict[str, EngineSpec] = {
 }
 """Known engines. Names may also be given with the package prefix (``up-kairos``)."""
 
-DEFAULT_ENGINES = ("reference", "kairos", "tamer")
+IN_PROCESS = ("reference", "fleet")
+"""Engines of this project, run in this process, in this order, before the UP engines."""
+DEFAULT_ENGINES = ("reference", "fleet", "kairos", "tamer")
 """Measured (benchmarks/bench_planners.py): the exact search proves the optimum of the paper mission in
 ~0.05 s (Kairos is 0.7-0.8 % above it after 20 s, Tamer 32 %), and of a 2-vehicle, 5-package mission in
 ~1.3 s (591 s, where Kairos returns 2031 s in 15 s). Kairos (anytime) and Tamer (fixed recharges) run
-when the exact search cannot finish in half the budget."""
+when the exact search cannot finish in half the budget. The fleet optimiser (benchmarks/bench_fleet.py)
+runs when the exact search gives up or cannot prove its fleet plan (vehicles taking turns at a station)."""
 VALIDATORS = ("up_time_triggered_validator", "kairos-val")
 
 
@@ -150,6 +156,8 @@ class EngineReport:
     first_plan_s: float | None = None
     best_plan_s: float | None = None
     message: str = ""
+    lower_bound: float | None = None
+    """A proven lower bound on the makespan (the fleet optimiser's), when the engine gives one."""
 
 
 @dataclass(frozen=True)
@@ -428,6 +436,9 @@ def _activity_plan(candidates, reports, schedule_of, started: float, replay_of=N
         )
     best = min(candidates, key=lambda c: (c.makespan, c.found_s))
     schedule = schedule_of(best)
+    # a bound one engine proved holds for every engine's plan (the fleet optimiser's, or an exact optimum)
+    bounds = [r.lower_bound for r in reports if getattr(r, "lower_bound", None) is not None]
+    bound = max(bounds) if bounds else None
     return ActivityPlan(
         status="solved",
         schedule=schedule,
@@ -436,6 +447,9 @@ def _activity_plan(candidates, reports, schedule_of, started: float, replay_of=N
         reports=tuple(reports),
         replay=replay_of(schedule) if replay_of else None,
         solve_time_s=elapsed,
+        objective_value=best.makespan,
+        lower_bound=bound,
+        gap=None if bound is None or best.makespan <= 0 else max(0.0, (best.makespan - bound) / best.makespan),
     )
 
 
@@ -466,15 +480,17 @@ def plan_activities(
         return result.ok, "; ".join(result.violations[:3])
 
     candidates, reports = [], {}
-    if "reference" in models:
-        candidate, reports["reference"] = _run_reference(
-            scenario, lengths, energies, models["reference"], options, check
-        )
+    for name in [n for n in IN_PROCESS if n in models]:
+        if any(r.status in ("optimal", "unsolvable") for r in reports.values()):
+            reports[name] = EngineReport(name, "not-run", 0.0, message="an exact engine already proved the answer")
+            continue
+        left = options.time_budget_s - (time.monotonic() - started)
+        candidate, reports[name] = _run_in_process(name, scenario, lengths, energies, models[name], left / 2, check)
         candidates += [candidate] if candidate else []
-    engines = [n for n in names if n != "reference"]
-    proved = "reference" in reports and reports["reference"].status in ("optimal", "unsolvable")
+    engines = [n for n in names if n not in IN_PROCESS]
+    proved = any(r.status in ("optimal", "unsolvable") for r in reports.values())
     if proved and options.stop_when_optimal:
-        why = "the exact search proved " + ("the optimum" if candidates else "that no plan exists")
+        why = "an exact engine proved " + ("the optimum" if candidates else "that no plan exists")
         reports.update({n: EngineReport(n, "not-run", 0.0, message=why) for n in engines})
     elif engines:
         left = max(0.1, options.time_budget_s - (time.monotonic() - started))
@@ -494,36 +510,47 @@ def plan_activities(
     )
 
 
-def _run_reference(scenario, lengths, energies, model, options, check):
-    """The exact search as a portfolio member: (candidate or None, report). It may use half the budget."""
+def _run_in_process(name, scenario, lengths, energies, model, time_limit_s, check):
+    """The exact search or the fleet optimiser as a portfolio member: (candidate or None, report)."""
+    from drake_mapp.activity.fleet import FleetOptions, optimise_fleet
     from drake_mapp.activity.reference import optimal_plan
 
     started = time.monotonic()
+    limit = max(0.1, time_limit_s)
     try:
-        result = optimal_plan(
-            scenario, lengths, energies=energies, epsilon=0.001, time_limit_s=options.time_budget_s / 2
-        )
+        if name == "fleet":
+            result = optimise_fleet(scenario, lengths, energies=energies, options=FleetOptions(time_limit_s=limit))
+        else:
+            result = optimal_plan(scenario, lengths, energies=energies, epsilon=0.001, time_limit_s=limit)
     except DrakeMappError as error:
-        return None, EngineReport("reference", "timeout", time.monotonic() - started, message=str(error))
+        return None, EngineReport(name, "timeout", time.monotonic() - started, message=str(error))
     spent = time.monotonic() - started
-    if result.status != "optimal":
-        return None, EngineReport("reference", "unsolvable", spent, message="exhaustive search found no plan")
+    bound = "" if result.lower_bound is None else f"; lower bound {result.lower_bound:.6g}, gap {result.gap:.2%}"
+    if result.status == "infeasible":
+        return None, EngineReport(name, "unsolvable", spent, message="exhaustive search found no plan")
+    if result.status not in ("optimal", "solved"):
+        why = result.reports[0].stopped_because if result.reports else result.status
+        return None, EngineReport(name, "timeout", spent, message=f"no plan: {why}")
     plan = model.plan_from_schedule(result.schedule)
     ok, why = validate_plan(model.problem, plan)
     if ok:
-        ok, why = check("reference", plan)
+        ok, why = check(name, plan)
     if not ok:
-        return None, EngineReport("reference", "invalid", spent, plans_found=1, message=f"plan rejected: {why}")
-    return _Candidate("reference", result.makespan, plan, spent), EngineReport(
-        "reference",
-        "optimal",
+        return None, EngineReport(name, "invalid", spent, plans_found=1, message=f"plan rejected: {why}")
+    note = "optimal up to the 0.001 s separation between actions" if result.status == "optimal" else "not proved"
+    if result.status != "optimal" and result.reports and hasattr(result.reports[0], "stopped_because"):
+        note = result.reports[0].stopped_because
+    return _Candidate(name, result.makespan, plan, spent), EngineReport(
+        name,
+        result.status,
         round(spent, 3),
         result.makespan,
         1,
         1,
         spent,
         spent,
-        "optimal up to the 0.001 s separation between actions",
+        note + bound,
+        lower_bound=result.lower_bound,
     )
 
 
@@ -539,10 +566,10 @@ def solve_pddl(domain: str | Path, problem: str | Path, *, options: PortfolioOpt
     options = options or PortfolioOptions()
     started = time.monotonic()
     parsed = PDDLReader().parse_problem(str(domain), str(problem))
-    names = [engine_spec(n).name for n in options.engines if engine_spec(n).name != "reference"]
+    names = [engine_spec(n).name for n in options.engines if engine_spec(n).name not in IN_PROCESS]
     candidates, reports = run_portfolio({n: parsed for n in names}, options=options)
-    if "reference" in [engine_spec(n).name for n in options.engines]:
-        reports.insert(0, EngineReport("reference", "unsupported", 0.0, message="needs a scenario, not PDDL"))
+    for name in reversed([n for n in IN_PROCESS if n in [engine_spec(e).name for e in options.engines]]):
+        reports.insert(0, EngineReport(name, "unsupported", 0.0, message="needs a scenario, not PDDL"))
 
     def schedule_of(candidate):
         return tuple(

@@ -24,6 +24,7 @@ import itertools
 import time
 from dataclasses import dataclass
 
+from drake_mapp.activity.capacity import serialise_places
 from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
 from drake_mapp.activity.tables import Lengths, vehicle_flights
 from drake_mapp.exceptions import DrakeMappError
@@ -256,11 +257,15 @@ def optimal_plan(
 ) -> ActivityPlan:
     """The minimum-makespan plan for any number of vehicles (status 'optimal'), or status 'infeasible'.
 
-    In this model vehicles share nothing (no hand-overs: a package is delivered only at its destination
-    by the vehicle that picked it up; stations serve any number at once), so the fleet's optimum is the
+    In this model vehicles share nothing but places (no hand-overs: a package is delivered only at its
+    destination by the vehicle that picked it up), so without capacity limits the fleet's optimum is the
     best assignment of packages to vehicles, each vehicle flying its own single-vehicle optimum, the
     makespan being the slowest vehicle's. Every assignment is tried (each vehicle's optimum per subset
-    of packages is computed once), with pruning by the best makespan so far.
+    of packages is computed once), with pruning by the best makespan so far. Where more vehicles want a
+    place than it takes (a recharge station takes one by default), they take turns
+    (:func:`~drake_mapp.activity.capacity.serialise_places`); if that delays the end, the plan is
+    'solved', not 'optimal' (the fleet optimiser, :mod:`drake_mapp.activity.fleet`, searches further and
+    proves a bound). With one vehicle it is always exact.
 
     Raises:
         DrakeMappError: more than ``max_assignments`` assignments, or ``time_limit_s`` exceeded.
@@ -300,5 +305,8 @@ def optimal_plan(
     elapsed = time.monotonic() - started
     if best_parts is None:
         return _answer(scenario, None, float("inf"), lengths, energies, elapsed)
-    schedule = tuple(sorted((a for part in best_parts for a in part.schedule), key=lambda a: (a.start, a.vehicle)))
-    return _answer(scenario, schedule, best_makespan, lengths, energies, elapsed)
+    taken = serialise_places(scenario, [a for part in best_parts for a in part.schedule], epsilon=epsilon)
+    plan = _answer(scenario, taken.schedule, taken.makespan, lengths, energies, elapsed)
+    if taken.makespan > taken.makespan_before + _EPS:  # vehicles took turns at a full place: optimum unproven
+        plan = dataclasses.replace(plan, status="solved")
+    return dataclasses.replace(plan, objective_value=plan.makespan)
