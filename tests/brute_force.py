@@ -2,8 +2,9 @@
 
 Every order of the pickups and deliveries (each pickup before its delivery, never more on board than the
 vehicle carries), every choice of recharge stops (up to ``max_stops`` visits to any stations, wherever the
-vehicle carries nothing), and for the fleet every assignment of packages to vehicles. Flights go straight
-between consecutive stops (the tests' length tables are Euclidean, so no detour is shorter).
+vehicle carries nothing), and for the fleet every assignment of packages to vehicles. Between consecutive
+stops a vehicle flies the shortest chain of flights (time and energy both grow with length), found by a
+plain Floyd-Warshall over the table here.
 
 How much to charge needs no enumeration: the rate is constant, so charging costs the same time wherever it
 happens; with the stops fixed, the least energy to charge is ``max(0, flown - initial)``, and the plan is
@@ -51,10 +52,22 @@ def _stop_choices(gaps: int, stations, max_stops: int):
             yield choice
 
 
+def _shortest_chains(lengths):
+    names = sorted({a for a, _ in lengths} | {b for _, b in lengths})
+    best = {(a, b): (0.0 if a == b else lengths.get((a, b), math.inf)) for a in names for b in names}
+    for k in names:
+        for a in names:
+            for b in names:
+                if best[a, k] + best[k, b] < best[a, b]:
+                    best[a, b] = best[a, k] + best[k, b]
+    return best
+
+
 def vehicle_optimum(scenario: Scenario, vehicle, packages, lengths, *, objective="makespan", max_stops=3):
     """The least makespan (or energy flown) of one vehicle delivering ``packages``, or inf."""
     stations = [r.name for r in scenario.regions_of_interest if r.kind == "recharge"]
     per_length = vehicle.energy_per_length
+    lengths = _shortest_chains(lengths)
 
     def flight(a, b):
         return (0.0, 0.0) if a == b else (lengths[a, b] / vehicle.speed, per_length * lengths[a, b])

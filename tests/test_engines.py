@@ -232,20 +232,25 @@ def test_the_integer_variant_for_engines_without_reals_gives_plans_valid_for_the
 
 
 def test_the_exact_fleet_optimum_shares_packages_and_beats_one_vehicle(paper):
-    from drake_mapp.activity.reference import optimal_plan
+    from tests.brute_force import fleet_optimum
 
     second = dataclasses.replace(paper.vehicles[0], name="quad1", start="recharge2", finish="recharge2")
     fleet = dataclasses.replace(paper, vehicles=(paper.vehicles[0], second))
-    plan = plan_activities(fleet, PAPER_LENGTHS, options=PortfolioOptions(time_budget_s=BUDGET))
+    # stations that take both vehicles: the fleet optimum is then the best assignment, which brute force finds
+    roomy = dataclasses.replace(
+        fleet, regions_of_interest=tuple(dataclasses.replace(r, capacity=2) for r in fleet.regions_of_interest)
+    )
+    plan = plan_activities(roomy, PAPER_LENGTHS, options=PortfolioOptions(time_budget_s=BUDGET))
     assert plan.status == "solved" and plan.engine == "reference" and plan.replay.ok
     assert {a.vehicle for a in plan.schedule if a.action == "deliver"} == {"quad0", "quad1"}
     alone = optimal_single_vehicle_plan(paper, PAPER_LENGTHS).makespan
     assert plan.makespan < alone
-    # the fleet optimum is no worse than the best split found by hand: each vehicle alone on a subset
-    exact = optimal_plan(fleet, PAPER_LENGTHS)
-    for owner in range(2):
-        part = dataclasses.replace(fleet, vehicles=(fleet.vehicles[owner],))
-        assert exact.makespan <= optimal_single_vehicle_plan(part, PAPER_LENGTHS).makespan + 1e-9
+    # every assignment, every order, every recharge stop, checked by code apart from the exact search
+    truth = fleet_optimum(roomy, PAPER_LENGTHS, max_stops=2)
+    assert truth - 1e-6 <= plan.makespan <= truth + 0.05  # the 0.001 s separations only
+    from drake_mapp.activity.fleet import optimise_fleet
+
+    assert optimise_fleet(roomy, PAPER_LENGTHS).lower_bound == pytest.approx(truth, abs=1e-6)
 
 
 def _random_mission(seed: int):
