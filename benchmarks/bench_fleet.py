@@ -1,0 +1,131 @@
+"""Benchmark of the fleet optimiser: makespan, proven lower bound, gap and time against the other planners.
+
+Generates fleets of 2, 3 and 5 vehicles with 4, 8, 12 and 20 packages and 2-4 recharge stations (one
+vehicle charging at a time, the default) on random maps of places (straight-line lengths between 12 random
+places in a 40 x 40 square, depots, customers and stations; a fixed seed per size), and prints one Markdown
+row per (size, method): the makespan, the proven lower bound, the gap, the time, and whether the
+independent replay accepts the plan including the capacity of places. Methods: the fleet optimiser
+(:mod:`drake_mapp.activity.fleet`), the exact search (:func:`drake_mapp.activity.reference.optimal_plan`,
+where it finishes) and the UP engines (``kairos``, ``tamer``) through the portfolio (UP validation and the
+replay). Separation in the air is judged downstream of the activity plan (the flight stage), not here.
+
+Run: ``python benchmarks/bench_fleet.py [--sizes 3x8,5x20] [--methods fleet,reference,kairos,tamer]
+[--budget 60] [--objective makespan|energy]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from drake_mapp.activity.engines import PortfolioOptions, plan_activities  # noqa: E402
+from drake_mapp.activity.fleet import FleetOptions, optimise_fleet  # noqa: E402
+from drake_mapp.activity.reference import optimal_plan  # noqa: E402
+from drake_mapp.environment import machine_description  # noqa: E402
+from drake_mapp.exceptions import DrakeMappError  # noqa: E402
+from drake_mapp.scenario import scenario_from_dict  # noqa: E402
+
+SIZES = [(v, p) for v in (2, 3, 5) for p in (4, 8, 12, 20)]
+GOALS = {(3, 8): "proven within 1 % in <= 10 s", (5, 20): "within 5 % of its bound in <= 60 s"}
+
+
+def random_fleet(vehicles: int, packages: int, seed: int = 0):
+    """A random map of places, its straight-line lengths, and a fleet with 2-4 stations."""
+    rng = random.Random(1000 * vehicles + packages + seed)
+    stations = 2 + (vehicles + packages) % 3
+    names = [f"d{i}" for i in range(2)] + [f"c{i}" for i in range(10 - stations)] + [f"s{i}" for i in range(stations)]
+    points = {n: (rng.uniform(-20, 20), rng.uniform(-20, 20)) for n in names}
+    kinds = {"d": "depot", "c": "customer", "s": "recharge"}
+    rois = {
+        n: {"kind": kinds[n[0]], "box": {"min": [x - 0.5, y - 0.5], "max": [x + 0.5, y + 0.5]}}
+        for n, (x, y) in points.items()
+    }
+    fleet = [
+        {
+            "name": f"uav{i}",
+            "start": f"d{i % 2}",
+            "finish": f"d{i % 2}",
+            "speed": 1.0,
+            "energy_capacity": 100.0,
+            "initial_energy": 60.0,
+            "energy_per_length": 1.0,
+            "recharge_rate": 5.0,
+            "capacity": 2,
+        }
+        for i in range(vehicles)
+    ]
+    places = [n for n in names if not n.startswith("s")]
+    parcels = [dict(zip(("from", "to"), rng.sample(places, 2), strict=True), name=f"p{i}") for i in range(packages)]
+    scenario = scenario_from_dict(
+        {
+            "name": f"random_{vehicles}x{packages}",
+            "bounds": {"min": [-21, -21], "max": [21, 21]},
+            "regions_of_interest": rois,
+            "vehicles": fleet,
+            "packages": parcels,
+        }
+    )
+    lengths = {(a, b): float(np.hypot(*np.subtract(points[a], points[b]))) for a in names for b in names if a != b}
+    return scenario, lengths, stations
+
+
+def _cell(value, digits=1):
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def run(method: str, scenario, lengths, budget: float, objective: str):
+    started = time.monotonic()
+    try:
+        if method == "fleet":
+            plan = optimise_fleet(scenario, lengths, options=FleetOptions(time_limit_s=budget, objective=objective))
+        elif method == "reference":
+            plan = optimal_plan(scenario, lengths, epsilon=0.001, time_limit_s=budget)
+        else:
+            plan = plan_activities(scenario, lengths, options=PortfolioOptions(engines=(method,), time_budget_s=budget))
+    except DrakeMappError as error:
+        return None, time.monotonic() - started, str(error)[:60]
+    return plan, time.monotonic() - started, ""
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", default=",".join(f"{v}x{p}" for v, p in SIZES), help="VxP,... (default: all)")
+    parser.add_argument("--methods", default="fleet,reference,kairos,tamer")
+    parser.add_argument("--budget", type=float, default=60.0, help="seconds per method and size (default 60)")
+    parser.add_argument("--objective", default="makespan", choices=("makespan", "energy"), help="fleet optimiser")
+    args = parser.parse_args(argv)
+    sizes = [tuple(int(x) for x in size.split("x")) for size in args.sizes.split(",")]
+    print(f"machine: {machine_description()}")
+    print(f"budget {args.budget:g} s per method and size; objective {args.objective}\n")
+    print(
+        "| fleet | stations | method | status | makespan (s) | lower bound (s) | gap | time (s) | replay + capacity |"
+    )
+    print("| --- | ---: | --- | --- | ---: | ---: | ---: | ---: | --- |")
+    for vehicles, packages in sizes:
+        scenario, lengths, stations = random_fleet(vehicles, packages)
+        for method in args.methods.split(","):
+            plan, spent, note = run(method, scenario, lengths, args.budget, args.objective)
+            if plan is None or not plan.schedule:
+                status = note or (plan.status if plan else "-")
+                print(f"| {vehicles}x{packages} | {stations} | {method} | {status} | - | - | - | {spent:.1f} | - |")
+                continue
+            checked = "ok" if plan.replay is not None and plan.replay.ok else "REFUSED"
+            gap = "-" if plan.gap is None else f"{100 * plan.gap:.2f} %"
+            print(
+                f"| {vehicles}x{packages} | {stations} | {method} | {plan.status} | {plan.makespan:.1f} "
+                f"| {_cell(plan.lower_bound)} | {gap} | {spent:.1f} | {checked} |",
+                flush=True,
+            )
+    print("\ngoals: " + "; ".join(f"{v}x{p}: {goal}" for (v, p), goal in GOALS.items()))
+
+
+if __name__ == "__main__":
+    main()
