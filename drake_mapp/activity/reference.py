@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 from drake_mapp.activity.capacity import serialise_places
 from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
-from drake_mapp.activity.tables import Lengths, vehicle_flights
+from drake_mapp.activity.tables import Lengths, cheapest_energy, vehicle_flights
 from drake_mapp.exceptions import DrakeMappError
 from drake_mapp.scenario import Scenario
 
@@ -56,6 +56,43 @@ def _dominated(label: _Label, front: list[_Label], by_energy: bool = False) -> b
         and o.energy + o.headroom >= label.energy + label.headroom - _EPS
         for o in front
     )
+
+
+class _Estimate:
+    """A* estimate of what is left (seconds, or energy with ``by_energy``), from (place, package states) only.
+
+    The longest single obligation: for each package not yet delivered, the chained flights still needed
+    for it alone (here -> origin -> destination -> finish, or here -> destination -> finish once on board),
+    and here -> finish; plus (for time) the pickups and deliveries still to do. It never overestimates, and
+    it is consistent (a flight lowers it by at most its own cost; a pickup or delivery by exactly its
+    duration), so the first goal label taken off the heap is still the optimum.
+    """
+
+    def __init__(self, scenario, vehicle, flight_time, flight_energy, by_energy: bool):
+        names = list(scenario.roi_names)
+        self.chain = cheapest_energy(flight_energy if by_energy else flight_time, names)
+        self.packages, self.finish, self.by_energy = scenario.packages, vehicle.finish, by_energy
+        self.durations = (scenario.actions.pickup, scenario.actions.deliver)
+        self.memo: dict[tuple[str, tuple[int, ...]], float] = {}
+
+    def __call__(self, label: _Label) -> float:
+        key = (label.place, label.packages)
+        if key not in self.memo:
+            chain, here, finish = self.chain, label.place, self.finish
+            longest, work = chain[here, finish], 0.0
+            for package, state in zip(self.packages, label.packages, strict=True):
+                if state == 0:
+                    need = chain[here, package.origin] + chain[package.origin, package.destination]
+                    work += self.durations[0] + self.durations[1]
+                elif state == 1:
+                    need = chain[here, package.destination]
+                    work += self.durations[1]
+                else:
+                    continue
+                longest = max(longest, need + chain[package.destination, finish])
+            value = longest if self.by_energy else longest + work
+            self.memo[key] = value if value == value else float("inf")  # inf - inf: unreachable
+        return self.memo[key]
 
 
 def optimal_single_vehicle_plan(
@@ -106,7 +143,8 @@ def optimal_single_vehicle_plan(
     start = settle(_Label(0.0, 0.0, vehicle.initial_energy, 0.0, vehicle.start, (0,) * len(packages), None, None))
     fronts: dict[tuple[str, tuple[int, ...]], list[_Label]] = {}
     counter = itertools.count()
-    heap = [((0.0, 0.0), next(counter), start)]
+    estimate = _Estimate(scenario, vehicle, flight_time, flight_energy, by_energy)
+    heap = [((estimate(start), 0.0), next(counter), start)]
     goal = (2,) * len(packages)
     created = 0
     best = None
@@ -169,7 +207,11 @@ def optimal_single_vehicle_plan(
                     raise DrakeMappError(f"the exact search exceeded its {time_limit_s:g} s time limit")
                 if created > max_labels:
                     raise DrakeMappError(f"the exact search exceeded {max_labels} labels; the mission is too big")
-                cost = (successor.spent, successor.time) if by_energy else (successor.time, successor.spent)
+                ahead = estimate(successor)
+                if by_energy:
+                    cost = (successor.spent + ahead, successor.time)
+                else:
+                    cost = (successor.time + ahead, successor.spent)
                 heapq.heappush(heap, (cost, next(counter), successor))
     elapsed = time.monotonic() - started
     if best is None:
