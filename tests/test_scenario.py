@@ -398,3 +398,30 @@ def test_yaml_pitfalls_get_a_hint(tmp_path, valid):
     message = str(caught.value)
     assert "vehicles[0].energy_capacity = '1e3'" in message and "1.0e+3" in message
     assert "regions_of_interest[False] = False" in message and "quote the name" in message
+
+
+# ---- capacity of places ----------------------------------------------------------------------------------
+
+
+def test_a_station_takes_one_vehicle_unless_it_says_more_and_the_capacity_round_trips(valid):
+    scenario = scenario_from_dict(valid)
+    limits = {r.name: r.vehicles_at_once for r in scenario.regions_of_interest}
+    assert limits == {"depot": None, "a": None, "station": 1}
+    valid["regions_of_interest"]["station"]["capacity"] = 3
+    valid["regions_of_interest"]["a"]["capacity"] = 2
+    scenario = scenario_from_dict(valid)
+    assert {r.name: r.vehicles_at_once for r in scenario.regions_of_interest} == {"depot": None, "a": 2, "station": 3}
+    again = scenario_from_dict(scenario_to_dict(scenario))
+    assert [r.capacity for r in again.regions_of_interest] == [None, 2, 3]
+
+
+@pytest.mark.parametrize("value", [0, -1, 2.5, "two", True])
+def test_a_bad_place_capacity_is_reported(valid, value):
+    valid["regions_of_interest"]["station"]["capacity"] = value
+    error = problems_of(valid)
+    assert_reported(
+        error,
+        "regions_of_interest.station.capacity",
+        str(value),
+        "whole number" if not isinstance(value, int) or isinstance(value, bool) else "between",
+    )
