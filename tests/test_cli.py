@@ -65,6 +65,10 @@ def test_plan_json_paths_are_self_contained_and_obstacle_free(paper_out):
         length = float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
         assert length == pytest.approx(path["length"], rel=1e-3)
     assert min(e["energy"] for e in document["energy"]) >= 0.0
+    # the planner's proven bound (one vehicle: the exact optimum, without the 0.001 s separations) and gap
+    planned = document["iterations"][-1]["planned_makespan_s"]
+    assert 0 < document["planner_lower_bound_s"] <= planned + 1e-9
+    assert 0 <= document["planner_gap"] < 0.01
 
 
 def test_written_pddl_and_plan_validate_together(paper_out):

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 from drake_mapp.activity.capacity import serialise_places
 from drake_mapp.activity.reference import OBJECTIVES, optimal_single_vehicle_plan
 from drake_mapp.activity.schedule import ActivityPlan, replay
-from drake_mapp.activity.tables import Lengths, place_capacities
+from drake_mapp.activity.tables import Lengths, cheapest_energy, place_capacities, vehicle_flights
 from drake_mapp.exceptions import DrakeMappError
 from drake_mapp.scenario import Scenario, Vehicle
 
@@ -60,6 +60,10 @@ class FleetOptions:
     """Cap on one single-vehicle search (labels created); beyond it the search stops with what it has."""
     improve: bool = True
     """Improve the greedy first assignment by moving and swapping packages before the tree search."""
+    exact_size: int = 5
+    """The first assignment's vehicles with at most this many packages fly their exact plans; with more,
+    they carry them one at a time (each an exact one-package plan), so a first plan comes fast on big
+    missions. The tree search and the bound use exact values only."""
 
     def __post_init__(self):
         if self.objective not in OBJECTIVES:
@@ -102,6 +106,7 @@ class _Oracle:
         self.kinds = [_kind(v) for v in scenario.vehicles]
         self.memo: dict[tuple, float] = {}
         self.plans: dict[tuple, ActivityPlan] = {}
+        self.chained: dict[tuple, tuple[list, float]] = {}
         self.calls = 0
 
     def part(self, v: int, mask: int) -> Scenario:
@@ -135,6 +140,70 @@ class _Oracle:
         name = self.scenario.vehicles[v].name
         return [dataclasses.replace(a, parameters=(name, *a.parameters[1:])) for a in plan.schedule]
 
+    def upper(self, v: int, mask: int) -> float:
+        """A plan's value for the vehicle and packages: the exact one if known or small, else one at a time."""
+        return self.upper_plan(v, mask)[1]
+
+    def upper_plan(self, v: int, mask: int) -> tuple[list, float]:
+        """(schedule, value) of :meth:`upper`: the exact plan, or the packages carried one at a time."""
+        key = (self.kinds[v], mask)
+        if key in self.memo or mask.bit_count() <= self.options.exact_size:
+            value = self.value(v, mask)
+            return (self.schedule(v, mask) if math.isfinite(value) else []), value
+        if key not in self.chained:
+            self.chained[key] = self._one_at_a_time(v, mask)
+        schedule, value = self.chained[key]
+        name = self.scenario.vehicles[v].name
+        return [dataclasses.replace(a, parameters=(name, *a.parameters[1:])) for a in schedule], value
+
+    def _one_at_a_time(self, v: int, mask: int) -> tuple[list, float]:
+        """Nearest package first, each an exact one-package plan from where the last one left the vehicle.
+
+        A leg that would leave too little energy to reach a station ends at the nearest station instead.
+        """
+        vehicle = self.scenario.vehicles[v]
+        chain = cheapest_energy(vehicle_flights(vehicle, self.lengths, self.energies)[1], list(self.scenario.roi_names))
+        stations = [r.name for r in self.scenario.regions_of_interest if r.kind == "recharge"]
+        left = [p for i, p in enumerate(self.scenario.packages) if mask >> i & 1]
+        here, energy, now, spent, schedule = vehicle.start, vehicle.initial_energy, 0.0, 0.0, []
+        while True:
+            if left:
+                package = min(left, key=lambda p: chain[here, p.origin])
+                left.remove(package)
+                packages, target = (package,), package.destination
+            else:
+                packages, target = (), vehicle.finish
+            plan = self._leg(vehicle, here, target, energy, packages)
+            if plan is not None and packages:
+                after = min(vehicle.energy_capacity, plan.replay.energy[vehicle.name][-1][1])
+                if stations and after < min(chain[target, s] for s in stations) - 1e-9:
+                    plan = None  # stranded: end this leg at the station nearest the destination
+            if plan is None and packages and stations:
+                target = min(stations, key=lambda s: chain[package.destination, s])
+                plan = self._leg(vehicle, here, target, energy, packages)
+            if plan is None:
+                return [], math.inf
+            offset = now + (self.options.epsilon if schedule and plan.schedule else 0.0)
+            schedule += [dataclasses.replace(a, start=a.start + offset) for a in plan.schedule]
+            now = max([now, *(a.end for a in schedule)])
+            spent += plan.objective_value if self.options.objective == "energy" else 0.0
+            energy = min(vehicle.energy_capacity, plan.replay.energy[vehicle.name][-1][1])
+            here = target
+            if not packages:
+                return schedule, (spent if self.options.objective == "energy" else now)
+
+    def _leg(self, vehicle: Vehicle, here: str, target: str, energy: float, packages) -> ActivityPlan | None:
+        leg = dataclasses.replace(vehicle, start=here, finish=target, initial_energy=energy)
+        plan = optimal_single_vehicle_plan(
+            dataclasses.replace(self.scenario, vehicles=(leg,), packages=packages),
+            self.lengths,
+            energies=self.energies,
+            epsilon=self.options.epsilon,
+            objective=self.options.objective,
+            max_labels=self.options.max_labels,
+        )
+        return plan if plan.status == "optimal" else None
+
 
 def _kind(vehicle: Vehicle) -> tuple:
     """Everything but the name: vehicles of one kind have the same optimum for the same packages."""
@@ -150,8 +219,9 @@ class _Search:
     def combine(self, values) -> float:
         return max(values) if self.makespan else sum(values)
 
-    def total(self, masks) -> float:
-        return self.combine([self.oracle.value(v, m) for v, m in zip(self.vehicles, masks, strict=True)])
+    def total(self, masks, *, upper: bool = False) -> float:
+        value = self.oracle.upper if upper else self.oracle.value
+        return self.combine([value(v, m) for v, m in zip(self.vehicles, masks, strict=True)])
 
     def bound(self, masks, unassigned) -> float:
         values = [self.oracle.value(v, m) for v, m in zip(self.vehicles, masks, strict=True)]
@@ -170,13 +240,14 @@ class _Search:
                 return math.inf
         return max(base, ahead) if self.makespan else base + ahead
 
-    def with_turns(self, masks, free: float) -> float:
+    def with_turns(self, masks, free: float, *, upper: bool = False) -> float:
         """A whole assignment's value once its vehicles take turns at full places (makespan: the delay added)."""
         if not self.makespan or math.isinf(free) or not self.limited:
             return free
+        own = self.oracle.upper_plan if upper else (lambda v, m: (self.oracle.schedule(v, m), None))
         taken = serialise_places(
             self.oracle.scenario,
-            [a for v, m in zip(self.vehicles, masks, strict=True) for a in self.oracle.schedule(v, m)],
+            [a for v, m in zip(self.vehicles, masks, strict=True) for a in own(v, m)[0]],
             epsilon=self.oracle.options.epsilon,
         )
         return free + max(0.0, taken.makespan - taken.makespan_before)
@@ -197,7 +268,7 @@ class _Search:
             def after(v, p=p):
                 trial = list(masks)
                 trial[v] |= 1 << p
-                return (self.total(trial), sum(self.oracle.value(u, m) for u, m in enumerate(trial)))
+                return (self.total(trial, upper=True), sum(self.oracle.upper(u, m) for u, m in enumerate(trial)))
 
             masks[min(self.vehicles, key=after)] |= 1 << p
         return tuple(masks)
@@ -206,7 +277,7 @@ class _Search:
         """Moves of one package and swaps of two, while the (objective, total) pair falls."""
 
         def score(m):
-            return (self.total(m), sum(self.oracle.value(v, x) for v, x in enumerate(m)))
+            return (self.total(m, upper=True), sum(self.oracle.upper(v, x) for v, x in enumerate(m)))
 
         best, best_score, better = list(masks), score(masks), True
         while better and (stop is None or time.monotonic() < stop):
@@ -260,8 +331,7 @@ def optimise_fleet(
         if options.improve:
             quarter = None if deadline is None else started + 0.25 * (deadline - started)
             incumbent = search.improve(incumbent, count, quarter)
-        value = first = search.with_turns(incumbent, search.total(incumbent))
-        floor = search.total(incumbent) if value > search.total(incumbent) + _TOLERANCE else math.inf
+        value = first = search.with_turns(incumbent, search.total(incumbent, upper=True), upper=True)
         if math.isinf(value):
             incumbent = None
         root = ((0,) * len(scenario.vehicles), 0)
@@ -297,7 +367,9 @@ def optimise_fleet(
     except DrakeMappError as error:
         stopped = str(error)
         open_bounds = [entry[0] for entry in heap]
-        lower = min([value, floor, *open_bounds]) if open_bounds else 0.0
+        singles = [oracle.memo.get((oracle.kinds[v], 1 << p), 0.0) for p in range(count) for v in search.vehicles]
+        fallback = max(singles, default=0.0) if search.makespan and singles else 0.0  # a package alone: valid
+        lower = min([value, floor, *open_bounds]) if open_bounds else min(value, fallback)
     proved = stopped == "the search closed"
     if proved and lower < value - _TOLERANCE * max(1.0, abs(value)):
         stopped = (
@@ -334,8 +406,8 @@ def _fleet_plan(scenario, lengths, energies, options, oracle, masks, lower, prov
             objective=options.objective,
             lower_bound=lower if proved else lower or None,
         )
-    parts = [oracle.plans[oracle.kinds[v], mask] for v, mask in enumerate(masks)]
-    own = [a for v, mask in enumerate(masks) for a in oracle.schedule(v, mask)]
+    parts = [oracle.upper_plan(v, mask) for v, mask in enumerate(masks)]
+    own = [a for schedule, _ in parts for a in schedule]
     taken = serialise_places(scenario, own, epsilon=options.epsilon)
     schedule = taken.schedule
     makespan = max((a.end for a in schedule), default=0.0)
@@ -343,7 +415,7 @@ def _fleet_plan(scenario, lengths, energies, options, oracle, masks, lower, prov
         value = makespan
         delayed = taken.makespan > taken.makespan_before + _TOLERANCE
     else:
-        value = sum(part.objective_value for part in parts)
+        value = sum(part_value for _, part_value in parts)
         delayed = False
     gap = max(0.0, (value - lower) / value) if value > 0 else 0.0
     return ActivityPlan(
