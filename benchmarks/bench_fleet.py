@@ -16,6 +16,7 @@ Run: ``python benchmarks/bench_fleet.py [--sizes 3x8,5x20] [--methods fleet,refe
 from __future__ import annotations
 
 import argparse
+import itertools
 import random
 import sys
 import time
@@ -101,6 +102,7 @@ def main(argv=None) -> None:
     parser.add_argument("--methods", default="fleet,reference,kairos,tamer")
     parser.add_argument("--budget", type=float, default=60.0, help="seconds per method and size (default 60)")
     parser.add_argument("--objective", default="makespan", choices=("makespan", "energy"), help="fleet optimiser")
+    parser.add_argument("--seeds", type=int, default=1, help="random maps per size (default 1)")
     args = parser.parse_args(argv)
     sizes = [tuple(int(x) for x in size.split("x")) for size in args.sizes.split(",")]
     print(f"machine: {machine_description()}")
@@ -109,18 +111,19 @@ def main(argv=None) -> None:
         "| fleet | stations | method | status | makespan (s) | lower bound (s) | gap | time (s) | replay + capacity |"
     )
     print("| --- | ---: | --- | --- | ---: | ---: | ---: | ---: | --- |")
-    for vehicles, packages in sizes:
-        scenario, lengths, stations = random_fleet(vehicles, packages)
+    for (vehicles, packages), seed in itertools.product(sizes, range(args.seeds)):
+        scenario, lengths, stations = random_fleet(vehicles, packages, seed)
         for method in args.methods.split(","):
             plan, spent, note = run(method, scenario, lengths, args.budget, args.objective)
             if plan is None or not plan.schedule:
                 status = note or (plan.status if plan else "-")
-                print(f"| {vehicles}x{packages} | {stations} | {method} | {status} | - | - | - | {spent:.1f} | - |")
+                print(f"| {vehicles}x{packages} | {stations} | {method} | {status} | - | - | - | - | {spent:.1f} | - |")
                 continue
             checked = "ok" if plan.replay is not None and plan.replay.ok else "REFUSED"
             gap = "-" if plan.gap is None else f"{100 * plan.gap:.2f} %"
+            value = f"{plan.objective}: {_cell(plan.objective_value)}"
             print(
-                f"| {vehicles}x{packages} | {stations} | {method} | {plan.status} | {plan.makespan:.1f} "
+                f"| {vehicles}x{packages} | {stations} | {method} | {plan.status} | {plan.makespan:.1f} | {value} "
                 f"| {_cell(plan.lower_bound)} | {gap} | {spent:.1f} | {checked} |",
                 flush=True,
             )
