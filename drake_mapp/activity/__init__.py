@@ -4,7 +4,8 @@
 - :mod:`~drake_mapp.activity.engines`: engines by name and the portfolio (``plan_activities``, ``solve_pddl``);
 - :mod:`~drake_mapp.activity.schedule`: the typed schedule, its independent replay and text forms;
 - :mod:`~drake_mapp.activity.reference`: the exact single-vehicle optimum, to measure engines against;
-- :mod:`~drake_mapp.activity.fleet`: the fleet optimiser (assignments by branch and bound, proven bound and gap);
+- :mod:`~drake_mapp.activity.fleet`: the fleet optimiser (assignments by branch and bound, proven bound and gap),
+  with :mod:`~drake_mapp.activity.fleet_oracle` (each vehicle's plan per set of packages);
 - :mod:`~drake_mapp.activity.capacity`: vehicles take turns at places that take fewer than want them;
 - :mod:`~drake_mapp.activity.domain`, :mod:`~drake_mapp.activity.diagnosis`, :mod:`~drake_mapp.activity.tables`:
   the planning domain's actions, the infeasibility found in the data, the flight tables.

@@ -35,11 +35,12 @@ import time
 from dataclasses import dataclass
 
 from drake_mapp.activity.capacity import serialise_places
-from drake_mapp.activity.reference import OBJECTIVES, optimal_single_vehicle_plan
+from drake_mapp.activity.fleet_oracle import VehicleOracle
+from drake_mapp.activity.reference import OBJECTIVES
 from drake_mapp.activity.schedule import ActivityPlan, replay
-from drake_mapp.activity.tables import Lengths, cheapest_energy, place_capacities, vehicle_flights
+from drake_mapp.activity.tables import Lengths, place_capacities
 from drake_mapp.exceptions import DrakeMappError
-from drake_mapp.scenario import Scenario, Vehicle
+from drake_mapp.scenario import Scenario
 
 _TOLERANCE = 1e-9
 
@@ -92,126 +93,8 @@ class FleetStats:
     capacity_waits: int = 0
 
 
-class _Oracle:
-    """Each vehicle's exact optimum per set of packages (a bit mask), memoised by vehicle kind."""
-
-    def __init__(self, scenario: Scenario, lengths: Lengths, energies, options: FleetOptions, deadline: float | None):
-        self.scenario, self.lengths, self.energies, self.options, self.deadline = (
-            scenario,
-            lengths,
-            energies,
-            options,
-            deadline,
-        )
-        self.kinds = [_kind(v) for v in scenario.vehicles]
-        self.memo: dict[tuple, float] = {}
-        self.plans: dict[tuple, ActivityPlan] = {}
-        self.chained: dict[tuple, tuple[list, float]] = {}
-        self.calls = 0
-
-    def part(self, v: int, mask: int) -> Scenario:
-        packages = tuple(p for i, p in enumerate(self.scenario.packages) if mask >> i & 1)
-        return dataclasses.replace(self.scenario, vehicles=(self.scenario.vehicles[v],), packages=packages)
-
-    def value(self, v: int, mask: int) -> float:
-        key = (self.kinds[v], mask)
-        if key not in self.memo:
-            left = None if self.deadline is None else self.deadline - time.monotonic()
-            if left is not None and left <= 0:
-                raise DrakeMappError("the fleet optimiser reached its time limit")
-            self.calls += 1
-            plan = optimal_single_vehicle_plan(
-                self.part(v, mask),
-                self.lengths,
-                energies=self.energies,
-                objective=self.options.objective,
-                time_limit_s=left,
-                max_labels=self.options.max_labels,
-                epsilon=self.options.epsilon,
-            )
-            self.memo[key] = plan.objective_value if plan.status == "optimal" else math.inf
-            self.plans[key] = plan
-        return self.memo[key]
-
-    def schedule(self, v: int, mask: int):
-        """The vehicle's plan for these packages, scheduled with epsilon, its own name on every action."""
-        self.value(v, mask)
-        plan = self.plans[self.kinds[v], mask]
-        name = self.scenario.vehicles[v].name
-        return [dataclasses.replace(a, parameters=(name, *a.parameters[1:])) for a in plan.schedule]
-
-    def upper(self, v: int, mask: int) -> float:
-        """A plan's value for the vehicle and packages: the exact one if known or small, else one at a time."""
-        return self.upper_plan(v, mask)[1]
-
-    def upper_plan(self, v: int, mask: int) -> tuple[list, float]:
-        """(schedule, value) of :meth:`upper`: the exact plan, or the packages carried one at a time."""
-        key = (self.kinds[v], mask)
-        if key in self.memo or mask.bit_count() <= self.options.exact_size:
-            value = self.value(v, mask)
-            return (self.schedule(v, mask) if math.isfinite(value) else []), value
-        if key not in self.chained:
-            self.chained[key] = self._one_at_a_time(v, mask)
-        schedule, value = self.chained[key]
-        name = self.scenario.vehicles[v].name
-        return [dataclasses.replace(a, parameters=(name, *a.parameters[1:])) for a in schedule], value
-
-    def _one_at_a_time(self, v: int, mask: int) -> tuple[list, float]:
-        """Nearest package first, each an exact one-package plan from where the last one left the vehicle.
-
-        A leg that would leave too little energy to reach a station ends at the nearest station instead.
-        """
-        vehicle = self.scenario.vehicles[v]
-        chain = cheapest_energy(vehicle_flights(vehicle, self.lengths, self.energies)[1], list(self.scenario.roi_names))
-        stations = [r.name for r in self.scenario.regions_of_interest if r.kind == "recharge"]
-        left = [p for i, p in enumerate(self.scenario.packages) if mask >> i & 1]
-        here, energy, now, spent, schedule = vehicle.start, vehicle.initial_energy, 0.0, 0.0, []
-        while True:
-            if left:
-                package = min(left, key=lambda p: chain[here, p.origin])
-                left.remove(package)
-                packages, target = (package,), package.destination
-            else:
-                packages, target = (), vehicle.finish
-            plan = self._leg(vehicle, here, target, energy, packages)
-            if plan is not None and packages:
-                after = min(vehicle.energy_capacity, plan.replay.energy[vehicle.name][-1][1])
-                if stations and after < min(chain[target, s] for s in stations) - 1e-9:
-                    plan = None  # stranded: end this leg at the station nearest the destination
-            if plan is None and packages and stations:
-                target = min(stations, key=lambda s: chain[package.destination, s])
-                plan = self._leg(vehicle, here, target, energy, packages)
-            if plan is None:
-                return [], math.inf
-            offset = now + (self.options.epsilon if schedule and plan.schedule else 0.0)
-            schedule += [dataclasses.replace(a, start=a.start + offset) for a in plan.schedule]
-            now = max([now, *(a.end for a in schedule)])
-            spent += plan.objective_value if self.options.objective == "energy" else 0.0
-            energy = min(vehicle.energy_capacity, plan.replay.energy[vehicle.name][-1][1])
-            here = target
-            if not packages:
-                return schedule, (spent if self.options.objective == "energy" else now)
-
-    def _leg(self, vehicle: Vehicle, here: str, target: str, energy: float, packages) -> ActivityPlan | None:
-        leg = dataclasses.replace(vehicle, start=here, finish=target, initial_energy=energy)
-        plan = optimal_single_vehicle_plan(
-            dataclasses.replace(self.scenario, vehicles=(leg,), packages=packages),
-            self.lengths,
-            energies=self.energies,
-            epsilon=self.options.epsilon,
-            objective=self.options.objective,
-            max_labels=self.options.max_labels,
-        )
-        return plan if plan.status == "optimal" else None
-
-
-def _kind(vehicle: Vehicle) -> tuple:
-    """Everything but the name: vehicles of one kind have the same optimum for the same packages."""
-    return tuple(getattr(vehicle, f.name) for f in dataclasses.fields(vehicle) if f.name != "name")
-
-
 class _Search:
-    def __init__(self, oracle: _Oracle, objective: str):
+    def __init__(self, oracle: VehicleOracle, objective: str):
         self.oracle, self.makespan = oracle, objective == "makespan"
         self.vehicles = range(len(oracle.scenario.vehicles))
         self.limited = bool(place_capacities(oracle.scenario))
@@ -316,7 +199,7 @@ def optimise_fleet(
     options = options or FleetOptions()
     started = time.monotonic()
     deadline = None if options.time_limit_s is None else started + options.time_limit_s
-    oracle = _Oracle(scenario, lengths, energies, options, deadline)
+    oracle = VehicleOracle(scenario, lengths, energies, options, deadline)
     search = _Search(oracle, options.objective)
     count = len(scenario.packages)
     nodes, incumbent, value, first, lower = 0, None, math.inf, math.inf, 0.0

@@ -1,0 +1,140 @@
+"""Each vehicle's plan per set of packages, for the fleet optimiser: exact and memoised, or one at a time.
+
+Takes a scenario, the path lengths (optionally the energy table) and the fleet optimiser's options
+(:class:`~drake_mapp.activity.fleet.FleetOptions`: objective, epsilon, label cap) and gives back, per vehicle
+and set of packages (a bit mask over ``scenario.packages``): :meth:`VehicleOracle.value`, the exact
+single-vehicle optimum (:func:`~drake_mapp.activity.reference.optimal_single_vehicle_plan`, memoised per
+vehicle kind: vehicles equal but for their names share it; inf when there is no plan) with its schedule;
+and :meth:`VehicleOracle.upper_plan`, a plan fast on big sets (the packages carried one at a time, each an
+exact one-package leg), for the optimiser's first assignment.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+from drake_mapp.activity.reference import optimal_single_vehicle_plan
+from drake_mapp.activity.schedule import ActivityPlan
+from drake_mapp.activity.tables import Lengths, cheapest_energy, vehicle_flights
+from drake_mapp.exceptions import DrakeMappError
+from drake_mapp.scenario import Scenario, Vehicle
+
+
+class VehicleOracle:
+    """Each vehicle's exact optimum per set of packages (a bit mask), memoised by vehicle kind."""
+
+    def __init__(self, scenario: Scenario, lengths: Lengths, energies, options, deadline: float | None):
+        self.scenario, self.lengths, self.energies, self.options, self.deadline = (
+            scenario,
+            lengths,
+            energies,
+            options,
+            deadline,
+        )
+        self.kinds = [vehicle_kind(v) for v in scenario.vehicles]
+        self.memo: dict[tuple, float] = {}
+        self.plans: dict[tuple, ActivityPlan] = {}
+        self.chained: dict[tuple, tuple[list, float]] = {}
+        self.calls = 0
+
+    def part(self, v: int, mask: int) -> Scenario:
+        packages = tuple(p for i, p in enumerate(self.scenario.packages) if mask >> i & 1)
+        return dataclasses.replace(self.scenario, vehicles=(self.scenario.vehicles[v],), packages=packages)
+
+    def value(self, v: int, mask: int) -> float:
+        key = (self.kinds[v], mask)
+        if key not in self.memo:
+            left = None if self.deadline is None else self.deadline - time.monotonic()
+            if left is not None and left <= 0:
+                raise DrakeMappError("the fleet optimiser reached its time limit")
+            self.calls += 1
+            plan = optimal_single_vehicle_plan(
+                self.part(v, mask),
+                self.lengths,
+                energies=self.energies,
+                objective=self.options.objective,
+                time_limit_s=left,
+                max_labels=self.options.max_labels,
+                epsilon=self.options.epsilon,
+            )
+            self.memo[key] = plan.objective_value if plan.status == "optimal" else math.inf
+            self.plans[key] = plan
+        return self.memo[key]
+
+    def schedule(self, v: int, mask: int):
+        """The vehicle's plan for these packages, scheduled with epsilon, its own name on every action."""
+        self.value(v, mask)
+        plan = self.plans[self.kinds[v], mask]
+        name = self.scenario.vehicles[v].name
+        return [dataclasses.replace(a, parameters=(name, *a.parameters[1:])) for a in plan.schedule]
+
+    def upper(self, v: int, mask: int) -> float:
+        """A plan's value for the vehicle and packages: the exact one if known or small, else one at a time."""
+        return self.upper_plan(v, mask)[1]
+
+    def upper_plan(self, v: int, mask: int) -> tuple[list, float]:
+        """(schedule, value) of :meth:`upper`: the exact plan, or the packages carried one at a time."""
+        key = (self.kinds[v], mask)
+        if key in self.memo or mask.bit_count() <= self.options.exact_size:
+            value = self.value(v, mask)
+            return (self.schedule(v, mask) if math.isfinite(value) else []), value
+        if key not in self.chained:
+            self.chained[key] = self._one_at_a_time(v, mask)
+        schedule, value = self.chained[key]
+        name = self.scenario.vehicles[v].name
+        return [dataclasses.replace(a, parameters=(name, *a.parameters[1:])) for a in schedule], value
+
+    def _one_at_a_time(self, v: int, mask: int) -> tuple[list, float]:
+        """Nearest package first, each an exact one-package plan from where the last one left the vehicle.
+
+        A leg that would leave too little energy to reach a station ends at the nearest station instead.
+        """
+        vehicle = self.scenario.vehicles[v]
+        chain = cheapest_energy(vehicle_flights(vehicle, self.lengths, self.energies)[1], list(self.scenario.roi_names))
+        stations = [r.name for r in self.scenario.regions_of_interest if r.kind == "recharge"]
+        left = [p for i, p in enumerate(self.scenario.packages) if mask >> i & 1]
+        here, energy, now, spent, schedule = vehicle.start, vehicle.initial_energy, 0.0, 0.0, []
+        while True:
+            if left:
+                package = min(left, key=lambda p: chain[here, p.origin])
+                left.remove(package)
+                packages, target = (package,), package.destination
+            else:
+                packages, target = (), vehicle.finish
+            plan = self._leg(vehicle, here, target, energy, packages)
+            if plan is not None and packages:
+                after = min(vehicle.energy_capacity, plan.replay.energy[vehicle.name][-1][1])
+                if stations and after < min(chain[target, s] for s in stations) - 1e-9:
+                    plan = None  # stranded: end this leg at the station nearest the destination
+            if plan is None and packages and stations:
+                target = min(stations, key=lambda s: chain[package.destination, s])
+                plan = self._leg(vehicle, here, target, energy, packages)
+            if plan is None:
+                return [], math.inf
+            offset = now + (self.options.epsilon if schedule and plan.schedule else 0.0)
+            schedule += [dataclasses.replace(a, start=a.start + offset) for a in plan.schedule]
+            now = max([now, *(a.end for a in schedule)])
+            spent += plan.objective_value if self.options.objective == "energy" else 0.0
+            energy = min(vehicle.energy_capacity, plan.replay.energy[vehicle.name][-1][1])
+            here = target
+            if not packages:
+                return schedule, (spent if self.options.objective == "energy" else now)
+
+    def _leg(self, vehicle: Vehicle, here: str, target: str, energy: float, packages) -> ActivityPlan | None:
+        leg = dataclasses.replace(vehicle, start=here, finish=target, initial_energy=energy)
+        plan = optimal_single_vehicle_plan(
+            dataclasses.replace(self.scenario, vehicles=(leg,), packages=packages),
+            self.lengths,
+            energies=self.energies,
+            epsilon=self.options.epsilon,
+            objective=self.options.objective,
+            max_labels=self.options.max_labels,
+        )
+        return plan if plan.status == "optimal" else None
+
+
+def vehicle_kind(vehicle: Vehicle) -> tuple:
+    """Everything but the name: vehicles of one kind have the same optimum for the same packages."""
+    return tuple(getattr(vehicle, f.name) for f in dataclasses.fields(vehicle) if f.name != "name")
