@@ -108,9 +108,10 @@ def main(argv=None) -> None:
     print(f"machine: {machine_description()}")
     print(f"budget {args.budget:g} s per method and size; objective {args.objective}\n")
     print(
-        "| fleet | stations | method | status | makespan (s) | lower bound (s) | gap | time (s) | replay + capacity |"
+        "| fleet | stations | method | status | makespan (s) | objective: value | lower bound | gap | time (s) "
+        "| replay + capacity |"
     )
-    print("| --- | ---: | --- | --- | ---: | ---: | ---: | ---: | --- |")
+    print("| --- | ---: | --- | --- | ---: | ---: | ---: | ---: | ---: | --- |")
     for (vehicles, packages), seed in itertools.product(sizes, range(args.seeds)):
         scenario, lengths, stations = random_fleet(vehicles, packages, seed)
         for method in args.methods.split(","):

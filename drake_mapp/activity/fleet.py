@@ -61,10 +61,14 @@ class FleetOptions:
     """Cap on one single-vehicle search (labels created); beyond it the search stops with what it has."""
     improve: bool = True
     """Improve the greedy first assignment by moving and swapping packages before the tree search."""
-    exact_size: int = 5
-    """The first assignment's vehicles with at most this many packages fly their exact plans; with more,
-    they carry them one at a time (each an exact one-package plan), so a first plan comes fast on big
-    missions. The tree search and the bound use exact values only."""
+    exact_size: int = 12
+    """While building the first assignment, a vehicle with at most this many packages flies its exact plan
+    if that search ends within ``first_try_s``; otherwise it takes them three at a time (each chunk
+    an exact plan), so a first plan comes fast on big missions. The tree search and the bound use exact
+    values only."""
+    first_try_s: float | None = None
+    """Seconds an exact search may take while building the first assignment (None: 5 % of the time limit,
+    or 0.2 s without one)."""
 
     def __post_init__(self):
         if self.objective not in OBJECTIVES:

@@ -1,12 +1,12 @@
-"""Each vehicle's plan per set of packages, for the fleet optimiser: exact and memoised, or one at a time.
+"""Each vehicle's plan per set of packages, for the fleet optimiser: exact and memoised, or a few at a time.
 
 Takes a scenario, the path lengths (optionally the energy table) and the fleet optimiser's options
 (:class:`~drake_mapp.activity.fleet.FleetOptions`: objective, epsilon, label cap) and gives back, per vehicle
 and set of packages (a bit mask over ``scenario.packages``): :meth:`VehicleOracle.value`, the exact
 single-vehicle optimum (:func:`~drake_mapp.activity.reference.optimal_single_vehicle_plan`, memoised per
 vehicle kind: vehicles equal but for their names share it; inf when there is no plan) with its schedule;
-and :meth:`VehicleOracle.upper_plan`, a plan fast on big sets (the packages carried one at a time, each an
-exact one-package leg), for the optimiser's first assignment.
+and :meth:`VehicleOracle.upper_plan`, a plan fast on big sets (the packages taken three at a time, nearest first, each
+chunk an exact plan), for the optimiser's first assignment.
 """
 
 from __future__ import annotations
@@ -37,18 +37,24 @@ class VehicleOracle:
         self.memo: dict[tuple, float] = {}
         self.plans: dict[tuple, ActivityPlan] = {}
         self.chained: dict[tuple, tuple[list, float]] = {}
+        self.too_big: set[tuple] = set()  # exact searches that did not finish in first_try_s
+        budget = options.time_limit_s
+        self.first_try_s = options.first_try_s if options.first_try_s is not None else (budget or 4.0) / 20
         self.calls = 0
 
     def part(self, v: int, mask: int) -> Scenario:
         packages = tuple(p for i, p in enumerate(self.scenario.packages) if mask >> i & 1)
         return dataclasses.replace(self.scenario, vehicles=(self.scenario.vehicles[v],), packages=packages)
 
-    def value(self, v: int, mask: int) -> float:
+    def value(self, v: int, mask: int, *, limit_s: float | None = None) -> float:
+        """The exact optimum (raises DrakeMappError past the deadline, or past ``limit_s`` for this call)."""
         key = (self.kinds[v], mask)
         if key not in self.memo:
             left = None if self.deadline is None else self.deadline - time.monotonic()
             if left is not None and left <= 0:
                 raise DrakeMappError("the fleet optimiser reached its time limit")
+            if limit_s is not None:
+                left = limit_s if left is None else min(left, limit_s)
             self.calls += 1
             plan = optimal_single_vehicle_plan(
                 self.part(v, mask),
@@ -71,14 +77,19 @@ class VehicleOracle:
         return [dataclasses.replace(a, parameters=(name, *a.parameters[1:])) for a in plan.schedule]
 
     def upper(self, v: int, mask: int) -> float:
-        """A plan's value for the vehicle and packages: the exact one if known or small, else one at a time."""
+        """A plan's value for the vehicle and packages: the exact one if it comes fast, else a few at a time."""
         return self.upper_plan(v, mask)[1]
 
     def upper_plan(self, v: int, mask: int) -> tuple[list, float]:
-        """(schedule, value) of :meth:`upper`: the exact plan, or the packages carried one at a time."""
+        """(schedule, value) of :meth:`upper`: the exact plan, or the packages taken a few at a time."""
         key = (self.kinds[v], mask)
-        if key in self.memo or mask.bit_count() <= self.options.exact_size:
-            value = self.value(v, mask)
+        if key not in self.memo and key not in self.too_big and mask.bit_count() <= self.options.exact_size:
+            try:  # the exact plan if it comes within a small share of the budget
+                self.value(v, mask, limit_s=self.first_try_s)
+            except DrakeMappError:
+                self.too_big.add(key)
+        if key in self.memo:
+            value = self.memo[key]
             return (self.schedule(v, mask) if math.isfinite(value) else []), value
         if key not in self.chained:
             self.chained[key] = self._one_at_a_time(v, mask)
@@ -86,10 +97,11 @@ class VehicleOracle:
         name = self.scenario.vehicles[v].name
         return [dataclasses.replace(a, parameters=(name, *a.parameters[1:])) for a in schedule], value
 
-    def _one_at_a_time(self, v: int, mask: int) -> tuple[list, float]:
-        """Nearest package first, each an exact one-package plan from where the last one left the vehicle.
+    def _one_at_a_time(self, v: int, mask: int, chunk: int = 3) -> tuple[list, float]:
+        """Nearest packages first, ``chunk`` at a time, each chunk an exact plan from where the last left off.
 
-        A leg that would leave too little energy to reach a station ends at the nearest station instead.
+        A chunk ends where its last package (in nearest-first order) is delivered, or, if that would leave
+        too little energy to reach a station, at the station nearest there.
         """
         vehicle = self.scenario.vehicles[v]
         chain = cheapest_energy(vehicle_flights(vehicle, self.lengths, self.energies)[1], list(self.scenario.roi_names))
@@ -98,9 +110,13 @@ class VehicleOracle:
         here, energy, now, spent, schedule = vehicle.start, vehicle.initial_energy, 0.0, 0.0, []
         while True:
             if left:
-                package = min(left, key=lambda p: chain[here, p.origin])
-                left.remove(package)
-                packages, target = (package,), package.destination
+                packages, at = [], here
+                while left and len(packages) < chunk:
+                    package = min(left, key=lambda p, at=at: chain[at, p.origin])
+                    left.remove(package)
+                    packages.append(package)
+                    at = package.origin
+                packages, target = tuple(packages), package.destination
             else:
                 packages, target = (), vehicle.finish
             plan = self._leg(vehicle, here, target, energy, packages)
