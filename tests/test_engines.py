@@ -248,6 +248,7 @@ def test_the_exact_fleet_optimum_shares_packages_and_beats_one_vehicle(paper):
     # every assignment, every order, every recharge stop, checked by code apart from the exact search
     truth = fleet_optimum(roomy, PAPER_LENGTHS, max_stops=2)
     assert truth - 1e-6 <= plan.makespan <= truth + 0.05  # the 0.001 s separations only
+    assert plan.lower_bound == pytest.approx(truth, abs=1e-6)  # the exact search's bound, carried into the plan
     from drake_mapp.activity.fleet import optimise_fleet
 
     assert optimise_fleet(roomy, PAPER_LENGTHS).lower_bound == pytest.approx(truth, abs=1e-6)

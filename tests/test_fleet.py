@@ -108,6 +108,10 @@ def test_the_fleet_optimiser_agrees_with_brute_force_and_its_bound_never_exceeds
         assert plan.lower_bound == pytest.approx(truth, abs=1e-6), seed
         assert plan.replay.ok, (seed, plan.replay.violations)
         assert plan.objective_value >= truth - 1e-7 and plan.gap < 0.01
+        if objective == "makespan":  # the exact search (every assignment) agrees too
+            exact = optimal_plan(scenario, lengths, epsilon=0.001)
+            assert exact.status == "optimal" and exact.lower_bound == pytest.approx(truth, abs=1e-6), seed
+            assert exact.replay.ok and truth - 1e-7 <= exact.makespan <= truth + 0.05
         # stopped early, the bound still holds and the plan is still a plan
         early = optimise_fleet(
             scenario, lengths, options=FleetOptions(objective=objective, relative_gap=0.5, improve=False)
@@ -161,7 +165,7 @@ def test_two_vehicles_wanting_the_one_charger_take_turns_and_the_replay_checks_i
         assert second[0] >= first[1] - 1e-9, (first, second)  # one after the other
         assert plan.makespan > together.makespan  # taking turns costs time ...
         assert plan.status == "solved"  # ... so the capacity-free optimum no longer proves it
-        assert plan.lower_bound is None or plan.lower_bound <= plan.makespan
+        assert plan.lower_bound <= together.makespan + 1e-9 <= plan.makespan and plan.gap > 0
     # the planning model knows the limit too: the validator refuses a plan whose second vehicle starts
     # charging while the first still is (two starts at the very same instant pass Kairos' validator, which
     # reads them in one state; the replay above refuses those)

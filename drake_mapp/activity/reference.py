@@ -306,8 +306,9 @@ def optimal_plan(
     of packages is computed once), with pruning by the best makespan so far. Where more vehicles want a
     place than it takes (a recharge station takes one by default), they take turns
     (:func:`~drake_mapp.activity.capacity.serialise_places`); if that delays the end, the plan is
-    'solved', not 'optimal' (the fleet optimiser, :mod:`drake_mapp.activity.fleet`, searches further and
-    proves a bound). With one vehicle it is always exact.
+    'solved', not 'optimal' (the fleet optimiser, :mod:`drake_mapp.activity.fleet`, searches further).
+    ``lower_bound`` is the capacity-free optimum without the epsilon separations. With one vehicle it is
+    always exact.
 
     Raises:
         DrakeMappError: more than ``max_assignments`` assignments, or ``time_limit_s`` exceeded.
@@ -338,7 +339,8 @@ def optimal_plan(
         parts, makespan = [], 0.0
         for v in range(len(vehicles)):
             plan = solo(v, tuple(i for i, owner in enumerate(assignment) if owner == v))
-            makespan = max(makespan, plan.makespan)
+            # compared without the epsilon separations: the model's own optimum, a valid bound below
+            makespan = max(makespan, plan.objective_value if plan.status == "optimal" else float("inf"))
             if plan.status != "optimal" or makespan >= best_makespan:
                 break
             parts.append(plan)
@@ -351,4 +353,6 @@ def optimal_plan(
     plan = _answer(scenario, taken.schedule, taken.makespan, lengths, energies, elapsed)
     if taken.makespan > taken.makespan_before + _EPS:  # vehicles took turns at a full place: optimum unproven
         plan = dataclasses.replace(plan, status="solved")
-    return dataclasses.replace(plan, objective_value=plan.makespan)
+    gap = max(0.0, (plan.makespan - best_makespan) / plan.makespan) if plan.makespan > 0 else 0.0
+    # the capacity-free optimum bounds every plan (taking turns only adds time)
+    return dataclasses.replace(plan, objective_value=plan.makespan, lower_bound=best_makespan, gap=gap)
