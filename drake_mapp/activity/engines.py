@@ -85,7 +85,9 @@ DEFAULT_ENGINES = ("reference", "fleet", "kairos", "tamer")
 ~0.05 s (Kairos is 0.7-0.8 % above it after 20 s, Tamer 32 %), and of a 2-vehicle, 5-package mission in
 ~1.3 s (591 s, where Kairos returns 2031 s in 15 s). Kairos (anytime) and Tamer (fixed recharges) run
 when the exact search cannot finish in half the budget. The fleet optimiser (benchmarks/bench_fleet.py)
-runs when the exact search gives up or cannot prove its fleet plan (vehicles taking turns at a station)."""
+runs when the exact search gives up or cannot prove its fleet plan (vehicles taking turns at a station): it
+proves 3 vehicles x 8 packages optimal in 2-8 s where the exact search and both UP engines return nothing
+in 10 s, and proves the 2-quadcopter, 5-package mission (591 s) in ~0.2 s."""
 VALIDATORS = ("up_time_triggered_validator", "kairos-val")
 
 
