@@ -24,17 +24,23 @@ import itertools
 import time
 from dataclasses import dataclass
 
-from drake_mapp.activity.model import Lengths, _vehicle_flights
+from drake_mapp.activity.capacity import serialise_places
 from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
+from drake_mapp.activity.tables import Lengths, cheapest_energy, vehicle_flights
 from drake_mapp.exceptions import DrakeMappError
 from drake_mapp.scenario import Scenario
 
 _EPS = 1e-9
 
 
+OBJECTIVES = ("makespan", "energy")
+"""What the exact searches minimise: the end of the last action, or the energy flown (all vehicles)."""
+
+
 @dataclass(frozen=True)
 class _Label:
     time: float
+    spent: float  # energy flown so far
     energy: float
     headroom: float
     place: str
@@ -43,13 +49,50 @@ class _Label:
     parent: _Label | None
 
 
-def _dominated(label: _Label, front: list[_Label]) -> bool:
+def _dominated(label: _Label, front: list[_Label], by_energy: bool = False) -> bool:
     return any(
-        o.time <= label.time + _EPS
+        (o.spent <= label.spent + _EPS if by_energy else o.time <= label.time + _EPS)
         and o.energy >= label.energy - _EPS
         and o.energy + o.headroom >= label.energy + label.headroom - _EPS
         for o in front
     )
+
+
+class _Estimate:
+    """A* estimate of what is left (seconds, or energy with ``by_energy``), from (place, package states) only.
+
+    The longest single obligation: for each package not yet delivered, the chained flights still needed
+    for it alone (here -> origin -> destination -> finish, or here -> destination -> finish once on board),
+    and here -> finish; plus (for time) the pickups and deliveries still to do. It never overestimates, and
+    it is consistent (a flight lowers it by at most its own cost; a pickup or delivery by exactly its
+    duration), so the first goal label taken off the heap is still the optimum.
+    """
+
+    def __init__(self, scenario, vehicle, flight_time, flight_energy, by_energy: bool):
+        names = list(scenario.roi_names)
+        self.chain = cheapest_energy(flight_energy if by_energy else flight_time, names)
+        self.packages, self.finish, self.by_energy = scenario.packages, vehicle.finish, by_energy
+        self.durations = (scenario.actions.pickup, scenario.actions.deliver)
+        self.memo: dict[tuple[str, tuple[int, ...]], float] = {}
+
+    def __call__(self, label: _Label) -> float:
+        key = (label.place, label.packages)
+        if key not in self.memo:
+            chain, here, finish = self.chain, label.place, self.finish
+            longest, work = chain[here, finish], 0.0
+            for package, state in zip(self.packages, label.packages, strict=True):
+                if state == 0:
+                    need = chain[here, package.origin] + chain[package.origin, package.destination]
+                    work += self.durations[0] + self.durations[1]
+                elif state == 1:
+                    need = chain[here, package.destination]
+                    work += self.durations[1]
+                else:
+                    continue
+                longest = max(longest, need + chain[package.destination, finish])
+            value = longest if self.by_energy else longest + work
+            self.memo[key] = value if value == value else float("inf")  # inf - inf: unreachable
+        return self.memo[key]
 
 
 def optimal_single_vehicle_plan(
@@ -60,8 +103,12 @@ def optimal_single_vehicle_plan(
     epsilon: float = 0.0,
     max_labels: int = 2_000_000,
     time_limit_s: float | None = None,
+    objective: str = "makespan",
 ) -> ActivityPlan:
     """The minimum-makespan plan of a one-vehicle mission (status 'optimal'), or status 'infeasible'.
+
+    With ``objective="energy"`` the plan flies the least energy instead (the fastest among those is
+    not guaranteed); ``ActivityPlan.objective_value`` holds the optimum of the objective without epsilon.
 
     ``epsilon`` seconds separate consecutive actions in the returned schedule, as PDDL validators
     require (UP and Kairos use 0.001); the optimum itself is found without it, so with ``epsilon = 0``
@@ -73,9 +120,12 @@ def optimal_single_vehicle_plan(
     """
     if len(scenario.vehicles) != 1:
         raise DrakeMappError("the exact reference search plans exactly one vehicle")
+    if objective not in OBJECTIVES:
+        raise ValueError(f"objective must be one of {OBJECTIVES}, not {objective!r}")
+    by_energy = objective == "energy"
     started = time.monotonic()
     vehicle = scenario.vehicles[0]
-    flight_time, flight_energy = _vehicle_flights(vehicle, lengths, energies)
+    flight_time, flight_energy = vehicle_flights(vehicle, lengths, energies)
     stations = {r.name for r in scenario.regions_of_interest if r.kind == "recharge"}
     packages = scenario.packages
     neighbours: dict[str, list[str]] = {}
@@ -87,13 +137,14 @@ def optimal_single_vehicle_plan(
         if label.place in stations and 1 not in label.packages:
             headroom = vehicle.energy_capacity - label.energy
             if headroom > label.headroom:
-                return _Label(label.time, label.energy, headroom, label.place, label.packages, label.move, label.parent)
+                return dataclasses.replace(label, headroom=headroom)
         return label
 
-    start = settle(_Label(0.0, vehicle.initial_energy, 0.0, vehicle.start, (0,) * len(packages), None, None))
+    start = settle(_Label(0.0, 0.0, vehicle.initial_energy, 0.0, vehicle.start, (0,) * len(packages), None, None))
     fronts: dict[tuple[str, tuple[int, ...]], list[_Label]] = {}
     counter = itertools.count()
-    heap = [(0.0, next(counter), start)]
+    estimate = _Estimate(scenario, vehicle, flight_time, flight_energy, by_energy)
+    heap = [((estimate(start), 0.0), next(counter), start)]
     goal = (2,) * len(packages)
     created = 0
     best = None
@@ -101,7 +152,7 @@ def optimal_single_vehicle_plan(
         _, _, label = heapq.heappop(heap)
         key = (label.place, label.packages)
         front = fronts.setdefault(key, [])
-        if _dominated(label, front):
+        if _dominated(label, front, by_energy):
             continue
         front.append(label)
         if label.packages == goal and label.place == vehicle.finish:
@@ -117,6 +168,7 @@ def optimal_single_vehicle_plan(
             successors.append(
                 _Label(
                     label.time + draw_time + flight_time[label.place, target],
+                    label.spent + need,
                     label.energy + shortfall - need,
                     label.headroom - shortfall,
                     target,
@@ -138,6 +190,7 @@ def optimal_single_vehicle_plan(
             successors.append(
                 _Label(
                     label.time + duration,
+                    label.spent,
                     label.energy,
                     label.headroom,
                     label.place,
@@ -148,18 +201,25 @@ def optimal_single_vehicle_plan(
             )
         for successor in successors:
             successor = settle(successor)
-            if not _dominated(successor, fronts.get((successor.place, successor.packages), [])):
+            if not _dominated(successor, fronts.get((successor.place, successor.packages), []), by_energy):
                 created += 1
                 if time_limit_s is not None and created % 1024 == 0 and time.monotonic() - started > time_limit_s:
                     raise DrakeMappError(f"the exact search exceeded its {time_limit_s:g} s time limit")
                 if created > max_labels:
                     raise DrakeMappError(f"the exact search exceeded {max_labels} labels; the mission is too big")
-                heapq.heappush(heap, (successor.time, next(counter), successor))
+                ahead = estimate(successor)
+                if by_energy:
+                    cost = (successor.spent + ahead, successor.time)
+                else:
+                    cost = (successor.time + ahead, successor.spent)
+                heapq.heappush(heap, (cost, next(counter), successor))
     elapsed = time.monotonic() - started
     if best is None:
         return _answer(scenario, None, float("inf"), lengths, energies, elapsed)
     schedule = _schedule(best, vehicle, scenario, flight_time, flight_energy, stations, epsilon)
-    return _answer(scenario, schedule, max((a.end for a in schedule), default=0.0), lengths, energies, elapsed)
+    plan = _answer(scenario, schedule, max((a.end for a in schedule), default=0.0), lengths, energies, elapsed)
+    value = best.spent if by_energy else best.time
+    return dataclasses.replace(plan, objective=objective, objective_value=value, lower_bound=value, gap=0.0)
 
 
 def _answer(scenario, schedule, makespan, lengths, energies, elapsed) -> ActivityPlan:
@@ -239,11 +299,16 @@ def optimal_plan(
 ) -> ActivityPlan:
     """The minimum-makespan plan for any number of vehicles (status 'optimal'), or status 'infeasible'.
 
-    In this model vehicles share nothing (no hand-overs: a package is delivered only at its destination
-    by the vehicle that picked it up; stations serve any number at once), so the fleet's optimum is the
+    In this model vehicles share nothing but places (no hand-overs: a package is delivered only at its
+    destination by the vehicle that picked it up), so without capacity limits the fleet's optimum is the
     best assignment of packages to vehicles, each vehicle flying its own single-vehicle optimum, the
     makespan being the slowest vehicle's. Every assignment is tried (each vehicle's optimum per subset
-    of packages is computed once), with pruning by the best makespan so far.
+    of packages is computed once), with pruning by the best makespan so far. Where more vehicles want a
+    place than it takes (a recharge station takes one by default), they take turns
+    (:func:`~drake_mapp.activity.capacity.serialise_places`); if that delays the end, the plan is
+    'solved', not 'optimal' (the fleet optimiser, :mod:`drake_mapp.activity.fleet`, searches further).
+    ``lower_bound`` is the capacity-free optimum without the epsilon separations. With one vehicle it is
+    always exact.
 
     Raises:
         DrakeMappError: more than ``max_assignments`` assignments, or ``time_limit_s`` exceeded.
@@ -274,7 +339,8 @@ def optimal_plan(
         parts, makespan = [], 0.0
         for v in range(len(vehicles)):
             plan = solo(v, tuple(i for i, owner in enumerate(assignment) if owner == v))
-            makespan = max(makespan, plan.makespan)
+            # compared without the epsilon separations: the model's own optimum, a valid bound below
+            makespan = max(makespan, plan.objective_value if plan.status == "optimal" else float("inf"))
             if plan.status != "optimal" or makespan >= best_makespan:
                 break
             parts.append(plan)
@@ -283,5 +349,10 @@ def optimal_plan(
     elapsed = time.monotonic() - started
     if best_parts is None:
         return _answer(scenario, None, float("inf"), lengths, energies, elapsed)
-    schedule = tuple(sorted((a for part in best_parts for a in part.schedule), key=lambda a: (a.start, a.vehicle)))
-    return _answer(scenario, schedule, best_makespan, lengths, energies, elapsed)
+    taken = serialise_places(scenario, [a for part in best_parts for a in part.schedule], epsilon=epsilon)
+    plan = _answer(scenario, taken.schedule, taken.makespan, lengths, energies, elapsed)
+    if taken.makespan > taken.makespan_before + _EPS:  # vehicles took turns at a full place: optimum unproven
+        plan = dataclasses.replace(plan, status="solved")
+    gap = max(0.0, (plan.makespan - best_makespan) / plan.makespan) if plan.makespan > 0 else 0.0
+    # the capacity-free optimum bounds every plan (taking turns only adds time)
+    return dataclasses.replace(plan, objective_value=plan.makespan, lower_bound=best_makespan, gap=gap)
