@@ -11,6 +11,9 @@ paths the planner was told about, so the planned mission could run out of batter
 2. fly a smooth path for every navigate action of that plan;
 3. replay the schedule as flown (each navigate lasting smooth length / speed and costing
    energy per length x smooth length, later actions of that vehicle shifted);
+   then, where two vehicles flying at the same time would come closer than the scenario's separation, delay
+   departures (the vehicle waits on the ground where it stands; :mod:`drake_mapp.flight.separation`) and replay
+   that schedule again with battery and goals;
 4. where a flown pair's smooth length differs from the length the planner used, put the smooth length into
    the table and plan again; stop when every flown pair was planned with the length actually flown.
 
@@ -29,6 +32,7 @@ from drake_mapp.activity.engines import PortfolioOptions, plan_activities
 from drake_mapp.activity.model import diagnose_mission
 from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction, replay
 from drake_mapp.exceptions import DrakeMappError, InfeasibleMission, SolverFailure
+from drake_mapp.flight.separation import SeparationOptions, SeparationResult, separate_flights
 from drake_mapp.geometry.graph import RegionGraph, build_region_graph
 from drake_mapp.geometry.linear import DistanceTable, LinearPath, LinearPathOptions, build_distance_table
 from drake_mapp.geometry.regions import RegionCover, RegionCoverOptions, build_region_cover
@@ -68,6 +72,9 @@ class MissionOptions:
     """What the first planning round is told: 'smooth' (the smooth path of every pair, solved up front, so the
     first plan is usually consistent) or 'linear' (the paper's linear lengths, repaired by the loop). None:
     'smooth' for the fast methods (bezier, gcs), 'linear' for misocp (one mixed-integer solve per flown pair)."""
+    separation: SeparationOptions = field(default_factory=SeparationOptions)
+    """Vehicles flying at the same time keep ``Scenario.separation`` apart: departures are delayed (waiting on
+    the ground) until the flown paths are clear, then the schedule is replayed (see flight/separation.py)."""
 
     @property
     def first_round_lengths(self) -> str:
@@ -137,6 +144,9 @@ class MissionPlan:
     refused_pairs: Mapping[tuple[str, str], str]
     """Pairs left out of the table because no acceptable smooth path joins them, with the reason."""
     stage_times_s: Mapping[str, float]
+    separation: SeparationResult | None = None
+    """Conflicts between flying vehicles found in the plan as flown, the waits that resolved them, and the
+    closest approach in ``schedule``."""
 
     @property
     def ok(self) -> bool:
@@ -294,7 +304,12 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, partial
                                         replanned_pairs=tuple(unflyable), planner=activity.engine))
             continue
         flown = as_flown(scenario, activity.schedule, flown_lengths)
+        separation = stage("separation", lambda f=flown: separate_flights(scenario, f, _trajectories(f, smooth),
+                                                                          options=options.separation), report=False)
+        flown = separation.schedule  # the vehicles wait on the ground where a flight would come too close
         check = replay(scenario, flown, flown_lengths)
+        if not separation.ok:
+            check = replace(check, ok=False, violations=check.violations + _conflicts(separation))
         stale = [pair for pair in flown_pairs if not _same(lengths[pair], flown_lengths[pair])]
         iterations.append(Iteration(index=index, makespan=activity.makespan, flown_makespan=check.makespan,
                                     violations=check.violations, replanned_pairs=tuple(stale),
@@ -311,7 +326,20 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, partial
     return MissionPlan(status=status, scenario=scenario, cover=cover, graph=graph, distances=distances,
                        activity=activity, schedule=flown, paths=paths, replay=check,
                        iterations=tuple(iterations), lengths=dict(lengths), refused_pairs=dict(refused),
-                       stage_times_s=dict(stage.times))
+                       stage_times_s=dict(stage.times), separation=separation)
+
+
+def _trajectories(schedule, smooth) -> dict[int, object]:
+    """Each navigate's smooth path, timed over the action (from 0 at its start), by schedule index."""
+    return {i: smooth[(a.parameters[1], a.parameters[2])].retimed(a.duration).trajectory
+            for i, a in enumerate(schedule) if a.action == "navigate"}
+
+
+def _conflicts(separation: SeparationResult) -> tuple[str, ...]:
+    closest = separation.closest
+    return tuple(f"{a.first_vehicle} and {a.second_vehicle} come within {a.lower_bound:.4g} of each other at "
+                 f"t={a.time_s:.3f} (separation {a.required:.4g})"
+                 for a in ([closest] if closest is not None and closest.conflict else []))
 
 
 def _same(planned: float, flown: float) -> bool:

@@ -81,9 +81,30 @@ def plan_to_json(plan) -> dict:
                         "flown_makespan_s": it.flown_makespan, "violations": list(it.violations),
                         "replanned_pairs": [list(p) for p in it.replanned_pairs], "planner": it.planner}
                        for it in plan.iterations],
+        "separation": separation_to_json(getattr(plan, "separation", None)),
         "regions": len(plan.cover.regions),
         "coverage": plan.cover.coverage,
         "stage_times_s": dict(plan.stage_times_s),
+    }
+
+
+def separation_to_json(separation) -> dict | None:
+    """The closest approach between flying vehicles, the separation asked and the waits that keep it."""
+    if separation is None:
+        return None
+    closest = separation.closest
+    return {
+        "status": separation.status.value,
+        "closest_approach": None if closest is None else {
+            "distance": closest.distance, "lower_bound": closest.lower_bound, "required": closest.required,
+            "time_s": closest.time_s, "vehicles": [closest.first_vehicle, closest.second_vehicle],
+            "schedule_indices": [closest.first, closest.second]},
+        "conflicts_resolved": len(separation.conflicts),
+        "waits": [{"schedule_index": w.schedule_index, "vehicle": w.vehicle, "at": w.place, "seconds": w.seconds}
+                  for w in separation.waits],
+        "strategy": separation.strategy,
+        "makespan_without_separation_s": separation.makespan_before,
+        "makespan_cost_s": separation.makespan_cost_s,
     }
 
 

@@ -25,6 +25,9 @@ The format (every length in map units, every time in seconds; see ``scenarios/pa
       - {name: packet-ae, from: a, to: e}
     actions: {pickup_duration: 2.0, deliver_duration: 2.0}
     free_space: {seeds: [[14, -6]], coverage_target: 0.95, max_regions: 40, random_seed: 0}
+    separation: 1.5                 # optional: least distance between two vehicles flying at the same time;
+                                    # omitted or null: their radii plus 2 % of the map's diagonal
+                                    # (drake_mapp.flight.separation.required_separation); 0: no separation
 
 Names of regions of interest, vehicles and packages become PDDL objects: they must start with a letter, hold
 only letters, digits, ``-`` and ``_``, and differ from each other ignoring case.
@@ -165,6 +168,9 @@ class Scenario:
     free_space: FreeSpaceOptions = field(default_factory=FreeSpaceOptions)
     source: str = "<dict>"
     description: str = ""
+    separation: float | None = None
+    """Least distance, map units, between two vehicles in the air at the same moment (vehicles on the ground
+    in a region of interest are not flying). None: the two vehicles' radii plus 2 % of the map's diagonal."""
 
     def region_of_interest(self, name: str) -> RegionOfInterest:
         for roi in self.regions_of_interest:
@@ -318,6 +324,8 @@ def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
         "max_regions": int(fs.max_regions),
         "random_seed": int(fs.random_seed),
     }
+    if scenario.separation is not None:
+        data["separation"] = float(scenario.separation)
     return data
 
 
@@ -358,6 +366,7 @@ class _Validator(Checker):
             "packages",
             "actions",
             "free_space",
+            "separation",
         )
         self.unknown_keys(data, allowed, "")
         for key in ("bounds", "regions_of_interest", "vehicles"):
@@ -380,6 +389,7 @@ class _Validator(Checker):
         packages = self.packages(data.get("packages"), roi_names, pddl_names)
         actions = self.actions(data.get("actions"))
         free_space = self.free_space(data.get("free_space"), dimension, bounds, obstacles)
+        separation = self.separation(data.get("separation"))
         if self.problems:
             raise ScenarioError(self.problems)
         assert dimension is not None and bounds is not None
@@ -396,6 +406,7 @@ class _Validator(Checker):
             free_space=free_space,
             source=self.source,
             description=description or "",
+            separation=separation,
         )
 
     def bounds(self, value: Any, dimension: int) -> tuple[np.ndarray, np.ndarray]:
@@ -630,6 +641,11 @@ class _Validator(Checker):
                     lambda key=key: self.number(data[key], f"actions.{key}", nonnegative=True)
                 )
         return ActionDurations(**{k: v for k, v in durations.items() if v is not None})
+
+    def separation(self, value) -> float | None:
+        if value is None:
+            return None
+        return self.optional(lambda: self.number(value, "separation", nonnegative=True))
 
     def free_space(self, value, dimension, bounds, obstacles) -> FreeSpaceOptions:
         if value is None:

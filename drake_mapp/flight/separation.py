@@ -1,0 +1,399 @@
+"""Separation in the air: conflicts between vehicles flying at the same time, resolved by waiting on the ground.
+
+Takes the schedule as flown (:class:`~drake_mapp.activity.schedule.ScheduledAction` tuples), the trajectory of
+every navigate action by its schedule index (a Drake ``Trajectory`` of ``BezierCurve`` pieces timed from 0 at
+the navigate's start to its duration, as :attr:`~drake_mapp.trajectory.common.SmoothPath.trajectory` is), the
+:class:`~drake_mapp.scenario.Scenario` and :class:`SeparationOptions`; gives a frozen :class:`SeparationResult`:
+the schedule with departures delayed so that every two vehicles flying at once stay at least their separation
+apart at every moment, the waits, the conflicts found before, the closest approach after and the makespan cost.
+
+Only flights count: a vehicle standing in a region of interest (before, between or after its flights, picking
+up, delivering, recharging or waiting) is on the ground, where the capacity of the place governs it.
+
+Closest approach of two flights: both are sampled over the time they overlap at a step fine enough that the
+distance cannot dip more than ``tolerance`` below the samples (the step comes from a bound on each flight's
+speed, the largest derivative control point of its Bezier pieces: between two samples ``d_j, d_j+1`` the
+distance stays above ``(d_j + d_j+1 - rate * step) / 2``), which gives a certified lower bound, then the best
+sample is refined with a bounded scalar minimisation. A conflict is a lower bound below the separation, so a
+pair called clear is clear for the continuous curves.
+
+Resolution delays departures: a vehicle waits where it stands before a flight, and its later actions shift
+alike (no energy is spent waiting, so battery and goals are unchanged; the caller replays to confirm). Flights
+are placed one at a time in a priority order, each at the earliest start that keeps it clear of every flight
+already placed. The earliest start is found without gaps: if a flight shifted by ``d`` comes within ``c`` of a
+placed flight needing ``s``, no shift below ``d + (s - c) / v`` can clear it (``v`` its speed bound), so the
+search jumps there. Several orders are tried (first come first served, and every priority order of the vehicles
+up to ``max_priority_orders``); the one with the lowest makespan wins. Delaying always succeeds (at worst the
+flights are serialised), so a separated schedule is always returned when ``resolve`` is on.
+"""
+
+from __future__ import annotations
+
+import enum
+import itertools
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from drake_mapp.activity.schedule import TIME_TOLERANCE, ScheduledAction
+from drake_mapp.scenario import Scenario
+
+DEFAULT_SEPARATION_MARGIN = 0.02
+"""Without ``Scenario.separation``: the margin added to the two vehicles' radii, as a fraction of the map's
+diagonal (1.13 map units on the paper's 40 x 40 map), so that vehicles without a radius keep a real distance."""
+
+
+def required_separation(scenario: Scenario, first: str, second: str) -> float:
+    """The least distance vehicles ``first`` and ``second`` keep while both fly.
+
+    ``Scenario.separation`` when given; otherwise the sum of their radii (0 for a vehicle without one) plus
+    :data:`DEFAULT_SEPARATION_MARGIN` x the map's diagonal.
+    """
+    asked = getattr(scenario, "separation", None)
+    if asked is not None:
+        return float(asked)
+
+    def radius(name: str) -> float:
+        return float(getattr(scenario.vehicle(name), "radius", None) or 0.0)
+
+    diagonal = float(np.linalg.norm(np.asarray(scenario.bounds_max) - np.asarray(scenario.bounds_min)))
+    return radius(first) + radius(second) + DEFAULT_SEPARATION_MARGIN * diagonal
+
+
+@dataclass(frozen=True, kw_only=True)
+class SeparationOptions:
+    """Options of :func:`separate_flights`."""
+
+    resolve: bool = True
+    """Delay departures until no conflict is left; False only measures (status ``conflicts`` if any)."""
+    tolerance: float = 1e-3
+    """Fraction of the separation: how far the true distance may dip below the samples (sets the time step)."""
+    max_samples: int = 200_000
+    """Cap on the samples of one pair of flights (the step is coarsened beyond it; the bound stays certified)."""
+    max_priority_orders: int = 24
+    """Try every priority order of the vehicles when there are at most this many (4 vehicles: 24), else only
+    first come first served and each vehicle first in turn."""
+
+    def __post_init__(self):
+        if not 0.0 < self.tolerance < 1.0:
+            raise ValueError(f"tolerance is a fraction of the separation in (0, 1), not {self.tolerance!r}")
+        if self.max_samples < 64:
+            raise ValueError(f"max_samples must be at least 64, not {self.max_samples}")
+        if self.max_priority_orders < 0:
+            raise ValueError(f"max_priority_orders must not be negative, not {self.max_priority_orders}")
+
+
+class SeparationStatus(enum.Enum):
+    SEPARATED = "separated"
+    """Every two simultaneous flights stay their separation apart (after the waits, if any)."""
+    CONFLICTS = "conflicts"
+    """Some simultaneous flights come closer (only when ``resolve`` is off)."""
+
+
+@dataclass(frozen=True)
+class Approach:
+    """The closest approach of two flights while both are in the air."""
+
+    first: int
+    second: int
+    """Schedule indices of the two navigate actions."""
+    first_vehicle: str
+    second_vehicle: str
+    time_s: float
+    """Mission time of the closest approach."""
+    distance: float
+    """Distance at ``time_s`` (an attained value: the true minimum is at most this)."""
+    lower_bound: float
+    """Certified: the distance never falls below this while both fly."""
+    required: float
+
+    @property
+    def margin(self) -> float:
+        return self.distance - self.required
+
+    @property
+    def conflict(self) -> bool:
+        return self.lower_bound < self.required
+
+
+@dataclass(frozen=True)
+class Wait:
+    """A vehicle waiting on the ground, where it stands, before one of its flights."""
+
+    schedule_index: int
+    vehicle: str
+    place: str
+    seconds: float
+
+
+@dataclass(frozen=True)
+class SeparationResult:
+    """What :func:`separate_flights` found and did."""
+
+    status: SeparationStatus
+    schedule: tuple[ScheduledAction, ...]
+    """The schedule with the waits (same actions, same order, later starts where a vehicle waits)."""
+    waits: tuple[Wait, ...]
+    conflicts: tuple[Approach, ...]
+    """Conflicts in the schedule as given (before any wait)."""
+    closest: Approach | None
+    """The pair of simultaneous flights with the least margin in ``schedule`` (None: no two vehicles fly at once)."""
+    strategy: str
+    """The order that won: ``none needed``, ``first come first served`` or ``priority a > b > ...``."""
+    strategies_tried: int
+    makespan_before: float
+    makespan: float
+    solve_time_s: float
+
+    @property
+    def ok(self) -> bool:
+        return self.status is SeparationStatus.SEPARATED
+
+    @property
+    def makespan_cost_s(self) -> float:
+        """What separation added to the makespan."""
+        return self.makespan - self.makespan_before
+
+
+@dataclass(frozen=True)
+class _Flight:
+    index: int
+    vehicle: str
+    start: float
+    duration: float
+    trajectory: object
+    max_speed: float
+
+    @property
+    def end(self) -> float:
+        return self.start + self.duration
+
+    def positions(self, times: np.ndarray) -> np.ndarray:
+        local = np.clip(np.asarray(times, dtype=float) - self.start, 0.0, self.duration)
+        return np.asarray(self.trajectory.vector_values(local)).T
+
+
+def _max_speed(trajectory) -> float:
+    """A bound on the speed: the largest derivative control point of the Bezier pieces (convex hull property)."""
+    speeds = [0.0]
+    for i in range(trajectory.get_number_of_segments()):
+        piece = trajectory.segment(i) if hasattr(trajectory, "segment") else trajectory
+        if not hasattr(piece, "MakeDerivative") or not hasattr(piece, "control_points"):
+            raise TypeError(f"flight trajectories must be Bezier pieces, not {type(piece).__name__}")
+        if piece.end_time() - piece.start_time() > 0:
+            derivative = np.asarray(piece.MakeDerivative().control_points())
+            speeds.append(float(np.linalg.norm(derivative, axis=0).max()))
+    return max(speeds)
+
+
+def closest_approach(first: _Flight, second: _Flight, required: float, *, options: SeparationOptions,
+                     search: bool = False) -> Approach | None:
+    """The closest approach of two flights over the time both fly (None if they do not overlap in time).
+
+    Branch and bound on the time: an interval between samples at distances ``d_a, d_b`` keeps the distance
+    above ``(d_a + d_b - rate * width) / 2``; intervals that might hold a distance more than ``tolerance`` below
+    the best sample are split until none is left, then the best sample is polished by a bounded scalar
+    minimisation. With ``search`` it stops as soon as a conflict is certain or excluded (for the resolver).
+    """
+    lower, upper = max(first.start, second.start), min(first.end, second.end)
+    if upper - lower <= TIME_TOLERANCE:
+        return None
+    rate = first.max_speed + second.max_speed
+    tolerance = max(options.tolerance * required, 1e-12)
+
+    def gap(times: np.ndarray) -> np.ndarray:
+        return np.linalg.norm(first.positions(times) - second.positions(times), axis=1)
+
+    times = np.linspace(lower, upper, 65)
+    gaps = gap(times)
+    starts, ends, at_start, at_end = times[:-1], times[1:], gaps[:-1], gaps[1:]
+    best = int(np.argmin(gaps))
+    when, distance = float(times[best]), float(gaps[best])
+    evaluated, pruned = len(times), math.inf
+    while True:
+        bounds = (at_start + at_end - rate * (ends - starts)) / 2
+        open_ = bounds < distance - tolerance
+        if search:
+            open_ &= bounds < required
+        if (~open_).any():
+            pruned = min(pruned, float(bounds[~open_].min()))
+        if not open_.any():
+            break
+        if (search and distance < required) or evaluated >= options.max_samples:
+            # a conflict is certain (search), or refining stops: the bound stays certified, only looser
+            pruned = min(pruned, float(bounds[open_].min()))
+            break
+        starts, ends, at_start, at_end = starts[open_], ends[open_], at_start[open_], at_end[open_]
+        pieces = 8
+        fractions = np.linspace(0.0, 1.0, pieces + 1)
+        grid = starts[:, None] + (ends - starts)[:, None] * fractions[None, :]
+        values = np.empty_like(grid)
+        values[:, 0], values[:, -1] = at_start, at_end
+        inner = grid[:, 1:-1].ravel()
+        values[:, 1:-1] = gap(inner).reshape(grid.shape[0], pieces - 1)
+        evaluated += inner.size
+        k = int(np.argmin(values))
+        if values.flat[k] < distance:
+            when, distance = float(grid.flat[k]), float(values.flat[k])
+        starts, ends = grid[:, :-1].ravel(), grid[:, 1:].ravel()
+        at_start, at_end = values[:, :-1].ravel(), values[:, 1:].ravel()
+    bound = max(0.0, min(pruned, distance))
+    if not search:
+        step = (upper - lower) / 64
+        found = minimize_scalar(lambda t: float(gap(np.array([t]))[0]), method="bounded",
+                                bounds=(max(lower, when - step), min(upper, when + step)),
+                                options={"xatol": 1e-10 * max(1.0, upper)})
+        if found.fun < distance:
+            when, distance = float(found.x), float(found.fun)
+    return Approach(first=first.index, second=second.index, first_vehicle=first.vehicle,
+                    second_vehicle=second.vehicle, time_s=when, distance=distance,
+                    lower_bound=min(bound, distance), required=required)
+
+
+def separate_flights(scenario: Scenario, schedule: Sequence[ScheduledAction], trajectories: Mapping[int, object],
+                     *, options: SeparationOptions | None = None) -> SeparationResult:
+    """Keep every two simultaneous flights of ``schedule`` their separation apart by delaying departures.
+
+    Args:
+        scenario: the vehicles (radii) and ``separation``.
+        schedule: the schedule as flown; navigate ``i`` flies ``trajectories[i]`` from its start.
+        trajectories: per navigate's schedule index, a trajectory of Bezier pieces over [0, duration].
+        options: :class:`SeparationOptions`.
+
+    Raises:
+        ValueError: a navigate without a trajectory, or one whose duration differs from its action's.
+    """
+    options = options or SeparationOptions()
+    started = time.perf_counter()
+    schedule = tuple(schedule)
+    flights = []
+    for index, action in enumerate(schedule):
+        if action.action != "navigate":
+            continue
+        if index not in trajectories:
+            raise ValueError(f"separation: no trajectory for navigate {index} ({' '.join(action.parameters)})")
+        trajectory = trajectories[index]
+        length = trajectory.end_time() - trajectory.start_time()
+        if abs(length - action.duration) > 1e-6 * max(1.0, action.duration):
+            raise ValueError(f"separation: the trajectory of navigate {index} lasts {length:.6g} s, "
+                             f"the action {action.duration:.6g} s; retime it to the action")
+        flights.append(_Flight(index, action.vehicle, action.start, action.duration, trajectory,
+                               _max_speed(trajectory)))
+    names = [v.name for v in scenario.vehicles]
+    required = {(a, b): required_separation(scenario, a, b) for a in names for b in names}
+    makespan_before = max((a.end for a in schedule), default=0.0)
+    conflicts = tuple(a for a in _approaches(flights, required, options) if a.conflict)
+    waits: dict[int, float] = {}
+    strategy, tried = "none needed", 0
+    if conflicts and options.resolve:
+        best = None
+        for label, key in _strategies(flights, names, options):
+            tried += 1
+            candidate = _place(flights, key, required, options)
+            score = (_makespan(schedule, candidate), sum(candidate.values()))
+            if best is None or score < best[0]:
+                best = (score, label, candidate)
+        _, strategy, waits = best
+    separated = _shifted(schedule, waits)
+    moved = [replace(f, start=separated[f.index].start) for f in flights]
+    after = _approaches(moved, required, options)
+    closest = min(after, key=lambda a: (a.margin, a.distance), default=None)
+    status = SeparationStatus.CONFLICTS if any(a.conflict for a in after) else SeparationStatus.SEPARATED
+    wait_list = tuple(Wait(i, schedule[i].vehicle, schedule[i].parameters[1], seconds)
+                      for i, seconds in sorted(waits.items()) if seconds > 0)
+    return SeparationResult(status=status, schedule=separated, waits=wait_list, conflicts=conflicts,
+                            closest=closest, strategy=strategy, strategies_tried=tried,
+                            makespan_before=makespan_before, makespan=max((a.end for a in separated), default=0.0),
+                            solve_time_s=time.perf_counter() - started)
+
+
+def _approaches(flights, required, options) -> list[Approach]:
+    found = []
+    for first, second in itertools.combinations(flights, 2):
+        if first.vehicle != second.vehicle:
+            approach = closest_approach(first, second, required[first.vehicle, second.vehicle], options=options)
+            if approach is not None:
+                found.append(approach)
+    return found
+
+
+def _strategies(flights, names, options):
+    """(label, key) pairs; a key orders the next flight of each vehicle by (vehicle, current start)."""
+    rank = {name: i for i, name in enumerate(names)}
+    yield "first come first served", lambda vehicle, start: (start, rank[vehicle])
+    flying = [n for n in names if any(f.vehicle == n for f in flights)]
+    if math.factorial(len(flying)) <= options.max_priority_orders:
+        orders = list(itertools.permutations(flying))
+    else:
+        orders = [tuple(flying[i:] + flying[:i]) for i in range(len(flying))]
+    for order in orders:
+        position = {name: i for i, name in enumerate(order)}
+        yield "priority " + " > ".join(order), lambda vehicle, start, p=position: (p[vehicle], start)
+
+
+def _place(flights, key, required, options) -> dict[int, float]:
+    """Place flights one at a time (the least ``key`` first, each vehicle in its own order), each at the
+    earliest start clear of the flights placed before; returns the wait before each flight."""
+    queues = {}
+    for flight in sorted(flights, key=lambda f: f.start):
+        queues.setdefault(flight.vehicle, []).append(flight)
+    shift = dict.fromkeys(queues, 0.0)
+    placed: list[_Flight] = []
+    waits = {}
+    while any(queues.values()):
+        vehicle = min((v for v in queues if queues[v]), key=lambda v: key(v, queues[v][0].start + shift[v]))
+        flight = queues[vehicle].pop(0)
+        flight = replace(flight, start=flight.start + shift[vehicle])
+        others = [p for p in placed if p.vehicle != vehicle]
+        wait = _earliest_clear_wait(flight, others, required, options)
+        shift[vehicle] += wait
+        waits[flight.index] = wait
+        placed.append(replace(flight, start=flight.start + wait))
+    return waits
+
+
+def _earliest_clear_wait(flight, placed, required, options, max_probes: int = 2000) -> float:
+    """The least wait before ``flight`` that keeps it clear of every flight in ``placed``."""
+    wait = 0.0
+    for _ in range(max_probes):
+        moved = replace(flight, start=flight.start + wait)
+        jump = 0.0
+        for other in placed:
+            need = required[flight.vehicle, other.vehicle]
+            approach = closest_approach(moved, other, need, options=options, search=True)
+            if approach is None or not approach.conflict:
+                continue
+            clear_in_time = other.end - moved.start  # waiting this long, they no longer fly together
+            least = max(options.tolerance * need, 1e-9) / max(flight.max_speed, 1e-12)
+            if flight.max_speed > 0:
+                least = max(least, (need - approach.distance) / flight.max_speed)
+            jump = max(jump, min(clear_in_time, least) if flight.max_speed > 0 else clear_in_time)
+        if jump == 0.0:
+            return wait
+        wait += jump
+    # The probes ran out (a long graze): wait until every flight it still meets has landed, and go on from there.
+    moved = replace(flight, start=flight.start + wait)
+    landing = max((o.end for o in placed if o.end > moved.start), default=moved.start)
+    rest = _earliest_clear_wait(replace(flight, start=landing), placed, required, options, max_probes)
+    return landing - flight.start + rest
+
+
+def _shifted(schedule: tuple[ScheduledAction, ...], waits: Mapping[int, float]) -> tuple[ScheduledAction, ...]:
+    """The schedule with each vehicle's actions from a delayed flight on shifted by its waits (order kept)."""
+    shifted = list(schedule)
+    delay: dict[str, float] = {}
+    for index in sorted(range(len(schedule)), key=lambda i: (schedule[i].start, schedule[i].end)):
+        action = schedule[index]
+        vehicle = action.vehicle
+        delay[vehicle] = delay.get(vehicle, 0.0) + waits.get(index, 0.0)
+        if delay[vehicle]:
+            shifted[index] = replace(action, start=action.start + delay[vehicle])
+    return tuple(shifted)
+
+
+def _makespan(schedule, waits) -> float:
+    return max((a.end for a in _shifted(schedule, waits)), default=0.0)
