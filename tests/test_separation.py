@@ -257,3 +257,36 @@ def test_separation_round_trips_and_a_bad_value_is_named():
         crossing_world(separation=-1.0)
     with pytest.raises(ScenarioError, match="separation"):
         crossing_world(separation="far")
+
+
+def _random_chain(rng, pieces, duration):
+    """Random Bezier pieces end to end (continuous, velocity jumps at the joints allowed)."""
+    curves, start, point = [], 0.0, rng.uniform(0, 10, 2)
+    for _ in range(pieces):
+        degree = int(rng.integers(1, 7))
+        points = np.vstack([point, rng.uniform(0, 10, (degree, 2))])
+        curves.append(BezierCurve(start, start + duration / pieces, points.T))
+        start, point = start + duration / pieces, points[-1]
+    return CompositeTrajectory(curves)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_the_certified_bound_holds_on_random_curved_flights(seed):
+    rng = np.random.default_rng(seed)
+    scenario = _open_map(separation=1.0)
+    durations = rng.uniform(3, 9, 2)
+    offset = float(rng.uniform(0, 2))
+    schedule = [ScheduledAction(0.0, float(durations[0]), "navigate", ("u", "a", "b")),
+                ScheduledAction(offset, float(durations[1]), "navigate", ("w", "c", "d"))]
+    trajectories = {0: _random_chain(rng, 3, durations[0]), 1: _random_chain(rng, 2, durations[1])}
+    result = separate_flights(scenario, schedule, trajectories, options=SeparationOptions(resolve=False))
+    closest = min(result.conflicts or (result.closest,), key=lambda a: a.distance)
+    # dense sampling, apart from the stage: the minimum lies between the certified bound and the reported distance
+    times = np.linspace(offset, min(durations[0], offset + durations[1]), 100_001)
+    first = trajectories[0].vector_values(times).T
+    second = trajectories[1].vector_values(times - offset).T
+    sampled = float(np.linalg.norm(first - second, axis=1).min())
+    assert closest.lower_bound <= sampled + 1e-12
+    assert closest.distance <= sampled + 1e-6
+    assert closest.lower_bound >= closest.distance - 1e-3 * 1.0 - 1e-12
+    assert result.ok == (closest.lower_bound >= 1.0)

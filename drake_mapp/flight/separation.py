@@ -10,12 +10,15 @@ apart at every moment, the waits, the conflicts found before, the closest approa
 Only flights count: a vehicle standing in a region of interest (before, between or after its flights, picking
 up, delivering, recharging or waiting) is on the ground, where the capacity of the place governs it.
 
-Closest approach of two flights: both are sampled over the time they overlap at a step fine enough that the
-distance cannot dip more than ``tolerance`` below the samples (the step comes from a bound on each flight's
-speed, the largest derivative control point of its Bezier pieces: between two samples ``d_j, d_j+1`` the
-distance stays above ``(d_j + d_j+1 - rate * step) / 2``), which gives a certified lower bound, then the best
-sample is refined with a bounded scalar minimisation. A conflict is a lower bound below the separation, so a
-pair called clear is clear for the continuous curves.
+Closest approach of two flights: a branch and bound in time over the window both fly. On an interval whose
+ends have offsets ``r_a, r_b`` (first minus second), the distance stays above two certified bounds built from
+the Bezier control points (convex hull property): ``(|r_a| + |r_b| - v * width) / 2`` with ``v`` the two speed
+bounds summed (largest derivative control points), and the chord's distance from 0 less ``a * width^2 / 8``
+with ``a`` the acceleration bounds summed (second derivative control points; plus ``width / 4`` times any jump of
+velocity at a joint). The second bound keeps the search short for vehicles flying together. Intervals that
+might hold a distance more than ``tolerance`` below the best sample are split until none is left; the best
+sample is then polished by a bounded scalar minimisation. A conflict is a certified lower bound below the
+separation, so a pair called clear is clear for the continuous curves.
 
 Resolution delays departures: a vehicle waits where it stands before a flight, and its later actions shift
 alike (no energy is spent waiting, so battery and goals are unchanged; the caller replays to confirm). Flights
@@ -23,7 +26,8 @@ are placed one at a time in a priority order, each at the earliest start that ke
 already placed. The earliest start is found without gaps: if a flight shifted by ``d`` comes within ``c`` of a
 placed flight needing ``s``, no shift below ``d + (s - c) / v`` can clear it (``v`` its speed bound), so the
 search jumps there. Several orders are tried (first come first served, and every priority order of the vehicles
-up to ``max_priority_orders``); the one with the lowest makespan wins. Delaying always succeeds (at worst the
+up to ``max_priority_orders``); the one with the lowest makespan wins (the search stops early when the waits
+cost no makespan). Delaying always succeeds (at worst the
 flights are serialised), so a separated schedule is always returned when ``resolve`` is on.
 """
 
@@ -167,6 +171,15 @@ class _Flight:
     duration: float
     trajectory: object
     max_speed: float
+    """A bound on the speed: the largest derivative control point of the pieces (convex hull property)."""
+    max_acceleration: float
+    """Likewise for the acceleration."""
+    velocity_jumps: float
+    """The sum over the joints of the jump in velocity (0 for a C1 path; solver round-off otherwise)."""
+    breaks: np.ndarray
+    """Piece start times from the flight's start, then its duration."""
+    boxes: np.ndarray
+    """Per piece, the box ``[lower, upper]`` of its control points (it holds the piece: convex hull property)."""
 
     @property
     def end(self) -> float:
@@ -176,18 +189,36 @@ class _Flight:
         local = np.clip(np.asarray(times, dtype=float) - self.start, 0.0, self.duration)
         return np.asarray(self.trajectory.vector_values(local)).T
 
+    def box(self, lower: float, upper: float) -> np.ndarray:
+        """A box holding the flight over mission times [lower, upper]."""
+        first = max(0, int(np.searchsorted(self.breaks, lower - self.start, side="right")) - 1)
+        last = max(first + 1, int(np.searchsorted(self.breaks, upper - self.start, side="left")))
+        pieces = self.boxes[first:last]
+        return np.stack([pieces[:, 0].min(axis=0), pieces[:, 1].max(axis=0)])
 
-def _max_speed(trajectory) -> float:
-    """A bound on the speed: the largest derivative control point of the Bezier pieces (convex hull property)."""
-    speeds = [0.0]
+
+def _flight(index: int, action: ScheduledAction, trajectory) -> _Flight:
+    speeds, accelerations, breaks, boxes, velocity_jump = [0.0], [0.0], [], [], 0.0
+    previous_velocity = None
     for i in range(trajectory.get_number_of_segments()):
-        piece = trajectory.segment(i) if hasattr(trajectory, "segment") else trajectory
+        piece = trajectory.segment(i)
         if not hasattr(piece, "MakeDerivative") or not hasattr(piece, "control_points"):
             raise TypeError(f"flight trajectories must be Bezier pieces, not {type(piece).__name__}")
-        if piece.end_time() - piece.start_time() > 0:
-            derivative = np.asarray(piece.MakeDerivative().control_points())
-            speeds.append(float(np.linalg.norm(derivative, axis=0).max()))
-    return max(speeds)
+        points = np.asarray(piece.control_points())
+        breaks.append(piece.start_time() - trajectory.start_time())
+        boxes.append(np.stack([points.min(axis=1), points.max(axis=1)]))
+        if piece.end_time() - piece.start_time() > 0 and points.shape[1] > 1:
+            velocity = np.asarray(piece.MakeDerivative().control_points())
+            speeds.append(float(np.linalg.norm(velocity, axis=0).max()))
+            if points.shape[1] > 2:
+                acceleration = np.asarray(piece.MakeDerivative(2).control_points())
+                accelerations.append(float(np.linalg.norm(acceleration, axis=0).max()))
+            if previous_velocity is not None:
+                velocity_jump += float(np.linalg.norm(velocity[:, 0] - previous_velocity))
+            previous_velocity = velocity[:, -1]
+    breaks.append(trajectory.end_time() - trajectory.start_time())
+    return _Flight(index, action.vehicle, action.start, action.duration, trajectory, max(speeds),
+                   max(accelerations), velocity_jump, np.array(breaks), np.array(boxes))
 
 
 def closest_approach(first: _Flight, second: _Flight, required: float, *, options: SeparationOptions,
@@ -202,20 +233,34 @@ def closest_approach(first: _Flight, second: _Flight, required: float, *, option
     lower, upper = max(first.start, second.start), min(first.end, second.end)
     if upper - lower <= TIME_TOLERANCE:
         return None
-    rate = first.max_speed + second.max_speed
     tolerance = max(options.tolerance * required, 1e-12)
+    if search:  # the boxes of their pieces over the overlap keep them apart: clear, no sampling needed
+        box_a, box_b = first.box(lower, upper), second.box(lower, upper)
+        apart = float(np.linalg.norm(np.maximum(0.0, np.maximum(box_a[0] - box_b[1], box_b[0] - box_a[1]))))
+        if apart >= required:
+            return Approach(first=first.index, second=second.index, first_vehicle=first.vehicle,
+                            second_vehicle=second.vehicle, time_s=lower, distance=math.inf, lower_bound=apart,
+                            required=required)
+
+    rate = first.max_speed + second.max_speed
+    bend = first.max_acceleration + second.max_acceleration
+    kinks = first.velocity_jumps + second.velocity_jumps
+
+    def offsets(times: np.ndarray) -> np.ndarray:
+        return first.positions(times) - second.positions(times)
 
     def gap(times: np.ndarray) -> np.ndarray:
-        return np.linalg.norm(first.positions(times) - second.positions(times), axis=1)
+        return np.linalg.norm(offsets(times), axis=1)
 
     times = np.linspace(lower, upper, 65)
-    gaps = gap(times)
-    starts, ends, at_start, at_end = times[:-1], times[1:], gaps[:-1], gaps[1:]
+    vectors = offsets(times)
+    gaps = np.linalg.norm(vectors, axis=1)
+    starts, ends, at_start, at_end = times[:-1], times[1:], vectors[:-1], vectors[1:]
     best = int(np.argmin(gaps))
     when, distance = float(times[best]), float(gaps[best])
     evaluated, pruned = len(times), math.inf
     while True:
-        bounds = (at_start + at_end - rate * (ends - starts)) / 2
+        bounds = _interval_bounds(at_start, at_end, ends - starts, rate, bend, kinks)
         open_ = bounds < distance - tolerance
         if search:
             open_ &= bounds < required
@@ -231,16 +276,18 @@ def closest_approach(first: _Flight, second: _Flight, required: float, *, option
         pieces = 8
         fractions = np.linspace(0.0, 1.0, pieces + 1)
         grid = starts[:, None] + (ends - starts)[:, None] * fractions[None, :]
-        values = np.empty_like(grid)
+        values = np.empty(grid.shape + (at_start.shape[1],))
         values[:, 0], values[:, -1] = at_start, at_end
         inner = grid[:, 1:-1].ravel()
-        values[:, 1:-1] = gap(inner).reshape(grid.shape[0], pieces - 1)
+        values[:, 1:-1] = offsets(inner).reshape(grid.shape[0], pieces - 1, -1)
         evaluated += inner.size
-        k = int(np.argmin(values))
-        if values.flat[k] < distance:
-            when, distance = float(grid.flat[k]), float(values.flat[k])
+        norms = np.linalg.norm(values, axis=2)
+        k = int(np.argmin(norms))
+        if norms.flat[k] < distance:
+            when, distance = float(grid.flat[k]), float(norms.flat[k])
         starts, ends = grid[:, :-1].ravel(), grid[:, 1:].ravel()
-        at_start, at_end = values[:, :-1].ravel(), values[:, 1:].ravel()
+        at_start = values[:, :-1].reshape(-1, values.shape[2])
+        at_end = values[:, 1:].reshape(-1, values.shape[2])
     bound = max(0.0, min(pruned, distance))
     if not search:
         step = (upper - lower) / 64
@@ -252,6 +299,22 @@ def closest_approach(first: _Flight, second: _Flight, required: float, *, option
     return Approach(first=first.index, second=second.index, first_vehicle=first.vehicle,
                     second_vehicle=second.vehicle, time_s=when, distance=distance,
                     lower_bound=min(bound, distance), required=required)
+
+
+def _interval_bounds(at_start: np.ndarray, at_end: np.ndarray, widths: np.ndarray, rate: float,
+                     bend: float, kinks: float) -> np.ndarray:
+    """Certified lower bounds on ``|r(t)|`` over intervals, from ``r`` at their ends (rows): the larger of the
+    first-order bound (``|r'| <= rate``) and the second-order one: with ``|r''| <= bend`` and jumps of ``r'``
+    summing to at most ``kinks``, ``r`` stays within ``bend * width^2 / 8 + kinks * width / 4`` of its chord, so
+    ``|r|`` stays above the chord's distance from 0 less that."""
+    near, far = np.linalg.norm(at_start, axis=1), np.linalg.norm(at_end, axis=1)
+    first_order = (near + far - rate * widths) / 2
+    chord = at_end - at_start
+    length2 = np.einsum("ij,ij->i", chord, chord)
+    along = np.clip(-np.einsum("ij,ij->i", at_start, chord) / np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
+    to_chord = np.linalg.norm(at_start + along[:, None] * chord, axis=1)
+    second_order = to_chord - bend * widths**2 / 8 - kinks * widths / 4
+    return np.maximum(0.0, np.maximum(first_order, second_order))
 
 
 def separate_flights(scenario: Scenario, schedule: Sequence[ScheduledAction], trajectories: Mapping[int, object],
@@ -281,26 +344,28 @@ def separate_flights(scenario: Scenario, schedule: Sequence[ScheduledAction], tr
         if abs(length - action.duration) > 1e-6 * max(1.0, action.duration):
             raise ValueError(f"separation: the trajectory of navigate {index} lasts {length:.6g} s, "
                              f"the action {action.duration:.6g} s; retime it to the action")
-        flights.append(_Flight(index, action.vehicle, action.start, action.duration, trajectory,
-                               _max_speed(trajectory)))
+        flights.append(_flight(index, action, trajectory))
     names = [v.name for v in scenario.vehicles]
     required = {(a, b): required_separation(scenario, a, b) for a in names for b in names}
     makespan_before = max((a.end for a in schedule), default=0.0)
-    conflicts = tuple(a for a in _approaches(flights, required, options) if a.conflict)
+    pairs = _Pairs(required, options)
+    conflicts = tuple(a for a in _approaches(flights, pairs) if a.conflict)
     waits: dict[int, float] = {}
     strategy, tried = "none needed", 0
     if conflicts and options.resolve:
         best = None
         for label, key in _strategies(flights, names, options):
             tried += 1
-            candidate = _place(flights, key, required, options)
+            candidate = _place(flights, key, pairs)
             score = (_makespan(schedule, candidate), sum(candidate.values()))
             if best is None or score < best[0]:
                 best = (score, label, candidate)
+            if score[0] <= makespan_before + TIME_TOLERANCE:
+                break  # the waits cost no makespan: no order can do better
         _, strategy, waits = best
     separated = _shifted(schedule, waits)
     moved = [replace(f, start=separated[f.index].start) for f in flights]
-    after = _approaches(moved, required, options)
+    after = _approaches(moved, pairs)
     closest = min(after, key=lambda a: (a.margin, a.distance), default=None)
     status = SeparationStatus.CONFLICTS if any(a.conflict for a in after) else SeparationStatus.SEPARATED
     wait_list = tuple(Wait(i, schedule[i].vehicle, schedule[i].parameters[1], seconds)
@@ -311,11 +376,27 @@ def separate_flights(scenario: Scenario, schedule: Sequence[ScheduledAction], tr
                             solve_time_s=time.perf_counter() - started)
 
 
-def _approaches(flights, required, options) -> list[Approach]:
+class _Pairs:
+    """Closest approaches of two flights, each computed once for given start times (the orders tried share
+    most of their placements)."""
+
+    def __init__(self, required: Mapping[tuple[str, str], float], options: SeparationOptions):
+        self.required, self.options = required, options
+        self.known: dict[tuple, Approach | None] = {}
+
+    def between(self, first: _Flight, second: _Flight, *, search: bool) -> Approach | None:
+        key = (first.index, first.start, second.index, second.start, search)
+        if key not in self.known:
+            self.known[key] = closest_approach(first, second, self.required[first.vehicle, second.vehicle],
+                                               options=self.options, search=search)
+        return self.known[key]
+
+
+def _approaches(flights, pairs: _Pairs) -> list[Approach]:
     found = []
     for first, second in itertools.combinations(flights, 2):
         if first.vehicle != second.vehicle:
-            approach = closest_approach(first, second, required[first.vehicle, second.vehicle], options=options)
+            approach = pairs.between(first, second, search=False)
             if approach is not None:
                 found.append(approach)
     return found
@@ -335,7 +416,7 @@ def _strategies(flights, names, options):
         yield "priority " + " > ".join(order), lambda vehicle, start, p=position: (p[vehicle], start)
 
 
-def _place(flights, key, required, options) -> dict[int, float]:
+def _place(flights, key, pairs: _Pairs) -> dict[int, float]:
     """Place flights one at a time (the least ``key`` first, each vehicle in its own order), each at the
     earliest start clear of the flights placed before; returns the wait before each flight."""
     queues = {}
@@ -349,22 +430,23 @@ def _place(flights, key, required, options) -> dict[int, float]:
         flight = queues[vehicle].pop(0)
         flight = replace(flight, start=flight.start + shift[vehicle])
         others = [p for p in placed if p.vehicle != vehicle]
-        wait = _earliest_clear_wait(flight, others, required, options)
+        wait = _earliest_clear_wait(flight, others, pairs)
         shift[vehicle] += wait
         waits[flight.index] = wait
         placed.append(replace(flight, start=flight.start + wait))
     return waits
 
 
-def _earliest_clear_wait(flight, placed, required, options, max_probes: int = 2000) -> float:
+def _earliest_clear_wait(flight, placed, pairs: _Pairs, max_probes: int = 2000) -> float:
     """The least wait before ``flight`` that keeps it clear of every flight in ``placed``."""
+    options = pairs.options
     wait = 0.0
     for _ in range(max_probes):
         moved = replace(flight, start=flight.start + wait)
         jump = 0.0
         for other in placed:
-            need = required[flight.vehicle, other.vehicle]
-            approach = closest_approach(moved, other, need, options=options, search=True)
+            need = pairs.required[flight.vehicle, other.vehicle]
+            approach = pairs.between(moved, other, search=True)
             if approach is None or not approach.conflict:
                 continue
             clear_in_time = other.end - moved.start  # waiting this long, they no longer fly together
@@ -378,7 +460,7 @@ def _earliest_clear_wait(flight, placed, required, options, max_probes: int = 20
     # The probes ran out (a long graze): wait until every flight it still meets has landed, and go on from there.
     moved = replace(flight, start=flight.start + wait)
     landing = max((o.end for o in placed if o.end > moved.start), default=moved.start)
-    rest = _earliest_clear_wait(replace(flight, start=landing), placed, required, options, max_probes)
+    rest = _earliest_clear_wait(replace(flight, start=landing), placed, pairs, max_probes)
     return landing - flight.start + rest
 
 
