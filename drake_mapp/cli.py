@@ -158,6 +158,13 @@ def _command_plan(args) -> int:
         return EXIT_FAILED
     print(f"consistent plan: makespan {plan.makespan:.2f} s, {len(plan.paths)} smooth paths, "
           f"lowest battery {min(e for trace in plan.replay.energy.values() for _, e in trace):.2f}")
+    separation = plan.separation
+    if separation is not None and separation.closest is not None:
+        closest = separation.closest
+        print(f"separation {closest.required:.3g}: closest approach in the air {closest.distance:.3f} "
+              f"({closest.first_vehicle}, {closest.second_vehicle} at t={closest.time_s:.2f} s); "
+              f"{len(separation.conflicts)} conflict(s) resolved by {len(separation.waits)} wait(s) on the "
+              f"ground, makespan +{separation.makespan_cost_s:.2f} s")
     return EXIT_OK
 
 

@@ -24,6 +24,7 @@ from drake_mapp.flight.separation import (
     required_separation,
     separate_flights,
 )
+from drake_mapp.flight.separation_check import sampled_separation
 from drake_mapp.mission import MissionOptions, plan_mission
 from drake_mapp.report import plan_to_json
 from drake_mapp.scenario import scenario_from_dict, scenario_to_dict
@@ -117,6 +118,7 @@ def test_without_separation_the_crossing_routes_meet_at_the_same_moment():
     plan = plan_mission(crossing_world(separation=0.0), options=OPTIONS)
     assert plan.ok
     assert sampled_closest_approach(_document(plan)) < 1e-2  # the fixture is a real conflict
+    assert sampled_separation(_document(plan)).closest < 1e-2
     assert plan.separation.waits == ()
 
 
@@ -130,6 +132,9 @@ def test_crossing_vehicles_keep_the_separation_apart():
     assert recorded["status"] == "separated"
     assert recorded["closest_approach"]["required"] == separation
     assert recorded["closest_approach"]["distance"] == pytest.approx(sampled_closest_approach(document), abs=2e-3)
+    packaged = sampled_separation(document)  # the package's own plan.json checker agrees with this file's
+    assert packaged.closest == pytest.approx(sampled_closest_approach(document), abs=2e-3)
+    assert set(packaged.vehicles) == {"alpha", "bravo"}
     # One vehicle waits on the ground: straight perpendicular routes at unit speed clear by separation x sqrt(2).
     assert len(recorded["waits"]) == 1
     assert recorded["makespan_cost_s"] == pytest.approx(separation * math.sqrt(2), rel=5e-3)

@@ -4,3 +4,28 @@ Reads the smooth paths and the schedule and returns flown results: vehicle model
 (inputs from the flat outputs), limits and re-timing, separation between vehicles, the Drake simulation,
 setpoints for an autopilot and the Meshcat animation. The mission loop decides what to replan.
 """
+
+from drake_mapp.flight.separation import (
+    Approach,
+    SeparationOptions,
+    SeparationResult,
+    SeparationStatus,
+    Wait,
+    closest_approach,
+    required_separation,
+    separate_flights,
+)
+from drake_mapp.flight.separation_check import SampledSeparation, sampled_separation
+
+__all__ = [
+    "Approach",
+    "SampledSeparation",
+    "SeparationOptions",
+    "SeparationResult",
+    "SeparationStatus",
+    "Wait",
+    "closest_approach",
+    "required_separation",
+    "sampled_separation",
+    "separate_flights",
+]

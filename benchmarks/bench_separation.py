@@ -1,0 +1,104 @@
+"""Benchmark of separation in the air: what keeping flying vehicles apart costs in makespan.
+
+Every world is planned with no separation (the baseline: how close the vehicles come, and the makespan the
+planner found, which bounds any separated plan from below when the exact search proved it optimal), then with
+the default separation and with ``--factors`` times it (the free-space cover reused). For each run it prints the
+makespan, its cost over the baseline, the conflicts resolved, the waits, the separation stage's time and the
+closest approach, re-measured from ``plan.json`` by :mod:`drake_mapp.flight.separation_check` (which shares no
+code with the resolver).
+
+    python benchmarks/bench_separation.py [--seeds 3] [--factors 1 2] [--budget 20]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+from drake_mapp.activity.engines import PortfolioOptions
+from drake_mapp.environment import machine_description
+from drake_mapp.exceptions import DrakeMappError
+from drake_mapp.flight.separation import required_separation
+from drake_mapp.flight.separation_check import sampled_separation
+from drake_mapp.mission import MissionOptions, plan_mission
+from drake_mapp.report import plan_to_json
+from drake_mapp.scenario import load_scenario
+from drake_mapp.testing.worlds import WorldOptions, random_world
+
+REPO = Path(__file__).resolve().parents[1]
+FLEETS = ((2, 4), (3, 5))
+"""(vehicles, packages) of the random worlds."""
+
+
+def worlds(seeds: int):
+    yield "two_quadcopters (bundled)", load_scenario(REPO / "scenarios" / "two_quadcopters.yaml")
+    for vehicles, packages in FLEETS:
+        for seed in range(seeds):
+            options = WorldOptions(vehicles=vehicles, customers=packages, obstacle_count=6, recharge_stations=1)
+            yield f"random {vehicles}v x {packages}p seed {seed}", random_world(seed, options=options).scenario
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=3, help="random worlds per fleet size")
+    parser.add_argument("--factors", type=float, nargs="+", default=[1.0, 2.0],
+                        help="separations to try, as multiples of the default")
+    parser.add_argument("--budget", type=float, default=20.0, help="planner time budget per plan, s")
+    args = parser.parse_args(argv)
+    options = MissionOptions(planner=PortfolioOptions(time_budget_s=args.budget))
+    print("# separation in the air: makespan cost")
+    print(f"machine: {machine_description()}")
+    print(f"command: python benchmarks/bench_separation.py --seeds {args.seeds} --factors "
+          f"{' '.join(f'{f:g}' for f in args.factors)} --budget {args.budget:g}")
+    print("\n| world | separation | planner | makespan (s) | cost (s) | cost (%) | conflicts | waits | "
+          "closest approach (plan.json) | holds | separation stage (s) |")
+    print("| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- | ---: |")
+    costs, times = {f: [] for f in args.factors}, []
+    for name, scenario in worlds(args.seeds):
+        try:
+            base = plan_mission(replace(scenario, separation=0.0), options=options)
+        except DrakeMappError as error:
+            print(f"| {name} | - | failed: {type(error).__name__}: {error} | | | | | | | | |")
+            continue
+        default = required_separation(replace(scenario, separation=None), *[v.name for v in scenario.vehicles][:2])
+        _row(name, 0.0, base, base.makespan)
+        for factor in args.factors:
+            separated_scenario = replace(scenario, separation=factor * default)
+            started = time.perf_counter()
+            try:
+                plan = plan_mission(separated_scenario, options=options, cover=base.cover)
+            except DrakeMappError as error:
+                print(f"| {name} | {factor * default:.3g} | failed: {type(error).__name__}: {error} | | | | | | | | |")
+                continue
+            times.append(time.perf_counter() - started)
+            _row(name, factor * default, plan, base.makespan)
+            costs[factor].append(100 * (plan.makespan - base.makespan) / base.makespan)
+    print()
+    for factor in args.factors:
+        if costs[factor]:
+            print(f"separation {factor:g} x default: makespan cost median {statistics.median(costs[factor]):.2f} %, "
+                  f"max {max(costs[factor]):.2f} % over {len(costs[factor])} worlds")
+    if times:
+        print(f"a separated plan (cover reused): median {statistics.median(times):.2f} s")
+    return 0
+
+
+def _row(name, separation, plan, baseline) -> None:
+    document = json.loads(json.dumps(plan_to_json(plan)))
+    checked = sampled_separation(document)
+    result = plan.separation
+    cost = plan.makespan - baseline
+    closest = "none fly together" if checked.closest is None else f"{checked.closest:.3f}"
+    holds = "yes" if checked.closest is None or checked.closest >= separation - 1e-9 else "NO"
+    print(f"| {name} | {separation:.3g} | {plan.activity.engine} | {plan.makespan:.2f} | {cost:.2f} | "
+          f"{100 * cost / baseline:.2f} | {len(result.conflicts) if separation else 0} | {len(result.waits)} | "
+          f"{closest} | {holds} | {plan.stage_times_s.get('separation', 0.0):.3f} |")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
