@@ -164,6 +164,18 @@ def test_head_on_vehicles_on_one_corridor_do_not_fly_it_together():
     assert sampled_closest_approach(document) >= 0.5 - 1e-9
 
 
+def test_the_cli_writes_and_prints_the_closest_approach(tmp_path, capsys):
+    from drake_mapp.cli import main
+    from drake_mapp.scenario import dump_scenario
+
+    scenario_file = dump_scenario(crossing_world(separation=1.0), tmp_path / "crossing.yaml")
+    assert main(["plan", str(scenario_file), "--out", str(tmp_path / "out"), "--planner-time", "5"]) == 0
+    document = json.loads((tmp_path / "out" / "plan.json").read_text())
+    assert document["separation"]["closest_approach"]["required"] == 1.0
+    assert sampled_closest_approach(document) >= 1.0 - 1e-9
+    assert "closest approach in the air" in capsys.readouterr().out
+
+
 # ---- the resolver on hand-made flights ---------------------------------------------------------------------------
 
 
