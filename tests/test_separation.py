@@ -174,6 +174,16 @@ def test_the_cli_writes_and_prints_the_closest_approach(tmp_path, capsys):
     assert document["separation"]["closest_approach"]["required"] == 1.0
     assert sampled_closest_approach(document) >= 1.0 - 1e-9
     assert "closest approach in the air" in capsys.readouterr().out
+    # the schedule with its waits is still a plan of the written PDDL problem, by UP's validator
+    from unified_planning.io import PDDLReader
+
+    from drake_mapp.activity.engines import validate_plan
+
+    out = tmp_path / "out"
+    problem = PDDLReader().parse_problem(str(out / "domain.pddl"), str(out / "problem.pddl"))
+    ok, why = validate_plan(problem, PDDLReader().parse_plan_string(problem, (out / "plan.txt").read_text()))
+    assert ok, why
+    assert document["separation"]["waits"], "the fixture needs a wait"
 
 
 # ---- the resolver on hand-made flights ---------------------------------------------------------------------------
