@@ -99,7 +99,7 @@ def separation_to_json(separation) -> dict | None:
             "distance": closest.distance, "lower_bound": closest.lower_bound, "required": closest.required,
             "time_s": closest.time_s, "vehicles": [closest.first_vehicle, closest.second_vehicle],
             "schedule_indices": [closest.first, closest.second]},
-        "conflicts_resolved": len(separation.conflicts),
+        "conflicts_before_waits": len(separation.conflicts),
         "waits": [{"schedule_index": w.schedule_index, "vehicle": w.vehicle, "at": w.place, "seconds": w.seconds}
                   for w in separation.waits],
         "strategy": separation.strategy,
