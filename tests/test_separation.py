@@ -317,3 +317,33 @@ def test_the_certified_bound_holds_on_random_curved_flights(seed):
     assert closest.distance <= sampled + 1e-6
     assert closest.lower_bound >= closest.distance - 1e-3 * 1.0 - 1e-12
     assert result.ok == (closest.lower_bound >= 1.0)
+
+
+def test_five_vehicles_leaving_one_point_in_3d_are_separated_and_checked_densely():
+    # five flights out of one point at once, in 3D, fanned 72 degrees apart and climbing: every pair starts at
+    # distance 0; with five vehicles the resolver tries first come first served and each vehicle first in turn
+    names = [f"v{i}" for i in range(5)]
+    rois = {"hub": {"kind": "depot", "box": {"min": [4.5, 4.5, 0.5], "max": [5.5, 5.5, 1.5]}}}
+    schedule, trajectories = [], {}
+    for i, name in enumerate(names):
+        angle = 2 * math.pi * i / 5
+        end = [5 + 4 * math.cos(angle), 5 + 4 * math.sin(angle), 1 + i]
+        rois[f"r{i}"] = {"kind": "customer", "box": {"min": [c - 0.4 for c in end], "max": [c + 0.4 for c in end]}}
+        schedule.append(ScheduledAction(0.0, 5.0, "navigate", (name, "hub", f"r{i}")))
+        trajectories[i] = _line([5, 5, 1], end, 5.0)
+    scenario = scenario_from_dict({
+        "dimension": 3, "bounds": {"min": [0, 0, 0], "max": [10, 10, 10]}, "separation": 1.5,
+        "regions_of_interest": rois, "vehicles": [_vehicle(n, "hub", f"r{i}") for i, n in enumerate(names)]})
+    result = separate_flights(scenario, schedule, trajectories)
+    assert result.ok and result.strategies_tried <= 1 + 5
+    assert len(result.conflicts) == 10  # every pair leaves together
+    starts = [a.start for a in result.schedule]
+    for i, j in itertools.combinations(range(5), 2):
+        low, high = max(starts[i], starts[j]), min(starts[i], starts[j]) + 5.0
+        if high - low <= 1e-6:
+            continue
+        times = np.linspace(low, high, 20_001)
+        first = trajectories[i].vector_values(np.clip(times - starts[i], 0, 5)).T
+        second = trajectories[j].vector_values(np.clip(times - starts[j], 0, 5)).T
+        assert np.linalg.norm(first - second, axis=1).min() >= 1.5 - 1e-9, (i, j)
+    assert sum(w.seconds for w in result.waits) > 0
