@@ -78,9 +78,9 @@ class SeparationOptions:
     """Fraction of the separation: how far the true distance may dip below the samples (sets the time step)."""
     max_samples: int = 200_000
     """Cap on the samples of one pair of flights (the step is coarsened beyond it; the bound stays certified)."""
-    max_priority_orders: int = 24
-    """Try every priority order of the vehicles when there are at most this many (4 vehicles: 24), else only
-    first come first served and each vehicle first in turn."""
+    max_priority_orders: int = 6
+    """Try every priority order of the vehicles when there are at most this many (3 vehicles: 6; 4 would need
+    24), else each vehicle first in turn; first come first served is always tried."""
 
     def __post_init__(self):
         if not 0.0 < self.tolerance < 1.0:
