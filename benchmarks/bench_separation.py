@@ -7,7 +7,11 @@ makespan, its cost over the baseline, the conflicts resolved, the waits, the sep
 closest approach, re-measured from ``plan.json`` by :mod:`drake_mapp.flight.separation_check` (which shares no
 code with the resolver).
 
-    python benchmarks/bench_separation.py [--seeds 3] [--factors 1 2] [--budget 20]
+    python benchmarks/bench_separation.py [--seeds 3] [--factors 1 2] [--budget 20] [--issue-world]
+
+``--issue-world`` plans only the world of issue 10 instead (a random 40 x 40 map asking for 200 obstacles,
+3 vehicles, 5 packages, seed 0), where the unseparated plan had two vehicles at one point at one moment; it
+takes 10-20 minutes, mostly the free-space cover and the smooth path of every pair.
 """
 
 from __future__ import annotations
@@ -35,7 +39,11 @@ FLEETS = ((2, 4), (3, 5))
 """(vehicles, packages) of the random worlds."""
 
 
-def worlds(seeds: int):
+def worlds(seeds: int, issue_world: bool = False):
+    if issue_world:
+        options = WorldOptions(vehicles=3, customers=5, obstacle_count=200, map_size=40.0)
+        yield "issue 10: random 40 x 40, 200 obstacles asked, 3v x 5p", random_world(0, options=options).scenario
+        return
     yield "two_quadcopters (bundled)", load_scenario(REPO / "scenarios" / "two_quadcopters.yaml")
     for vehicles, packages in FLEETS:
         for seed in range(seeds):
@@ -49,17 +57,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--factors", type=float, nargs="+", default=[1.0, 2.0],
                         help="separations to try, as multiples of the default")
     parser.add_argument("--budget", type=float, default=20.0, help="planner time budget per plan, s")
+    parser.add_argument("--issue-world", action="store_true", help="plan only the world of issue 10")
     args = parser.parse_args(argv)
     options = MissionOptions(planner=PortfolioOptions(time_budget_s=args.budget))
     print("# separation in the air: makespan cost")
     print(f"machine: {machine_description()}")
     print(f"command: python benchmarks/bench_separation.py --seeds {args.seeds} --factors "
-          f"{' '.join(f'{f:g}' for f in args.factors)} --budget {args.budget:g}")
+          f"{' '.join(f'{f:g}' for f in args.factors)} --budget {args.budget:g}"
+          + (" --issue-world" if args.issue_world else ""))
     print("\n| world | separation | planner | makespan (s) | cost (s) | cost (%) | conflicts | waits | "
           "closest approach (plan.json) | holds | separation stage (s) |")
     print("| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- | ---: |")
     costs, times = {f: [] for f in args.factors}, []
-    for name, scenario in worlds(args.seeds):
+    for name, scenario in worlds(args.seeds, args.issue_world):
         try:
             base = plan_mission(replace(scenario, separation=0.0), options=options)
         except DrakeMappError as error:
