@@ -233,7 +233,7 @@ def closest_approach(first: _Flight, second: _Flight, required: float, *, option
     lower, upper = max(first.start, second.start), min(first.end, second.end)
     if upper - lower <= TIME_TOLERANCE:
         return None
-    tolerance = max(options.tolerance * required, 1e-12)
+    tolerance = max(options.tolerance * required, 1e-6)  # absolute floor: separation 0 only measures
     if search:  # the boxes of their pieces over the overlap keep them apart: clear, no sampling needed
         box_a, box_b = first.box(lower, upper), second.box(lower, upper)
         apart = float(np.linalg.norm(np.maximum(0.0, np.maximum(box_a[0] - box_b[1], box_b[0] - box_a[1]))))
