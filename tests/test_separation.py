@@ -321,7 +321,7 @@ def test_the_certified_bound_holds_on_random_curved_flights(seed):
 
 def test_five_vehicles_leaving_one_point_in_3d_are_separated_and_checked_densely():
     # five flights out of one point at once, in 3D, fanned 72 degrees apart and climbing: every pair starts at
-    # distance 0; with five vehicles the resolver tries first come first served and each vehicle first in turn
+    # distance 0; with five vehicles the resolver tries first come first served, each vehicle first in turn, swaps
     names = [f"v{i}" for i in range(5)]
     rois = {"hub": {"kind": "depot", "box": {"min": [4.5, 4.5, 0.5], "max": [5.5, 5.5, 1.5]}}}
     schedule, trajectories = [], {}
@@ -335,7 +335,7 @@ def test_five_vehicles_leaving_one_point_in_3d_are_separated_and_checked_densely
         "dimension": 3, "bounds": {"min": [0, 0, 0], "max": [10, 10, 10]}, "separation": 1.5,
         "regions_of_interest": rois, "vehicles": [_vehicle(n, "hub", f"r{i}") for i, n in enumerate(names)]})
     result = separate_flights(scenario, schedule, trajectories)
-    assert result.ok and result.strategies_tried <= 1 + 5
+    assert result.ok and result.strategies_tried <= 1 + 5 + SeparationOptions().max_swaps
     assert len(result.conflicts) == 10  # every pair leaves together
     starts = [a.start for a in result.schedule]
     for i, j in itertools.combinations(range(5), 2):

@@ -27,7 +27,8 @@ already placed. The earliest start is found without gaps: if a flight shifted by
 placed flight needing ``s``, no shift below ``d + (s - c) / v`` can clear it (``v`` its speed bound), so the
 search jumps there. Several orders are tried (first come first served, and every priority order of the vehicles
 up to ``max_priority_orders``); the one with the lowest makespan wins (the search stops early when the waits
-cost no makespan). Delaying always succeeds (at worst the
+cost no makespan). Where its waits still cost makespan, a local search swaps who waits for whom in one
+conflict at a time, keeping a swap that lowers the makespan (``max_swaps`` placements at most). Delaying always succeeds (at worst the
 flights are serialised), so a separated schedule is always returned when ``resolve`` is on.
 """
 
@@ -82,7 +83,13 @@ class SeparationOptions:
     """Try every priority order of the vehicles when there are at most this many (3 vehicles: 6; 4 would need
     24), else each vehicle first in turn; first come first served is always tried."""
 
+    max_swaps: int = 30
+    """Placements the local search may try after the best order, where a wait costs makespan: each swaps who
+    waits for whom in one conflict (0: none)."""
+
     def __post_init__(self):
+        if self.max_swaps < 0:
+            raise ValueError(f"max_swaps must not be negative, not {self.max_swaps}")
         if not 0.0 < self.tolerance < 1.0:
             raise ValueError(f"tolerance is a fraction of the separation in (0, 1), not {self.tolerance!r}")
         if self.max_samples < 64:
@@ -356,13 +363,16 @@ def separate_flights(scenario: Scenario, schedule: Sequence[ScheduledAction], tr
         best = None
         for label, key in _strategies(flights, names, options):
             tried += 1
-            candidate = _place(flights, key, pairs)
+            candidate, blockers = _place(flights, key, pairs)
             score = (_makespan(schedule, candidate), sum(candidate.values()))
             if best is None or score < best[0]:
-                best = (score, label, candidate)
+                best = (score, label, key, frozenset(), candidate, blockers)
             if score[0] <= makespan_before + TIME_TOLERANCE:
                 break  # the waits cost no makespan: no order can do better
-        _, strategy, waits = best
+        if best[0][0] > makespan_before + TIME_TOLERANCE and options.max_swaps:
+            best, more = _improve(schedule, flights, best, pairs, options.max_swaps)
+            tried += more
+        strategy, waits = best[1], best[4]
     separated = _shifted(schedule, waits)
     moved = [replace(f, start=separated[f.index].start) for f in flights]
     after = _approaches(moved, pairs)
@@ -416,31 +426,67 @@ def _strategies(flights, names, options):
         yield "priority " + " > ".join(order), lambda vehicle, start, p=position: (p[vehicle], start)
 
 
-def _place(flights, key, pairs: _Pairs) -> dict[int, float]:
+def _place(flights, key, pairs: _Pairs, ahead: frozenset = frozenset()
+           ) -> tuple[dict[int, float], dict[int, set[int]]]:
     """Place flights one at a time (the least ``key`` first, each vehicle in its own order), each at the
-    earliest start clear of the flights placed before; returns the wait before each flight."""
+    earliest start clear of the flights placed before; ``ahead`` holds pairs (f, g): f goes before g.
+
+    Returns the wait before each flight and, for each, the flights that made it wait.
+    """
     queues = {}
     for flight in sorted(flights, key=lambda f: f.start):
         queues.setdefault(flight.vehicle, []).append(flight)
     shift = dict.fromkeys(queues, 0.0)
     placed: list[_Flight] = []
-    waits = {}
+    waits, blockers = {}, {}
+    done: set[int] = set()
     while any(queues.values()):
-        vehicle = min((v for v in queues if queues[v]), key=lambda v: key(v, queues[v][0].start + shift[v]))
+        heads = [v for v in queues if queues[v]]
+        free = [v for v in heads if not any(g == queues[v][0].index and f not in done for f, g in ahead)]
+        vehicle = min(free or heads, key=lambda v: key(v, queues[v][0].start + shift[v]))
         flight = queues[vehicle].pop(0)
         flight = replace(flight, start=flight.start + shift[vehicle])
         others = [p for p in placed if p.vehicle != vehicle]
-        wait = _earliest_clear_wait(flight, others, pairs)
+        wait, blockers[flight.index] = _earliest_clear_wait(flight, others, pairs)
         shift[vehicle] += wait
         waits[flight.index] = wait
+        done.add(flight.index)
         placed.append(replace(flight, start=flight.start + wait))
-    return waits
+    return waits, blockers
 
 
-def _earliest_clear_wait(flight, placed, pairs: _Pairs, max_probes: int = 2000) -> float:
-    """The least wait before ``flight`` that keeps it clear of every flight in ``placed``."""
+def _improve(schedule, flights, best, pairs: _Pairs, budget: int):
+    """Local search on the winning order: where flight f waited for flight g, try g waiting for f instead;
+    keep a swap that lowers (makespan, total wait). At most ``budget`` placements."""
+    score, label, key, ahead, waits, blockers = best
+    tried, swaps = 0, 0
+    improved = True
+    while improved and tried < budget:
+        improved = False
+        moves = [(f, g) for f, seconds in sorted(waits.items(), key=lambda item: -item[1]) if seconds > 0
+                 for g in sorted(blockers[f]) if (f, g) not in ahead and (g, f) not in ahead]
+        for move in moves:
+            if tried >= budget:
+                break
+            tried += 1
+            candidate, candidate_blockers = _place(flights, key, pairs, ahead | {move})
+            candidate_score = (_makespan(schedule, candidate), sum(candidate.values()))
+            if candidate_score < score:
+                score, ahead, waits, blockers = candidate_score, ahead | {move}, candidate, candidate_blockers
+                swaps += 1
+                improved = True
+                break
+    if swaps:
+        label = f"{label}, then {swaps} swap(s)"
+    return (score, label, key, ahead, waits, blockers), tried
+
+
+def _earliest_clear_wait(flight, placed, pairs: _Pairs, max_probes: int = 2000) -> tuple[float, set[int]]:
+    """The least wait before ``flight`` that keeps it clear of every flight in ``placed``, and the flights
+    it had to wait for."""
     options = pairs.options
     wait = 0.0
+    blockers: set[int] = set()
     for _ in range(max_probes):
         moved = replace(flight, start=flight.start + wait)
         jump = 0.0
@@ -454,14 +500,15 @@ def _earliest_clear_wait(flight, placed, pairs: _Pairs, max_probes: int = 2000) 
             if flight.max_speed > 0:
                 least = max(least, (need - approach.distance) / flight.max_speed)
             jump = max(jump, min(clear_in_time, least) if flight.max_speed > 0 else clear_in_time)
+            blockers.add(other.index)
         if jump == 0.0:
-            return wait
+            return wait, blockers
         wait += jump
     # The probes ran out (a long graze): wait until every flight it still meets has landed, and go on from there.
     moved = replace(flight, start=flight.start + wait)
     landing = max((o.end for o in placed if o.end > moved.start), default=moved.start)
-    rest = _earliest_clear_wait(replace(flight, start=landing), placed, pairs, max_probes)
-    return landing - flight.start + rest
+    rest, more = _earliest_clear_wait(replace(flight, start=landing), placed, pairs, max_probes)
+    return landing - flight.start + rest, blockers | more
 
 
 def _shifted(schedule: tuple[ScheduledAction, ...], waits: Mapping[int, float]) -> tuple[ScheduledAction, ...]:
