@@ -5,13 +5,12 @@ Reads the smooth paths and the schedule and returns flown results: vehicle model
 setpoints for an autopilot and the Meshcat animation. The mission loop decides what to replan.
 """
 
+from drake_mapp.flight.conflicts import Approach, Flight, closest_approach, flight_of
 from drake_mapp.flight.separation import (
-    Approach,
     SeparationOptions,
     SeparationResult,
     SeparationStatus,
     Wait,
-    closest_approach,
     required_separation,
     separate_flights,
 )
@@ -19,12 +18,14 @@ from drake_mapp.flight.separation_check import SampledSeparation, sampled_separa
 
 __all__ = [
     "Approach",
+    "Flight",
     "SampledSeparation",
     "SeparationOptions",
     "SeparationResult",
     "SeparationStatus",
     "Wait",
     "closest_approach",
+    "flight_of",
     "required_separation",
     "sampled_separation",
     "separate_flights",
