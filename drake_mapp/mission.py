@@ -304,8 +304,9 @@ def _consistency_loop(scenario, cover, graph, distances, options, stage, partial
                                         replanned_pairs=tuple(unflyable), planner=activity.engine))
             continue
         flown = as_flown(scenario, activity.schedule, flown_lengths)
-        separation = stage("separation", lambda f=flown: separate_flights(scenario, f, _trajectories(f, smooth),
-                                                                          options=options.separation), report=False)
+        separation = stage("separation", lambda f=flown, known=flown_lengths: separate_flights(
+            scenario, f, _trajectories(f, smooth), options=options.separation,
+            admissible=lambda waited: replay(scenario, waited, known).ok), report=False)
         flown = separation.schedule  # the vehicles wait on the ground where a flight would come too close
         check = replay(scenario, flown, flown_lengths)
         if not separation.ok:

@@ -347,3 +347,17 @@ def test_five_vehicles_leaving_one_point_in_3d_are_separated_and_checked_densely
         second = trajectories[j].vector_values(np.clip(times - starts[j], 0, 5)).T
         assert np.linalg.norm(first - second, axis=1).min() >= 1.5 - 1e-9, (i, j)
     assert sum(w.seconds for w in result.waits) > 0
+
+
+def test_waits_that_the_caller_refuses_lose_to_those_it_accepts():
+    # leaving together, u waiting is cheapest (w has a delivery after); told that u must not wait (say its
+    # place is needed), the resolver makes w wait instead
+    scenario = _open_map(separation=2.0)
+    schedule = [ScheduledAction(0.0, 8.0, "navigate", ("u", "a", "b")),
+                ScheduledAction(0.0, 8.0, "navigate", ("w", "c", "d")),
+                ScheduledAction(8.0, 2.0, "deliver", ("w", "parcel", "d"))]
+    trajectories = {0: _line([1, 5], [9, 5], 8.0), 1: _line([5, 1], [5, 9], 8.0)}
+    assert separate_flights(scenario, schedule, trajectories).waits[0].vehicle == "u"
+    result = separate_flights(scenario, schedule, trajectories, admissible=lambda waited: waited[0].start == 0.0)
+    assert result.ok and [w.vehicle for w in result.waits] == ["w"]
+    assert result.schedule[0].start == 0.0 and result.makespan > 10.0 + 2.0

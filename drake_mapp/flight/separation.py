@@ -31,7 +31,7 @@ import enum
 import itertools
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -138,7 +138,8 @@ class SeparationResult:
 
 
 def separate_flights(scenario: Scenario, schedule: Sequence[ScheduledAction], trajectories: Mapping[int, object],
-                     *, options: SeparationOptions | None = None) -> SeparationResult:
+                     *, options: SeparationOptions | None = None,
+                     admissible: Callable[[tuple[ScheduledAction, ...]], bool] | None = None) -> SeparationResult:
     """Keep every two simultaneous flights of ``schedule`` their separation apart by delaying departures.
 
     Args:
@@ -146,6 +147,8 @@ def separate_flights(scenario: Scenario, schedule: Sequence[ScheduledAction], tr
         schedule: the schedule as flown; navigate ``i`` flies ``trajectories[i]`` from its start.
         trajectories: per navigate's schedule index, a trajectory of Bezier pieces over [0, duration].
         options: :class:`SeparationOptions`.
+        admissible: whether a schedule with waits is acceptable otherwise (the mission passes its replay, so
+            that waits which would crowd a place beyond its capacity lose to those that do not); None: all are.
 
     Raises:
         ValueError: a navigate without a trajectory, or one whose duration differs from its action's.
@@ -177,13 +180,13 @@ def separate_flights(scenario: Scenario, schedule: Sequence[ScheduledAction], tr
         for label, key in _strategies(flights, names, options):
             tried += 1
             candidate, blockers = _place(flights, key, pairs)
-            score = (_makespan(schedule, candidate), sum(candidate.values()))
+            score = _score(schedule, candidate, admissible)
             if best is None or score < best[0]:
                 best = (score, label, key, frozenset(), candidate, blockers)
-            if score[0] <= makespan_before + TIME_TOLERANCE:
+            if score[:2] <= (0, makespan_before + TIME_TOLERANCE):
                 break  # the waits cost no makespan: no order can do better
-        if best[0][0] > makespan_before + TIME_TOLERANCE and options.max_swaps:
-            best, more = _improve(schedule, flights, best, pairs, options.max_swaps)
+        if best[0][:2] > (0, makespan_before + TIME_TOLERANCE) and options.max_swaps:
+            best, more = _improve(schedule, flights, best, pairs, options.max_swaps, admissible)
             tried += more
         strategy, waits = best[1], best[4]
     separated = _shifted(schedule, waits)
@@ -269,7 +272,14 @@ def _place(flights, key, pairs: _Pairs, ahead: frozenset = frozenset()
     return waits, blockers
 
 
-def _improve(schedule, flights, best, pairs: _Pairs, budget: int):
+def _score(schedule, waits, admissible) -> tuple[int, float, float]:
+    """(0 if admissible else 1, makespan, total wait): the lower the better."""
+    shifted = _shifted(schedule, waits)
+    refused = admissible is not None and not admissible(shifted)
+    return int(refused), max((a.end for a in shifted), default=0.0), sum(waits.values())
+
+
+def _improve(schedule, flights, best, pairs: _Pairs, budget: int, admissible=None):
     """Local search on the winning order: where flight f waited for flight g, try g waiting for f instead;
     keep a swap that lowers (makespan, total wait). At most ``budget`` placements."""
     score, label, key, ahead, waits, blockers = best
@@ -284,7 +294,7 @@ def _improve(schedule, flights, best, pairs: _Pairs, budget: int):
                 break
             tried += 1
             candidate, candidate_blockers = _place(flights, key, pairs, ahead | {move})
-            candidate_score = (_makespan(schedule, candidate), sum(candidate.values()))
+            candidate_score = _score(schedule, candidate, admissible)
             if candidate_score < score:
                 score, ahead, waits, blockers = candidate_score, ahead | {move}, candidate, candidate_blockers
                 swaps += 1
@@ -336,7 +346,3 @@ def _shifted(schedule: tuple[ScheduledAction, ...], waits: Mapping[int, float]) 
         if delay[vehicle]:
             shifted[index] = replace(action, start=action.start + delay[vehicle])
     return tuple(shifted)
-
-
-def _makespan(schedule, waits) -> float:
-    return max((a.end for a in _shifted(schedule, waits)), default=0.0)
