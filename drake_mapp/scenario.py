@@ -32,6 +32,9 @@ The format (every length in map units, every time in seconds; see ``scenarios/pa
     actions: {pickup_duration: 2.0, deliver_duration: 2.0}
     free_space: {seeds: [[14, -6]], coverage_target: 0.95, max_regions: 40, random_seed: 0}
     altitude: 1.0                   # optional, metres: the height at which a 2D mission is flown (default 1)
+    separation: 1.5                 # optional: least distance between two vehicles flying at the same time;
+                                    # omitted or null: their radii plus 2 % of the map's diagonal
+                                    # (drake_mapp.flight.separation.required_separation); 0: no separation
 
 Names of regions of interest, vehicles and packages become PDDL objects: they must start with a letter, hold
 only letters, digits, ``-`` and ``_``, and differ from each other ignoring case.
@@ -192,6 +195,9 @@ class Scenario:
     description: str = ""
     altitude: float = 1.0
     """Metres: the height at which a 2D mission is flown (the z of its flights, setpoints and simulation)."""
+    separation: float | None = None
+    """Least distance, map units, between two vehicles in the air at the same moment (vehicles on the ground
+    in a region of interest are not flying). None: the two vehicles' radii plus 2 % of the map's diagonal."""
 
     def region_of_interest(self, name: str) -> RegionOfInterest:
         for roi in self.regions_of_interest:
@@ -350,6 +356,8 @@ def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
     }
     if scenario.altitude != 1.0:
         data["altitude"] = float(scenario.altitude)
+    if scenario.separation is not None:
+        data["separation"] = float(scenario.separation)
     return data
 
 
@@ -406,6 +414,7 @@ class _Validator(Checker):
             "actions",
             "free_space",
             "altitude",
+            "separation",
         )
         self.unknown_keys(data, allowed, "")
         for key in ("bounds", "regions_of_interest", "vehicles"):
@@ -430,6 +439,7 @@ class _Validator(Checker):
         actions = self.actions(data.get("actions"))
         free_space = self.free_space(data.get("free_space"), dimension, bounds, obstacles)
         altitude = self.optional(lambda: self.number(data.get("altitude", 1.0), "altitude", positive=True))
+        separation = self.separation(data.get("separation"))
         if self.problems:
             raise ScenarioError(self.problems)
         assert dimension is not None and bounds is not None
@@ -447,6 +457,7 @@ class _Validator(Checker):
             source=self.source,
             description=description or "",
             altitude=1.0 if altitude is None else altitude,
+            separation=separation,
         )
 
     def bounds(self, value: Any, dimension: int) -> tuple[np.ndarray, np.ndarray]:
@@ -752,6 +763,11 @@ class _Validator(Checker):
                     lambda key=key: self.number(data[key], f"actions.{key}", nonnegative=True)
                 )
         return ActionDurations(**{k: v for k, v in durations.items() if v is not None})
+
+    def separation(self, value) -> float | None:
+        if value is None:
+            return None
+        return self.optional(lambda: self.number(value, "separation", nonnegative=True))
 
     def free_space(self, value, dimension, bounds, obstacles) -> FreeSpaceOptions:
         if value is None:

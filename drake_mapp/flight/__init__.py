@@ -6,6 +6,7 @@ setpoints for an autopilot and the Meshcat animation. The mission loop decides w
 """
 
 from drake_mapp.flight.animation import AnimationOptions, MissionAnimation, animate_mission
+from drake_mapp.flight.conflicts import Approach, Flight, closest_approach, flight_of
 from drake_mapp.flight.flatness import (
     DubinsInputs,
     QuadrotorInputs,
@@ -25,6 +26,15 @@ from drake_mapp.flight.limits import (
     retime_for_fleet,
     retime_to_limits,
 )
+from drake_mapp.flight.separation import (
+    SeparationOptions,
+    SeparationResult,
+    SeparationStatus,
+    Wait,
+    required_separation,
+    separate_flights,
+)
+from drake_mapp.flight.separation_check import SampledSeparation, sampled_separation
 from drake_mapp.flight.setpoints import (
     SetpointOptions,
     SetpointStream,
@@ -87,4 +97,16 @@ __all__ = [
     "mission_setpoints",
     "read_setpoints_csv",
     "write_setpoints_csv",
+    "Approach",
+    "Flight",
+    "SampledSeparation",
+    "SeparationOptions",
+    "SeparationResult",
+    "SeparationStatus",
+    "Wait",
+    "closest_approach",
+    "flight_of",
+    "required_separation",
+    "sampled_separation",
+    "separate_flights",
 ]
