@@ -1,14 +1,24 @@
 """Shortest obstacle-avoiding paths in the plane by an exact visibility graph (no regions, no solver).
 
 Takes convex obstacle polygons (vertex arrays), the map bounds and some points, and gives back a frozen
-:class:`VisibilityPaths`: the shortest free polyline between every two of the points, through obstacle
-corners. The corners may be pushed out by ``clearance`` (each polygon is offset by its mitred outward
-normals), so that a path rounds a corner at about that distance instead of touching it; segments are
-tested against the original polygons (grown by 1e-7, so that touching obstacles leave no gap), so
+:class:`VisibilityPaths`: the shortest free polyline from each of the points to every other, through
+obstacle corners. The corners may be pushed out by ``clearance`` (each polygon is offset by its mitred
+outward normals), so that a path rounds a corner at about that distance instead of touching it; segments
+are tested against the original polygons grown by 1e-7 (so that touching obstacles leave no gap), so
 passages narrower than twice the clearance stay open.
 
+It scales to maps of thousands of obstacles:
+
+* only *tangent* edges are kept (the reduced visibility graph): a shortest path turns at a corner only
+  along a line that leaves the corner's polygon on one side, so an edge whose end corner has its two
+  neighbours on opposite sides of it can be dropped without changing any shortest path;
+* the remaining segments are tested against all the obstacles at once, as one prepared Shapely
+  ``MultiPolygon`` (GEOS builds a spatial index of its edges; exact predicates), not one by one;
+* shortest paths by Dijkstra (``scipy.sparse.csgraph``) from the given points only.
+
 The region cover (:mod:`drake_mapp.geometry.regions`) seeds IRIS along these paths so that the linear
-paths through its regions come close to the true shortest ones. Two dimensions only.
+paths through its regions come close to the true shortest ones, and the free-space oracle
+(:mod:`drake_mapp.geometry.free_space`) judges connectivity and true lengths with them. Two dimensions only.
 """
 
 from __future__ import annotations
@@ -17,37 +27,49 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import shapely
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
 
 _GROW = 1e-7
 """Obstacles are grown by this much when segments are tested (touching obstacles leave no gap)."""
 _MIN_PUSH = 1e-6
 """Corners are pushed out at least this far (past the grown obstacles)."""
+_CHUNK = 1_000_000
+"""Candidate node pairs are filtered this many at a time (bounds the memory on very large maps)."""
 
 
 @dataclass(frozen=True)
 class VisibilityPaths:
-    """All-pairs shortest free paths between ``points`` (rows of shape (m, 2))."""
+    """Shortest free paths from each of ``points`` (rows of shape (m, 2)) to every node."""
 
     points: np.ndarray
     nodes: np.ndarray
     """(N, 2): the points first, then the usable (pushed-out) obstacle corners."""
     distance: np.ndarray
-    """(N, N): shortest free path length between nodes (inf if none)."""
-    successor: np.ndarray
-    """(N, N) int: the node after i on a shortest path from i to j (-1 if none)."""
+    """(m, N): shortest free path length from point i to node j (inf if none)."""
+    predecessor: np.ndarray
+    """(m, N) int: the node before j on a shortest path from point i to j (-9999 if none, or j == i)."""
+    edge_count: int = 0
+    """Edges of the reduced visibility graph (for the benchmarks)."""
 
     def length(self, i: int, j: int) -> float:
         """Shortest free path length from point ``i`` to point ``j``."""
         return float(self.distance[i, j])
 
+    def lengths(self) -> np.ndarray:
+        """(m, m): the shortest free path length between every two points (inf where none)."""
+        count = len(self.points)
+        return self.distance[:, :count].copy()
+
     def route(self, i: int, j: int) -> tuple[int, ...]:
         """The node indices of a shortest free path from point ``i`` to point ``j``; empty if none."""
         if not np.isfinite(self.distance[i, j]):
             return ()
-        route = [i]
-        while route[-1] != j:
-            route.append(int(self.successor[route[-1], j]))
-        return tuple(route)
+        route = [j]
+        while route[-1] != i:
+            route.append(int(self.predecessor[i, route[-1]]))
+        return tuple(reversed(route))
 
     def path(self, i: int, j: int) -> np.ndarray:
         """The shortest free polyline from point ``i`` to point ``j``, shape (k, 2); empty if none."""
@@ -87,52 +109,118 @@ def _pushed_out(polygon: np.ndarray, clearance: float) -> np.ndarray:
     return polygon + clearance * bisector
 
 
-def _blocked(starts: np.ndarray, ends: np.ndarray, normals: np.ndarray, offsets: np.ndarray) -> np.ndarray:
-    """Which segments starts[k] -> ends[k] pass through the open set {normals @ x < offsets + _GROW}
-    (Cyrus-Beck clipping, vectorised over segments)."""
-    direction = ends - starts
-    num = (offsets + _GROW)[None, :] - starts @ normals.T  # (S, e)
-    den = direction @ normals.T
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = num / den
-    parallel = np.abs(den) < 1e-15
-    enter = np.max(np.where(den < -1e-15, t, 0.0), axis=1, initial=0.0)
-    leave = np.min(np.where(den > 1e-15, t, 1.0), axis=1, initial=1.0)
-    outside = np.any(parallel & (num < 0), axis=1)
-    return (leave - enter > 1e-12) & ~outside
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def _tangent(direction: np.ndarray, before: np.ndarray, after: np.ndarray) -> np.ndarray:
+    """Whether a line along ``direction`` through a corner leaves both neighbours (offsets from the corner)
+    on one side: the polygon lies on one side of it there."""
+    a, b = _cross(direction, before), _cross(direction, after)
+    return a * b >= -1e-12 * (np.abs(a) + np.abs(b) + 1e-300)
+
+
+def obstacle_union(polygons: Sequence[np.ndarray]):
+    """The convex polygons (counter-clockwise) grown by 1e-7, as one prepared Shapely ``MultiPolygon``:
+    GEOS indexes its edges, so a segment test costs about log(edges), not one test per obstacle."""
+    blocker = shapely.MultiPolygon([shapely.Polygon(_pushed_out(p, _GROW)) for p in polygons])
+    shapely.prepare(blocker)
+    return blocker
+
+
+class _InsideRaster:
+    """A grid over the map marking the cells that lie wholly inside one obstacle (all four corners 1e-9
+    inside it): a segment with a sample point in such a cell surely crosses an obstacle's interior. A cheap,
+    exact-in-one-direction filter before the GEOS test (it never rejects a free segment)."""
+
+    samples = 12
+
+    def __init__(self, polygons: Sequence[np.ndarray], bounds_min: np.ndarray, bounds_max: np.ndarray):
+        areas = [0.5 * abs(float(np.sum(_cross(p, np.roll(p, -1, axis=0))))) for p in polygons]
+        self.cell = max(float(np.sqrt(np.median(areas))) / 4, 1e-6 * float(np.max(bounds_max - bounds_min)))
+        self.origin = bounds_min
+        self.shape = np.maximum(1, np.ceil((bounds_max - bounds_min) / self.cell).astype(int))
+        self.inside = np.zeros(self.shape, dtype=bool)
+        for polygon in polygons:
+            normals, offsets = _halfspaces(polygon)
+            low = np.clip(np.floor((polygon.min(axis=0) - self.origin) / self.cell).astype(int), 0, self.shape - 1)
+            high = np.clip(np.ceil((polygon.max(axis=0) - self.origin) / self.cell).astype(int), 0, self.shape - 1)
+            xs, ys = np.arange(low[0], high[0] + 1), np.arange(low[1], high[1] + 1)
+            gx, gy = np.meshgrid(xs, ys, indexing="ij")
+            cells = np.column_stack([gx.ravel(), gy.ravel()])
+            full = np.ones(len(cells), dtype=bool)
+            for corner in ((0, 0), (1, 0), (0, 1), (1, 1)):
+                x = self.origin + (cells + corner) * self.cell
+                full &= np.all(x @ normals.T < offsets - 1e-9, axis=1)
+            self.inside[cells[full, 0], cells[full, 1]] = True
+
+    def surely_blocked(self, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+        t = (np.arange(self.samples) + 0.5) / self.samples
+        points = starts[:, None, :] + t[None, :, None] * (ends - starts)[:, None, :]
+        cells = ((points - self.origin) / self.cell).astype(np.int32)  # points lie in the bounds: >= 0
+        np.minimum(cells, self.shape - 1, out=cells)
+        return self.inside[cells[..., 0], cells[..., 1]].any(axis=1)
 
 
 def visibility_paths(obstacles: Sequence[np.ndarray], points: np.ndarray, bounds_min: np.ndarray,
                      bounds_max: np.ndarray, *, clearance: float = 0.0) -> VisibilityPaths:
-    """Shortest free paths between every two of ``points`` among convex ``obstacles`` within the bounds.
+    """Shortest free paths from each of ``points`` to every other among convex ``obstacles`` in the bounds.
 
     Nodes are the points and the obstacle corners (pushed out by ``clearance``) that lie within the bounds
-    and outside every obstacle; an edge joins two nodes whose segment misses every obstacle's interior.
-    All-pairs shortest paths by Floyd-Warshall.
+    and outside every obstacle; an edge joins two nodes whose segment misses every obstacle's interior and
+    is tangent at each corner end (see the module docstring).
     """
     points = np.asarray(points, dtype=float).reshape(-1, 2)
+    bounds_min, bounds_max = np.asarray(bounds_min, dtype=float), np.asarray(bounds_max, dtype=float)
     polygons = [convex_polygon(vertices) for vertices in obstacles]
     polygons = [p for p in polygons if len(p) >= 3]
-    halfspaces = [_halfspaces(p) for p in polygons]
     push = max(clearance, _MIN_PUSH)
-    corners = (np.vstack([_pushed_out(p, push) for p in polygons]) if polygons else np.zeros((0, 2)))
+    pushed = [_pushed_out(p, push) for p in polygons]
+    if pushed:
+        corners = np.vstack(pushed)
+        before = np.vstack([np.roll(p, 1, axis=0) - p for p in pushed])
+        after = np.vstack([np.roll(p, -1, axis=0) - p for p in pushed])
+    else:
+        corners = before = after = np.zeros((0, 2))
+    blocker = obstacle_union(polygons)
     usable = np.all((corners >= bounds_min) & (corners <= bounds_max), axis=1)
-    for normals, offsets in halfspaces:
-        usable &= ~np.all(corners @ normals.T < offsets + _GROW, axis=1)
+    if polygons and len(corners):
+        usable &= ~shapely.intersects(blocker, shapely.points(corners))
+    m = len(points)
     nodes = np.vstack([points, corners[usable]])
+    before = np.vstack([np.zeros((m, 2)), before[usable]])
+    after = np.vstack([np.zeros((m, 2)), after[usable]])
+    is_corner = np.arange(len(nodes)) >= m
     count = len(nodes)
-    i, j = np.triu_indices(count, k=1)
-    free = np.ones(len(i), dtype=bool)
-    for normals, offsets in halfspaces:
-        free &= ~_blocked(nodes[i], nodes[j], normals, offsets)
-    distance = np.full((count, count), np.inf)
-    np.fill_diagonal(distance, 0.0)
-    steps = np.linalg.norm(nodes[j[free]] - nodes[i[free]], axis=1)
-    distance[i[free], j[free]] = distance[j[free], i[free]] = steps
-    successor = np.where(np.isfinite(distance), np.arange(count)[None, :], -1)
-    for k in range(count):
-        through = distance[:, k, None] + distance[None, k, :]
-        better = through < distance - 1e-12
-        distance = np.where(better, through, distance)
-        successor = np.where(better, successor[:, k, None], successor)
-    return VisibilityPaths(points=points, nodes=nodes, distance=distance, successor=successor)
+    raster = _InsideRaster(polygons, bounds_min, bounds_max) if polygons else None
+    sources, targets = [], []
+    rows_per_chunk = max(1, _CHUNK // max(count, 1))
+    columns = np.arange(count)
+    for first in range(0, count, rows_per_chunk):
+        rows = np.arange(first, min(count, first + rows_per_chunk))
+        direction = nodes[None, :, :] - nodes[rows, None, :]  # (rows, count, 2), dense
+        keep = columns[None, :] > rows[:, None]
+        keep &= ~is_corner[rows, None] | _tangent(direction, before[rows, None, :], after[rows, None, :])
+        keep &= ~is_corner[None, :] | _tangent(direction, before[None, :, :], after[None, :, :])
+        i, j = np.nonzero(keep)
+        i = rows[i]
+        if raster is not None and len(i):
+            clear = ~raster.surely_blocked(nodes[i], nodes[j])
+            i, j = i[clear], j[clear]
+        sources.append(i)
+        targets.append(j)
+    i = np.concatenate(sources) if sources else np.zeros(0, dtype=int)
+    j = np.concatenate(targets) if targets else np.zeros(0, dtype=int)
+    if polygons and len(i):
+        free = ~shapely.intersects(blocker, shapely.linestrings(np.stack([nodes[i], nodes[j]], axis=1)))
+        i, j = i[free], j[free]
+    steps = np.linalg.norm(nodes[j] - nodes[i], axis=1)
+    graph = coo_matrix((np.concatenate([steps, steps]), (np.concatenate([i, j]), np.concatenate([j, i]))),
+                       shape=(count, count)).tocsr()
+    if m:
+        distance, predecessor = dijkstra(graph, directed=True, indices=np.arange(m), return_predecessors=True)
+
+    else:
+        distance, predecessor = np.zeros((0, count)), np.zeros((0, count), dtype=int)
+    return VisibilityPaths(points=points, nodes=nodes, distance=np.asarray(distance).reshape(m, count),
+                           predecessor=np.asarray(predecessor).reshape(m, count), edge_count=int(len(i)))

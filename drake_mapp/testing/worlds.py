@@ -228,14 +228,19 @@ def _place_obstacles(
     count = options.obstacle_count
     mean_radius = math.sqrt(options.clutter * options.map_size**2 / (count * math.pi)) if count else 0.0
     discs, obstacles = [], []
+    centres, radii = np.zeros((count, 2)), np.zeros(count)  # of the discs placed so far (vectorised checks)
+    box_low = np.array([box[0] for box in keep_out]).reshape(-1, 2)
+    box_high = np.array([box[1] for box in keep_out]).reshape(-1, 2)
     for index in range(count):
         radius = mean_radius * rng.uniform(0.7, 1.3)
         for _ in range(300):
             if half - gap - radius <= -half + gap + radius:
                 break
             centre = rng.uniform(-half + gap + radius, half - gap - radius, size=2)
-            if all(np.linalg.norm(centre - c) - r - radius >= gap for c, r in discs) and all(
-                _point_box_distance(centre, box) - radius >= gap for box in keep_out
+            placed = len(discs)
+            to_boxes = np.linalg.norm(np.maximum(np.maximum(box_low - centre, centre - box_high), 0.0), axis=1)
+            if np.all(np.linalg.norm(centres[:placed] - centre, axis=1) - radii[:placed] - radius >= gap) and np.all(
+                to_boxes - radius >= gap
             ):
                 break
         else:
@@ -247,6 +252,7 @@ def _place_obstacles(
             if np.max(np.diff(np.append(angles, angles[0] + 2 * math.pi))) < 0.8 * math.pi:
                 break
         vertices = centre + radius * np.column_stack([np.cos(angles), np.sin(angles)])
+        centres[len(discs)], radii[len(discs)] = centre, radius
         discs.append((centre, radius))
         obstacles.append({"name": f"o{index + 1}", "vertices": vertices.tolist()})
     return discs, obstacles
