@@ -17,7 +17,7 @@ import numpy as np
 
 from drake_mapp.activity.model import build_mission_model
 from drake_mapp.activity.schedule import markdown_table, plan_text
-from drake_mapp.geometry.regions import save_region_cover
+from drake_mapp.geometry.cover_io import save_region_cover
 
 PLAN_FORMAT = "drake_mapp.plan.v1"
 

@@ -25,6 +25,7 @@ The format (every length in map units, every time in seconds; see ``scenarios/pa
       - {name: packet-ae, from: a, to: e}
     actions: {pickup_duration: 2.0, deliver_duration: 2.0}
     free_space: {seeds: [[14, -6]], coverage_target: 0.95, max_regions: 40, random_seed: 0}
+                                    # max_regions: a cap; null or absent: none (the cover adapts)
 
 Names of regions of interest, vehicles and packages become PDDL objects: they must start with a letter, hold
 only letters, digits, ``-`` and ``_``, and differ from each other ignoring case.
@@ -145,7 +146,8 @@ class FreeSpaceOptions:
     """Extra seeds, grown after one seed per region of interest and before automatic seeds."""
     coverage_target: float = 0.95
     """Stop adding regions once this fraction of the free area is covered."""
-    max_regions: int = 40
+    max_regions: int | None = None
+    """A cap on the cover's regions; None (or absent, or null in a file): no cap, the cover adapts to the map."""
     random_seed: int = 0
 
 
@@ -315,7 +317,7 @@ def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
     data["free_space"] = {
         "seeds": [_floats(s) for s in fs.seeds],
         "coverage_target": float(fs.coverage_target),
-        "max_regions": int(fs.max_regions),
+        "max_regions": None if fs.max_regions is None else int(fs.max_regions),
         "random_seed": int(fs.random_seed),
     }
     return data
@@ -667,9 +669,10 @@ class _Validator(Checker):
             self.fail("free_space.coverage_target", target, "is a fraction: must be in (0, 1]")
         elif target is not None:
             options["coverage_target"] = target
-        options["max_regions"] = self.optional(
-            lambda: self.integer(data.get("max_regions", 40), "free_space.max_regions", minimum=1, maximum=1000)
-        )
+        if data.get("max_regions") is not None:
+            options["max_regions"] = self.optional(
+                lambda: self.integer(data["max_regions"], "free_space.max_regions", minimum=1, maximum=1000)
+            )
         options["random_seed"] = self.optional(
             lambda: self.integer(data.get("random_seed", 0), "free_space.random_seed", minimum=0, maximum=2**32 - 1)
         )

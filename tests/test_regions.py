@@ -11,16 +11,13 @@ from conftest import strictly_inside_polygon, two_rooms
 from pydrake.geometry.optimization import VPolytope
 
 from drake_mapp.exceptions import GeometryError
+from drake_mapp.geometry.cover_io import cached_region_cover, load_region_cover, region_cover_key, save_region_cover
 from drake_mapp.geometry.regions import (
     RegionCover,
     RegionCoverOptions,
     build_region_cover,
-    cached_region_cover,
     free_point_in_roi,
-    load_region_cover,
     obstacle_polyhedra,
-    region_cover_key,
-    save_region_cover,
 )
 from drake_mapp.scenario import RegionOfInterest, Scenario, load_scenario, scenario_from_dict
 

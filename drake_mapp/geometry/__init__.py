@@ -3,6 +3,12 @@
 Scenario -> :func:`build_region_cover` -> :func:`build_region_graph` -> :func:`build_distance_table`.
 """
 
+from drake_mapp.geometry.cover_io import (
+    cached_region_cover,
+    load_region_cover,
+    region_cover_key,
+    save_region_cover,
+)
 from drake_mapp.geometry.graph import (
     RegionGraph,
     build_region_graph,
@@ -20,21 +26,11 @@ from drake_mapp.geometry.linear import (
     linear_path,
     solve_linear_path,
 )
-from drake_mapp.geometry.regions import (
-    RegionCover,
-    RegionCoverOptions,
-    bounds_polyhedron,
-    build_region_cover,
-    cached_region_cover,
-    free_point_in_roi,
-    load_region_cover,
-    obstacle_polyhedra,
-    region_cover_key,
-    roi_polyhedron,
-    save_region_cover,
-)
+from drake_mapp.geometry.polytopes import bounds_polyhedron, free_point_in_roi, obstacle_polyhedra, roi_polyhedron
+from drake_mapp.geometry.regions import CoverBuilder, RegionCover, RegionCoverOptions, build_region_cover
 
 __all__ = [
+    "CoverBuilder",
     "DistanceTable",
     "LinearPath",
     "LinearPathOptions",

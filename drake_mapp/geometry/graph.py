@@ -29,6 +29,7 @@ import numpy as np
 from pydrake.geometry.optimization import HPolyhedron, VPolytope
 
 from drake_mapp.exceptions import GeometryError
+from drake_mapp.geometry.free_space import FreeSpace
 from drake_mapp.geometry.regions import RegionCover, roi_polyhedron
 from drake_mapp.scenario import Scenario
 
@@ -99,8 +100,21 @@ def floyd_warshall(adjacency: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return hops, next_region
 
 
-def build_region_graph(scenario: Scenario, cover: RegionCover) -> RegionGraph:
+def cover_remedy(cover: RegionCover) -> str:
+    """What would let the cover do better: the cap when it bit, else seeds."""
+    if cover.cap_reached:
+        return (f"the cover stopped at its cap of max_regions = {cover.max_regions} regions: raise "
+                "free_space.max_regions (or remove it: the cover then grows until it connects them)")
+    return ("the cover could not grow a region through the passage: add free_space.seeds there, or raise "
+            "coverage_target")
+
+
+def build_region_graph(scenario: Scenario, cover: RegionCover, *, free_space: FreeSpace | None = None
+                       ) -> RegionGraph:
     """Build the region graph of ``cover`` and check that it connects every region of interest.
+
+    With ``free_space`` (the exact oracle, :mod:`drake_mapp.geometry.free_space`) the error says whether the
+    free space itself is disconnected (then the mission is impossible) or only the cover is to blame.
 
     Raises:
         GeometryError: a region of interest meets no region or has its free point in none, or two regions
@@ -111,7 +125,12 @@ def build_region_graph(scenario: Scenario, cover: RegionCover) -> RegionGraph:
     count = len(regions)
     adjacency = np.zeros((count, count), dtype=bool)
     transition_points: dict[tuple[int, int], np.ndarray] = {}
+    boxes = [VPolytope(region).vertices() for region in regions]
+    low = np.array([b.min(axis=1) for b in boxes]).reshape(count, scenario.dimension)
+    high = np.array([b.max(axis=1) for b in boxes]).reshape(count, scenario.dimension)
     for i, j in itertools.combinations(range(count), 2):
+        if np.any(low[i] > high[j] + 1e-9) or np.any(low[j] > high[i] + 1e-9):
+            continue  # bounding boxes apart: no overlap (cheaper than Drake's LP)
         if regions[i].IntersectsWith(regions[j]):
             adjacency[i, j] = adjacency[j, i] = True
             centre = regions[i].Intersection(regions[j]).ChebyshevCenter()
@@ -131,7 +150,7 @@ def build_region_graph(scenario: Scenario, cover: RegionCover) -> RegionGraph:
             raise GeometryError(
                 f"region of interest {roi.name!r} is not covered: no safe region "
                 f"{'intersects it' if not touching else 'contains its free point ' + str(point.tolist())}; "
-                "add a seed there or raise max_regions"
+                + ("; " + cover_remedy(cover) if cover.cap_reached else "; add a seed there or raise max_regions")
             )
         areas = [_intersection_area(regions[i], polyhedron) for i in touching]
         roi_regions[roi.name] = touching
@@ -139,7 +158,7 @@ def build_region_graph(scenario: Scenario, cover: RegionCover) -> RegionGraph:
         roi_region[roi.name] = touching[int(np.argmax(areas))]
 
     hops, next_region = floyd_warshall(adjacency)
-    _check_connected(scenario, hops, roi_region, roi_point_regions)
+    _check_connected(scenario, cover, hops, roi_region, roi_point_regions, free_space)
     return RegionGraph(
         adjacency=adjacency,
         edges=edges,
@@ -155,7 +174,7 @@ def build_region_graph(scenario: Scenario, cover: RegionCover) -> RegionGraph:
     )
 
 
-def _check_connected(scenario, hops, roi_region, roi_point_regions) -> None:
+def _check_connected(scenario, cover, hops, roi_region, roi_point_regions, free_space) -> None:
     names = scenario.roi_names
     if not names:
         return
@@ -164,11 +183,24 @@ def _check_connected(scenario, hops, roi_region, roi_point_regions) -> None:
     cut = [name for name in names
            if not np.isfinite(hops[anchor, roi_point_regions[name][0]])
            or not np.isfinite(hops[anchor, roi_region[name]])]
-    if cut:
+    if not cut:
+        return
+    if free_space is None:
         raise GeometryError(
             f"regions of interest {', '.join(map(repr, cut))} are not connected to {first!r} through "
-            "overlapping safe regions; add seeds between them or raise coverage_target / max_regions"
+            f"overlapping safe regions; {cover_remedy(cover)}"
         )
+    apart = [name for name in cut if not free_space.connected(first, name)]
+    blamed = [name for name in cut if name not in apart]
+    parts = []
+    if apart:
+        parts.append(f"regions of interest {', '.join(map(repr, apart))} are not connected to {first!r} in the "
+                     f"free space itself: {free_space.describe(first, apart[0])}; no cover can join them")
+    if blamed:
+        parts.append(f"the free space connects {', '.join(map(repr, blamed))} to {first!r} "
+                     f"({free_space.describe(first, blamed[0])}), but the cover of {len(cover)} regions does "
+                     f"not: {cover_remedy(cover)}")
+    raise GeometryError("; ".join(parts))
 
 
 def region_path_between(graph: RegionGraph, start: int, goal: int) -> tuple[int, ...]:

@@ -226,11 +226,12 @@ def shortest_free_polylines(scenario: Scenario, cover: RegionCover, *,
 
 
 def linear_path(scenario: Scenario, cover: RegionCover, graph: RegionGraph, origin: str, destination: str, *,
-                options: LinearPathOptions | None = None, guide: np.ndarray | None = None) -> LinearPath:
+                options: LinearPathOptions | None = None,
+                guide: np.ndarray | Sequence[np.ndarray] | None = None) -> LinearPath:
     """The shortest linear path from ``origin`` to ``destination`` (see the module docstring).
 
-    ``guide`` (a free polyline from origin to destination, e.g. from :func:`shortest_free_polylines`) adds
-    the regions along it as a candidate region path for 'length_aware'.
+    ``guide`` (a free polyline from origin to destination, e.g. from :func:`shortest_free_polylines`, or a
+    list of them) adds the regions along each as a candidate region path for 'length_aware'.
     """
     options = options or LinearPathOptions()
     for name in (origin, destination):
@@ -241,12 +242,15 @@ def linear_path(scenario: Scenario, cover: RegionCover, graph: RegionGraph, orig
     if options.region_paths == "hop_count":
         candidates = (hop_count_region_path(graph, origin, destination, endpoints=options.endpoints),)
     else:
+        guides = [] if guide is None else [guide] if isinstance(guide, np.ndarray) else list(guide)
+        alongs = [along for polyline in guides
+                  if (along := region_path_along(graph, cover.regions, polyline, origin, destination,
+                                                 endpoints=options.endpoints)) is not None]
+        # with a chain of regions along a (near) shortest free path, one estimated candidate is enough
         candidates = candidate_region_paths(graph, origin, destination, endpoints=options.endpoints,
-                                            count=options.candidate_count)
-        if guide is not None:
-            along = region_path_along(graph, cover.regions, guide, origin, destination,
-                                      endpoints=options.endpoints)
-            if along is not None and along not in candidates:
+                                            count=1 if alongs else options.candidate_count)
+        for along in alongs:
+            if along not in candidates:
                 candidates = (*candidates, along)
     best: tuple[WaypointSolution, tuple[int, ...]] | None = None
     hop_solution: WaypointSolution | None = None
@@ -272,8 +276,13 @@ def linear_path(scenario: Scenario, cover: RegionCover, graph: RegionGraph, orig
 
 
 def build_distance_table(scenario: Scenario, cover: RegionCover, graph: RegionGraph, *,
-                         options: LinearPathOptions | None = None) -> DistanceTable:
+                         options: LinearPathOptions | None = None,
+                         guides: Mapping[tuple[str, str], np.ndarray | Sequence[np.ndarray]] | None = None
+                         ) -> DistanceTable:
     """Linear paths between every ordered pair of distinct regions of interest.
+
+    ``guides`` (per ordered pair, free polylines between the free points, e.g. the exact oracle's) replaces
+    :func:`shortest_free_polylines` for 'length_aware' with ``visibility_guided``.
 
     Raises:
         GeometryError: a region of interest is unknown to the graph.
@@ -281,8 +290,10 @@ def build_distance_table(scenario: Scenario, cover: RegionCover, graph: RegionGr
     """
     began = time.perf_counter()
     options = options or LinearPathOptions()
-    guides = (shortest_free_polylines(scenario, cover, clearance=options.guide_clearance)
-              if options.visibility_guided and options.region_paths == "length_aware" else {})
+    if not (options.visibility_guided and options.region_paths == "length_aware"):
+        guides = {}
+    elif guides is None:
+        guides = shortest_free_polylines(scenario, cover, clearance=options.guide_clearance)
     paths: dict[tuple[str, str], LinearPath] = {}
     for origin, destination in itertools.combinations(scenario.roi_names, 2):
         path = linear_path(scenario, cover, graph, origin, destination, options=options,

@@ -15,10 +15,22 @@ Seeding follows the paper, with its gaps closed:
    :mod:`drake_mapp.geometry.visibility`) are checked at points ``shortcut_spacing`` apart; while two
    consecutive points share no region (and ``max_regions`` allows), a region is grown along the longest
    such run from a thin starting ellipse on it, so the linear paths can follow the true shortest paths;
-4. then, until the measured coverage reaches ``coverage_target`` or ``max_regions`` regions exist, a region
-   grown from the uncovered free sample farthest from the obstacles and the regions so far;
-5. then, while two regions of interest lie in parts of the cover that do not overlap (and ``max_regions``
-   allows), a region grown from the uncovered free sample nearest to both parts (a narrow passage).
+4. then, until the measured coverage reaches ``coverage_target``, a region grown from the uncovered free
+   sample farthest from the obstacles and the regions so far, while each new region still adds at least
+   ``min_coverage_gain`` of the free area (so a cluttered map is not covered region by tiny region);
+5. then, while two regions of interest lie in parts of the cover that do not overlap, a region grown from
+   the uncovered free sample nearest to both parts (a narrow passage).
+
+``max_regions`` is a cap, None (no cap) by default: the cover adapts to the map. When the cap stops a phase
+before its goal, the cover says so (``status='max_regions'``, ``cap_reached``), and the region graph's and
+the mission's errors name it. The adaptive loop of :mod:`drake_mapp.geometry.adaptive` grows more regions
+(:meth:`CoverBuilder.seed_along`) where a linear path is longer than the exact shortest path allows.
+
+IRIS sees only the obstacles that can matter: on maps of more than ``cull_above`` obstacles each region is
+grown in the map bounds cut to a box around its seed (``cull_reach`` times the distance to the
+``cull_neighbours``-th nearest obstacle, and at least the segment it is grown along), with the obstacles that
+meet the box. The region lies in the box, so it is free of every obstacle (Drake's ``Iris`` time grows with
+the obstacle count; this keeps it flat).
 
 Coverage is measured on a jittered grid (one uniform random point per cell, seeded by ``random_seed``)
 over the map bounds: the fraction of the obstacle-free samples that lie in at least one region. Everything
@@ -27,24 +39,32 @@ is deterministic for a given ``random_seed``. The code never assumes two dimensi
 
 from __future__ import annotations
 
-import hashlib
 import itertools
-import json
 import time
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
-from pathlib import Path
 
 import numpy as np
 from pydrake.geometry.optimization import HPolyhedron, Hyperellipsoid, Iris, IrisOptions, VPolytope
 
 from drake_mapp.exceptions import GeometryError
+from drake_mapp.geometry.polytopes import (
+    bounds_polyhedron,
+    free_point_in_roi,
+    grid,
+    obstacle_polyhedra,
+    points_in,
+    pulled_in,
+    roi_polyhedron,
+    signed_distance_bound,
+)
 from drake_mapp.geometry.visibility import visibility_paths
-from drake_mapp.scenario import RegionOfInterest, Scenario
+from drake_mapp.scenario import Scenario
 
-_INSIDE_TOLERANCE = 1e-9
-_FILE_FORMAT = "drake_mapp.region_cover.v1"
+__all__ = ["CoverBuilder", "RegionCover", "RegionCoverOptions", "bounds_polyhedron", "build_region_cover",
+           "free_point_in_roi", "obstacle_polyhedra", "points_in", "roi_polyhedron"]
+
 _ELLIPSE_ASPECT = 100.0
-_REPAIR_DEPTH = 1e-3
 _SHORTCUT_POINTS = 50_000  # at most about this many check points along the shortest paths (large maps)
 
 
@@ -54,8 +74,8 @@ class RegionCoverOptions:
 
     coverage_target: float = 0.95
     """Stop adding regions once this fraction of the free area (measured) is covered."""
-    max_regions: int = 40
-    """Never grow more regions than this, even if the target is not reached."""
+    max_regions: int | None = None
+    """A cap: never grow more regions than this, even if a goal is not reached (None: no cap)."""
     random_seed: int = 0
     """Seeds the coverage samples and Drake's IRIS; the cover is a function of it."""
     extra_seeds: tuple[tuple[float, ...], ...] = ()
@@ -81,12 +101,20 @@ class RegionCoverOptions:
     (2D only; see :meth:`_CoverBuilder.seed_for_shortcuts`) so the linear paths can follow them."""
     shortcut_clearance: float = 0.2
     """The shortest paths round obstacle corners this far out (map units)."""
-    shortcut_iteration_limit: int = 10
+    shortcut_iteration_limit: int = 4
     """IrisOptions.iteration_limit for the regions grown along shortest paths (from a thin ellipse IRIS
-    needs many iterations to converge; 10 keeps most of the growth at a fraction of the time)."""
+    needs many iterations to converge; 4 keeps most of the growth at a fraction of the time)."""
     shortcut_spacing: float = 0.1
     """The shortest paths are checked at points this far apart (map units; farther on large maps, at most
     about 50 000 points)."""
+    min_coverage_gain: float = 0.005
+    """The coverage phase stops once a new region adds less than this fraction of the free area."""
+    cull_above: int = 30
+    """IRIS sees every obstacle on maps of at most this many obstacles, else only those near the seed."""
+    cull_neighbours: int = 6
+    cull_reach: float = 2.0
+    """The box around a seed reaches this many times the distance to the ``cull_neighbours``-th nearest
+    obstacle."""
     safety_margin: float = 1e-5
     """Every face of a region is pulled in by this distance (never past its seed): IRIS places its
     hyperplanes through obstacle points only to solver tolerance (about 1e-6), this leaves none inside."""
@@ -119,11 +147,15 @@ class RegionCover:
     """Measured obstacle-free area (volume in 3D) inside the bounds."""
     build_time_s: float
     status: str = "covered"
-    """'covered' (coverage_target reached), 'max_regions' (stopped at the maximum count) or
-    'disconnected' (some regions of interest could not be joined)."""
+    """'covered' (every phase reached its goal), 'max_regions' (the cap stopped a phase short) or
+    'disconnected' (some regions of interest could not be joined, with the cap not reached)."""
     seed_kinds: tuple[str, ...] = ()
     """Per region: 'roi:<name>', 'extra', 'shortcut' (along a shortest path), 'auto' (for coverage) or
     'connect' (to join parts)."""
+    max_regions: int | None = None
+    """The cap the cover was built with (None: none)."""
+    cap_reached: bool = False
+    """Whether the cap stopped a phase before its goal."""
 
     @property
     def dimension(self) -> int:
@@ -131,81 +163,6 @@ class RegionCover:
 
     def __len__(self) -> int:
         return len(self.regions)
-
-
-def obstacle_polyhedra(scenario: Scenario) -> list[HPolyhedron]:
-    """The scenario's obstacles as ``HPolyhedron`` (the convex hulls of their vertices)."""
-    return [HPolyhedron(VPolytope(obstacle.vertices.T)) for obstacle in scenario.obstacles]
-
-
-def roi_polyhedron(roi: RegionOfInterest) -> HPolyhedron:
-    """A region of interest as an ``HPolyhedron`` (the convex hull of its vertices)."""
-    return HPolyhedron(VPolytope(roi.vertices.T))
-
-
-def bounds_polyhedron(scenario: Scenario) -> HPolyhedron:
-    """The map bounds as a box ``HPolyhedron`` (the IRIS domain)."""
-    return HPolyhedron.MakeBox(scenario.bounds_min, scenario.bounds_max)
-
-
-def points_in(polyhedron: HPolyhedron, points: np.ndarray,
-              tolerance: float = _INSIDE_TOLERANCE) -> np.ndarray:
-    """Boolean mask: which rows of ``points`` (shape (N, d)) satisfy ``A x <= b + tolerance``."""
-    return np.all(points @ polyhedron.A().T <= polyhedron.b() + tolerance, axis=1)
-
-
-def _signed_distance_bound(polyhedra: list[HPolyhedron], points: np.ndarray) -> np.ndarray:
-    """For each point, a lower bound on the distance to the nearest polyhedron (0 or less inside one).
-
-    The distance to a polyhedron is bounded below by the largest distance to one of its half-spaces
-    (exact when the nearest point lies on a facet's interior).
-    """
-    nearest = np.full(len(points), np.inf)
-    for polyhedron in polyhedra:
-        A, b = polyhedron.A(), polyhedron.b()
-        norms = np.linalg.norm(A, axis=1)
-        distance = np.max((points @ A.T - b) / norms, axis=1)
-        nearest = np.minimum(nearest, distance)
-    return nearest
-
-
-def _grid(lower: np.ndarray, upper: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
-    """Cell centres of a grid of about ``count`` cells over the box, and the cell size per axis."""
-    extent = upper - lower
-    step = float(np.prod(extent) / count) ** (1.0 / len(extent))
-    cells = np.maximum(1, np.round(extent / step).astype(int))
-    size = extent / cells
-    axes = [lower[i] + size[i] * (np.arange(cells[i]) + 0.5) for i in range(len(extent))]
-    return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(extent)), size
-
-
-def free_point_in_roi(roi: RegionOfInterest, obstacles: list[HPolyhedron], *,
-                      samples: int = 2_500) -> np.ndarray:
-    """The point of ``roi`` farthest from its boundary and from every obstacle (on a grid).
-
-    Among near-ties the point nearest the centre of ``roi`` wins, so an unobstructed box gives its centre.
-
-    Raises:
-        GeometryError: no grid point of ``roi`` is free of obstacles.
-    """
-    polyhedron = roi_polyhedron(roi)
-    candidates, _ = _grid(roi.vertices.min(axis=0), roi.vertices.max(axis=0), samples)
-    candidates = np.vstack([roi.center, candidates])
-    candidates = candidates[points_in(polyhedron, candidates)]
-    A, b = polyhedron.A(), polyhedron.b()
-    depth = np.min((b - candidates @ A.T) / np.linalg.norm(A, axis=1), axis=1)
-    clearance = (_signed_distance_bound(obstacles, candidates) if obstacles
-                 else np.full(len(candidates), np.inf))
-    score = np.minimum(depth, clearance)
-    if len(candidates) == 0 or score.max() <= 1e-6:
-        raise GeometryError(
-            f"region of interest {roi.name!r} has no point free of obstacles: every point of it "
-            f"(searched on a grid of {samples} points) lies inside or on an obstacle; "
-            "move it or shrink the obstacles"
-        )
-    near_best = score >= 0.999 * score.max()
-    distance_to_centre = np.linalg.norm(candidates - roi.center, axis=1)
-    return candidates[np.flatnonzero(near_best)[np.argmin(distance_to_centre[near_best])]].copy()
 
 
 def _iris_options(options: RegionCoverOptions) -> IrisOptions:
@@ -216,23 +173,6 @@ def _iris_options(options: RegionCoverOptions) -> IrisOptions:
     iris_options.relative_termination_threshold = options.relative_termination_threshold
     iris_options.random_seed = options.random_seed
     return iris_options
-
-
-def _pulled_in(region: HPolyhedron, seed: np.ndarray, margin: float,
-               obstacle_vertices: list[np.ndarray] = ()) -> HPolyhedron:
-    """Every face pulled in by ``margin`` (never past ``seed``), and the face that best separates an
-    obstacle (rows of vertices) from the region moved past it when it cuts in by less than
-    ``_REPAIR_DEPTH`` (IRIS places a hyperplane through an obstacle point only to solver tolerance, which
-    a thin starting ellipse magnifies)."""
-    A, b = region.A(), region.b()
-    norms = np.linalg.norm(A, axis=1)
-    b = b - margin * norms
-    for vertices in obstacle_vertices:
-        slack = (vertices @ A.T).min(axis=0) - b  # per face: >= 0 when the obstacle is beyond it
-        best = int(np.argmax(slack / norms))
-        if -_REPAIR_DEPTH * norms[best] < slack[best] < 0:
-            b[best] += slack[best] - margin * norms[best]
-    return HPolyhedron(A, np.maximum(b, A @ seed))
 
 
 def _separated(points: np.ndarray, ranked: np.ndarray, options: RegionCoverOptions) -> list[int]:
@@ -251,18 +191,28 @@ def _check_options(options: RegionCoverOptions, dimension: int) -> None:
         raise GeometryError(f"coverage_target = {options.coverage_target}: must be a fraction in (0, 1]")
     if options.seed_candidates < 1:
         raise GeometryError(f"seed_candidates = {options.seed_candidates}: must be at least 1")
-    if options.max_regions < 1:
+    if options.max_regions is not None and options.max_regions < 1:
         raise GeometryError(f"max_regions = {options.max_regions}: must be at least 1")
     for seed in options.extra_seeds:
         if len(seed) != dimension:
             raise GeometryError(f"extra seed {list(seed)} must have {dimension} coordinates")
 
 
-class _CoverBuilder:
-    """The state of one cover under construction: samples, regions, and which regions overlap."""
+class CoverBuilder:
+    """The state of one cover under construction: samples, regions, and which regions overlap.
 
-    def __init__(self, scenario: Scenario, options: RegionCoverOptions):
-        self.scenario, self.options = scenario, options
+    ``guides`` (per pair of regions of interest, a free polyline between their free points, e.g. from
+    :mod:`drake_mapp.geometry.free_space`) replaces the shortcut phase's own visibility graph."""
+
+    def __init__(self, scenario: Scenario, options: RegionCoverOptions,
+                 guides: Mapping[tuple[str, str], np.ndarray] | None = None):
+        self.scenario, self.options, self.guides = scenario, options, guides
+        self.began = time.perf_counter()
+        self.cap_reached = False
+        lows = [o.vertices.min(axis=0) for o in scenario.obstacles]
+        highs = [o.vertices.max(axis=0) for o in scenario.obstacles]
+        self.obstacle_low = np.array(lows).reshape(-1, scenario.dimension)
+        self.obstacle_high = np.array(highs).reshape(-1, scenario.dimension)
         self.obstacles = obstacle_polyhedra(scenario)
         # IRIS gets the obstacles as HPolyhedron (fastest) and retries with VPolytope when Clarabel fails
         # on one of its sub-problems (seen on random maps).
@@ -272,7 +222,7 @@ class _CoverBuilder:
         self.iris_options = _iris_options(options)
         # Coverage samples: one uniform point per grid cell (stratified), the obstacle-free ones kept.
         rng = np.random.default_rng(options.random_seed)
-        centres, cell = _grid(scenario.bounds_min, scenario.bounds_max, options.coverage_samples)
+        centres, cell = grid(scenario.bounds_min, scenario.bounds_max, options.coverage_samples)
         samples = centres + (rng.random(centres.shape) - 0.5) * cell
         in_obstacle = np.zeros(len(samples), dtype=bool)
         for obstacle in self.obstacles:
@@ -281,7 +231,7 @@ class _CoverBuilder:
         self.free_area = float(np.prod(scenario.bounds_max - scenario.bounds_min)) * len(self.free) / len(samples)
         self.covered = np.zeros(len(self.free), dtype=bool)
         # per free sample: a lower bound on the distance to the nearest obstacle or region so far
-        self.clearance = (_signed_distance_bound(self.obstacles, self.free) if self.obstacles
+        self.clearance = (signed_distance_bound(self.obstacles, self.free) if self.obstacles
                           else np.full(len(self.free), np.inf))
         self.rejected = np.zeros(len(self.free), dtype=bool)
         self.regions: list[HPolyhedron] = []
@@ -290,24 +240,63 @@ class _CoverBuilder:
         self.neighbours: list[set[int]] = []
         self.roi_points: dict[str, np.ndarray] = {}
         self.roi_anchor: dict[str, int] = {}
+        self.boxes: list[tuple[np.ndarray, np.ndarray]] = []
 
     @property
     def coverage(self) -> float:
         return float(self.covered.mean()) if len(self.free) else 1.0
 
-    def grow(self, seed: np.ndarray, what: str) -> HPolyhedron:
+    def room(self) -> bool:
+        """Whether the cap allows another region (and if not, remember that it bit)."""
+        cap = self.options.max_regions
+        if cap is not None and len(self.regions) >= cap:
+            self.cap_reached = True
+            return False
+        return True
+
+    def local(self, seed: np.ndarray, reach: float = 0.0) -> tuple[list[int] | None, HPolyhedron]:
+        """The obstacles IRIS must see for a region grown at ``seed`` (None: all) and its domain."""
+        count = len(self.obstacles)
+        if count <= self.options.cull_above:
+            return None, self.domain
+        gap = np.linalg.norm(np.maximum(np.maximum(self.obstacle_low - seed, seed - self.obstacle_high), 0.0), axis=1)
+        k = min(self.options.cull_neighbours, count) - 1
+        half = max(self.options.cull_reach * float(np.partition(gap, k)[k]), 1.5 * reach, 1e-3)
+        low = np.maximum(seed - half, self.scenario.bounds_min)
+        high = np.minimum(seed + half, self.scenario.bounds_max)
+        near = np.flatnonzero(np.all((self.obstacle_low <= high) & (self.obstacle_high >= low), axis=1))
+        return near.tolist(), HPolyhedron.MakeBox(low, high)
+
+    def iris(self, seed: np.ndarray, iris_options: IrisOptions, reach: float = 0.0) -> HPolyhedron:
+        """IRIS at ``seed`` among the obstacles that matter (HPolyhedron first, VPolytope when Clarabel
+        fails on one of its sub-problems, seen on random maps); RuntimeError if both fail."""
+        near, domain = self.local(seed, reach)
         error = None
         for obstacles in (self.obstacles, self.vertex_obstacles):
+            chosen = obstacles if near is None else [obstacles[i] for i in near]
             try:
-                region = Iris(obstacles, seed, self.domain, self.iris_options).ReduceInequalities()
-                return _pulled_in(region, seed, self.options.safety_margin, self.obstacle_vertices)
+                return Iris(chosen, seed, domain, iris_options).ReduceInequalities()
             except RuntimeError as failure:
                 error = failure
-        raise GeometryError(f"IRIS failed to grow a region from {what} at {seed.tolist()}: {error}")
+        raise RuntimeError(str(error))
+
+    def grow(self, seed: np.ndarray, what: str) -> HPolyhedron:
+        try:
+            region = self.iris(seed, self.iris_options)
+        except RuntimeError as error:
+            raise GeometryError(f"IRIS failed to grow a region from {what} at {seed.tolist()}: {error}") from None
+        return pulled_in(region, seed, self.options.safety_margin, self.near_vertices(seed))
+
+    def near_vertices(self, seed: np.ndarray, reach: float = 0.0) -> list[np.ndarray]:
+        near, _ = self.local(seed, reach)
+        return self.obstacle_vertices if near is None else [self.obstacle_vertices[i] for i in near]
 
     def add(self, region: HPolyhedron, seed: np.ndarray, kind: str) -> None:
         index = len(self.regions)
-        touching = {i for i, other in enumerate(self.regions) if region.IntersectsWith(other)}
+        low, high = _bounding_box(region)
+        maybe = [i for i, (lo, hi) in enumerate(self.boxes) if np.all(lo <= high + 1e-9) and np.all(hi >= low - 1e-9)]
+        touching = {i for i in maybe if region.IntersectsWith(self.regions[i])}
+        self.boxes.append((low, high))
         for i in touching:
             self.neighbours[i].add(index)
         self.neighbours.append(touching)
@@ -315,7 +304,7 @@ class _CoverBuilder:
         self.seeds.append(np.asarray(seed, dtype=float))
         self.kinds.append(kind)
         self.covered |= points_in(region, self.free)
-        self.clearance = np.minimum(self.clearance, _signed_distance_bound([region], self.free))
+        self.clearance = np.minimum(self.clearance, signed_distance_bound([region], self.free))
 
     def seed_rois(self) -> None:
         for roi in self.scenario.regions_of_interest:
@@ -355,37 +344,49 @@ class _CoverBuilder:
         return True
 
     def seed_for_coverage(self) -> None:
-        """Seed at the open sample farthest from obstacles and regions until the target coverage."""
-        while len(self.regions) < self.options.max_regions and self.coverage < self.options.coverage_target:
+        """Seed at the open sample farthest from obstacles and regions until the target coverage, while a
+        region adds at least ``min_coverage_gain`` of the free area."""
+        while self.coverage < self.options.coverage_target and self.room():
             open_ = np.flatnonzero(~self.covered & ~self.rejected)
             if len(open_) == 0:
                 return
-            self.best_of(open_[np.argsort(-self.clearance[open_], kind="stable")], "auto")
+            before = self.coverage
+            if self.best_of(open_[np.argsort(-self.clearance[open_], kind="stable")], "auto") and (
+                    self.coverage - before < self.options.min_coverage_gain):
+                return
 
-    def shortcut_samples(self) -> tuple[np.ndarray, np.ndarray]:
-        """Points along the pieces of the shortest free paths between every two regions of interest, and
-        per point whether the next point belongs to the same piece."""
-        scenario, options = self.scenario, self.options
+    def guide_polylines(self) -> list[np.ndarray]:
+        """The shortest free paths between every two regions of interest (corners rounded
+        ``shortcut_clearance`` out): the given guides, else from a visibility graph."""
         names = list(self.roi_points)
-        visibility = visibility_paths([o.vertices for o in scenario.obstacles],
+        if self.guides is not None:
+            return [np.asarray(self.guides[(a, b)]) for a, b in itertools.combinations(names, 2)
+                    if (a, b) in self.guides and len(self.guides[(a, b)]) >= 2]
+        visibility = visibility_paths([o.vertices for o in self.scenario.obstacles],
                                       np.array([self.roi_points[n] for n in names]),
-                                      scenario.bounds_min, scenario.bounds_max,
-                                      clearance=options.shortcut_clearance)
-        pieces: set[tuple[int, int]] = set()
-        for i, j in itertools.combinations(range(len(names)), 2):
-            route = visibility.route(i, j)
-            pieces.update((min(u, v), max(u, v)) for u, v in itertools.pairwise(route))
-        total = sum(float(np.linalg.norm(visibility.nodes[v] - visibility.nodes[u])) for u, v in pieces)
-        spacing = max(options.shortcut_spacing, total / _SHORTCUT_POINTS)
+                                      self.scenario.bounds_min, self.scenario.bounds_max,
+                                      clearance=self.options.shortcut_clearance)
+        return [visibility.path(i, j) for i, j in itertools.combinations(range(len(names)), 2)
+                if np.isfinite(visibility.length(i, j))]
+
+    def check_points(self, polylines: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        """Points along the distinct pieces of ``polylines`` and per point whether the next point belongs to
+        the same piece."""
+        pieces: set[tuple[tuple[float, ...], tuple[float, ...]]] = set()
+        for polyline in polylines:
+            for u, v in itertools.pairwise(np.asarray(polyline, dtype=float)):
+                pieces.add(tuple(sorted((tuple(u.tolist()), tuple(v.tolist())))))
+        total = sum(float(np.linalg.norm(np.subtract(v, u))) for u, v in pieces)
+        spacing = max(self.options.shortcut_spacing, total / _SHORTCUT_POINTS)
         points, joined = [], []
         for u, v in sorted(pieces):
-            start, end = visibility.nodes[u], visibility.nodes[v]
+            start, end = np.array(u), np.array(v)
             steps = max(1, int(np.ceil(np.linalg.norm(end - start) / spacing)))
             t = np.linspace(0.0, 1.0, steps + 1)[:, None]
             points.append((1 - t) * start + t * end)
             joined.append(np.arange(steps + 1) < steps)
         if not points:
-            return np.zeros((0, scenario.dimension)), np.zeros(0, dtype=bool)
+            return np.zeros((0, self.scenario.dimension)), np.zeros(0, dtype=bool)
         return np.vstack(points), np.concatenate(joined)
 
     def grow_along(self, start: np.ndarray, end: np.ndarray, room: float) -> HPolyhedron:
@@ -404,45 +405,46 @@ class _CoverBuilder:
             iris_options = _iris_options(self.options)
             iris_options.starting_ellipse = ellipse
             iris_options.iteration_limit = limit
-            error = None
-            for obstacles in (self.obstacles, self.vertex_obstacles):
-                try:
-                    region = Iris(obstacles, centre, self.domain, iris_options).ReduceInequalities()
-                    break
-                except RuntimeError as failure:
-                    error = failure
-            else:
+            try:
+                region = self.iris(centre, iris_options, reach=half)
+            except RuntimeError as error:
                 raise GeometryError(f"IRIS failed to grow a region along {start.tolist()} -> {end.tolist()}: "
-                                    f"{error}")
-            region = _pulled_in(region, centre, self.options.safety_margin, self.obstacle_vertices)
+                                    f"{error}") from None
+            region = pulled_in(region, centre, self.options.safety_margin, self.near_vertices(centre, half))
             if points_in(region, np.vstack([start, end])).all():
                 break
         return region
 
     def seed_for_shortcuts(self) -> None:
-        """Seed IRIS along the shortest free paths between the regions of interest until each path runs
-        through a chain of regions (every two consecutive check points share a region), or ``max_regions``.
+        """The shortcut phase: :meth:`seed_along` the shortest free paths between the regions of interest
+        (2D only, ``shortcuts=True``)."""
+        if not self.options.shortcuts or self.scenario.dimension != 2 or len(self.roi_points) < 2:
+            return
+        self.seed_along(self.guide_polylines())
+
+    def seed_along(self, polylines: Sequence[np.ndarray]) -> int:
+        """Seed IRIS along free ``polylines`` until each runs through a chain of regions (every two
+        consecutive check points share a region), or the cap. Returns how many regions were added.
 
         Each new region is grown along the longest run of consecutive breaks in the chain (from a thin
         ellipse on it, see :meth:`grow_along`), so it usually closes the whole run.
         """
-        if not self.options.shortcuts or self.scenario.dimension != 2 or len(self.roi_points) < 2:
-            return
-        points, joined = self.shortcut_samples()
+        points, joined = self.check_points(polylines)
+        added = 0
         if len(points) == 0:
-            return
+            return added
         inside = np.column_stack([points_in(region, points) for region in self.regions])
-        clearance = _signed_distance_bound(self.obstacles, points) if self.obstacles else np.ones(len(points))
+        clearance = signed_distance_bound(self.obstacles, points) if self.obstacles else np.ones(len(points))
         tried: set[tuple[int, int]] = set()
-        while len(self.regions) < self.options.max_regions:
+        while True:
             shared = np.zeros(len(points), dtype=bool)
             shared[:-1] = np.any(inside[:-1] & inside[1:], axis=1)
             broken = np.concatenate([[False], joined & ~shared, [False]]).astype(np.int8)
             steps = np.diff(broken)
             runs = [(int(a), int(b)) for a, b in zip(np.flatnonzero(steps == 1), np.flatnonzero(steps == -1),
                                                      strict=True) if (a, b) not in tried]
-            if not runs:
-                return
+            if not runs or not self.room():
+                return added
             first, last = max(runs, key=lambda run: (run[1] - run[0], -run[0]))  # pairs first..last-1
             tried.add((first, last))
             room = float(np.clip(0.5 * clearance[first:last + 1].min(), 1e-4, 0.05))
@@ -451,6 +453,7 @@ class _CoverBuilder:
             except GeometryError:
                 continue
             self.add(region, 0.5 * (points[first] + points[last]), "shortcut")
+            added += 1
             inside = np.column_stack([inside, points_in(region, points)])
 
     def components(self) -> np.ndarray:
@@ -472,7 +475,7 @@ class _CoverBuilder:
 
     def seed_for_connection(self) -> None:
         """While two regions of interest are apart, seed at the open sample nearest to both their parts."""
-        while len(self.regions) < self.options.max_regions and not self.connected():
+        while not self.connected() and self.room():
             labels = self.components()
             anchors = list(self.roi_anchor.values())
             home = labels[anchors[0]]
@@ -481,141 +484,61 @@ class _CoverBuilder:
             if len(open_) == 0:
                 return
             points = self.free[open_]
-            gap = sum(np.maximum(0.0, _signed_distance_bound(
+            gap = sum(np.maximum(0.0, signed_distance_bound(
                 [r for r, label in zip(self.regions, labels, strict=True) if label == part], points))
                 for part in (home, away))
-            clearance = _signed_distance_bound(self.obstacles, points) if self.obstacles else -gap
+            clearance = signed_distance_bound(self.obstacles, points) if self.obstacles else -gap
             # the narrowest gap first; among near-ties the sample with most room around it
             near = gap <= gap.min() + 1e-3 * max(1.0, float(gap.min()))
             ranked = open_[near][np.argsort(-clearance[near], kind="stable")]
             if not self.best_of(ranked, "connect"):
                 continue
 
-    def result(self, began: float) -> RegionCover:
+    def result(self) -> RegionCover:
         coverage = self.coverage
-        status = ("disconnected" if not self.connected()
-                  else "covered" if coverage >= self.options.coverage_target else "max_regions")
+        status = ("max_regions" if self.cap_reached else "disconnected" if not self.connected() else "covered")
         return RegionCover(
             regions=tuple(self.regions),
             seeds=np.array(self.seeds).reshape(len(self.seeds), self.scenario.dimension),
             roi_points=self.roi_points,
             coverage=coverage,
             free_area=self.free_area,
-            build_time_s=time.perf_counter() - began,
+            build_time_s=time.perf_counter() - self.began,
             status=status,
             seed_kinds=tuple(self.kinds),
+            max_regions=self.options.max_regions,
+            cap_reached=self.cap_reached,
         )
 
+    def build(self) -> RegionCover:
+        """Every phase of the module docstring, in order."""
+        self.seed_rois()
+        self.seed_extra()
+        self.seed_for_shortcuts()
+        self.seed_for_coverage()
+        self.seed_for_connection()
+        return self.result()
 
-def build_region_cover(scenario: Scenario, *, options: RegionCoverOptions | None = None) -> RegionCover:
+
+def build_region_cover(scenario: Scenario, *, options: RegionCoverOptions | None = None,
+                       guides: Mapping[tuple[str, str], np.ndarray] | None = None) -> RegionCover:
     """Cover the free space of ``scenario`` with IRIS regions (see the module docstring).
 
-    ``max_regions`` bounds the automatic seeds only: every region of interest and extra seed gets its
-    region. The status says how it ended: 'covered', 'max_regions' (stopped short of the target) or
+    ``max_regions`` caps the automatic seeds only: every region of interest and extra seed gets its
+    region. The status says how it ended: 'covered', 'max_regions' (the cap stopped a phase short) or
     'disconnected' (some regions of interest could not be joined; the region graph will refuse it).
+    ``guides``: the shortest free paths between the regions of interest, if already known.
 
     Raises:
         GeometryError: a region of interest has no free point, an extra seed lies in an obstacle or
             outside the bounds, or IRIS fails on a region of interest or extra seed.
     """
-    began = time.perf_counter()
     options = options or RegionCoverOptions.from_scenario(scenario)
     _check_options(options, scenario.dimension)
-    builder = _CoverBuilder(scenario, options)
-    builder.seed_rois()
-    builder.seed_extra()
-    builder.seed_for_shortcuts()
-    builder.seed_for_coverage()
-    builder.seed_for_connection()
-    return builder.result(began)
+    return CoverBuilder(scenario, options, guides).build()
 
 
-def region_cover_key(scenario: Scenario, options: RegionCoverOptions | None = None) -> str:
-    """A hash of everything a cover depends on: the map, the regions of interest, the options, Drake."""
-    import pydrake
-
-    options = options or RegionCoverOptions.from_scenario(scenario)
-    content = {
-        "format": _FILE_FORMAT,
-        "drake": getattr(pydrake, "__version__", "unknown"),
-        "bounds": [scenario.bounds_min.tolist(), scenario.bounds_max.tolist()],
-        "obstacles": [obstacle.vertices.tolist() for obstacle in scenario.obstacles],
-        "rois": [[roi.name, roi.vertices.tolist()] for roi in scenario.regions_of_interest],
-        "options": repr(options),
-    }
-    return hashlib.sha256(json.dumps(content, sort_keys=True).encode()).hexdigest()
-
-
-def cached_region_cover(scenario: Scenario, directory: str | Path, *,
-                        options: RegionCoverOptions | None = None) -> RegionCover:
-    """The cover of ``scenario`` from ``directory`` if one was saved there for the same key, else built
-    (and saved there)."""
-    options = options or RegionCoverOptions.from_scenario(scenario)
-    key = region_cover_key(scenario, options)
-    path = Path(directory) / f"{scenario.name}-{key[:16]}.npz"
-    if path.is_file():
-        return load_region_cover(path, expected_key=key)
-    cover = build_region_cover(scenario, options=options)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    save_region_cover(cover, path, key=key)
-    return cover
-
-
-def save_region_cover(cover: RegionCover, path: str | Path, *, key: str = "") -> Path:
-    """Write ``cover`` as plain arrays (A, b per region) to a ``.npz`` file; no pickles. Returns the path.
-
-    ``key`` (e.g. :func:`region_cover_key`) is stored so that a later load can check what it was built for.
-    """
-    path = Path(path)
-    arrays: dict[str, np.ndarray] = {
-        "format": np.array(_FILE_FORMAT),
-        "key": np.array(key),
-        "count": np.array(len(cover.regions)),
-        "seeds": cover.seeds,
-        "roi_names": np.array(list(cover.roi_points), dtype=str),
-        "roi_points": np.array(list(cover.roi_points.values())).reshape(-1, cover.dimension),
-        "coverage": np.array(cover.coverage),
-        "free_area": np.array(cover.free_area),
-        "build_time_s": np.array(cover.build_time_s),
-        "status": np.array(cover.status),
-        "seed_kinds": np.array(cover.seed_kinds, dtype=str),
-    }
-    for i, region in enumerate(cover.regions):
-        arrays[f"A_{i}"] = region.A()
-        arrays[f"b_{i}"] = region.b()
-    with path.open("wb") as stream:
-        np.savez_compressed(stream, **arrays)
-    return path
-
-
-def load_region_cover(path: str | Path, *, expected_key: str | None = None) -> RegionCover:
-    """Read a cover written by :func:`save_region_cover`.
-
-    Raises:
-        GeometryError: the file is missing, is not a region cover file, or was saved with another key
-            than ``expected_key`` (when given).
-    """
-    path = Path(path)
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            if "format" not in data or str(data["format"]) != _FILE_FORMAT:
-                raise GeometryError(f"{path}: not a drake_mapp region cover file (format {_FILE_FORMAT})")
-            if expected_key is not None and str(data["key"]) != expected_key:
-                raise GeometryError(f"{path}: saved for another scenario or options (key {str(data['key'])[:16]}, "
-                                    f"expected {expected_key[:16]})")
-            count = int(data["count"])
-            regions = tuple(HPolyhedron(data[f"A_{i}"], data[f"b_{i}"]) for i in range(count))
-            names = [str(name) for name in data["roi_names"]]
-            return RegionCover(
-                regions=regions,
-                seeds=np.array(data["seeds"]),
-                roi_points={name: np.array(point)
-                            for name, point in zip(names, data["roi_points"], strict=True)},
-                coverage=float(data["coverage"]),
-                free_area=float(data["free_area"]),
-                build_time_s=float(data["build_time_s"]),
-                status=str(data["status"]),
-                seed_kinds=tuple(str(kind) for kind in data["seed_kinds"]),
-            )
-    except (OSError, ValueError, KeyError) as error:
-        raise GeometryError(f"{path}: cannot read a region cover: {error}") from None
+def _bounding_box(region: HPolyhedron) -> tuple[np.ndarray, np.ndarray]:
+    """The axis-aligned bounding box of a bounded region (from its vertices)."""
+    vertices = VPolytope(region).vertices()
+    return vertices.min(axis=1), vertices.max(axis=1)

@@ -69,7 +69,8 @@ class WorldOptions:
     unsolvable: str | None = None
     """None for a solvable world, or one of UNSOLVABLE_REASONS."""
     coverage_target: float = 0.9
-    max_regions: int = 25
+    max_regions: int | None = 25
+    """The cover's cap (None: none, the cover adapts to the map)."""
 
     def __post_init__(self):
         if self.unsolvable is not None and self.unsolvable not in UNSOLVABLE_REASONS:

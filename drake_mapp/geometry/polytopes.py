@@ -1,0 +1,108 @@
+"""Convex-set helpers shared by the geometric stages: scenario shapes as Drake ``HPolyhedron``, point tests,
+distance bounds, grids, the free point of a region of interest, and the repair of IRIS regions.
+
+Takes scenario parts and numpy arrays; gives Drake sets, masks and points. No state, no IRIS.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.geometry.optimization import HPolyhedron, VPolytope
+
+from drake_mapp.exceptions import GeometryError
+from drake_mapp.scenario import RegionOfInterest, Scenario
+
+_INSIDE_TOLERANCE = 1e-9
+_REPAIR_DEPTH = 1e-3
+
+
+def obstacle_polyhedra(scenario: Scenario) -> list[HPolyhedron]:
+    """The scenario's obstacles as ``HPolyhedron`` (the convex hulls of their vertices)."""
+    return [HPolyhedron(VPolytope(obstacle.vertices.T)) for obstacle in scenario.obstacles]
+
+
+def roi_polyhedron(roi: RegionOfInterest) -> HPolyhedron:
+    """A region of interest as an ``HPolyhedron`` (the convex hull of its vertices)."""
+    return HPolyhedron(VPolytope(roi.vertices.T))
+
+
+def bounds_polyhedron(scenario: Scenario) -> HPolyhedron:
+    """The map bounds as a box ``HPolyhedron`` (the IRIS domain)."""
+    return HPolyhedron.MakeBox(scenario.bounds_min, scenario.bounds_max)
+
+
+def points_in(polyhedron: HPolyhedron, points: np.ndarray,
+              tolerance: float = _INSIDE_TOLERANCE) -> np.ndarray:
+    """Boolean mask: which rows of ``points`` (shape (N, d)) satisfy ``A x <= b + tolerance``."""
+    return np.all(points @ polyhedron.A().T <= polyhedron.b() + tolerance, axis=1)
+
+
+def signed_distance_bound(polyhedra: list[HPolyhedron], points: np.ndarray) -> np.ndarray:
+    """For each point, a lower bound on the distance to the nearest polyhedron (0 or less inside one).
+
+    The distance to a polyhedron is bounded below by the largest distance to one of its half-spaces
+    (exact when the nearest point lies on a facet's interior).
+    """
+    nearest = np.full(len(points), np.inf)
+    for polyhedron in polyhedra:
+        A, b = polyhedron.A(), polyhedron.b()
+        norms = np.linalg.norm(A, axis=1)
+        distance = np.max((points @ A.T - b) / norms, axis=1)
+        nearest = np.minimum(nearest, distance)
+    return nearest
+
+
+def grid(lower: np.ndarray, upper: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """Cell centres of a grid of about ``count`` cells over the box, and the cell size per axis."""
+    extent = upper - lower
+    step = float(np.prod(extent) / count) ** (1.0 / len(extent))
+    cells = np.maximum(1, np.round(extent / step).astype(int))
+    size = extent / cells
+    axes = [lower[i] + size[i] * (np.arange(cells[i]) + 0.5) for i in range(len(extent))]
+    return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(extent)), size
+
+
+def free_point_in_roi(roi: RegionOfInterest, obstacles: list[HPolyhedron], *,
+                      samples: int = 2_500) -> np.ndarray:
+    """The point of ``roi`` farthest from its boundary and from every obstacle (on a grid).
+
+    Among near-ties the point nearest the centre of ``roi`` wins, so an unobstructed box gives its centre.
+
+    Raises:
+        GeometryError: no grid point of ``roi`` is free of obstacles.
+    """
+    polyhedron = roi_polyhedron(roi)
+    candidates, _ = grid(roi.vertices.min(axis=0), roi.vertices.max(axis=0), samples)
+    candidates = np.vstack([roi.center, candidates])
+    candidates = candidates[points_in(polyhedron, candidates)]
+    A, b = polyhedron.A(), polyhedron.b()
+    depth = np.min((b - candidates @ A.T) / np.linalg.norm(A, axis=1), axis=1)
+    clearance = (signed_distance_bound(obstacles, candidates) if obstacles
+                 else np.full(len(candidates), np.inf))
+    score = np.minimum(depth, clearance)
+    if len(candidates) == 0 or score.max() <= 1e-6:
+        raise GeometryError(
+            f"region of interest {roi.name!r} has no point free of obstacles: every point of it "
+            f"(searched on a grid of {samples} points) lies inside or on an obstacle; "
+            "move it or shrink the obstacles"
+        )
+    near_best = score >= 0.999 * score.max()
+    distance_to_centre = np.linalg.norm(candidates - roi.center, axis=1)
+    return candidates[np.flatnonzero(near_best)[np.argmin(distance_to_centre[near_best])]].copy()
+
+
+def pulled_in(region: HPolyhedron, seed: np.ndarray, margin: float,
+               obstacle_vertices: list[np.ndarray] = ()) -> HPolyhedron:
+    """Every face pulled in by ``margin`` (never past ``seed``), and the face that best separates an
+    obstacle (rows of vertices) from the region moved past it when it cuts in by less than
+    ``_REPAIR_DEPTH`` (IRIS places a hyperplane through an obstacle point only to solver tolerance, which
+    a thin starting ellipse magnifies)."""
+    A, b = region.A(), region.b()
+    norms = np.linalg.norm(A, axis=1)
+    b = b - margin * norms
+    for vertices in obstacle_vertices:
+        slack = (vertices @ A.T).min(axis=0) - b  # per face: >= 0 when the obstacle is beyond it
+        best = int(np.argmax(slack / norms))
+        if -_REPAIR_DEPTH * norms[best] < slack[best] < 0:
+            b[best] += slack[best] - margin * norms[best]
+    return HPolyhedron(A, np.maximum(b, A @ seed))
