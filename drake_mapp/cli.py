@@ -40,6 +40,16 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _nonnegative_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not value >= 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"{text!r}: must be a finite number >= 0")
+    return value
+
+
 def _engine(text: str) -> str:
     from drake_mapp.activity.engines import ENGINES, engine_spec
     from drake_mapp.exceptions import DrakeMappError
@@ -88,6 +98,9 @@ def _parser() -> argparse.ArgumentParser:
                       help="activity planner engine (repeat for a portfolio; default: the built-in portfolio)")
     plan.add_argument("--planner-time", type=_positive_float, default=None, metavar="S",
                       help="time budget of the planner portfolio per round, seconds")
+    plan.add_argument("--radius", type=_nonnegative_float, default=None, metavar="R",
+                      help="every vehicle's body radius (overrides the scenario's; 0: a point); every flown path "
+                           "keeps at least R plus the scenario's clearance from the obstacles")
     plan.add_argument("--max-iterations", type=_positive_int, default=6, metavar="N",
                       help="plan-fly-replay rounds before giving up on consistency (default: 6)")
 
@@ -124,6 +137,8 @@ def _command_plan(args) -> int:
     from drake_mapp.scenario import load_scenario
 
     scenario = load_scenario(args.scenario or default_scenario())
+    if args.radius is not None:
+        scenario = _with_radius(scenario, args.radius)
     out = prepare_output(args.out or Path("out") / scenario.name)
     options = MissionOptions(method=args.method, planner=_portfolio(args.planner, args.planner_time),
                              max_iterations=args.max_iterations)
@@ -158,7 +173,22 @@ def _command_plan(args) -> int:
         return EXIT_FAILED
     print(f"consistent plan: makespan {plan.makespan:.2f} s, {len(plan.paths)} smooth paths, "
           f"lowest battery {min(e for trace in plan.replay.energy.values() for _, e in trace):.2f}")
+    if plan.paths:
+        body = plan.scenario.body_radius
+        print(f"clearance of the flown paths from the obstacles: {min(p.quality.clearance for p in plan.paths):.3f} "
+              f"(body radius + clearance {body:g}); geometry: {plan.geometry_note}")
     return EXIT_OK
+
+
+def _with_radius(scenario, radius: float):
+    """The scenario with every vehicle's radius set to ``radius``, validated again (regions of interest too
+    small for the body are a scenario error)."""
+    from drake_mapp.scenario import scenario_from_dict, scenario_to_dict
+
+    data = scenario_to_dict(scenario)
+    for vehicle in data["vehicles"]:
+        vehicle["radius"] = radius
+    return scenario_from_dict(data, source=f"{scenario.source} with --radius {radius:g}")
 
 
 def _command_bench(args) -> int:

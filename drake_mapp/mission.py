@@ -28,10 +28,13 @@ from dataclasses import dataclass, field, replace
 from drake_mapp.activity.engines import PortfolioOptions, plan_activities
 from drake_mapp.activity.model import diagnose_mission
 from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction, replay
-from drake_mapp.exceptions import DrakeMappError, InfeasibleMission, SolverFailure
-from drake_mapp.geometry.graph import RegionGraph, build_region_graph
+from drake_mapp.exceptions import DrakeMappError, GeometryError, InfeasibleMission, SolverFailure
+from drake_mapp.geometry.adaptive import GeometryOptions, build_geometry
+from drake_mapp.geometry.free_space import FreeSpace, free_space_oracle
+from drake_mapp.geometry.graph import RegionGraph, build_region_graph, cover_remedy
+from drake_mapp.geometry.inflation import inflate_scenario
 from drake_mapp.geometry.linear import DistanceTable, LinearPath, LinearPathOptions, build_distance_table
-from drake_mapp.geometry.regions import RegionCover, RegionCoverOptions, build_region_cover
+from drake_mapp.geometry.regions import RegionCover, RegionCoverOptions
 from drake_mapp.scenario import Scenario
 from drake_mapp.trajectory.bezier import BezierOptions, enforce_turning_radius, solve_bezier_path
 from drake_mapp.trajectory.common import SmoothPath
@@ -64,6 +67,9 @@ class MissionOptions:
     plan drained the battery to exactly zero, so a rounded printout of it failed VAL; 0 reproduces that."""
     max_iterations: int = 6
     """Plan-fly-replay rounds before giving up on consistency."""
+    path_tolerance: float = 0.01
+    """The cover grows until every linear path is within this fraction of the exact shortest free path (2D;
+    see :mod:`drake_mapp.geometry.adaptive`) or its cap is reached."""
     first_lengths: str | None = None
     """What the first planning round is told: 'smooth' (the smooth path of every pair, solved up front, so the
     first plan is usually consistent) or 'linear' (the paper's linear lengths, repaired by the loop). None:
@@ -137,6 +143,10 @@ class MissionPlan:
     refused_pairs: Mapping[tuple[str, str], str]
     """Pairs left out of the table because no acceptable smooth path joins them, with the reason."""
     stage_times_s: Mapping[str, float]
+    free_space: FreeSpace | None = None
+    """The exact free-space oracle (for the body: obstacles inflated by ``scenario.body_radius``)."""
+    geometry_note: str = ""
+    """What the adaptive geometry reached (e.g. every linear path within 1 % of the exact shortest)."""
 
     @property
     def ok(self) -> bool:
@@ -191,15 +201,25 @@ def plan_mission(scenario: Scenario, *, options: MissionOptions | None = None, c
     stage = _Stages(progress)
     partial: dict[str, object] = {"scenario": scenario}
     try:
+        # the geometric stages plan a point among the obstacles inflated by the body (radius 0: the scenario)
+        body = stage("body inflation", lambda: inflate_scenario(scenario), report=False)
         if cover is None:
-            cover_options = options.region_cover or RegionCoverOptions.from_scenario(scenario)
-            cover = stage("free space (IRIS)", lambda: build_region_cover(scenario, options=cover_options))
-        partial["cover"] = cover
-        graph = stage("region graph", lambda: build_region_graph(scenario, cover))
-        partial["graph"] = graph
-        distances = stage("linear paths", lambda: build_distance_table(scenario, cover, graph, options=options.linear))
-        partial["distances"] = distances
-        return _consistency_loop(scenario, cover, graph, distances, options, stage, partial)
+            cover_options = options.region_cover or RegionCoverOptions.from_scenario(body)
+            geometry = build_geometry(body, options=GeometryOptions(
+                cover=cover_options, linear=options.linear, path_tolerance=options.path_tolerance))
+            for name, seconds in geometry.stage_times_s.items():
+                stage.times[name] = stage.times.get(name, 0.0) + seconds
+                stage.report(name, seconds)
+            free_space, cover, graph = geometry.free_space, geometry.cover, geometry.graph
+            distances, note = geometry.distances, geometry.note
+        else:
+            free_space = stage("exact free space", lambda: free_space_oracle(body, points=cover.roi_points))
+            graph = stage("region graph", lambda: build_region_graph(body, cover, free_space=free_space))
+            distances = stage("linear paths", lambda: build_distance_table(body, cover, graph, options=options.linear))
+            note = "a given cover"
+        partial.update(cover=cover, graph=graph, distances=distances, free_space=free_space)
+        plan = _consistency_loop(scenario, cover, graph, distances, options, stage, partial, free_space, note)
+        return replace(plan, free_space=free_space, geometry_note=note)
     except DrakeMappError as error:
         error.partial = partial  # nothing computed is lost: the CLI writes what is there
         raise
@@ -222,14 +242,36 @@ def with_reserve(scenario: Scenario, fraction: float) -> Scenario:
     return replace(scenario, vehicles=tuple(vehicles))
 
 
-def _consistency_loop(scenario, cover, graph, distances, options, stage, partial) -> MissionPlan:
+def _diagnose(planned: Scenario, lengths, free_space: FreeSpace, cover: RegionCover, note: str) -> None:
+    """Infeasibility judged on the exact (or, 3D, lower-bound) shortest free paths first: only then is the
+    mission impossible. If it passes there but not on the cover's linear paths, the cover is to blame."""
+    true_lengths = {pair: free_space.lengths.get(pair, length) for pair, length in lengths.items()}
+    kind = "exact shortest free paths" if free_space.exact else "lower bounds of the shortest free paths"
+    try:
+        diagnose_mission(planned, true_lengths)
+    except InfeasibleMission as error:
+        raise InfeasibleMission(f"{error.reason} (judged on the {kind}, {free_space.method})") from None
+    try:
+        diagnose_mission(planned, lengths)
+    except InfeasibleMission as error:
+        remedy = (cover_remedy(cover) if cover.cap_reached
+                  else "lower MissionOptions.path_tolerance or add free_space.seeds along the paths")
+        raise GeometryError(f"the mission passes on the {kind} but not on the cover's linear paths ({note}): "
+                            f"{error.reason}; the cover is to blame: {remedy}") from None
+
+
+def _consistency_loop(scenario, cover, graph, distances, options, stage, partial, free_space=None,
+                      note="") -> MissionPlan:
     lengths = dict(distances.lengths())
     planned = with_reserve(scenario, options.energy_reserve)
     # Smooth paths are shared by the vehicles, so they honour the largest turning radius of the fleet.
     radii = [v.min_turning_radius for v in scenario.vehicles if v.min_turning_radius is not None]
     radius = max(radii) if radii else None
     # Infeasibility that shows in the linear lengths (the shortest there are) is reported before any path.
-    stage("mission diagnosis", lambda: diagnose_mission(planned, lengths), report=False)
+    if free_space is None:
+        stage("mission diagnosis", lambda: diagnose_mission(planned, lengths), report=False)
+    else:
+        stage("mission diagnosis", lambda: _diagnose(planned, lengths, free_space, cover, note), report=False)
     smooth: dict[tuple[str, str], SmoothPath] = {}
     checked: dict[tuple[str, str], PathQuality] = {}
     refused: dict[tuple[str, str], str] = {}
@@ -352,13 +394,15 @@ def solve_smooth_path(linear: LinearPath, cover: RegionCover, *, method: str = "
 def _check(scenario: Scenario, linear: LinearPath, path: SmoothPath, radius: float | None) -> PathQuality:
     """Measure a path and check it independently of the optimiser (against the obstacle polygons)."""
     return evaluate_path(path, scenario, start_roi=linear.origin, goal_roi=linear.destination,
-                         linear_length=linear.length, min_turning_radius=radius)
+                         linear_length=linear.length, min_turning_radius=radius,
+                         required_clearance=scenario.body_radius)
 
 
 def _faults(quality: PathQuality) -> str:
     faults = []
     if not quality.obstacle_free:
-        faults.append(f"it enters an obstacle (clearance {quality.clearance:.3g})")
+        faults.append(f"it comes too close to an obstacle (clearance {quality.clearance:.3g}, needs "
+                      f"{quality.required_clearance:.3g})")
     if not quality.inside_bounds:
         faults.append("it leaves the map")
     if not quality.c2_continuous:

@@ -20,12 +20,16 @@ The format (every length in map units, every time in seconds; see ``scenarios/pa
     vehicles:
       - {name: quad0, start: opcenter, finish: opcenter, speed: 0.25, energy_capacity: 100,
          initial_energy: 20, energy_per_length: 0.6, recharge_rate: 5,
-         min_turning_radius: null, capacity: 1}
+         min_turning_radius: null, capacity: 1, radius: 0}   # radius: the body (0: a point)
     packages:
       - {name: packet-ae, from: a, to: e}
     actions: {pickup_duration: 2.0, deliver_duration: 2.0}
     free_space: {seeds: [[14, -6]], coverage_target: 0.95, max_regions: 40, random_seed: 0}
                                     # max_regions: a cap; null or absent: none (the cover adapts)
+    clearance: 0                    # optional: an extra margin every vehicle keeps from the obstacles
+
+Every region of interest must hold the body of every vehicle (its inscribed radius at least the largest
+vehicle radius plus ``clearance``).
 
 Names of regions of interest, vehicles and packages become PDDL objects: they must start with a letter, hold
 only letters, digits, ``-`` and ``_``, and differ from each other ignoring case.
@@ -119,6 +123,9 @@ class Vehicle:
     """Dubins-style limit: paths should keep curvature <= 1 / radius. None means no limit."""
     capacity: int = 1
     """How many packages it may carry at once."""
+    radius: float = 0.0
+    """The vehicle's body: every flown path keeps at least this distance (plus ``Scenario.clearance``) from
+    every obstacle. 0: a point (the paper's vehicle)."""
 
 
 @dataclass(frozen=True)
@@ -167,6 +174,13 @@ class Scenario:
     free_space: FreeSpaceOptions = field(default_factory=FreeSpaceOptions)
     source: str = "<dict>"
     description: str = ""
+    clearance: float = 0.0
+    """An extra safety margin every vehicle keeps from the obstacles, on top of its radius."""
+
+    @property
+    def body_radius(self) -> float:
+        """The distance every flown path keeps from the obstacles: the largest vehicle radius + clearance."""
+        return max((v.radius for v in self.vehicles), default=0.0) + self.clearance
 
     def region_of_interest(self, name: str) -> RegionOfInterest:
         for roi in self.regions_of_interest:
@@ -305,6 +319,7 @@ def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
             "recharge_rate": float(v.recharge_rate),
             "min_turning_radius": None if v.min_turning_radius is None else float(v.min_turning_radius),
             "capacity": int(v.capacity),
+            "radius": float(v.radius),
         }
         for v in scenario.vehicles
     ]
@@ -320,6 +335,7 @@ def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
         "max_regions": None if fs.max_regions is None else int(fs.max_regions),
         "random_seed": int(fs.random_seed),
     }
+    data["clearance"] = float(scenario.clearance)
     return data
 
 
@@ -360,6 +376,7 @@ class _Validator(Checker):
             "packages",
             "actions",
             "free_space",
+            "clearance",
         )
         self.unknown_keys(data, allowed, "")
         for key in ("bounds", "regions_of_interest", "vehicles"):
@@ -382,6 +399,8 @@ class _Validator(Checker):
         packages = self.packages(data.get("packages"), roi_names, pddl_names)
         actions = self.actions(data.get("actions"))
         free_space = self.free_space(data.get("free_space"), dimension, bounds, obstacles)
+        clearance = self.optional(lambda: self.number(data.get("clearance", 0.0), "clearance", nonnegative=True))
+        self.body_fits(rois, vehicles, clearance or 0.0)
         if self.problems:
             raise ScenarioError(self.problems)
         assert dimension is not None and bounds is not None
@@ -398,6 +417,7 @@ class _Validator(Checker):
             free_space=free_space,
             source=self.source,
             description=description or "",
+            clearance=float(clearance or 0.0),
         )
 
     def bounds(self, value: Any, dimension: int) -> tuple[np.ndarray, np.ndarray]:
@@ -544,6 +564,7 @@ class _Validator(Checker):
             "recharge_rate",
             "min_turning_radius",
             "capacity",
+            "radius",
         )
         checks = {
             "name": lambda v, f: self.object_name(v, f, pddl_names, "vehicle"),
@@ -556,6 +577,7 @@ class _Validator(Checker):
             "recharge_rate": lambda v, f: self.number(v, f, nonnegative=True),
             "min_turning_radius": lambda v, f: None if v is None else self.number(v, f, positive=True),
             "capacity": lambda v, f: self.integer(v, f, minimum=1, maximum=1000),
+            "radius": lambda v, f: self.number(v, f, nonnegative=True),
         }
         vehicles = []
         for i, item in enumerate(items):
@@ -587,6 +609,19 @@ class _Validator(Checker):
                 continue
             vehicles.append(Vehicle(**fields))
         return vehicles
+
+    def body_fits(self, rois: list[RegionOfInterest], vehicles: list[Vehicle], clearance: float) -> None:
+        """Every region of interest must hold the largest body (vehicle radius + clearance)."""
+        body = max((v.radius for v in vehicles), default=0.0) + clearance
+        if body <= 0:
+            return
+        for roi in rois:
+            normals, offsets = halfspaces(roi.vertices)
+            inscribed = _inscribed_radius(normals, offsets)
+            if inscribed < body:
+                self.fail(f"regions_of_interest.{roi.name}", roi.vertices.tolist(),
+                          f"is too small to hold the vehicle body: its inscribed radius {inscribed:.4g} is below the "
+                          f"largest vehicle radius plus clearance ({body:.4g}); enlarge it or shrink the radius")
 
     def packages(self, value, roi_names: set[str], pddl_names: dict[str, str]) -> list[Package]:
         if value is None:
@@ -677,6 +712,19 @@ class _Validator(Checker):
             lambda: self.integer(data.get("random_seed", 0), "free_space.random_seed", minimum=0, maximum=2**32 - 1)
         )
         return FreeSpaceOptions(seeds=tuple(seeds), **{k: v for k, v in options.items() if v is not None})
+
+
+def _inscribed_radius(normals: np.ndarray, offsets: np.ndarray) -> float:
+    """The radius of the largest ball inside {x : normals x <= offsets} (the Chebyshev LP, scipy's HiGHS)."""
+    from scipy.optimize import linprog
+
+    norms = np.linalg.norm(normals, axis=1)
+    dimension = normals.shape[1]
+    cost = np.zeros(dimension + 1)
+    cost[-1] = -1.0
+    result = linprog(cost, A_ub=np.column_stack([normals, norms]), b_ub=offsets,
+                     bounds=[(None, None)] * dimension + [(0, None)], method="highs")
+    return float(result.x[-1]) if result.status == 0 else 0.0
 
 
 def _contains(hull: tuple[np.ndarray, np.ndarray], points: np.ndarray) -> bool:

@@ -17,7 +17,8 @@ Seeding follows the paper, with its gaps closed:
    such run from a thin starting ellipse on it, so the linear paths can follow the true shortest paths;
 4. then, until the measured coverage reaches ``coverage_target``, a region grown from the uncovered free
    sample farthest from the obstacles and the regions so far, while each new region still adds at least
-   ``min_coverage_gain`` of the free area (so a cluttered map is not covered region by tiny region);
+   ``min_coverage_gain`` of the free area (without a cap: so a cluttered map is not covered region by tiny
+   region);
 5. then, while two regions of interest lie in parts of the cover that do not overlap, a region grown from
    the uncovered free sample nearest to both parts (a narrow passage).
 
@@ -107,8 +108,9 @@ class RegionCoverOptions:
     shortcut_spacing: float = 0.1
     """The shortest paths are checked at points this far apart (map units; farther on large maps, at most
     about 50 000 points)."""
-    min_coverage_gain: float = 0.005
-    """The coverage phase stops once a new region adds less than this fraction of the free area."""
+    min_coverage_gain: float | None = None
+    """The coverage phase stops once a new region adds less than this fraction of the free area. None: 0 when
+    ``max_regions`` is set (the cap bounds the work), 0.005 without a cap."""
     cull_above: int = 30
     """IRIS sees every obstacle on maps of at most this many obstacles, else only those near the seed."""
     cull_neighbours: int = 6
@@ -209,6 +211,8 @@ class CoverBuilder:
         self.scenario, self.options, self.guides = scenario, options, guides
         self.began = time.perf_counter()
         self.cap_reached = False
+        self.min_gain = (options.min_coverage_gain if options.min_coverage_gain is not None
+                         else 0.0 if options.max_regions is not None else 0.005)
         lows = [o.vertices.min(axis=0) for o in scenario.obstacles]
         highs = [o.vertices.max(axis=0) for o in scenario.obstacles]
         self.obstacle_low = np.array(lows).reshape(-1, scenario.dimension)
@@ -352,7 +356,7 @@ class CoverBuilder:
                 return
             before = self.coverage
             if self.best_of(open_[np.argsort(-self.clearance[open_], kind="stable")], "auto") and (
-                    self.coverage - before < self.options.min_coverage_gain):
+                    self.coverage - before < self.min_gain):
                 return
 
     def guide_polylines(self) -> list[np.ndarray]:

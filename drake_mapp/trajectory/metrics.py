@@ -46,6 +46,8 @@ class PathQuality:
     ends_in_roi: bool
     turning_radius_ok: bool | None
     """max_curvature <= 1 / min_turning_radius, or None when no radius is given."""
+    required_clearance: float = 0.0
+    """The vehicle body (radius + the scenario's clearance): obstacle_free means clearance >= this."""
 
     @property
     def valid(self) -> bool:
@@ -152,6 +154,35 @@ def signed_distance_to_polygons(points: np.ndarray, polygons: Sequence[np.ndarra
     return best
 
 
+def _is_box(vertices: np.ndarray) -> bool:
+    low, high = vertices.min(axis=0), vertices.max(axis=0)
+    on_faces = np.isclose(vertices, low, atol=1e-12) | np.isclose(vertices, high, atol=1e-12)
+    return len(vertices) >= 2 ** vertices.shape[1] and bool(on_faces.all())
+
+
+def signed_distance_to_polyhedra(points: np.ndarray, polyhedra: Sequence[np.ndarray]) -> np.ndarray:
+    """Per point (any dimension), the minimum signed distance to the convex hulls of ``polyhedra`` (< 0
+    inside). Exact for axis-aligned boxes (the 3D obstacles of a city block); for another hull, outside it, a
+    lower bound (the most violated face), so a clearance check built on it never passes a path that is too
+    close."""
+    from pydrake.geometry.optimization import HPolyhedron, VPolytope
+
+    best = np.full(points.shape[0], np.inf)
+    for vertices in polyhedra:
+        vertices = np.asarray(vertices, dtype=float)
+        if _is_box(vertices):
+            low, high = vertices.min(axis=0), vertices.max(axis=0)
+            outside = np.linalg.norm(np.maximum(np.maximum(low - points, points - high), 0.0), axis=1)
+            depth = np.minimum(points - low, high - points).min(axis=1)
+            distance = np.where(depth > 0, -depth, outside)
+        else:
+            hull = HPolyhedron(VPolytope(vertices.T))
+            a, b = hull.A(), hull.b()
+            distance = ((points @ a.T - b) / np.linalg.norm(a, axis=1)).max(axis=1)
+        best = np.minimum(best, distance)
+    return best
+
+
 def _roi_distance(point: np.ndarray, vertices: np.ndarray) -> float:
     if point.shape[0] == 2:
         return float(signed_distance_to_polygons(point[None], [vertices])[0])
@@ -182,8 +213,12 @@ def joint_jumps(path: SmoothPath) -> tuple[float, float, float]:
 def evaluate_path(path: SmoothPath, scenario: Scenario, *, start_roi: str | None = None,
                   goal_roi: str | None = None, linear_length: float | None = None,
                   min_turning_radius: float | None = None, spacing: float = DEFAULT_SPACING,
-                  tolerance: float = 1e-6, continuity_tolerance: float = 1e-4) -> PathQuality:
+                  tolerance: float = 1e-6, continuity_tolerance: float = 1e-4,
+                  required_clearance: float = 0.0) -> PathQuality:
     """Measure and independently check ``path`` against ``scenario`` (its obstacle and roi polygons).
+
+    ``required_clearance`` (the vehicle's radius plus the scenario's clearance): the path must keep at least
+    this distance from every ORIGINAL obstacle polygon (``obstacle_free``).
 
     Raises:
         ValueError: the path has no segments (a failed solve); check ``path.ok`` first.
@@ -195,14 +230,7 @@ def evaluate_path(path: SmoothPath, scenario: Scenario, *, start_roi: str | None
     if positions.shape[1] == 2 and polygons:
         clearance = float(signed_distance_to_polygons(positions, polygons).min())
     elif polygons:
-        from pydrake.geometry.optimization import HPolyhedron, VPolytope
-
-        hulls = [HPolyhedron(VPolytope(p.T)) for p in polygons]
-        clearance = float("inf")
-        for hull in hulls:  # a lower bound on the distance outside: the most violated face
-            a, b = hull.A(), hull.b()
-            margin = ((positions @ a.T - b) / np.linalg.norm(a, axis=1)).max(axis=1)
-            clearance = min(clearance, float(margin.min()))
+        clearance = float(signed_distance_to_polyhedra(positions, polygons).min())
     else:
         clearance = float("inf")
     kappa = curvature(velocity, acceleration)
@@ -219,7 +247,7 @@ def evaluate_path(path: SmoothPath, scenario: Scenario, *, start_roi: str | None
         snap=snap_integral(path),
         clearance=clearance,
         solve_time_s=path.solve_time_s,
-        obstacle_free=clearance > -tolerance,
+        obstacle_free=clearance >= required_clearance - tolerance,
         inside_bounds=bool(np.all(positions >= scenario.bounds_min - tolerance)
                            and np.all(positions <= scenario.bounds_max + tolerance)),
         c2_continuous=max(jumps) <= continuity_tolerance,
@@ -227,4 +255,5 @@ def evaluate_path(path: SmoothPath, scenario: Scenario, *, start_roi: str | None
         starts_in_roi=bool(starts),
         ends_in_roi=bool(ends),
         turning_radius_ok=None if min_turning_radius is None else bool(peak <= 1.0 / min_turning_radius),
+        required_clearance=float(required_clearance),
     )
