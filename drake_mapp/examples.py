@@ -88,6 +88,15 @@ EXAMPLES: dict[str, ExampleScenario] = {
             makespan_bound=133.23,
         ),
         ExampleScenario(
+            name="city_block",
+            file="city_block.yaml",
+            solvable=True,
+            quick=True,
+            summary="3D: six buildings of different heights, two quadcopters (radius 0.25), a recharge station on "
+            "the tower's roof, customers on the ground and on the school's roof.",
+            makespan_bound=None,
+        ),
+        ExampleScenario(
             name="unreachable_customer",
             file="unreachable_customer.yaml",
             solvable=False,
