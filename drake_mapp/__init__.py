@@ -33,14 +33,20 @@ from drake_mapp.exceptions import (
 )
 from drake_mapp.geometry import (
     DistanceTable,
+    FreeSpace,
+    Geometry,
+    GeometryOptions,
     LinearPath,
     LinearPathOptions,
     RegionCover,
     RegionCoverOptions,
     RegionGraph,
     build_distance_table,
+    build_geometry,
     build_region_cover,
     build_region_graph,
+    free_space_oracle,
+    inflate_scenario,
     load_region_cover,
     save_region_cover,
 )
@@ -73,6 +79,12 @@ from drake_mapp.trajectory import (
 
 __all__ = [
     "EXAMPLES",
+    "FreeSpace",
+    "Geometry",
+    "GeometryOptions",
+    "build_geometry",
+    "free_space_oracle",
+    "inflate_scenario",
     "ActionDurations",
     "ActivityPlan",
     "BezierOptions",

@@ -98,8 +98,17 @@ def write_geometry_files(out: Path, partial: Mapping) -> list[Path]:
         rows = [{"from": a, "to": b, "length": p.length, "region_path": list(p.region_path),
                  "waypoints": np.asarray(p.waypoints).tolist()} for (a, b), p in sorted(distances.paths.items())]
         written.append(_write_text(out / "linear_paths.json", json.dumps(rows, indent=1)))
+    if scenario.dimension == 3:
+        from drake_mapp.plotting.geometry3d import plot_paths_3d, plot_regions_3d, plot_scenario_3d
+
+        figures = out / "figures"
+        written.append(_save(plot_scenario_3d(scenario), figures / "scenario.png"))
+        if cover is not None:
+            written.append(_save(plot_regions_3d(scenario, cover), figures / "regions.png"))
+        if distances is not None:
+            written.append(_save(plot_paths_3d(scenario, distances), figures / "linear_paths.png"))
     if scenario.dimension != 2:
-        return written  # the figures are 2D
+        return written
     from drake_mapp.plotting.geometry import plot_linear_paths, plot_region_graph, plot_regions, plot_scenario
 
     figures = out / "figures"
@@ -127,6 +136,10 @@ def write_mission_files(plan, out: str | Path) -> list[Path]:
     written.append(_write_text(out / "schedule.md", markdown_table(plan.schedule, energy=plan.replay.energy) + "\n"))
     written.extend(write_geometry_files(out, {"scenario": plan.scenario, "cover": plan.cover, "graph": plan.graph,
                                               "distances": plan.distances}))
+    if plan.scenario.dimension == 3:
+        from drake_mapp.plotting.geometry3d import plot_paths_3d
+
+        written.append(_save(plot_paths_3d(plan.scenario, plan.paths), out / "figures" / "mission.png"))
     if plan.scenario.dimension == 2:
         from drake_mapp.plotting.mission import plot_mission
         from drake_mapp.plotting.schedule import plot_schedule

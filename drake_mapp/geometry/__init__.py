@@ -1,14 +1,18 @@
 """The geometric stages: IRIS free-space cover, region graph and region paths, linear paths.
 
-Scenario -> :func:`build_region_cover` -> :func:`build_region_graph` -> :func:`build_distance_table`.
+Scenario -> :func:`build_region_cover` -> :func:`build_region_graph` -> :func:`build_distance_table`; all of them,
+adapted to the map and judged against the exact free space (:func:`free_space_oracle`), in :func:`build_geometry`.
+A vehicle body: :func:`inflate_scenario` first.
 """
 
+from drake_mapp.geometry.adaptive import Geometry, GeometryOptions, build_geometry
 from drake_mapp.geometry.cover_io import (
     cached_region_cover,
     load_region_cover,
     region_cover_key,
     save_region_cover,
 )
+from drake_mapp.geometry.free_space import FreeSpace, free_space_oracle
 from drake_mapp.geometry.graph import (
     RegionGraph,
     build_region_graph,
@@ -17,6 +21,7 @@ from drake_mapp.geometry.graph import (
     hop_count_region_path,
     region_path_between,
 )
+from drake_mapp.geometry.inflation import inflate_obstacle, inflate_scenario
 from drake_mapp.geometry.linear import (
     DistanceTable,
     LinearPath,
@@ -30,6 +35,13 @@ from drake_mapp.geometry.polytopes import bounds_polyhedron, free_point_in_roi, 
 from drake_mapp.geometry.regions import CoverBuilder, RegionCover, RegionCoverOptions, build_region_cover
 
 __all__ = [
+    "FreeSpace",
+    "Geometry",
+    "GeometryOptions",
+    "build_geometry",
+    "free_space_oracle",
+    "inflate_obstacle",
+    "inflate_scenario",
     "CoverBuilder",
     "DistanceTable",
     "LinearPath",
