@@ -6,6 +6,9 @@ the repeats (:func:`drake_mapp.geometry.adaptive.build_geometry`: exact free spa
 linear paths, refinement), as a Markdown table; with ``--out`` it writes the table and a log-log plot there.
 
     python benchmarks/bench_scaling.py [--sizes 50 100 200 500 1000] [--repeats 3] [--out docs/benchmarks]
+
+With ``--mission N`` it instead writes the N-obstacle, 3-vehicle world as a YAML file and times
+``drake-mapp plan`` on it end to end (``--repeats`` runs, median; each in a fresh process, files included).
 """
 
 from __future__ import annotations
@@ -85,13 +88,43 @@ def plot(rows: list[tuple[str, dict]], path: Path) -> None:
     plt.close(figure)
 
 
+def mission(obstacles: int, repeats: int, seed: int) -> None:
+    import subprocess
+    import tempfile
+
+    from drake_mapp.scenario import dump_scenario
+
+    world = random_world(seed, options=world_options(obstacles))
+    folder = Path(tempfile.mkdtemp(prefix="bench_scaling_"))
+    path = dump_scenario(world.scenario, folder / f"random_{obstacles}.yaml")
+    command = [sys.executable, "-m", "drake_mapp.cli", "plan", str(path), "--out", str(folder / "out")]
+    times, last = [], ""
+    for _ in range(repeats):
+        began = time.perf_counter()
+        result = subprocess.run(command, capture_output=True, text=True, check=False)
+        times.append(time.perf_counter() - began)
+        last = (result.stdout + result.stderr).strip()
+        print(f"exit {result.returncode} in {times[-1]:.2f} s", flush=True)
+    print(last)
+    print(f"drake-mapp plan on {path.name} ({len(world.scenario.obstacles)} obstacles, "
+          f"{len(world.scenario.regions_of_interest)} regions of interest, {len(world.scenario.vehicles)} vehicles): "
+          f"median {statistics.median(times):.2f} s end to end over {repeats} runs "
+          f"({', '.join(f'{t:.2f}' for t in times)})")
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[50, 100, 200, 500, 1000])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--out", type=Path, default=None)
+    parser.add_argument("--mission", type=int, default=None, metavar="N",
+                        help="time drake-mapp plan end to end on the N-obstacle world instead")
     arguments = parser.parse_args(argv)
+    if arguments.mission:
+        print(f"machine: {machine_description()}", flush=True)
+        mission(arguments.mission, arguments.repeats, arguments.seed)
+        return
     header = [f"machine: {machine_description()}"]
     if hasattr(os, "getloadavg"):
         header.append("load average before: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))

@@ -59,7 +59,7 @@ def plot_scenario_3d(scenario: Scenario, *, ax=None, alpha: float = 0.35) -> Fig
     _require_3d(scenario)
     figure, ax = _axes(ax)
     for obstacle in scenario.obstacles:
-        _hull(ax, obstacle.vertices, facecolor="0.55", edgecolor="0.3", linewidth=0.3, alpha=alpha)
+        _hull(ax, obstacle.vertices, facecolor="0.55", edgecolor="0.45", linewidth=0.15, alpha=alpha)
     for roi in scenario.regions_of_interest:
         color = ROI_COLORS.get(roi.kind, "tab:purple")
         _hull(ax, roi.vertices, facecolor=color, edgecolor=color, alpha=0.8)
