@@ -40,13 +40,12 @@ is deterministic for a given ``random_seed``. The code never assumes two dimensi
 
 from __future__ import annotations
 
-import itertools
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 
 import numpy as np
-from pydrake.geometry.optimization import HPolyhedron, Hyperellipsoid, Iris, IrisOptions, VPolytope
+from pydrake.geometry.optimization import HPolyhedron, Iris, IrisOptions, VPolytope
 
 from drake_mapp.exceptions import GeometryError
 from drake_mapp.geometry.polytopes import (
@@ -59,14 +58,12 @@ from drake_mapp.geometry.polytopes import (
     roi_polyhedron,
     signed_distance_bound,
 )
-from drake_mapp.geometry.visibility import visibility_paths
+from drake_mapp.geometry.shortcuts import ShortcutSeeding
 from drake_mapp.scenario import Scenario
 
 __all__ = ["CoverBuilder", "RegionCover", "RegionCoverOptions", "bounds_polyhedron", "build_region_cover",
            "free_point_in_roi", "obstacle_polyhedra", "points_in", "roi_polyhedron"]
 
-_ELLIPSE_ASPECT = 100.0
-_SHORTCUT_POINTS = 50_000  # at most about this many check points along the shortest paths (large maps)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -167,7 +164,7 @@ class RegionCover:
         return len(self.regions)
 
 
-def _iris_options(options: RegionCoverOptions) -> IrisOptions:
+def iris_options_of(options: RegionCoverOptions) -> IrisOptions:
     iris_options = IrisOptions()
     iris_options.require_sample_point_is_contained = True
     iris_options.iteration_limit = options.iteration_limit
@@ -200,7 +197,7 @@ def _check_options(options: RegionCoverOptions, dimension: int) -> None:
             raise GeometryError(f"extra seed {list(seed)} must have {dimension} coordinates")
 
 
-class CoverBuilder:
+class CoverBuilder(ShortcutSeeding):
     """The state of one cover under construction: samples, regions, and which regions overlap.
 
     ``guides`` (per pair of regions of interest, a free polyline between their free points, e.g. from
@@ -223,7 +220,7 @@ class CoverBuilder:
         self.vertex_obstacles = [VPolytope(obstacle.vertices.T) for obstacle in scenario.obstacles]
         self.obstacle_vertices = [np.asarray(obstacle.vertices, dtype=float) for obstacle in scenario.obstacles]
         self.domain = bounds_polyhedron(scenario)
-        self.iris_options = _iris_options(options)
+        self.iris_options = iris_options_of(options)
         # Coverage samples: one uniform point per grid cell (stratified), the obstacle-free ones kept.
         rng = np.random.default_rng(options.random_seed)
         centres, cell = grid(scenario.bounds_min, scenario.bounds_max, options.coverage_samples)
@@ -249,6 +246,9 @@ class CoverBuilder:
     @property
     def coverage(self) -> float:
         return float(self.covered.mean()) if len(self.free) else 1.0
+
+    def fresh_iris_options(self) -> IrisOptions:
+        return iris_options_of(self.options)
 
     def room(self) -> bool:
         """Whether the cap allows another region (and if not, remember that it bit)."""
@@ -358,107 +358,6 @@ class CoverBuilder:
             if self.best_of(open_[np.argsort(-self.clearance[open_], kind="stable")], "auto") and (
                     self.coverage - before < self.min_gain):
                 return
-
-    def guide_polylines(self) -> list[np.ndarray]:
-        """The shortest free paths between every two regions of interest (corners rounded
-        ``shortcut_clearance`` out): the given guides, else from a visibility graph."""
-        names = list(self.roi_points)
-        if self.guides is not None:
-            return [np.asarray(self.guides[(a, b)]) for a, b in itertools.combinations(names, 2)
-                    if (a, b) in self.guides and len(self.guides[(a, b)]) >= 2]
-        visibility = visibility_paths([o.vertices for o in self.scenario.obstacles],
-                                      np.array([self.roi_points[n] for n in names]),
-                                      self.scenario.bounds_min, self.scenario.bounds_max,
-                                      clearance=self.options.shortcut_clearance)
-        return [visibility.path(i, j) for i, j in itertools.combinations(range(len(names)), 2)
-                if np.isfinite(visibility.length(i, j))]
-
-    def check_points(self, polylines: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-        """Points along the distinct pieces of ``polylines`` and per point whether the next point belongs to
-        the same piece."""
-        pieces: set[tuple[tuple[float, ...], tuple[float, ...]]] = set()
-        for polyline in polylines:
-            for u, v in itertools.pairwise(np.asarray(polyline, dtype=float)):
-                pieces.add(tuple(sorted((tuple(u.tolist()), tuple(v.tolist())))))
-        total = sum(float(np.linalg.norm(np.subtract(v, u))) for u, v in pieces)
-        spacing = max(self.options.shortcut_spacing, total / _SHORTCUT_POINTS)
-        points, joined = [], []
-        for u, v in sorted(pieces):
-            start, end = np.array(u), np.array(v)
-            steps = max(1, int(np.ceil(np.linalg.norm(end - start) / spacing)))
-            t = np.linspace(0.0, 1.0, steps + 1)[:, None]
-            points.append((1 - t) * start + t * end)
-            joined.append(np.arange(steps + 1) < steps)
-        if not points:
-            return np.zeros((0, self.scenario.dimension)), np.zeros(0, dtype=bool)
-        return np.vstack(points), np.concatenate(joined)
-
-    def grow_along(self, start: np.ndarray, end: np.ndarray, room: float) -> HPolyhedron:
-        """An IRIS region grown from the midpoint of the free segment start -> end, starting from a thin
-        ellipse along it (``room``: its half width); if the region does not hold the whole segment, the
-        region of IRIS's first iteration (which holds the ellipse)."""
-        centre, axis = 0.5 * (start + end), end - start
-        half = max(0.5 * float(np.linalg.norm(axis)), room)
-        room = max(room, half / _ELLIPSE_ASPECT)  # thinner ellipses make IRIS's hyperplanes inexact
-        basis = np.linalg.svd(axis.reshape(1, -1) if half > room else np.eye(len(axis)))[2]
-        scale = np.full(len(axis), 1.0 / room)
-        scale[0] = 1.0 / half
-        ellipse = Hyperellipsoid(basis * scale[:, None], centre)
-        region = None
-        for limit in (self.options.shortcut_iteration_limit, 1):
-            iris_options = _iris_options(self.options)
-            iris_options.starting_ellipse = ellipse
-            iris_options.iteration_limit = limit
-            try:
-                region = self.iris(centre, iris_options, reach=half)
-            except RuntimeError as error:
-                raise GeometryError(f"IRIS failed to grow a region along {start.tolist()} -> {end.tolist()}: "
-                                    f"{error}") from None
-            region = pulled_in(region, centre, self.options.safety_margin, self.near_vertices(centre, half))
-            if points_in(region, np.vstack([start, end])).all():
-                break
-        return region
-
-    def seed_for_shortcuts(self) -> None:
-        """The shortcut phase: :meth:`seed_along` the shortest free paths between the regions of interest
-        (2D only, ``shortcuts=True``)."""
-        if not self.options.shortcuts or self.scenario.dimension != 2 or len(self.roi_points) < 2:
-            return
-        self.seed_along(self.guide_polylines())
-
-    def seed_along(self, polylines: Sequence[np.ndarray]) -> int:
-        """Seed IRIS along free ``polylines`` until each runs through a chain of regions (every two
-        consecutive check points share a region), or the cap. Returns how many regions were added.
-
-        Each new region is grown along the longest run of consecutive breaks in the chain (from a thin
-        ellipse on it, see :meth:`grow_along`), so it usually closes the whole run.
-        """
-        points, joined = self.check_points(polylines)
-        added = 0
-        if len(points) == 0:
-            return added
-        inside = np.column_stack([points_in(region, points) for region in self.regions])
-        clearance = signed_distance_bound(self.obstacles, points) if self.obstacles else np.ones(len(points))
-        tried: set[tuple[int, int]] = set()
-        while True:
-            shared = np.zeros(len(points), dtype=bool)
-            shared[:-1] = np.any(inside[:-1] & inside[1:], axis=1)
-            broken = np.concatenate([[False], joined & ~shared, [False]]).astype(np.int8)
-            steps = np.diff(broken)
-            runs = [(int(a), int(b)) for a, b in zip(np.flatnonzero(steps == 1), np.flatnonzero(steps == -1),
-                                                     strict=True) if (a, b) not in tried]
-            if not runs or not self.room():
-                return added
-            first, last = max(runs, key=lambda run: (run[1] - run[0], -run[0]))  # pairs first..last-1
-            tried.add((first, last))
-            room = float(np.clip(0.5 * clearance[first:last + 1].min(), 1e-4, 0.05))
-            try:
-                region = self.grow_along(points[first], points[last], room)
-            except GeometryError:
-                continue
-            self.add(region, 0.5 * (points[first] + points[last]), "shortcut")
-            added += 1
-            inside = np.column_stack([inside, points_in(region, points)])
 
     def components(self) -> np.ndarray:
         labels = np.full(len(self.regions), -1)
