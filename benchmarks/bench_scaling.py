@@ -8,7 +8,8 @@ linear paths, refinement), as a Markdown table; with ``--out`` it writes the tab
     python benchmarks/bench_scaling.py [--sizes 50 100 200 500 1000] [--repeats 3] [--out docs/benchmarks]
 
 With ``--mission N`` it instead writes the N-obstacle, 3-vehicle world as a YAML file and times
-``drake-mapp plan`` on it end to end (``--repeats`` runs, median; each in a fresh process, files included).
+``drake-mapp plan`` on it end to end (``--repeats`` runs, median; each in a fresh process, files included);
+``--packages`` sets how many packages (default one per customer).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import os
 import statistics
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from drake_mapp.environment import machine_description
@@ -73,6 +75,8 @@ def plot(rows: list[tuple[str, dict]], path: Path) -> None:
     counts = [row["obstacles"] for row in worlds]
     figure, axes = plt.subplots(figsize=(6, 4.5))
     for stage in STAGES:
+        if not any(row["times"][stage] > 0 for row in worlds):
+            continue  # e.g. no refinement round was needed
         values = [max(row["times"][stage], 1e-3) for row in worlds]
         axes.loglog(counts, values, "o-", label=SHORT[stage])
     axes.loglog(counts, [row["total"] for row in worlds], "ks-", label="total")
@@ -80,7 +84,7 @@ def plot(rows: list[tuple[str, dict]], path: Path) -> None:
         axes.plot([count], [goal], "r*", markersize=12)
     axes.set_xlabel("obstacles")
     axes.set_ylabel("median wall time, s")
-    axes.set_title("geometry stage on random worlds (13 regions of interest); red stars: goals")
+    axes.set_title("geometry stage, random worlds (13 ROIs); red stars: goals", fontsize=10)
     axes.grid(True, which="both", alpha=0.3)
     axes.legend(fontsize=8)
     figure.tight_layout()
@@ -88,13 +92,13 @@ def plot(rows: list[tuple[str, dict]], path: Path) -> None:
     plt.close(figure)
 
 
-def mission(obstacles: int, repeats: int, seed: int) -> None:
+def mission(obstacles: int, repeats: int, seed: int, packages: int | None) -> None:
     import subprocess
     import tempfile
 
     from drake_mapp.scenario import dump_scenario
 
-    world = random_world(seed, options=world_options(obstacles))
+    world = random_world(seed, options=replace(world_options(obstacles), packages=packages))
     folder = Path(tempfile.mkdtemp(prefix="bench_scaling_"))
     path = dump_scenario(world.scenario, folder / f"random_{obstacles}.yaml")
     command = [sys.executable, "-m", "drake_mapp.cli", "plan", str(path), "--out", str(folder / "out")]
@@ -120,10 +124,12 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--out", type=Path, default=None)
     parser.add_argument("--mission", type=int, default=None, metavar="N",
                         help="time drake-mapp plan end to end on the N-obstacle world instead")
+    parser.add_argument("--packages", type=int, default=None,
+                        help="with --mission: packages to deliver (default: one per customer, 9)")
     arguments = parser.parse_args(argv)
     if arguments.mission:
         print(f"machine: {machine_description()}", flush=True)
-        mission(arguments.mission, arguments.repeats, arguments.seed)
+        mission(arguments.mission, arguments.repeats, arguments.seed, arguments.packages)
         return
     header = [f"machine: {machine_description()}"]
     if hasattr(os, "getloadavg"):
