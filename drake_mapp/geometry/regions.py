@@ -308,7 +308,13 @@ class CoverBuilder(ShortcutSeeding):
         self.seeds.append(np.asarray(seed, dtype=float))
         self.kinds.append(kind)
         self.covered |= points_in(region, self.free)
-        self.clearance = np.minimum(self.clearance, signed_distance_bound([region], self.free))
+        if len(self.obstacles) <= self.options.cull_above:
+            self.clearance = np.minimum(self.clearance, signed_distance_bound([region], self.free))
+        else:  # large maps: only the samples the region can come closer to (the box distance is a bound too)
+            box = np.linalg.norm(np.maximum(np.maximum(low - self.free, self.free - high), 0.0), axis=1)
+            near = np.flatnonzero(box < self.clearance)
+            bound = np.maximum(signed_distance_bound([region], self.free[near]), box[near])
+            self.clearance[near] = np.minimum(self.clearance[near], bound)
 
     def seed_rois(self) -> None:
         for roi in self.scenario.regions_of_interest:
