@@ -88,7 +88,7 @@ def plan_to_json(plan) -> dict:
 
 
 def write_geometry_files(out: Path, partial: Mapping) -> list[Path]:
-    """What the geometry stages computed (regions, linear paths), then their figures (2D scenarios only)."""
+    """What the geometry stages computed (regions, linear paths), then their figures (2D, or 3D axes in 3D)."""
     scenario, cover, graph = partial["scenario"], partial.get("cover"), partial.get("graph")
     distances = partial.get("distances")
     written = []

@@ -171,3 +171,16 @@ def test_cover_options_keep_the_paper_cover_size():
     assert RegionCoverOptions().max_regions is None
     unbounded = replace(scenario.free_space, max_regions=None)
     assert RegionCoverOptions.from_scenario(replace(scenario, free_space=unbounded)).max_regions is None
+
+
+def test_cli_plan_radius_overrides_every_vehicle_and_reports_the_clearance(tmp_path, capsys):
+    from drake_mapp.cli import main
+
+    code = main(["plan", str(REPO / "scenarios" / "two_rooms.yaml"), "--radius", "0.2", "--out", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert code == 0 and "consistent plan" in out
+    line = next(text for text in out.splitlines() if text.startswith("clearance of the flown paths"))
+    assert float(line.split(":")[1].split()[0]) >= 0.2 - 1e-3  # printed to 3 decimals
+    with pytest.raises(SystemExit) as exit_:
+        main(["plan", str(REPO / "scenarios" / "two_rooms.yaml"), "--radius", "-1"])
+    assert exit_.value.code == 2
