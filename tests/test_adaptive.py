@@ -184,3 +184,15 @@ def test_cli_plan_radius_overrides_every_vehicle_and_reports_the_clearance(tmp_p
     with pytest.raises(SystemExit) as exit_:
         main(["plan", str(REPO / "scenarios" / "two_rooms.yaml"), "--radius", "-1"])
     assert exit_.value.code == 2
+
+
+def test_minimum_clearance_skips_far_polygons_without_changing_the_answer():
+    from drake_mapp.trajectory.metrics import minimum_clearance, signed_distance_to_polygons
+
+    world = random_world(3, options=WorldOptions(map_size=40.0, obstacle_count=60, clutter=0.3))
+    polygons = [o.vertices for o in world.scenario.obstacles]
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        start = rng.uniform(-20, 20, 2)
+        points = start + np.cumsum(rng.normal(scale=0.3, size=(400, 2)), axis=0)
+        assert minimum_clearance(points, polygons) == signed_distance_to_polygons(points, polygons).min()

@@ -154,6 +154,23 @@ def signed_distance_to_polygons(points: np.ndarray, polygons: Sequence[np.ndarra
     return best
 
 
+def minimum_clearance(points: np.ndarray, polygons: Sequence[np.ndarray]) -> float:
+    """The minimum over points and polygons of :func:`signed_distance_to_polygons`, exactly, measuring only
+    the polygons that can hold the minimum: the gap between a polygon's bounding box and the points' box is a
+    lower bound on its distance to every point, so polygons whose gap exceeds the best distance found (among
+    the nearest by that gap) are skipped."""
+    low, high = points.min(axis=0), points.max(axis=0)
+    lows = np.array([np.asarray(p, dtype=float).min(axis=0) for p in polygons])
+    highs = np.array([np.asarray(p, dtype=float).max(axis=0) for p in polygons])
+    gap = np.linalg.norm(np.maximum(np.maximum(lows - high, low - highs), 0.0), axis=1)
+    order = np.argsort(gap, kind="stable")
+    best = float(signed_distance_to_polygons(points, [polygons[i] for i in order[:8]]).min())
+    rest = [polygons[i] for i in order[8:] if gap[i] <= best]
+    if rest:
+        best = min(best, float(signed_distance_to_polygons(points, rest).min()))
+    return best
+
+
 def _is_box(vertices: np.ndarray) -> bool:
     low, high = vertices.min(axis=0), vertices.max(axis=0)
     on_faces = np.isclose(vertices, low, atol=1e-12) | np.isclose(vertices, high, atol=1e-12)
@@ -228,7 +245,7 @@ def evaluate_path(path: SmoothPath, scenario: Scenario, *, start_roi: str | None
     _, (positions, velocity, acceleration) = sample_path(path, spacing=spacing)
     polygons = [o.vertices for o in scenario.obstacles]
     if positions.shape[1] == 2 and polygons:
-        clearance = float(signed_distance_to_polygons(positions, polygons).min())
+        clearance = minimum_clearance(positions, polygons)
     elif polygons:
         clearance = float(signed_distance_to_polyhedra(positions, polygons).min())
     else:
