@@ -157,6 +157,10 @@ def _parser() -> argparse.ArgumentParser:
                       help="activity planner engine, repeat for a portfolio; " + _engines_help())
     plan.add_argument("--planner-time", type=_positive_float, default=None, metavar="S",
                       help=f"time budget of the planner portfolio per round, seconds (default: {_default_budget():g})")
+    plan.add_argument("--radius", type=_nonnegative_metres, default=None, metavar="R",
+                      help="every vehicle's body radius (overrides the scenario's; 0: a point); every flown path "
+                           "keeps at least R plus the scenario's clearance from the obstacles "
+                           "(default: each vehicle's own)")
     plan.add_argument("--max-iterations", type=_positive_int, default=6, metavar="N",
                       help="plan-fly-replay rounds before giving up on consistency (default: 6)")
     plan.add_argument("--simulate", action="store_true",
@@ -239,6 +243,8 @@ def _command_plan(args) -> int:
     from drake_mapp.scenario import load_scenario
 
     scenario = load_scenario(args.scenario or default_scenario())
+    if args.radius is not None:
+        scenario = _with_radius(scenario, args.radius)
     out = prepare_output(args.out or Path("out") / scenario.name)
     options = MissionOptions(method=args.method, planner=_portfolio(args.planner, args.planner_time),
                              max_iterations=args.max_iterations)
@@ -297,6 +303,10 @@ def _command_plan(args) -> int:
               f"({closest.first_vehicle}, {closest.second_vehicle} at t={closest.time_s:.2f} s); "
               f"{len(separation.conflicts)} conflict(s) resolved by {len(separation.waits)} wait(s) on the "
               f"ground, makespan +{separation.makespan_cost_s:.2f} s")
+    if plan.paths:
+        body = plan.scenario.body_radius
+        print(f"clearance of the flown paths from the obstacles: {min(p.quality.clearance for p in plan.paths):.3f} "
+              f"(body radius + clearance {body:g}); geometry: {plan.geometry_note}")
     return EXIT_OK if flown_ok else EXIT_FAILED
 
 
@@ -353,6 +363,17 @@ def _print_limits(plan) -> None:
     if end_speeds and max(end_speeds) > 1e-6:
         print(f"  note: quadrotor flights start or end at up to {max(end_speeds):.3g} m/s, so the setpoints jump from "
               "and to the hovers; --rest-to-rest makes every flight start and stop at rest")
+
+
+def _with_radius(scenario, radius: float):
+    """The scenario with every vehicle's radius set to ``radius``, validated again (regions of interest too
+    small for the body are a scenario error)."""
+    from drake_mapp.scenario import scenario_from_dict, scenario_to_dict
+
+    data = scenario_to_dict(scenario)
+    for vehicle in data["vehicles"]:
+        vehicle["radius"] = radius
+    return scenario_from_dict(data, source=f"{scenario.source} with --radius {radius:g}")
 
 
 def _command_bench(args) -> int:

@@ -22,7 +22,7 @@ The format (every length in map units, every time in seconds; see ``scenarios/pa
     vehicles:
       - {name: quad0, start: opcenter, finish: opcenter, speed: 0.25, energy_capacity: 100,
          initial_energy: 20, energy_per_length: 0.6, recharge_rate: 5,
-         min_turning_radius: null, capacity: 1,
+         min_turning_radius: null, capacity: 1, radius: 0,   # radius: the body (0: a point)
          model: quadrotor,             # optional: point (default) | quadrotor | dubins
          quadrotor: {mass_kg: 0.775},  # optional, quadrotor only: QuadrotorParams (defaults: Drake's QuadrotorPlant)
          limits: {max_tilt_deg: 30}}   # optional: VehicleLimits (max_speed, max_acceleration, max_tilt_deg,
@@ -31,10 +31,15 @@ The format (every length in map units, every time in seconds; see ``scenarios/pa
       - {name: packet-ae, from: a, to: e}
     actions: {pickup_duration: 2.0, deliver_duration: 2.0}
     free_space: {seeds: [[14, -6]], coverage_target: 0.95, max_regions: 40, random_seed: 0}
+                                    # max_regions: a cap; null or absent: none (the cover adapts)
     altitude: 1.0                   # optional, metres: the height at which a 2D mission is flown (default 1)
     separation: 1.5                 # optional: least distance between two vehicles flying at the same time;
                                     # omitted or null: their radii plus 2 % of the map's diagonal
                                     # (drake_mapp.flight.separation.required_separation); 0: no separation
+    clearance: 0                    # optional: an extra margin every vehicle keeps from the obstacles
+
+Every region of interest must hold the body of every vehicle (its inscribed radius at least the largest
+vehicle radius plus ``clearance``).
 
 Names of regions of interest, vehicles and packages become PDDL objects: they must start with a letter, hold
 only letters, digits, ``-`` and ``_``, and differ from each other ignoring case.
@@ -146,6 +151,9 @@ class Vehicle:
     """A quadrotor's physical parameters (used when ``model == 'quadrotor'``)."""
     limits: VehicleLimits = field(default_factory=VehicleLimits)
     """What the vehicle can do (speed, acceleration, tilt, thrust, body rate, turn rate); none by default."""
+    radius: float = 0.0
+    """The vehicle's body: every flown path keeps at least this distance (plus ``Scenario.clearance``) from
+    every obstacle. 0: a point (the paper's vehicle)."""
 
 
 @dataclass(frozen=True)
@@ -173,7 +181,8 @@ class FreeSpaceOptions:
     """Extra seeds, grown after one seed per region of interest and before automatic seeds."""
     coverage_target: float = 0.95
     """Stop adding regions once this fraction of the free area is covered."""
-    max_regions: int = 40
+    max_regions: int | None = None
+    """A cap on the cover's regions; None (or absent, or null in a file): no cap, the cover adapts to the map."""
     random_seed: int = 0
 
 
@@ -198,6 +207,13 @@ class Scenario:
     separation: float | None = None
     """Least distance, map units, between two vehicles in the air at the same moment (vehicles on the ground
     in a region of interest are not flying). None: the two vehicles' radii plus 2 % of the map's diagonal."""
+    clearance: float = 0.0
+    """An extra safety margin every vehicle keeps from the obstacles, on top of its radius."""
+
+    @property
+    def body_radius(self) -> float:
+        """The distance every flown path keeps from the obstacles: the largest vehicle radius + clearance."""
+        return max((v.radius for v in self.vehicles), default=0.0) + self.clearance
 
     def region_of_interest(self, name: str) -> RegionOfInterest:
         for roi in self.regions_of_interest:
@@ -339,6 +355,7 @@ def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
             "min_turning_radius": None if v.min_turning_radius is None else float(v.min_turning_radius),
             "capacity": int(v.capacity),
             **_vehicle_model_to_dict(v),
+            "radius": float(v.radius),
         }
         for v in scenario.vehicles
     ]
@@ -351,13 +368,14 @@ def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
     data["free_space"] = {
         "seeds": [_floats(s) for s in fs.seeds],
         "coverage_target": float(fs.coverage_target),
-        "max_regions": int(fs.max_regions),
+        "max_regions": None if fs.max_regions is None else int(fs.max_regions),
         "random_seed": int(fs.random_seed),
     }
     if scenario.altitude != 1.0:
         data["altitude"] = float(scenario.altitude)
     if scenario.separation is not None:
         data["separation"] = float(scenario.separation)
+    data["clearance"] = float(scenario.clearance)
     return data
 
 
@@ -415,6 +433,7 @@ class _Validator(Checker):
             "free_space",
             "altitude",
             "separation",
+            "clearance",
         )
         self.unknown_keys(data, allowed, "")
         for key in ("bounds", "regions_of_interest", "vehicles"):
@@ -440,6 +459,8 @@ class _Validator(Checker):
         free_space = self.free_space(data.get("free_space"), dimension, bounds, obstacles)
         altitude = self.optional(lambda: self.number(data.get("altitude", 1.0), "altitude", positive=True))
         separation = self.separation(data.get("separation"))
+        clearance = self.optional(lambda: self.number(data.get("clearance", 0.0), "clearance", nonnegative=True))
+        self.body_fits(rois, vehicles, clearance or 0.0)
         if self.problems:
             raise ScenarioError(self.problems)
         assert dimension is not None and bounds is not None
@@ -458,6 +479,7 @@ class _Validator(Checker):
             description=description or "",
             altitude=1.0 if altitude is None else altitude,
             separation=separation,
+            clearance=float(clearance or 0.0),
         )
 
     def bounds(self, value: Any, dimension: int) -> tuple[np.ndarray, np.ndarray]:
@@ -614,6 +636,7 @@ class _Validator(Checker):
             "model",
             "quadrotor",
             "limits",
+            "radius",
         )
         checks = {
             "name": lambda v, f: self.object_name(v, f, pddl_names, "vehicle"),
@@ -629,6 +652,7 @@ class _Validator(Checker):
             "model": lambda v, f: self.vehicle_model(v, f),
             "quadrotor": lambda v, f: self.quadrotor_params(v, f),
             "limits": lambda v, f: self.vehicle_limits(v, f),
+            "radius": lambda v, f: self.number(v, f, nonnegative=True),
         }
         vehicles = []
         for i, item in enumerate(items):
@@ -718,6 +742,18 @@ class _Validator(Checker):
                           + ", ".join(VehicleLimits.applicable(model)))
                 fits = False
         return fits
+    def body_fits(self, rois: list[RegionOfInterest], vehicles: list[Vehicle], clearance: float) -> None:
+        """Every region of interest must hold the largest body (vehicle radius + clearance)."""
+        body = max((v.radius for v in vehicles), default=0.0) + clearance
+        if body <= 0:
+            return
+        for roi in rois:
+            normals, offsets = halfspaces(roi.vertices)
+            inscribed = _inscribed_radius(normals, offsets)
+            if inscribed < body:
+                self.fail(f"regions_of_interest.{roi.name}", roi.vertices.tolist(),
+                          f"is too small to hold the vehicle body: its inscribed radius {inscribed:.4g} is below the "
+                          f"largest vehicle radius plus clearance ({body:.4g}); enlarge it or shrink the radius")
 
     def packages(self, value, roi_names: set[str], pddl_names: dict[str, str]) -> list[Package]:
         if value is None:
@@ -805,13 +841,27 @@ class _Validator(Checker):
             self.fail("free_space.coverage_target", target, "is a fraction: must be in (0, 1]")
         elif target is not None:
             options["coverage_target"] = target
-        options["max_regions"] = self.optional(
-            lambda: self.integer(data.get("max_regions", 40), "free_space.max_regions", minimum=1, maximum=1000)
-        )
+        if data.get("max_regions") is not None:
+            options["max_regions"] = self.optional(
+                lambda: self.integer(data["max_regions"], "free_space.max_regions", minimum=1, maximum=1000)
+            )
         options["random_seed"] = self.optional(
             lambda: self.integer(data.get("random_seed", 0), "free_space.random_seed", minimum=0, maximum=2**32 - 1)
         )
         return FreeSpaceOptions(seeds=tuple(seeds), **{k: v for k, v in options.items() if v is not None})
+
+
+def _inscribed_radius(normals: np.ndarray, offsets: np.ndarray) -> float:
+    """The radius of the largest ball inside {x : normals x <= offsets} (the Chebyshev LP, scipy's HiGHS)."""
+    from scipy.optimize import linprog
+
+    norms = np.linalg.norm(normals, axis=1)
+    dimension = normals.shape[1]
+    cost = np.zeros(dimension + 1)
+    cost[-1] = -1.0
+    result = linprog(cost, A_ub=np.column_stack([normals, norms]), b_ub=offsets,
+                     bounds=[(None, None)] * dimension + [(0, None)], method="highs")
+    return float(result.x[-1]) if result.status == 0 else 0.0
 
 
 def _contains(hull: tuple[np.ndarray, np.ndarray], points: np.ndarray) -> bool:

@@ -12,16 +12,13 @@ from pydrake.geometry.optimization import VPolytope
 
 from drake_mapp.examples import example_path
 from drake_mapp.exceptions import GeometryError
+from drake_mapp.geometry.cover_io import cached_region_cover, load_region_cover, region_cover_key, save_region_cover
 from drake_mapp.geometry.regions import (
     RegionCover,
     RegionCoverOptions,
     build_region_cover,
-    cached_region_cover,
     free_point_in_roi,
-    load_region_cover,
     obstacle_polyhedra,
-    region_cover_key,
-    save_region_cover,
 )
 from drake_mapp.scenario import RegionOfInterest, Scenario, load_scenario, scenario_from_dict
 
