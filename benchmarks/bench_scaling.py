@@ -24,11 +24,12 @@ from dataclasses import replace
 from pathlib import Path
 
 from drake_mapp.environment import machine_description
+from drake_mapp.examples import example_path
 from drake_mapp.geometry.adaptive import build_geometry
 from drake_mapp.scenario import load_scenario
 from drake_mapp.testing.worlds import WorldOptions, random_world
 
-PAPER = Path(__file__).resolve().parents[1] / "scenarios" / "paper_delivery.yaml"
+PAPER = example_path("paper_delivery")
 STAGES = ("exact free space", "free space (IRIS)", "region graph", "linear paths", "refinement (visibility)")
 SHORT = {"exact free space": "exact", "free space (IRIS)": "IRIS", "region graph": "graph",
          "linear paths": "linear", "refinement (visibility)": "refine"}

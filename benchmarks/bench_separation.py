@@ -22,19 +22,17 @@ import statistics
 import sys
 import time
 from dataclasses import replace
-from pathlib import Path
 
 from drake_mapp.activity.engines import PortfolioOptions
 from drake_mapp.environment import machine_description
+from drake_mapp.examples import load_example
 from drake_mapp.exceptions import DrakeMappError
 from drake_mapp.flight.separation import required_separation
 from drake_mapp.flight.separation_check import sampled_separation
 from drake_mapp.mission import MissionOptions, plan_mission
 from drake_mapp.report import plan_to_json
-from drake_mapp.scenario import load_scenario
 from drake_mapp.testing.worlds import WorldOptions, random_world
 
-REPO = Path(__file__).resolve().parents[1]
 FLEETS = ((2, 4), (3, 5))
 """(vehicles, packages) of the random worlds."""
 
@@ -44,7 +42,7 @@ def worlds(seeds: int, issue_world: bool = False):
         options = WorldOptions(vehicles=3, customers=5, obstacle_count=200, map_size=40.0)
         yield "issue 10: random 40 x 40, 200 obstacles asked, 3v x 5p", random_world(0, options=options).scenario
         return
-    yield "two_quadcopters (bundled)", load_scenario(REPO / "scenarios" / "two_quadcopters.yaml")
+    yield "two_quadcopters (bundled)", load_example("two_quadcopters")
     for vehicles, packages in FLEETS:
         for seed in range(seeds):
             options = WorldOptions(vehicles=vehicles, customers=packages, obstacle_count=6, recharge_stations=1)

@@ -8,12 +8,12 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
 from conftest import shortest_free_lengths, strictly_inside_polygon, two_rooms
 
+from drake_mapp.examples import example_path
 from drake_mapp.exceptions import GeometryError, InfeasibleMission, ScenarioError
 from drake_mapp.geometry.adaptive import GeometryOptions, build_geometry
 from drake_mapp.geometry.free_space import free_space_oracle
@@ -23,7 +23,6 @@ from drake_mapp.mission import plan_mission
 from drake_mapp.scenario import load_scenario, scenario_from_dict, scenario_to_dict
 from drake_mapp.testing.worlds import WorldOptions, random_world
 
-REPO = Path(__file__).resolve().parents[1]
 
 
 def _with(scenario, *, radius=None, max_regions="keep"):
@@ -57,7 +56,7 @@ def test_a_disconnected_free_space_is_called_so():
 
 
 def test_unreachable_customer_is_infeasible_not_a_cover_failure():
-    scenario = load_scenario(REPO / "scenarios" / "unreachable_customer.yaml")
+    scenario = load_scenario(example_path("unreachable_customer"))
     oracle = free_space_oracle(scenario)
     assert not oracle.connected("depot", "c2")
     with pytest.raises((GeometryError, InfeasibleMission), match="free space itself|no free path"):
@@ -125,7 +124,7 @@ def test_body_radius_clearance_on_every_flown_path_2d():
 
 
 def test_body_radius_clearance_on_every_flown_path_3d_city_block():
-    scenario = load_scenario(REPO / "scenarios" / "city_block.yaml")
+    scenario = load_scenario(example_path("city_block"))
     radius = scenario.body_radius
     assert scenario.dimension == 3 and radius == 0.25
     plan = plan_mission(scenario)
@@ -140,7 +139,7 @@ def test_body_radius_clearance_on_every_flown_path_3d_city_block():
 
 
 def test_the_paper_file_stays_a_point_vehicle():
-    scenario = load_scenario(REPO / "scenarios" / "paper_delivery.yaml")
+    scenario = load_scenario(example_path("paper_delivery"))
     assert scenario.body_radius == 0.0
 
 
@@ -165,7 +164,7 @@ def test_inflated_obstacle_holds_every_point_within_the_radius(seed):
 
 
 def test_cover_options_keep_the_paper_cover_size():
-    scenario = load_scenario(REPO / "scenarios" / "paper_delivery.yaml")
+    scenario = load_scenario(example_path("paper_delivery"))
     options = RegionCoverOptions.from_scenario(scenario)
     assert options.max_regions == 40  # the paper's file keeps its cap; the default is none
     assert RegionCoverOptions().max_regions is None
@@ -176,13 +175,13 @@ def test_cover_options_keep_the_paper_cover_size():
 def test_cli_plan_radius_overrides_every_vehicle_and_reports_the_clearance(tmp_path, capsys):
     from drake_mapp.cli import main
 
-    code = main(["plan", str(REPO / "scenarios" / "two_rooms.yaml"), "--radius", "0.2", "--out", str(tmp_path)])
+    code = main(["plan", str(example_path("two_rooms")), "--radius", "0.2", "--out", str(tmp_path)])
     out = capsys.readouterr().out
     assert code == 0 and "consistent plan" in out
     line = next(text for text in out.splitlines() if text.startswith("clearance of the flown paths"))
     assert float(line.split(":")[1].split()[0]) >= 0.2 - 1e-3  # printed to 3 decimals
     with pytest.raises(SystemExit) as exit_:
-        main(["plan", str(REPO / "scenarios" / "two_rooms.yaml"), "--radius", "-1"])
+        main(["plan", str(example_path("two_rooms")), "--radius", "-1"])
     assert exit_.value.code == 2
 
 

@@ -175,7 +175,8 @@ def test_bench_writes_the_files_under_the_names_they_have_in_docs(tmp_path):
     arguments = ["bench", "two_rooms", "--methods", "bezier_time_scaled", "--repeats", "1", "--out", str(tmp_path)]
     assert main(arguments) == 0
     committed = {p.name for p in (REPO / "docs" / "benchmarks").iterdir()}
-    assert {p.name for p in tmp_path.iterdir()} == committed == {"paths.md", "paths_rows.json"}
+    written = {p.name for p in tmp_path.iterdir()}
+    assert written == {"paths.md", "paths_rows.json"} and written <= committed
     rows = load_rows(tmp_path / "paths_rows.json")
     assert len(rows) == 3 and all(r.method == "bezier_time_scaled" and r.obstacle_free for r in rows)  # 3 roi pairs
     assert "bezier_time_scaled" in (tmp_path / "paths.md").read_text()

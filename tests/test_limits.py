@@ -34,9 +34,19 @@ def quarter_turn() -> SmoothPath:
                       solve_time_s=0.0)
 
 
+def one_flight_world():
+    """The corridor world with its station in the far corner, off the way: the mission is one flight,
+    depot -> customer around the block (with the station on the way, via it or direct is nearly a tie)."""
+    scenario = corridor_world(100)
+    station = scenario.region_of_interest("station")
+    corner = np.array([[8.5, 0.5], [9.5, 0.5], [9.5, 1.5], [8.5, 1.5]])
+    rois = tuple(replace(roi, vertices=corner) if roi is station else roi for roi in scenario.regions_of_interest)
+    return replace(scenario, regions_of_interest=rois)
+
+
 @pytest.fixture(scope="module")
 def corridor():
-    return corridor_world(100)
+    return one_flight_world()
 
 
 def quadrotor(scenario, **limits):

@@ -6,7 +6,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from test_mission import FAST_PLANNER, corridor_world
+from test_limits import one_flight_world
+from test_mission import FAST_PLANNER
 
 from drake_mapp.flight.setpoints import SetpointOptions, mission_setpoints, read_setpoints_csv, write_setpoints_csv
 from drake_mapp.mission import MissionOptions, plan_mission
@@ -17,7 +18,7 @@ G = 9.81
 
 @pytest.fixture(scope="module")
 def plan():
-    scenario = corridor_world(100)
+    scenario = one_flight_world()
     vehicle = replace(scenario.vehicles[0], model="quadrotor", speed=2.0, limits=VehicleLimits(max_tilt_deg=20))
     scenario = replace(scenario, vehicles=(vehicle,), altitude=3.0)
     return plan_mission(scenario, options=MissionOptions(planner=FAST_PLANNER))
@@ -101,7 +102,7 @@ def json_makespan(path) -> float:
 def test_rest_to_rest_flights_join_the_hovers_without_a_jump():
     from drake_mapp.trajectory.bezier import BezierOptions
 
-    scenario = corridor_world(100)
+    scenario = one_flight_world()
     vehicle = replace(scenario.vehicles[0], model="quadrotor", speed=2.0)
     scenario = replace(scenario, vehicles=(vehicle,))
     free = plan_mission(scenario, options=MissionOptions(planner=FAST_PLANNER))
@@ -130,7 +131,7 @@ def test_plan_of_a_limited_quadrotor_prints_and_writes_its_limits(tmp_path, caps
     from drake_mapp.cli import main
     from drake_mapp.scenario import scenario_to_dict
 
-    data = scenario_to_dict(corridor_world(100))
+    data = scenario_to_dict(one_flight_world())
     data["vehicles"][0].update(model="quadrotor", speed=6.0, limits={"max_tilt_deg": 3.0, "max_body_rate_deg": 90})
     path = tmp_path / "quad_rooms.yaml"
     path.write_text(yaml.safe_dump(data))
