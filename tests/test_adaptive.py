@@ -24,7 +24,6 @@ from drake_mapp.scenario import load_scenario, scenario_from_dict, scenario_to_d
 from drake_mapp.testing.worlds import WorldOptions, random_world
 
 
-
 def _with(scenario, *, radius=None, max_regions="keep"):
     data = scenario_to_dict(scenario)
     if radius is not None:
