@@ -14,11 +14,14 @@ from drake_mapp.activity import (
     ActivityPlan,
     EngineReport,
     MissionModelOptions,
+    PddlInput,
+    PddlInputError,
     PortfolioOptions,
     Replay,
     ScheduledAction,
     build_mission_model,
     plan_activities,
+    read_pddl,
     replay,
     solve_pddl,
 )
@@ -128,5 +131,8 @@ __all__ = [
     "solve_gcs_restriction",
     "solve_misocp_path",
     "solve_pddl",
+    "PddlInput",
+    "PddlInputError",
+    "read_pddl",
     "solve_smooth_path",
 ]

@@ -175,6 +175,8 @@ def _command_bench(args) -> int:
 
 def _command_solve_pddl(args) -> int:
     from drake_mapp.activity.engines import solve_pddl
+    from drake_mapp.activity.pddl_input import PddlInputError, read_pddl
+    from drake_mapp.activity.plan_checks import val_verdict
     from drake_mapp.activity.schedule import plan_text
     from drake_mapp.exceptions import DrakeMappError
     from drake_mapp.report import prepare_output
@@ -187,22 +189,31 @@ def _command_solve_pddl(args) -> int:
     if args.out:
         prepare_output(args.out.parent)
     try:
-        result = solve_pddl(args.domain, args.problem, options=options)
+        pddl = read_pddl(args.domain, args.problem)
+    except PddlInputError as error:
+        print(f"error: {args.domain} / {args.problem}: not a PDDL pair that can be read: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    print(f"read: {pddl.route} (UP's PDDL reader{' after equivalent rewrites' if pddl.rewrites else ''})")
+    for note in pddl.rewrites:
+        print(f"  rewrite: {note}")
+    try:
+        result = solve_pddl(args.domain, args.problem, options=options, pddl=pddl)
     except DrakeMappError:
         raise
-    except Exception as error:  # UP's reader raises pyparsing and its own errors on bad PDDL
-        first = str(error).splitlines()[0] if str(error) else type(error).__name__
-        print(f"error: {args.domain} / {args.problem}: not a PDDL domain and problem UP can read: {first}",
-              file=sys.stderr)
-        return EXIT_BAD_INPUT
     for report in result.reports:
         makespan = "-" if report.makespan is None else f"{report.makespan:.3f}"
-        print(f"  {report.engine:<12s} {report.status:<12s} {report.time_s:8.2f} s  makespan {makespan}")
+        print(f"  {report.engine:<12s} {report.status:<12s} {report.time_s:8.2f} s  makespan {makespan}"
+              + (f"  ({report.message[:160]})" if report.message else ""))
     if not result.ok:
         print(f"error: no engine found a valid plan ({result.status})", file=sys.stderr)
         return EXIT_FAILED
     text = plan_text(result.schedule)
     print(f"best: {result.engine}, makespan {result.makespan:.3f} s")
+    verdict = val_verdict(args.domain, args.problem, result.schedule)
+    if verdict is None:
+        print("VAL: Validate is not on PATH (https://github.com/KCL-Planning/VAL); UP's validator's verdict stands")
+    else:
+        print(f"VAL: {'valid' if verdict[0] else 'INVALID'}: {verdict[1]}")
     print(text)
     if args.out:
         args.out.write_text(text, encoding="utf-8")

@@ -2,6 +2,8 @@
 
 - :mod:`~drake_mapp.activity.model`: the unified-planning temporal, numeric problem (and PDDL export);
 - :mod:`~drake_mapp.activity.engines`: engines by name and the portfolio (``plan_activities``, ``solve_pddl``);
+- :mod:`~drake_mapp.activity.pddl_input`: IPC PDDL 2.1 read with UP, after equivalent rewrites (``read_pddl``);
+- :mod:`~drake_mapp.activity.plan_checks`: exact times, overlaps and VAL's verdict on engines' plans;
 - :mod:`~drake_mapp.activity.schedule`: the typed schedule, its independent replay and text forms;
 - :mod:`~drake_mapp.activity.reference`: the exact single-vehicle optimum, to measure engines against.
 """
@@ -19,6 +21,8 @@ from drake_mapp.activity.engines import (
     validate_plan,
 )
 from drake_mapp.activity.model import MissionModel, MissionModelOptions, build_mission_model, diagnose_mission
+from drake_mapp.activity.pddl_input import PddlInput, PddlInputError, read_pddl, rewrite_pddl
+from drake_mapp.activity.plan_checks import overlapping_instances, snapped_plan, val_verdict
 from drake_mapp.activity.reference import optimal_single_vehicle_plan
 from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction, markdown_table, plan_text, replay
 
@@ -30,6 +34,8 @@ __all__ = [
     "EngineSpec",
     "MissionModel",
     "MissionModelOptions",
+    "PddlInput",
+    "PddlInputError",
     "PortfolioOptions",
     "Replay",
     "ScheduledAction",
@@ -38,10 +44,15 @@ __all__ = [
     "engine_available",
     "markdown_table",
     "optimal_single_vehicle_plan",
+    "overlapping_instances",
     "plan_activities",
     "plan_text",
+    "read_pddl",
     "replay",
     "reports_table",
+    "rewrite_pddl",
+    "snapped_plan",
     "solve_pddl",
+    "val_verdict",
     "validate_plan",
 ]

@@ -40,6 +40,8 @@ from unified_planning.engines import PlanGenerationResultStatus as UpStatus
 from unified_planning.plans import ActionInstance, SequentialPlan, TimeTriggeredPlan
 
 from drake_mapp.activity.model import Lengths, MissionModel, MissionModelOptions, build_mission_model
+from drake_mapp.activity.pddl_input import PddlInput, read_pddl
+from drake_mapp.activity.plan_checks import overlapping_instances, plan_changed, snapped_plan
 from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
 from drake_mapp.exceptions import DrakeMappError
 
@@ -377,7 +379,7 @@ def run_portfolio(
     candidates, reports = [], []
     for name in problems:
         status, message, spent = final.get(name, ("not-run", "the budget was spent before it started", 0.0))
-        valid = []
+        valid, validated = [], []
         notes = [message] if message else []
         for found_s, rows in found[name]:
             try:
@@ -386,10 +388,19 @@ def run_portfolio(
                 notes.append(f"plan not readable: {error}")
                 continue
             ok, why = validate_plan(problems[name], plan)
+            if not ok and isinstance(plan, TimeTriggeredPlan):  # times printed as rounded decimals?
+                exact = snapped_plan(plan)
+                if plan_changed(plan, exact):
+                    exact_ok, exact_why = validate_plan(problems[name], exact)
+                    if exact_ok:
+                        plan, ok, why = exact, True, f"{exact_why} after snapping times to exact fractions"
+            accepted_by = why
             if ok and check is not None:
                 ok, why = check(name, plan)
             if ok:
                 valid.append(_Candidate(name, _makespan(plan), plan, found_s))
+                if accepted_by not in validated:
+                    validated.append(accepted_by)
             else:
                 notes.append(f"plan rejected: {why}")
         if found[name] and not valid:
@@ -397,6 +408,7 @@ def run_portfolio(
         elif valid and status in ("timeout", "error", "not-run", "stopped"):
             status = "solved"
         best = min(valid, key=lambda c: c.makespan) if valid else None
+        notes += [f"valid by {v}" for v in validated if v]
         candidates.extend(valid)
         reports.append(
             EngineReport(
@@ -527,20 +539,43 @@ def _run_reference(scenario, lengths, energies, model, options, check):
     )
 
 
-def solve_pddl(domain: str | Path, problem: str | Path, *, options: PortfolioOptions | None = None) -> ActivityPlan:
-    """Solve any PDDL domain + problem pair (read with UP's PDDLReader) with the same portfolio.
+def solve_pddl(
+    domain: str | Path,
+    problem: str | Path,
+    *,
+    options: PortfolioOptions | None = None,
+    pddl: PddlInput | None = None,
+) -> ActivityPlan:
+    """Solve any PDDL domain + problem pair with the same portfolio.
 
-    The schedule's actions and parameters carry the PDDL names. No replay (there is no scenario);
-    every plan is checked by UP's validator. A classical (non-temporal) problem's plan comes back with
+    The pair is read by :func:`~drake_mapp.activity.pddl_input.read_pddl` (UP's reader, after the
+    equivalent rewrites of IPC constructs it cannot read), unless ``pddl`` gives what it read already
+    (the CLI does, to print the route). The schedule's actions and parameters carry the PDDL names. No
+    replay (there is no scenario); every plan is checked by UP's validator (times snapped to exact
+    fractions when the engine printed rounded decimals) and, when a ``?duration`` was stored by the
+    rewrite, for overlapping equal instances. A classical (non-temporal) problem's plan comes back with
     step i at time i, duration 0, and its length as ``makespan``.
-    """
-    from unified_planning.io import PDDLReader
 
+    Raises:
+        PddlInputError: the pair cannot be read (the message names the construct and the reader's error).
+    """
     options = options or PortfolioOptions()
     started = time.monotonic()
-    parsed = PDDLReader().parse_problem(str(domain), str(problem))
+    pddl = pddl or read_pddl(domain, problem)
+    parsed = pddl.problem
     names = [engine_spec(n).name for n in options.engines if engine_spec(n).name != "reference"]
-    candidates, reports = run_portfolio({n: parsed for n in names}, options=options)
+
+    def check(name, plan):
+        overlaps = overlapping_instances(plan, pddl.captured_actions)
+        return not overlaps, "" if not overlaps else (
+            f"equal instances overlap in time ({', '.join(overlaps[:3])}): the ?duration rewrite cannot judge it"
+        )
+
+    candidates, reports = (
+        run_portfolio({n: parsed for n in names}, options=options, check=check if pddl.captured_actions else None)
+        if names
+        else ([], [])
+    )
     if "reference" in [engine_spec(n).name for n in options.engines]:
         reports.insert(0, EngineReport("reference", "unsupported", 0.0, message="needs a scenario, not PDDL"))
 
