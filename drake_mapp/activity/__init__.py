@@ -22,7 +22,7 @@ from drake_mapp.activity.engines import (
 )
 from drake_mapp.activity.model import MissionModel, MissionModelOptions, build_mission_model, diagnose_mission
 from drake_mapp.activity.pddl_input import PddlInput, PddlInputError, read_pddl, rewrite_pddl
-from drake_mapp.activity.plan_checks import overlapping_instances, snapped_plan, val_verdict
+from drake_mapp.activity.plan_checks import exact_plan, overlapping_instances, val_verdict
 from drake_mapp.activity.reference import optimal_single_vehicle_plan
 from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction, markdown_table, plan_text, replay
 
@@ -42,6 +42,7 @@ __all__ = [
     "build_mission_model",
     "diagnose_mission",
     "engine_available",
+    "exact_plan",
     "markdown_table",
     "optimal_single_vehicle_plan",
     "overlapping_instances",
@@ -51,7 +52,6 @@ __all__ = [
     "replay",
     "reports_table",
     "rewrite_pddl",
-    "snapped_plan",
     "solve_pddl",
     "val_verdict",
     "validate_plan",

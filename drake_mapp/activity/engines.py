@@ -41,7 +41,7 @@ from unified_planning.plans import ActionInstance, SequentialPlan, TimeTriggered
 
 from drake_mapp.activity.model import Lengths, MissionModel, MissionModelOptions, build_mission_model
 from drake_mapp.activity.pddl_input import PddlInput, read_pddl
-from drake_mapp.activity.plan_checks import overlapping_instances, plan_changed, snapped_plan
+from drake_mapp.activity.plan_checks import exact_plan, overlapping_instances, plan_changed
 from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
 from drake_mapp.exceptions import DrakeMappError
 
@@ -389,7 +389,7 @@ def run_portfolio(
                 continue
             ok, why = validate_plan(problems[name], plan)
             if not ok and isinstance(plan, TimeTriggeredPlan):  # times printed as rounded decimals?
-                exact = snapped_plan(plan)
+                exact = exact_plan(problems[name], plan)
                 if plan_changed(plan, exact):
                     exact_ok, exact_why = validate_plan(problems[name], exact)
                     if exact_ok:

@@ -1,8 +1,8 @@
 """Checks on the plans engines return, before they are trusted: exact times, overlaps, VAL.
 
 Takes a UP ``TimeTriggeredPlan`` (or a schedule) and gives back: the same plan with each start and
-duration replaced by the simplest fraction within a tolerance (``1e-6`` s relative by default)
-(:func:`snapped_plan`); the equal action instances that overlap in time (:func:`overlapping_instances`,
+duration replaced by the exact fraction the engine meant, within a tolerance (``1e-6`` s relative by
+default) (:func:`exact_plan`); the equal action instances that overlap in time (:func:`overlapping_instances`,
 the blind spot of :mod:`~drake_mapp.activity.pddl_input`'s ``?duration`` rewrite); and VAL's verdict on
 the original PDDL files when VAL's ``Validate`` is on PATH (:func:`val_verdict`).
 
@@ -10,8 +10,9 @@ Why: Kairos prints times with 9 decimals, so a load of weight 11 by a hoist of p
 ``1.222222222`` s, not 11/9 s. UP's validator works in exact fractions and rejects it (the duration is not
 the domain's value), and the next action, which the engine started when the load ended, now starts 2e-10 s
 before the end and breaks the load's ``over all`` condition. Those plans are correct up to the printing;
-the exact plan is what the engine meant. The snapped plan is validated like any other and, if valid, is
-the one reported: a plan is never accepted because of the snapping alone.
+the exact plan is what the engine meant: starts anchored to the exact event printed just before them,
+durations the domain's exact value in the state where the action starts. The exact plan is validated
+like any other and, if valid, is the one reported: a plan is never accepted because of the snapping alone.
 """
 
 from __future__ import annotations
@@ -37,24 +38,90 @@ def simplest_fraction(value: Fraction, *, tolerance: float = 1e-6) -> Fraction:
     return candidate if abs(candidate - value) <= bound else value
 
 
-def snapped_plan(plan: TimeTriggeredPlan, *, tolerance: float = 1e-6) -> TimeTriggeredPlan:
-    """The plan with every start and duration at its simplest nearby fraction (see the module docstring)."""
-    timed = [
-        (
-            simplest_fraction(Fraction(start), tolerance=tolerance),
-            instance,
-            None if duration is None else simplest_fraction(Fraction(duration), tolerance=tolerance),
-        )
-        for start, instance, duration in plan.timed_actions
-    ]
-    return TimeTriggeredPlan(timed, plan.environment)
+def _retimed(rows, durations, tolerance: float, environment) -> TimeTriggeredPlan:
+    """Starts anchored to the exact time of the latest event printed before them, plus the snapped offset."""
+    events: list[tuple[Fraction, Fraction]] = []  # (printed, exact) times of starts and ends
+    timed = []
+    for index, (start, instance, duration) in enumerate(rows):
+        printed = Fraction(start)
+        near = Fraction(tolerance) * max(1, abs(printed))
+        anchors = [event for event in events if event[0] <= printed + near]
+        if anchors:
+            anchor_printed, anchor_exact = max(anchors)
+            offset = printed - anchor_printed
+            exact = anchor_exact + (0 if abs(offset) <= near else simplest_fraction(offset, tolerance=tolerance))
+        else:
+            exact = simplest_fraction(printed, tolerance=tolerance)
+        length = durations.get(index)
+        events.append((printed, exact))
+        if length is not None:
+            events.append((printed + Fraction(duration), exact + length))
+        timed.append((exact, instance, length))
+    return TimeTriggeredPlan(timed, environment)
+
+
+def _fixed_duration(instance):
+    """The grounded duration expression of a durative action of one fixed duration, else None."""
+    action = instance.action
+    interval = getattr(action, "duration", None)
+    if interval is None or interval.lower != interval.upper or interval.is_left_open() or interval.is_right_open():
+        return None
+    return interval.lower.substitute(dict(zip(action.parameters, instance.actual_parameters, strict=True)))
+
+
+def exact_plan(problem, plan: TimeTriggeredPlan, *, tolerance: float = 1e-6) -> TimeTriggeredPlan:
+    """The plan the engine meant, in exact fractions (see the module docstring).
+
+    Durations start at their simplest nearby fraction; starts are anchored to the exact event printed
+    just before them. Then, while UP's validator rejects an action of fixed duration whose exact
+    duration in the state before its start (the one UP's validator uses) is within the tolerance of the
+    printed one, that exact duration replaces it and the plan is re-timed. Each round fixes one action,
+    so at most one round per action.
+    """
+    import unified_planning.shortcuts as up_shortcuts
+    from unified_planning.model.walkers.state_evaluator import StateEvaluator
+
+    rows = sorted(plan.timed_actions, key=lambda row: Fraction(row[0]))
+    durations = {
+        index: simplest_fraction(Fraction(d), tolerance=tolerance)
+        for index, (_, _, d) in enumerate(rows)
+        if d is not None
+    }
+    candidate = _retimed(rows, durations, tolerance, plan.environment)
+    try:
+        validator = up_shortcuts.PlanValidator(name="up_time_triggered_validator")
+    except Exception:  # noqa: BLE001 - without UP's validator, the anchored plan alone
+        return candidate
+    evaluator = StateEvaluator(problem)
+    with validator:
+        for _ in range(len(rows) + 1):
+            try:
+                result = validator.validate(problem, candidate)
+            except Exception:  # noqa: BLE001 - a problem UP's validator cannot read
+                return candidate
+            failed = result.inapplicable_action
+            if result.status.name == "VALID" or failed is None or result.trace is None:
+                return candidate
+            index = next((i for i, row in enumerate(candidate.timed_actions) if row[1] is failed), None)
+            expression = None if index is None else _fixed_duration(failed)
+            if expression is None:
+                return candidate
+            start = candidate.timed_actions[index][0]
+            before = max(t for t in result.trace if t < start)
+            exact = Fraction(evaluator.evaluate(expression, result.trace[before]).constant_value())
+            printed = Fraction(rows[index][2])
+            if exact == durations[index] or abs(exact - printed) > Fraction(tolerance) * max(1, abs(printed)):
+                return candidate
+            durations[index] = exact
+            candidate = _retimed(rows, durations, tolerance, plan.environment)
+    return candidate
 
 
 def plan_changed(before: TimeTriggeredPlan, after: TimeTriggeredPlan) -> bool:
     """Whether snapping moved any time."""
-    return any(
-        (s1, d1) != (s2, d2) for (s1, _, d1), (s2, _, d2) in zip(before.timed_actions, after.timed_actions, strict=True)
-    )
+    old = sorted((Fraction(s), str(a), d) for s, a, d in before.timed_actions)
+    new = sorted((Fraction(s), str(a), d) for s, a, d in after.timed_actions)
+    return old != new
 
 
 def overlapping_instances(plan, captured_actions: Iterable[str]) -> list[str]:
