@@ -17,6 +17,7 @@ like any other and, if valid, is the one reported: a plan is never accepted beca
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterable
 from fractions import Fraction
 from pathlib import Path
@@ -28,7 +29,12 @@ MAX_DENOMINATOR = 10_000
 
 
 def simplest_fraction(value: Fraction, *, tolerance: float = 1e-6) -> Fraction:
-    """The fraction of smallest denominator (at most MAX_DENOMINATOR) within ``tolerance * max(1, |value|)``."""
+    """The fraction of smallest denominator (at most MAX_DENOMINATOR) within ``tolerance * max(1, |value|)``.
+
+    Some fraction is that near almost any value, so this recovers the intended value where it is simple
+    (11/9 printed as 1.222222222) and otherwise moves the value by less than the tolerance; the result is
+    validated exactly either way.
+    """
     bound = Fraction(tolerance) * max(1, abs(value))
     for denominator in (1, 2, 4, 5, 8, 10, 100, 1000):  # decimals first, as files write them
         candidate = Fraction(round(value * denominator), denominator)
@@ -93,7 +99,8 @@ def exact_plan(problem, plan: TimeTriggeredPlan, *, tolerance: float = 1e-6) -> 
     except Exception:  # noqa: BLE001 - without UP's validator, the anchored plan alone
         return candidate
     evaluator = StateEvaluator(problem)
-    with validator:
+    with validator, warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # UP warns that it cannot tell whether it handles every problem kind
         for _ in range(len(rows) + 1):
             try:
                 result = validator.validate(problem, candidate)

@@ -1,0 +1,6 @@
+(define (problem ferry-1) (:domain ferry)
+  (:objects ann - person plane - aircraft north south - city box - crate)
+  (:init (at ann north) (at plane north) (at box south)
+         (= (distance north south) 7) (= (distance south north) 7) (= (speed plane) 3))
+  (:goal (and (at ann south) (checked box)))
+  (:metric minimize (total-time)))

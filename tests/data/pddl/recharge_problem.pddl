@@ -1,0 +1,6 @@
+(define (problem courier-1) (:domain courier)
+  (:objects d1 - drone base a b - site)
+  (:init (at d1 base) (dock base) (link base a) (link a base) (link base b) (link b base)
+         (= (energy d1) 3) (= (capacity d1) 10) (= (charge-rate d1) 3) (= (hop-cost) 3) (= (used) 0))
+  (:goal (and (visited a) (visited b)))
+  (:metric minimize (used)))
