@@ -203,7 +203,7 @@ def _command_solve_pddl(args) -> int:
     for report in result.reports:
         makespan = "-" if report.makespan is None else f"{report.makespan:.3f}"
         print(f"  {report.engine:<12s} {report.status:<12s} {report.time_s:8.2f} s  makespan {makespan}"
-              + (f"  ({report.message[:160]})" if report.message else ""))
+              + (f"  ({' '.join(report.message.split())[:160]})" if report.message else ""))
     if not result.ok:
         print(f"error: no engine found a valid plan ({result.status})", file=sys.stderr)
         return EXIT_FAILED

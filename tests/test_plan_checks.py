@@ -89,3 +89,24 @@ def test_a_state_dependent_duration_is_made_exact_where_the_action_starts():
     assert starts == [0, Fraction(7, 3) + Fraction(1, 1000), Fraction(7, 3) + Fraction(2, 1000) + 4,
                       Fraction(7, 3) + Fraction(3, 1000) + 8]
     assert _validate(problem, exact) == "VALID"
+
+
+def test_lpg_td_plan_lines_are_read_back(tmp_path):
+    """LPG-td ends its lines in '])', which up-lpg 0.1.3's own reader refused."""
+    import pytest
+
+    lpg_engine = pytest.importorskip("drake_mapp.activity.lpg_engine")
+    problem = PDDLReader().parse_problem_string(HOIST, HOIST_PROBLEM)
+    path = tmp_path / "plan.txt"
+    path.write_text(
+        "; Version LPG-td-1.4\n; MakeSpan 3.22\n\n"
+        "0.0002:   (LOAD C T) [1.2222])\n1.2232:   (LEAVE C T) [2.0000])\n"
+    )
+    names = {"load": problem.action("load"), "leave": problem.action("leave"), "c": problem.object("c"),
+             "t": problem.object("t")}
+    plan = lpg_engine.LpgTdEngine()._plan_from_file(problem, str(path), names.__getitem__)
+    assert [(s, a.action.name, d) for s, a, d in plan.timed_actions] == [
+        (Fraction("0.0002"), "load", Fraction("1.2222")), (Fraction("1.2232"), "leave", Fraction(2))
+    ]
+    assert _validate(problem, plan) == "INVALID"  # 4 decimals: not the 11/9 s of the domain
+    assert _validate(problem, exact_plan(problem, plan, tolerance=1e-4)) == "VALID"

@@ -72,7 +72,8 @@ ENGINES: dict[str, EngineSpec] = {
         "aries", "aries", "up_aries", MissionModelOptions(recharge="fixed", durations="table", integer_units=True)
     ),
     "nextflap": EngineSpec("nextflap", "nextflap", "up_nextflap", MissionModelOptions(recharge="full")),
-    "lpg": EngineSpec("lpg", "lpg", "up_lpg", MissionModelOptions(recharge="full")),
+    # LPG-td through up-lpg's binary, with a plan reader that understands its temporal plans
+    "lpg": EngineSpec("lpg", "lpg-td", "drake_mapp.activity.lpg_engine", MissionModelOptions(recharge="full")),
     "enhsp": EngineSpec("enhsp", "enhsp", "up_enhsp", MissionModelOptions(recharge="full")),
 }
 """Known engines. Names may also be given with the package prefix (``up-kairos``)."""
@@ -389,11 +390,13 @@ def run_portfolio(
                 continue
             ok, why = validate_plan(problems[name], plan)
             if not ok and isinstance(plan, TimeTriggeredPlan):  # times printed as rounded decimals?
-                exact = exact_plan(problems[name], plan)
-                if plan_changed(plan, exact):
-                    exact_ok, exact_why = validate_plan(problems[name], exact)
-                    if exact_ok:
-                        plan, ok, why = exact, True, f"{exact_why} after snapping times to exact fractions"
+                for tolerance in (1e-6, 1e-4):  # Kairos prints 9 decimals, LPG-td 4
+                    exact = exact_plan(problems[name], plan, tolerance=tolerance)
+                    if plan_changed(plan, exact):
+                        exact_ok, exact_why = validate_plan(problems[name], exact)
+                        if exact_ok:
+                            plan, ok, why = exact, True, f"{exact_why} after snapping times to exact fractions"
+                            break
             accepted_by = why
             if ok and check is not None:
                 ok, why = check(name, plan)

@@ -79,7 +79,7 @@ def exact_plan(problem, plan: TimeTriggeredPlan, *, tolerance: float = 1e-6) -> 
     """The plan the engine meant, in exact fractions (see the module docstring).
 
     Durations start at their simplest nearby fraction; starts are anchored to the exact event printed
-    just before them. Then, while UP's validator rejects an action of fixed duration whose exact
+    just before them (moving by at most 1e-6 relative, so no separation an engine left is removed). Then, while UP's validator rejects an action of fixed duration whose exact
     duration in the state before its start (the one UP's validator uses) is within the tolerance of the
     printed one, that exact duration replaces it and the plan is re-timed. Each round fixes one action,
     so at most one round per action.
@@ -93,7 +93,8 @@ def exact_plan(problem, plan: TimeTriggeredPlan, *, tolerance: float = 1e-6) -> 
         for index, (_, _, d) in enumerate(rows)
         if d is not None
     }
-    candidate = _retimed(rows, durations, tolerance, plan.environment)
+    anchoring = min(tolerance, 1e-6)  # starts move by less than this; only durations by up to ``tolerance``
+    candidate = _retimed(rows, durations, anchoring, plan.environment)
     try:
         validator = up_shortcuts.PlanValidator(name="up_time_triggered_validator")
     except Exception:  # noqa: BLE001 - without UP's validator, the anchored plan alone
@@ -120,7 +121,7 @@ def exact_plan(problem, plan: TimeTriggeredPlan, *, tolerance: float = 1e-6) -> 
             if exact == durations[index] or abs(exact - printed) > Fraction(tolerance) * max(1, abs(printed)):
                 return candidate
             durations[index] = exact
-            candidate = _retimed(rows, durations, tolerance, plan.environment)
+            candidate = _retimed(rows, durations, anchoring, plan.environment)
     return candidate
 
 
