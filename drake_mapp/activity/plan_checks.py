@@ -50,12 +50,13 @@ def _retimed(rows, durations, tolerance: float, environment) -> TimeTriggeredPla
     timed = []
     for index, (start, instance, duration) in enumerate(rows):
         printed = Fraction(start)
-        near = Fraction(tolerance) * max(1, abs(printed))
+        near = Fraction(tolerance)  # absolute: engines separate events by 1e-4..1e-3 s even late in a plan
         anchors = [event for event in events if event[0] <= printed + near]
         if anchors:
             anchor_printed, anchor_exact = max(anchors)
             offset = printed - anchor_printed
-            exact = anchor_exact + (0 if abs(offset) <= near else simplest_fraction(offset, tolerance=tolerance))
+            absolute = tolerance / max(1.0, float(offset))  # the offset moves by at most ``tolerance`` s
+            exact = anchor_exact + (0 if abs(offset) <= near else simplest_fraction(offset, tolerance=absolute))
         else:
             exact = simplest_fraction(printed, tolerance=tolerance)
         length = durations.get(index)
@@ -79,10 +80,11 @@ def exact_plan(problem, plan: TimeTriggeredPlan, *, tolerance: float = 1e-6) -> 
     """The plan the engine meant, in exact fractions (see the module docstring).
 
     Durations start at their simplest nearby fraction; starts are anchored to the exact event printed
-    just before them (moving by at most 1e-6 relative, so no separation an engine left is removed). Then, while UP's validator rejects an action of fixed duration whose exact
-    duration in the state before its start (the one UP's validator uses) is within the tolerance of the
-    printed one, that exact duration replaces it and the plan is re-timed. Each round fixes one action,
-    so at most one round per action.
+    just before them (moving by at most 1e-6 s, so no separation an engine left is removed). Then,
+    while UP's validator rejects an action of fixed duration whose exact duration in the state before
+    its start (the one UP's validator uses) is within the tolerance of the printed one, that exact
+    duration replaces it and the plan is re-timed. Each round fixes one action, so at most one round
+    per action.
     """
     import unified_planning.shortcuts as up_shortcuts
     from unified_planning.model.walkers.state_evaluator import StateEvaluator
