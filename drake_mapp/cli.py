@@ -104,7 +104,7 @@ def _parser() -> argparse.ArgumentParser:
     solve.add_argument("domain", type=Path)
     solve.add_argument("problem", type=Path)
     solve.add_argument("--planner", action="append", metavar="NAME", type=_engine,
-                       help="engine (repeat for a portfolio)")
+                       help="engine (repeat for a portfolio; default: kairos, lpg, tamer)")
     solve.add_argument("--time", type=_positive_float, default=None, metavar="S", help="time budget, seconds")
     solve.add_argument("--out", type=Path, help="write the plan here")
 
@@ -174,14 +174,14 @@ def _command_bench(args) -> int:
 
 
 def _command_solve_pddl(args) -> int:
-    from drake_mapp.activity.engines import solve_pddl
+    from drake_mapp.activity.engines import PDDL_ENGINES, solve_pddl
     from drake_mapp.activity.pddl_input import PddlInputError, read_pddl
     from drake_mapp.activity.plan_checks import val_verdict
     from drake_mapp.activity.schedule import plan_text
     from drake_mapp.exceptions import DrakeMappError
     from drake_mapp.report import prepare_output
 
-    options = _portfolio(args.planner, args.time)
+    options = _portfolio(args.planner or list(PDDL_ENGINES), args.time)
     for path in (args.domain, args.problem):
         if not path.is_file():
             print(f"error: {path}: no such file; give a PDDL domain and a PDDL problem", file=sys.stderr)

@@ -221,3 +221,30 @@ def test_either_types_are_read_solved_and_validated():
         warnings.simplefilter("ignore")
         with up_shortcuts.PlanValidator(name="up_time_triggered_validator") as validator:
             assert validator.validate(read.problem, again).status.name == "VALID"
+
+
+@KAIROS
+def test_solve_pddl_command_prints_the_route_and_the_verdicts(capsys):
+    from drake_mapp.cli import main
+
+    code = main(["solve-pddl", str(DATA / "recharge_domain.pddl"), str(DATA / "recharge_problem.pddl"),
+                 "--planner", "kairos", "--time", "8"])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    assert "read: rewritten" in out and "rewrite: action recharge" in out
+    assert "valid by up_time_triggered_validator" in out
+    assert "VAL:" in out  # its verdict, or where VAL comes from when it is not on PATH
+    assert "(recharge d1 base)" in out
+
+
+def test_solve_pddl_command_refuses_what_cannot_be_read(tmp_path, capsys):
+    from drake_mapp.cli import main
+
+    domain = (DATA / "recharge_domain.pddl").read_text().replace(
+        "(= ?duration (/ (- (capacity ?d) (energy ?d)) (charge-rate ?d)))", "(<= ?duration 5)"
+    )
+    (tmp_path / "d.pddl").write_text(domain)
+    code = main(["solve-pddl", str(tmp_path / "d.pddl"), str(DATA / "recharge_problem.pddl"), "--time", "2"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert "action recharge" in err and "planner-chosen duration" in err and "Traceback" not in err

@@ -11,6 +11,7 @@
 from drake_mapp.activity.engines import (
     DEFAULT_ENGINES,
     ENGINES,
+    PDDL_ENGINES,
     EngineReport,
     EngineSpec,
     PortfolioOptions,
@@ -29,6 +30,7 @@ from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction, 
 __all__ = [
     "DEFAULT_ENGINES",
     "ENGINES",
+    "PDDL_ENGINES",
     "ActivityPlan",
     "EngineReport",
     "EngineSpec",

@@ -15,8 +15,10 @@ Engines: 'reference' is this project's exact search (:mod:`drake_mapp.activity.r
 this process, first); the others are UP engines. Measured on the paper mission
 (``benchmarks/bench_planners.py``): Kairos (anytime, planner-chosen recharge) finds a first plan in
 ~0.2 s and its best in ~3-5 s; Tamer solves only with fixed recharge durations and no metric, in
-~1-4 s; Aries reads only the integer variant and times out; LPG's temporal plans cannot be parsed
-back by up-lpg 0.1.3; ENHSP has no durative actions; up-nextflap ships a Python 3.10-only binary.
+~1-4 s; Aries reads only the integer variant and times out; ENHSP has no durative actions;
+up-nextflap ships a Python 3.10-only binary. LPG-td (up-lpg's binary, read back by
+:mod:`drake_mapp.activity.lpg_engine`) adds coverage on IPC temporal domains (``benchmarks/bench_ipc.py``),
+so PDDL pairs get :data:`PDDL_ENGINES`.
 """
 
 from __future__ import annotations
@@ -83,6 +85,10 @@ DEFAULT_ENGINES = ("reference", "kairos", "tamer")
 ~0.05 s (Kairos is 0.7-0.8 % above it after 20 s, Tamer 32 %), and of a 2-vehicle, 5-package mission in
 ~1.3 s (591 s, where Kairos returns 2031 s in 15 s). Kairos (anytime) and Tamer (fixed recharges) run
 when the exact search cannot finish in half the budget."""
+PDDL_ENGINES = ("kairos", "lpg", "tamer")
+"""solve_pddl's default (measured on the IPC-2002 temporal domains, benchmarks/bench_ipc.py): Kairos
+solves most; LPG-td (the ``lpg`` extra) the depots problems where Kairos times out; Tamer only
+domains without type hierarchies (up-tamer 1.1.6 rejects an object of a subtype as a parameter)."""
 VALIDATORS = ("up_time_triggered_validator", "kairos-val")
 
 
@@ -562,7 +568,7 @@ def solve_pddl(
     Raises:
         PddlInputError: the pair cannot be read (the message names the construct and the reader's error).
     """
-    options = options or PortfolioOptions()
+    options = options or PortfolioOptions(engines=PDDL_ENGINES)
     started = time.monotonic()
     pddl = pddl or read_pddl(domain, problem)
     parsed = pddl.problem
