@@ -140,6 +140,15 @@ def test_a_metric_mixing_total_time_and_fluents_is_dropped_and_said():
     assert any("metric" in n and "dropped" in n for n in notes)
 
 
+def test_stored_durations_come_with_a_planning_variant_that_reads_them_at_the_end():
+    read = read_pddl(DATA / "recharge_domain.pddl", DATA / "recharge_problem.pddl")
+    assert read.captured_actions == ("recharge",)
+    assert "duration-of-recharge" in {f.name for f in read.problem.fluents}
+    assert "duration-of-recharge" not in {f.name for f in read.planning_variant.fluents}
+    exact = read_pddl(DATA / "either_domain.pddl", DATA / "either_problem.pddl")
+    assert exact.planning_variant is None  # nothing stored: engines get the exact rewrite itself
+
+
 def test_overlapping_equal_instances_of_a_stored_duration_are_found():
     read = read_pddl(DATA / "recharge_domain.pddl", DATA / "recharge_problem.pddl")
     plan = _plan(read.problem, [(0, "recharge", ["d1", "base"], Fraction(7, 3)), (1, "recharge", ["d1", "base"], 2)])

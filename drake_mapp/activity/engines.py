@@ -574,17 +574,30 @@ def solve_pddl(
     parsed = pddl.problem
     names = [engine_spec(n).name for n in options.engines if engine_spec(n).name != "reference"]
 
+    planned = pddl.planning_variant or parsed
+
     def check(name, plan):
         overlaps = overlapping_instances(plan, pddl.captured_actions)
-        return not overlaps, "" if not overlaps else (
-            f"equal instances overlap in time ({', '.join(overlaps[:3])}): the ?duration rewrite cannot judge it"
-        )
+        if overlaps:
+            return False, (
+                f"equal instances overlap in time ({', '.join(overlaps[:3])}): the ?duration rewrite cannot judge it"
+            )
+        exact = _plan_of(parsed, _rows(plan))  # the same plan, on the exact rewrite
+        ok, why = validate_plan(parsed, exact)
+        return ok, "" if ok else f"valid on the planning variant, not on the exact rewrite: {why}"
 
     candidates, reports = (
-        run_portfolio({n: parsed for n in names}, options=options, check=check if pddl.captured_actions else None)
+        run_portfolio({n: planned for n in names}, options=options, check=check if pddl.captured_actions else None)
         if names
         else ([], [])
     )
+    if pddl.planning_variant is not None:  # a proof on the variant is no proof on the problem
+        reports = [
+            dataclasses.replace(r, status="no-plan", message=f"unsolvable only as planned (variant); {r.message}")
+            if r.status == "unsolvable"
+            else r
+            for r in reports
+        ]
     if "reference" in [engine_spec(n).name for n in options.engines]:
         reports.insert(0, EngineReport("reference", "unsupported", 0.0, message="needs a scenario, not PDDL"))
 

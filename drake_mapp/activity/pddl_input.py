@@ -26,6 +26,10 @@ rewrite, done on the S-expressions before UP reads them:
   :func:`~drake_mapp.activity.plan_checks.overlapping_instances` finds such plans and the portfolio
   rejects them rather than trust them.
 
+Kairos' own plan check rejects every plan of IPC rovers-9 with the stored duration, so engines plan on
+a variant where ``?duration`` is read as ``E`` at the end too (``PddlInput.planning_variant``); their
+plans are validated on the exact rewrite, and any plan that relied on the difference is rejected.
+
 ``?duration`` in the body of an action whose duration is only bounded (``(<= ?duration 5)``) has no
 equivalent in UP's model (the value is the planner's choice): :class:`PddlInputError` says so.
 Everything else goes to UP's reader as written; whatever it cannot read is reported with its message.
@@ -62,6 +66,10 @@ class PddlInput:
     captured_actions: tuple[str, ...] = ()
     domain_text: str = ""
     problem_text: str = ""
+    planning_variant: object | None = None
+    """With captured actions: the same problem with ``?duration`` read as ``E`` at the end as well. Not
+    equivalent (a change of E's fluents during the action changes the effect), so engines may plan on
+    it but a plan counts only once valid on ``problem``, the exact rewrite."""
 
 
 # --- S-expressions ---------------------------------------------------------------------------
@@ -301,7 +309,7 @@ def _rewrite_either(state: _Rewrite, types: _Types) -> None:
         )
 
 
-def _rewrite_duration(state: _Rewrite) -> None:
+def _rewrite_duration(state: _Rewrite, *, store: bool = True) -> None:
     domain = state.domain
     actions = [s for s in domain if isinstance(s, list) and s and _low(s[0]) == ":durative-action"]
     changed = set()
@@ -339,7 +347,7 @@ def _rewrite_duration(state: _Rewrite) -> None:
         def visit(timing, part, value=value, stored=stored, static=static, uses=uses):
             if not _mentions(part, "?duration"):
                 return part
-            if timing == "at start" or static:
+            if timing == "at start" or static or not store:
                 return _replace(part, "?duration", value)
             uses.add(timing)
             return _replace(part, "?duration", stored)
@@ -400,15 +408,18 @@ def _rewrite_metric(state: _Rewrite) -> None:
         )
 
 
-def rewrite_pddl(domain_text: str, problem_text: str) -> tuple[str, str, tuple[str, ...], tuple[str, ...]]:
+def rewrite_pddl(
+    domain_text: str, problem_text: str, *, store_durations: bool = True
+) -> tuple[str, str, tuple[str, ...], tuple[str, ...]]:
     """The rewrites of the module docstring: (domain text, problem text, notes, captured actions).
 
-    Texts come back unchanged (and no notes) when neither construct occurs.
+    Texts come back unchanged (and no notes) when neither construct occurs. ``store_durations=False``
+    gives the planning variant instead: ``?duration`` read as ``E`` at the end too (not equivalent).
     """
     state = _Rewrite(parse_sexpr(domain_text), parse_sexpr(problem_text), [], [], set())
     types = _Types(state.domain)
     _rewrite_either(state, types)
-    _rewrite_duration(state)
+    _rewrite_duration(state, store=store_durations)
     _add_type_facts(state, types)
     _rewrite_metric(state)
     if not state.notes:
@@ -442,7 +453,11 @@ def read_pddl(domain: str | Path, problem: str | Path) -> PddlInput:
             f"({'; '.join(notes)}): {_first_line(error)}"
         ) from error
     _default_stored_durations(parsed, captured)
-    return PddlInput(parsed, "rewritten", notes, captured, new_domain, new_problem)
+    variant = None
+    if captured:  # Kairos' own check fails on stored durations (rovers-9): engines may plan on the variant
+        variant_domain, variant_problem, _, _ = rewrite_pddl(domain_text, problem_text, store_durations=False)
+        variant = PDDLReader().parse_problem_string(variant_domain, variant_problem)
+    return PddlInput(parsed, "rewritten", notes, captured, new_domain, new_problem, variant)
 
 
 def _default_stored_durations(parsed, captured) -> None:
