@@ -196,6 +196,8 @@ def _command_solve_pddl(args) -> int:
     print(f"read: {pddl.route} (UP's PDDL reader{' after equivalent rewrites' if pddl.rewrites else ''})")
     for note in pddl.rewrites:
         print(f"  rewrite: {note}")
+    if pddl.planning_variant is not None:
+        print("  engines plan on a variant that reads ?duration at the end; a plan counts once valid on the rewrite")
     try:
         result = solve_pddl(args.domain, args.problem, options=options, pddl=pddl)
     except DrakeMappError:

@@ -61,3 +61,7 @@ class SolverFailure(DrakeMappError):
         self.solver = solver
         self.reason = reason
         super().__init__(f"{stage}: {solver} failed: {reason}")
+
+
+class PddlInputError(DrakeMappError):
+    """A PDDL domain/problem pair that cannot be read (by UP, or after an equivalent rewrite)."""
