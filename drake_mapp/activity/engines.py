@@ -561,9 +561,11 @@ def solve_pddl(
     equivalent rewrites of IPC constructs it cannot read), unless ``pddl`` gives what it read already
     (the CLI does, to print the route). The schedule's actions and parameters carry the PDDL names. No
     replay (there is no scenario); every plan is checked by UP's validator (times snapped to exact
-    fractions when the engine printed rounded decimals) and, when a ``?duration`` was stored by the
-    rewrite, for overlapping equal instances. A classical (non-temporal) problem's plan comes back with
-    step i at time i, duration 0, and its length as ``makespan``.
+    fractions when the engine printed rounded decimals). When the rewrite stored a ``?duration``,
+    engines plan on ``pddl.planning_variant`` and each plan must also be valid on the exact rewrite,
+    with no overlapping equal instances; an engine's "unsolvable" on the variant becomes 'no-plan'.
+    A classical (non-temporal) problem's plan comes back with step i at time i, duration 0, and its
+    length as ``makespan``.
 
     Raises:
         PddlInputError: the pair cannot be read (the message names the construct and the reader's error).
