@@ -110,3 +110,18 @@ def test_lpg_td_plan_lines_are_read_back(tmp_path):
     ]
     assert _validate(problem, plan) == "INVALID"  # 4 decimals: not the 11/9 s of the domain
     assert _validate(problem, exact_plan(problem, plan, tolerance=1e-4)) == "VALID"
+
+
+def test_an_over_all_condition_ups_validator_skips_is_checked():
+    """UP 1.3 accepts a load whose truck is never parked when nothing happens at its start or during it."""
+    from drake_mapp.activity.engines import validate_plan
+
+    domain = HOIST.replace("(= ?duration (/ (weight ?c) (power)))", "(= ?duration 2)")
+    problem_text = HOIST_PROBLEM.replace("(parked t)", "")  # the truck is not there
+    problem = PDDLReader().parse_problem_string(domain, problem_text.replace("(:goal (gone t))", "(:goal (in c t))"))
+    plan = _plan(problem, [("0", "load", ["c", "t"], "2")])
+    assert _validate(problem, plan) == "VALID"  # UP's validator alone: wrong
+    ok, why = validate_plan(problem, plan)
+    assert not ok and "parked(t) false" in why
+    parked = PDDLReader().parse_problem_string(domain, HOIST_PROBLEM.replace("(:goal (gone t))", "(:goal (in c t))"))
+    assert validate_plan(parked, _plan(parked, [("0", "load", ["c", "t"], "2")]))[0]  # truck there: valid

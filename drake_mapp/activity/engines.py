@@ -43,7 +43,12 @@ from unified_planning.plans import ActionInstance, SequentialPlan, TimeTriggered
 
 from drake_mapp.activity.model import Lengths, MissionModel, MissionModelOptions, build_mission_model
 from drake_mapp.activity.pddl_input import PddlInput, read_pddl
-from drake_mapp.activity.plan_checks import exact_plan, overlapping_instances, plan_changed
+from drake_mapp.activity.plan_checks import (
+    exact_plan,
+    overlapping_instances,
+    plan_changed,
+    unchecked_durative_conditions,
+)
 from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
 from drake_mapp.exceptions import DrakeMappError
 
@@ -260,8 +265,10 @@ def validate_plan(problem, plan: TimeTriggeredPlan | SequentialPlan) -> tuple[bo
     """UP's validator on a plan: (valid, which validator and what it said).
 
     UP's own time-triggered validator first; Kairos' (VAL-like) validator where that one cannot
-    read the problem. UP 1.3's own validator ignores continuous effects (it rejects a correct plan
-    whose battery rises during a recharge), so problems with them go to Kairos' validator only.
+    read the problem. A plan UP's validator accepts is also checked for the ``over all`` conditions it
+    does not evaluate (:func:`~drake_mapp.activity.plan_checks.unchecked_durative_conditions`).
+    UP 1.3's own validator ignores continuous effects (it rejects a correct plan whose battery rises
+    during a recharge), so problems with them go to Kairos' validator only.
     """
     try:  # Kairos' validator, when installed, reads what UP's own cannot (continuous effects)
         _load(ENGINES["kairos"])
@@ -286,6 +293,13 @@ def validate_plan(problem, plan: TimeTriggeredPlan | SequentialPlan) -> tuple[bo
             messages.append(f"{name}: {type(error).__name__}")
             continue
         if result.status.name == "VALID":
+            skipped = (
+                unchecked_durative_conditions(problem, plan, result.trace)
+                if name == "up_time_triggered_validator"
+                else []
+            )
+            if skipped:  # UP 1.3 does not evaluate some over-all conditions (plan_checks)
+                return False, f"{name} accepted it, but: {'; '.join(skipped[:2])}"
             return True, name
         if result.status.name == "INVALID":
             reason = "; ".join(str(m) for m in (result.log_messages or [])[:2])

@@ -178,3 +178,41 @@ def val_verdict(domain: str | Path, problem: str | Path, schedule, *, executable
     output = (run.stdout + run.stderr).strip()
     valid = run.returncode == 0 and "Plan valid" in output
     return valid, " / ".join(output.splitlines()[-3:])
+
+
+def unchecked_durative_conditions(problem, plan, trace) -> list[str]:
+    """Durative conditions that fail where UP 1.3's time-triggered validator does not look.
+
+    For an ``over all`` condition it checks the states at happenings strictly inside the interval,
+    and the state at the action's start only when something happened exactly then; with no effect at
+    the start and nothing during the action, the condition is never evaluated, so a load whose truck
+    is elsewhere throughout is "valid". This checks, from the validator's own trace, the state in
+    force just after each interval opens and every state inside it. Returns one line per failure.
+    """
+    from unified_planning.model.walkers.state_evaluator import StateEvaluator
+
+    if not trace or not hasattr(plan, "timed_actions"):
+        return []
+    evaluator = StateEvaluator(problem)
+    times = sorted(trace)
+    failures = []
+    for start, instance, duration in plan.timed_actions:
+        conditions = getattr(instance.action, "conditions", None)
+        if not conditions or duration is None:
+            continue
+        start, duration = Fraction(start), Fraction(duration)
+        mapping = dict(zip(instance.action.parameters, instance.actual_parameters, strict=True))
+        for interval, formulas in conditions.items():
+            low = start + interval.lower.delay + (0 if interval.lower.is_from_start() else duration)
+            high = start + interval.upper.delay + (0 if interval.upper.is_from_start() else duration)
+            if not low < high:
+                continue
+            opened = max(t for t in times if t <= low)
+            states = [opened, *(t for t in times if low < t < high)]
+            for formula in formulas:
+                grounded = formula.substitute(mapping)
+                for t in states:
+                    if not evaluator.evaluate(grounded, trace[t]).bool_constant_value():
+                        failures.append(f"{instance} at {float(start):g}: {grounded} false at {float(max(t, low)):g}")
+                        break
+    return failures
