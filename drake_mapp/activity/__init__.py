@@ -2,6 +2,8 @@
 
 - :mod:`~drake_mapp.activity.model`: the unified-planning temporal, numeric problem (and PDDL export);
 - :mod:`~drake_mapp.activity.engines`: engines by name and the portfolio (``plan_activities``, ``solve_pddl``);
+- :mod:`~drake_mapp.activity.pddl_input`: IPC PDDL 2.1 read with UP, after equivalent rewrites (``read_pddl``);
+- :mod:`~drake_mapp.activity.plan_checks`: exact times, overlaps and VAL's verdict on engines' plans;
 - :mod:`~drake_mapp.activity.schedule`: the typed schedule, its independent replay and text forms;
 - :mod:`~drake_mapp.activity.reference`: the exact single-vehicle optimum, to measure engines against;
 - :mod:`~drake_mapp.activity.fleet`: the fleet optimiser (assignments by branch and bound, proven bound and gap),
@@ -15,6 +17,7 @@ from drake_mapp.activity.capacity import Serialised, serialise_places
 from drake_mapp.activity.engines import (
     DEFAULT_ENGINES,
     ENGINES,
+    PDDL_ENGINES,
     EngineReport,
     EngineSpec,
     PortfolioOptions,
@@ -26,6 +29,8 @@ from drake_mapp.activity.engines import (
 )
 from drake_mapp.activity.fleet import FleetOptions, FleetStats, optimise_fleet
 from drake_mapp.activity.model import MissionModel, MissionModelOptions, build_mission_model, diagnose_mission
+from drake_mapp.activity.pddl_input import PddlInput, PddlInputError, read_pddl, rewrite_pddl
+from drake_mapp.activity.plan_checks import exact_plan, overlapping_instances, val_verdict
 from drake_mapp.activity.reference import OBJECTIVES, optimal_plan, optimal_single_vehicle_plan
 from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction, markdown_table, plan_text, replay
 
@@ -33,6 +38,7 @@ __all__ = [
     "DEFAULT_ENGINES",
     "ENGINES",
     "OBJECTIVES",
+    "PDDL_ENGINES",
     "ActivityPlan",
     "EngineReport",
     "FleetOptions",
@@ -41,21 +47,28 @@ __all__ = [
     "EngineSpec",
     "MissionModel",
     "MissionModelOptions",
+    "PddlInput",
+    "PddlInputError",
     "PortfolioOptions",
     "Replay",
     "ScheduledAction",
     "build_mission_model",
     "diagnose_mission",
     "engine_available",
+    "exact_plan",
     "markdown_table",
     "optimal_plan",
     "optimal_single_vehicle_plan",
     "optimise_fleet",
+    "overlapping_instances",
     "plan_activities",
     "plan_text",
+    "read_pddl",
     "replay",
     "reports_table",
     "serialise_places",
+    "rewrite_pddl",
     "solve_pddl",
+    "val_verdict",
     "validate_plan",
 ]

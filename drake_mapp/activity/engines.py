@@ -16,8 +16,10 @@ this process, first), 'fleet' its fleet optimiser (:mod:`drake_mapp.activity.fle
 next: a proven lower bound and gap, carried into the plan); the others are UP engines. Measured on the paper mission
 (``benchmarks/bench_planners.py``): Kairos (anytime, planner-chosen recharge) finds a first plan in
 ~0.2 s and its best in ~3-5 s; Tamer solves only with fixed recharge durations and no metric, in
-~1-4 s; Aries reads only the integer variant and times out; LPG's temporal plans cannot be parsed
-back by up-lpg 0.1.3; ENHSP has no durative actions; up-nextflap ships a Python 3.10-only binary.
+~1-4 s; Aries reads only the integer variant and times out; ENHSP has no durative actions;
+up-nextflap ships a Python 3.10-only binary. LPG-td (up-lpg's binary, read back by
+:mod:`drake_mapp.activity.lpg_engine`) adds coverage on IPC temporal domains (``benchmarks/bench_ipc.py``),
+so PDDL pairs get :data:`PDDL_ENGINES`.
 """
 
 from __future__ import annotations
@@ -41,6 +43,13 @@ from unified_planning.engines import PlanGenerationResultStatus as UpStatus
 from unified_planning.plans import ActionInstance, SequentialPlan, TimeTriggeredPlan
 
 from drake_mapp.activity.model import Lengths, MissionModel, MissionModelOptions, build_mission_model
+from drake_mapp.activity.pddl_input import PddlInput, read_pddl
+from drake_mapp.activity.plan_checks import (
+    exact_plan,
+    overlapping_instances,
+    plan_changed,
+    unchecked_durative_conditions,
+)
 from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
 from drake_mapp.exceptions import DrakeMappError
 from drake_mapp.status import EngineStatus
@@ -74,7 +83,8 @@ ENGINES: dict[str, EngineSpec] = {
         "aries", "aries", "up_aries", MissionModelOptions(recharge="fixed", durations="table", integer_units=True)
     ),
     "nextflap": EngineSpec("nextflap", "nextflap", "up_nextflap", MissionModelOptions(recharge="full")),
-    "lpg": EngineSpec("lpg", "lpg", "up_lpg", MissionModelOptions(recharge="full")),
+    # LPG-td through up-lpg's binary, with a plan reader that understands its temporal plans
+    "lpg": EngineSpec("lpg", "lpg-td", "drake_mapp.activity.lpg_engine", MissionModelOptions(recharge="full")),
     "enhsp": EngineSpec("enhsp", "enhsp", "up_enhsp", MissionModelOptions(recharge="full")),
 }
 """Known engines. Names may also be given with the package prefix (``up-kairos``)."""
@@ -89,6 +99,10 @@ when the exact search cannot finish in half the budget. The fleet optimiser (ben
 runs when the exact search gives up or cannot prove its fleet plan (vehicles taking turns at a station): it
 proves 3 vehicles x 8 packages optimal in 2-8 s where the exact search and both UP engines return nothing
 in 10 s, and proves the 2-quadcopter, 5-package mission (591 s) in ~0.2 s."""
+PDDL_ENGINES = ("kairos", "lpg", "tamer")
+"""solve_pddl's default (measured on the IPC-2002 temporal domains, benchmarks/bench_ipc.py): Kairos
+solves most; LPG-td (the ``lpg`` extra) the depots problems where Kairos times out; Tamer only
+domains without type hierarchies (up-tamer 1.1.6 rejects an object of a subtype as a parameter)."""
 VALIDATORS = ("up_time_triggered_validator", "kairos-val")
 
 
@@ -270,8 +284,10 @@ def validate_plan(problem, plan: TimeTriggeredPlan | SequentialPlan) -> tuple[bo
     """UP's validator on a plan: (valid, which validator and what it said).
 
     UP's own time-triggered validator first; Kairos' (VAL-like) validator where that one cannot
-    read the problem. UP 1.3's own validator ignores continuous effects (it rejects a correct plan
-    whose battery rises during a recharge), so problems with them go to Kairos' validator only.
+    read the problem. A plan UP's validator accepts is also checked for the ``over all`` conditions it
+    does not evaluate (:func:`~drake_mapp.activity.plan_checks.unchecked_durative_conditions`).
+    UP 1.3's own validator ignores continuous effects (it rejects a correct plan whose battery rises
+    during a recharge), so problems with them go to Kairos' validator only.
     """
     try:  # Kairos' validator, when installed, reads what UP's own cannot (continuous effects)
         _load(ENGINES["kairos"])
@@ -296,6 +312,13 @@ def validate_plan(problem, plan: TimeTriggeredPlan | SequentialPlan) -> tuple[bo
             messages.append(f"{name}: {type(error).__name__}")
             continue
         if result.status.name == "VALID":
+            skipped = (
+                unchecked_durative_conditions(problem, plan, result.trace)
+                if name == "up_time_triggered_validator"
+                else []
+            )
+            if skipped:  # UP 1.3 does not evaluate some over-all conditions (plan_checks)
+                return False, f"{name} accepted it, but: {'; '.join(skipped[:2])}"
             return True, name
         if result.status.name == "INVALID":
             reason = "; ".join(str(m) for m in (result.log_messages or [])[:2])
@@ -396,7 +419,7 @@ def run_portfolio(
     candidates, reports = [], []
     for name in problems:
         status, message, spent = final.get(name, ("not-run", "the budget was spent before it started", 0.0))
-        valid = []
+        valid, validated = [], []
         notes = [message] if message else []
         for found_s, rows in found[name]:
             try:
@@ -405,10 +428,21 @@ def run_portfolio(
                 notes.append(f"plan not readable: {error}")
                 continue
             ok, why = validate_plan(problems[name], plan)
+            if not ok and isinstance(plan, TimeTriggeredPlan):  # times printed as rounded decimals?
+                for tolerance in (1e-6, 1e-4):  # Kairos prints 9 decimals, LPG-td 4
+                    exact = exact_plan(problems[name], plan, tolerance=tolerance)
+                    if plan_changed(plan, exact):
+                        exact_ok, exact_why = validate_plan(problems[name], exact)
+                        if exact_ok:
+                            plan, ok, why = exact, True, f"{exact_why} after snapping times to exact fractions"
+                            break
+            accepted_by = why
             if ok and check is not None:
                 ok, why = check(name, plan)
             if ok:
                 valid.append(_Candidate(name, _makespan(plan), plan, found_s))
+                if accepted_by not in validated:
+                    validated.append(accepted_by)
             else:
                 notes.append(f"plan rejected: {why}")
         if found[name] and not valid:
@@ -416,6 +450,7 @@ def run_portfolio(
         elif valid and status in ("timeout", "error", "not-run", "stopped"):
             status = "solved"
         best = min(valid, key=lambda c: c.makespan) if valid else None
+        notes += [f"valid by {v}" for v in validated if v]
         candidates.extend(valid)
         reports.append(
             EngineReport(
@@ -565,20 +600,58 @@ def _run_in_process(name, scenario, lengths, energies, model, time_limit_s, chec
     )
 
 
-def solve_pddl(domain: str | Path, problem: str | Path, *, options: PortfolioOptions | None = None) -> ActivityPlan:
-    """Solve any PDDL domain + problem pair (read with UP's PDDLReader) with the same portfolio.
+def solve_pddl(
+    domain: str | Path,
+    problem: str | Path,
+    *,
+    options: PortfolioOptions | None = None,
+    pddl: PddlInput | None = None,
+) -> ActivityPlan:
+    """Solve any PDDL domain + problem pair with the same portfolio.
 
-    The schedule's actions and parameters carry the PDDL names. No replay (there is no scenario);
-    every plan is checked by UP's validator. A classical (non-temporal) problem's plan comes back with
-    step i at time i, duration 0, and its length as ``makespan``.
+    The pair is read by :func:`~drake_mapp.activity.pddl_input.read_pddl` (UP's reader, after the
+    equivalent rewrites of IPC constructs it cannot read), unless ``pddl`` gives what it read already
+    (the CLI does, to print the route). The schedule's actions and parameters carry the PDDL names. No
+    replay (there is no scenario); every plan is checked by UP's validator (times snapped to exact
+    fractions when the engine printed rounded decimals). When the rewrite stored a ``?duration``,
+    engines plan on ``pddl.planning_variant`` and each plan must also be valid on the exact rewrite,
+    with no overlapping equal instances; an engine's "unsolvable" on the variant becomes 'no-plan'.
+    A classical (non-temporal) problem's plan comes back with step i at time i, duration 0, and its
+    length as ``makespan``.
+
+    Raises:
+        PddlInputError: the pair cannot be read (the message names the construct and the reader's error).
     """
-    from unified_planning.io import PDDLReader
-
-    options = options or PortfolioOptions()
+    options = options or PortfolioOptions(engines=PDDL_ENGINES)
     started = time.monotonic()
-    parsed = PDDLReader().parse_problem(str(domain), str(problem))
+    pddl = pddl or read_pddl(domain, problem)
+    parsed = pddl.problem
     names = [engine_spec(n).name for n in options.engines if engine_spec(n).name not in IN_PROCESS]
-    candidates, reports = run_portfolio({n: parsed for n in names}, options=options)
+
+    planned = pddl.planning_variant or parsed
+
+    def check(name, plan):
+        overlaps = overlapping_instances(plan, pddl.captured_actions)
+        if overlaps:
+            return False, (
+                f"equal instances overlap in time ({', '.join(overlaps[:3])}): the ?duration rewrite cannot judge it"
+            )
+        exact = _plan_of(parsed, _rows(plan))  # the same plan, on the exact rewrite
+        ok, why = validate_plan(parsed, exact)
+        return ok, "" if ok else f"valid on the planning variant, not on the exact rewrite: {why}"
+
+    candidates, reports = (
+        run_portfolio({n: planned for n in names}, options=options, check=check if pddl.captured_actions else None)
+        if names
+        else ([], [])
+    )
+    if pddl.planning_variant is not None:  # a proof on the variant is no proof on the problem
+        reports = [
+            dataclasses.replace(r, status="no-plan", message=f"unsolvable only as planned (variant); {r.message}")
+            if r.status == "unsolvable"
+            else r
+            for r in reports
+        ]
     for name in reversed([n for n in IN_PROCESS if n in [engine_spec(e).name for e in options.engines]]):
         reports.insert(0, EngineReport(name, "unsupported", 0.0, message="needs a scenario, not PDDL"))
 
