@@ -35,13 +35,10 @@ def quarter_turn() -> SmoothPath:
 
 
 def one_flight_world():
-    """The corridor world with its station in the far corner, off the way: the mission is one flight,
-    depot -> customer around the block (with the station on the way, via it or direct is nearly a tie)."""
+    """The corridor world without its station: the mission is one flight, depot -> customer around the block.
+    (With a station, the planner may rightly prefer two straight flights through it to one slowed turn.)"""
     scenario = corridor_world(100)
-    station = scenario.region_of_interest("station")
-    corner = np.array([[8.5, 0.5], [9.5, 0.5], [9.5, 1.5], [8.5, 1.5]])
-    rois = tuple(replace(roi, vertices=corner) if roi is station else roi for roi in scenario.regions_of_interest)
-    return replace(scenario, regions_of_interest=rois)
+    return replace(scenario, regions_of_interest=tuple(r for r in scenario.regions_of_interest if r.kind != "recharge"))
 
 
 @pytest.fixture(scope="module")

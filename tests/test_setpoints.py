@@ -80,16 +80,16 @@ def test_plan_writes_setpoints_per_vehicle_and_a_failed_run_removes_them(tmp_pat
     from drake_mapp.cli import main
 
     out = tmp_path / "out"
-    assert main(["plan", "scenarios/two_rooms.yaml", "--out", str(out), "--frame", "ned", "--setpoint-rate", "5"]) == 0
+    assert main(["plan", "two_rooms", "--out", str(out), "--frame", "ned", "--setpoint-rate", "5"]) == 0
     header, rows = read_setpoints_csv(out / "setpoints_quad0.csv")
     assert "# frame: NED" in (out / "setpoints_quad0.csv").read_text()
     assert header[:3] == ("time_s", "phase", "x") and "thrust_n" not in header  # a point vehicle: no attitude
     makespan = json_makespan(out / "plan.json")
     assert float(rows[-1][0]) == pytest.approx(makespan, abs=1e-6) and float(rows[1][0]) == pytest.approx(0.2)
-    assert main(["plan", "scenarios/unreachable_customer.yaml", "--out", str(out)]) == 1
+    assert main(["plan", "unreachable_customer", "--out", str(out)]) == 1
     assert not list(out.glob("setpoints_*.csv"))
     with pytest.raises(SystemExit) as exit_:
-        main(["plan", "scenarios/two_rooms.yaml", "--setpoint-rate", "0"])
+        main(["plan", "two_rooms", "--setpoint-rate", "0"])
     assert exit_.value.code == 2 and "positive number of samples per second" in capsys.readouterr().err
 
 
