@@ -27,8 +27,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from drake_mapp.activity.engines import PortfolioOptions, plan_activities  # noqa: E402
+from drake_mapp.activity.engines import PortfolioOptions  # noqa: E402
 from drake_mapp.activity.fleet import FleetOptions, optimise_fleet  # noqa: E402
+from drake_mapp.activity.portfolio import plan_activities  # noqa: E402
 from drake_mapp.activity.reference import optimal_plan  # noqa: E402
 from drake_mapp.environment import machine_description  # noqa: E402
 from drake_mapp.exceptions import DrakeMappError  # noqa: E402

@@ -30,15 +30,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from drake_mapp.activity.engines import (  # noqa: E402
-    ENGINES,
-    PortfolioOptions,
-    engine_available,
-    plan_activities,
-    reports_table,
-    solve_pddl,
-)
+from drake_mapp.activity.engines import ENGINES, PortfolioOptions, engine_available, reports_table  # noqa: E402
 from drake_mapp.activity.model import MissionModelOptions, build_mission_model  # noqa: E402
+from drake_mapp.activity.portfolio import plan_activities, solve_pddl  # noqa: E402
 from drake_mapp.activity.reference import optimal_single_vehicle_plan  # noqa: E402
 from drake_mapp.activity.schedule import markdown_table  # noqa: E402
 from drake_mapp.environment import machine_description  # noqa: E402

@@ -394,9 +394,10 @@ def _command_bench(args) -> int:
 
 
 def _command_solve_pddl(args) -> int:
-    from drake_mapp.activity.engines import PDDL_ENGINES, solve_pddl
+    from drake_mapp.activity.engines import PDDL_ENGINES
     from drake_mapp.activity.pddl_input import PddlInputError, read_pddl
     from drake_mapp.activity.plan_checks import val_verdict
+    from drake_mapp.activity.portfolio import solve_pddl
     from drake_mapp.activity.schedule import plan_text
     from drake_mapp.exceptions import DrakeMappError
     from drake_mapp.report import prepare_output

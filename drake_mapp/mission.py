@@ -28,8 +28,9 @@ import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 
-from drake_mapp.activity.engines import PortfolioOptions, plan_activities
+from drake_mapp.activity.engines import PortfolioOptions
 from drake_mapp.activity.model import diagnose_mission
+from drake_mapp.activity.portfolio import plan_activities
 from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction, replay
 from drake_mapp.exceptions import DrakeMappError, GeometryError, InfeasibleMission, SolverFailure
 from drake_mapp.flight.limits import FlightTimes, LimitCheck, LimitOptions, check_limits, has_limits

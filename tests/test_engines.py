@@ -13,8 +13,9 @@ from unified_planning.engines import Engine
 from unified_planning.engines.mixins.oneshot_planner import OneshotPlannerMixin
 
 from drake_mapp.activity import engines
-from drake_mapp.activity.engines import EngineSpec, PortfolioOptions, plan_activities, solve_pddl
+from drake_mapp.activity.engines import EngineSpec, PortfolioOptions
 from drake_mapp.activity.model import MissionModelOptions, build_mission_model
+from drake_mapp.activity.portfolio import plan_activities, solve_pddl
 from drake_mapp.activity.reference import optimal_single_vehicle_plan
 from drake_mapp.examples import example_path
 from drake_mapp.exceptions import InfeasibleMission

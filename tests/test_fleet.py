@@ -11,9 +11,10 @@ import numpy as np
 import pytest
 
 from drake_mapp.activity import reference
-from drake_mapp.activity.engines import PortfolioOptions, plan_activities
+from drake_mapp.activity.engines import PortfolioOptions
 from drake_mapp.activity.fleet import FleetOptions, optimise_fleet
 from drake_mapp.activity.model import build_mission_model
+from drake_mapp.activity.portfolio import plan_activities
 from drake_mapp.activity.reference import optimal_plan, optimal_single_vehicle_plan
 from drake_mapp.activity.schedule import replay
 from drake_mapp.scenario import scenario_from_dict

@@ -16,9 +16,10 @@ import pytest
 import unified_planning.shortcuts as up_shortcuts
 from unified_planning.plans import ActionInstance, TimeTriggeredPlan
 
-from drake_mapp.activity.engines import PortfolioOptions, engine_available, solve_pddl, validate_plan
+from drake_mapp.activity.engines import PortfolioOptions, engine_available, validate_plan
 from drake_mapp.activity.pddl_input import PddlInputError, format_sexpr, parse_sexpr, read_pddl, rewrite_pddl
 from drake_mapp.activity.plan_checks import overlapping_instances
+from drake_mapp.activity.portfolio import solve_pddl
 
 DATA = Path(__file__).parent / "data" / "pddl"
 KAIROS = pytest.mark.skipif(not engine_available("kairos")[0], reason="up-kairos is not installed")

@@ -1,7 +1,8 @@
 """The activity stage: scenario + path lengths -> a validated, time-stamped activity plan.
 
 - :mod:`~drake_mapp.activity.model`: the unified-planning temporal, numeric problem (and PDDL export);
-- :mod:`~drake_mapp.activity.engines`: engines by name and the portfolio (``plan_activities``, ``solve_pddl``);
+- :mod:`~drake_mapp.activity.engines`: engines by name, each run in its own process, their plans validated;
+- :mod:`~drake_mapp.activity.portfolio`: the portfolio (``plan_activities``, ``solve_pddl``) within one budget;
 - :mod:`~drake_mapp.activity.pddl_input`: IPC PDDL 2.1 read with UP, after equivalent rewrites (``read_pddl``);
 - :mod:`~drake_mapp.activity.plan_checks`: exact times, overlaps and VAL's verdict on engines' plans;
 - :mod:`~drake_mapp.activity.schedule`: the typed schedule, its independent replay and text forms;
@@ -22,15 +23,14 @@ from drake_mapp.activity.engines import (
     EngineSpec,
     PortfolioOptions,
     engine_available,
-    plan_activities,
     reports_table,
-    solve_pddl,
     validate_plan,
 )
 from drake_mapp.activity.fleet import FleetOptions, FleetStats, optimise_fleet
 from drake_mapp.activity.model import MissionModel, MissionModelOptions, build_mission_model, diagnose_mission
 from drake_mapp.activity.pddl_input import PddlInput, PddlInputError, read_pddl, rewrite_pddl
 from drake_mapp.activity.plan_checks import exact_plan, overlapping_instances, val_verdict
+from drake_mapp.activity.portfolio import plan_activities, solve_pddl
 from drake_mapp.activity.reference import OBJECTIVES, optimal_plan, optimal_single_vehicle_plan
 from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction, markdown_table, plan_text, replay
 

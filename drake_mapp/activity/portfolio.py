@@ -1,0 +1,362 @@
+"""The portfolio: engines run within one time budget, the best validated plan kept.
+
+Takes a mission (scenario + path lengths, written as a planning problem by :mod:`drake_mapp.activity.model`)
+or any PDDL domain + problem pair, and gives back an :class:`~drake_mapp.activity.schedule.ActivityPlan`:
+the validated plan of shortest makespan and an :class:`~drake_mapp.activity.engines.EngineReport` per engine.
+The engines themselves (by name, each in its own process, their plans validated) are in
+:mod:`drake_mapp.activity.engines`; the in-process ones (the exact search and the fleet optimiser) run here
+first, the UP engines get the rest of the budget.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import multiprocessing
+import time
+from collections.abc import Mapping
+from multiprocessing.connection import wait
+from pathlib import Path
+
+from unified_planning.plans import TimeTriggeredPlan
+
+from drake_mapp.activity.engines import (
+    _GRACE_S,
+    IN_PROCESS,
+    PDDL_ENGINES,
+    EngineReport,
+    PortfolioOptions,
+    _Candidate,
+    _end_group,
+    _makespan,
+    _plan_of,
+    _rows,
+    _timed,
+    _worker,
+    engine_spec,
+    validate_plan,
+)
+from drake_mapp.activity.model import Lengths, MissionModel, build_mission_model
+from drake_mapp.activity.pddl_input import PddlInput, read_pddl
+from drake_mapp.activity.plan_checks import exact_plan, overlapping_instances, plan_changed
+from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
+from drake_mapp.exceptions import DrakeMappError
+
+
+def run_portfolio(
+    problems: Mapping[str, object], *, options: PortfolioOptions | None = None, check=None
+) -> tuple[list[_Candidate], list[EngineReport]]:
+    """Run each engine on its problem (engine name -> UP problem) within the budget.
+
+    ``check(engine, plan) -> (ok, message)`` adds a check beyond UP's validator (the replay).
+    Returns the validated plans and one report per engine, in the order given.
+    """
+    options = options or PortfolioOptions()
+    context = multiprocessing.get_context("fork")
+    t0 = time.monotonic()
+    deadline = t0 + options.time_budget_s
+    pending = list(problems)
+    running: dict[object, tuple[str, object, float]] = {}
+    found: dict[str, list[tuple[float, list]]] = {name: [] for name in problems}
+    final: dict[str, tuple[str, str, float]] = {}
+    while pending or running:
+        while pending and len(running) < max(1, options.max_parallel) and time.monotonic() < deadline - 0.05:
+            name = pending.pop(0)
+            receiver, sender = context.Pipe(duplex=False)
+            process = context.Process(
+                target=_worker,
+                daemon=True,
+                args=(engine_spec(name), problems[name], max(0.1, deadline - time.monotonic()), sender),
+            )
+            process.start()
+            sender.close()
+            running[receiver] = (name, process, time.monotonic())
+        if not running:
+            break
+        for receiver in wait(list(running), timeout=0.1):
+            name, process, started = running[receiver]
+            try:
+                message = receiver.recv()
+            except (EOFError, OSError):
+                code = process.exitcode
+                final.setdefault(
+                    name, ("error", f"engine process ended (exit code {code})", time.monotonic() - started)
+                )
+                message = None
+            if message is not None and message[0] == "plan":
+                found[name].append((message[1], message[2]))
+                continue
+            if message is not None:
+                final[name] = (message[1], message[2], time.monotonic() - started)
+            del running[receiver]
+            _end_group(process)
+            if options.stop_when_optimal and final.get(name, ("",))[0] == "optimal":
+                pending.clear()
+                for other, (other_name, other_process, other_started) in list(running.items()):
+                    _end_group(other_process)
+                    final.setdefault(
+                        other_name,
+                        ("stopped", f"{name} proved its plan optimal", time.monotonic() - other_started),
+                    )
+                    del running[other]
+        if time.monotonic() > deadline + _GRACE_S:
+            for receiver, (name, process, started) in list(running.items()):
+                _end_group(process)
+                final.setdefault(name, ("timeout", "stopped at the end of the budget", time.monotonic() - started))
+                del running[receiver]
+    candidates, reports = [], []
+    for name in problems:
+        status, message, spent = final.get(name, ("not-run", "the budget was spent before it started", 0.0))
+        valid, validated = [], []
+        notes = [message] if message else []
+        for found_s, rows in found[name]:
+            try:
+                plan = _plan_of(problems[name], rows)
+            except Exception as error:  # a plan naming what the problem lacks
+                notes.append(f"plan not readable: {error}")
+                continue
+            ok, why = validate_plan(problems[name], plan)
+            if not ok and isinstance(plan, TimeTriggeredPlan):  # times printed as rounded decimals?
+                for tolerance in (1e-6, 1e-4):  # Kairos prints 9 decimals, LPG-td 4
+                    exact = exact_plan(problems[name], plan, tolerance=tolerance)
+                    if plan_changed(plan, exact):
+                        exact_ok, exact_why = validate_plan(problems[name], exact)
+                        if exact_ok:
+                            plan, ok, why = exact, True, f"{exact_why} after snapping times to exact fractions"
+                            break
+            accepted_by = why
+            if ok and check is not None:
+                ok, why = check(name, plan)
+            if ok:
+                valid.append(_Candidate(name, _makespan(plan), plan, found_s))
+                if accepted_by not in validated:
+                    validated.append(accepted_by)
+            else:
+                notes.append(f"plan rejected: {why}")
+        if found[name] and not valid:
+            status = "invalid"
+        elif valid and status in ("timeout", "error", "not-run", "stopped"):
+            status = "solved"
+        best = min(valid, key=lambda c: c.makespan) if valid else None
+        notes += [f"valid by {v}" for v in validated if v]
+        candidates.extend(valid)
+        reports.append(
+            EngineReport(
+                engine=name,
+                status=status,
+                time_s=round(spent, 3),
+                makespan=best.makespan if best else None,
+                plans_found=len(found[name]),
+                plans_valid=len(valid),
+                first_plan_s=found[name][0][0] if found[name] else None,
+                best_plan_s=best.found_s if best else None,
+                message=" | ".join(notes)[:500],
+            )
+        )
+    return candidates, reports
+
+
+def _activity_plan(candidates, reports, schedule_of, started: float, replay_of=None) -> ActivityPlan:
+    elapsed = time.monotonic() - started
+    if not candidates:
+        status = "infeasible" if any(r.status == "unsolvable" for r in reports) else "unsolved"
+        return ActivityPlan(
+            status=status,
+            schedule=(),
+            makespan=math.inf,
+            engine="",
+            reports=tuple(reports),
+            solve_time_s=elapsed,
+        )
+    best = min(candidates, key=lambda c: (c.makespan, c.found_s))
+    schedule = schedule_of(best)
+    # a bound one engine proved holds for every engine's plan (the fleet optimiser's, or an exact optimum)
+    bounds = [r.lower_bound for r in reports if getattr(r, "lower_bound", None) is not None]
+    bound = max(bounds) if bounds else None
+    return ActivityPlan(
+        status="solved",
+        schedule=schedule,
+        makespan=best.makespan,
+        engine=best.engine,
+        reports=tuple(reports),
+        replay=replay_of(schedule) if replay_of else None,
+        solve_time_s=elapsed,
+        objective_value=best.makespan,
+        lower_bound=bound,
+        gap=None if bound is None or best.makespan <= 0 else max(0.0, (best.makespan - bound) / best.makespan),
+    )
+
+
+def plan_activities(
+    scenario, lengths: Lengths, *, energies: Lengths | None = None, options: PortfolioOptions | None = None
+) -> ActivityPlan:
+    """Plan a scenario's mission with the portfolio.
+
+    Each engine gets the model variant it can read (``ENGINES[name].model``); every returned plan has
+    passed UP's validator and the independent replay. The 'reference' engine (exact) runs first, in
+    this process, for at most half the budget; when it proves the optimum and ``stop_when_optimal`` is
+    set, the UP engines are not started.
+
+    Raises:
+        InfeasibleMission: the data shows the mission cannot be done (before any engine runs).
+    """
+    options = options or PortfolioOptions()
+    started = time.monotonic()
+    names = [engine_spec(name).name for name in options.engines]
+    models: dict[str, MissionModel] = {}
+    for index, name in enumerate(names):
+        models[name] = build_mission_model(
+            scenario, lengths, energies=energies, options=engine_spec(name).model, diagnose=index == 0
+        )
+
+    def check(name, plan):
+        result = replay(scenario, models[name].schedule_from_plan(plan), lengths, energies=energies)
+        return result.ok, "; ".join(result.violations[:3])
+
+    candidates, reports = [], {}
+    for name in [n for n in IN_PROCESS if n in models]:
+        if any(r.status in ("optimal", "unsolvable") for r in reports.values()):
+            reports[name] = EngineReport(name, "not-run", 0.0, message="an exact engine already proved the answer")
+            continue
+        left = options.time_budget_s - (time.monotonic() - started)
+        candidate, reports[name] = _run_in_process(name, scenario, lengths, energies, models[name], left / 2, check)
+        candidates += [candidate] if candidate else []
+    engines = [n for n in names if n not in IN_PROCESS]
+    proved = any(r.status in ("optimal", "unsolvable") for r in reports.values())
+    if proved and options.stop_when_optimal:
+        why = "an exact engine proved " + ("the optimum" if candidates else "that no plan exists")
+        reports.update({n: EngineReport(n, "not-run", 0.0, message=why) for n in engines})
+    elif engines:
+        left = max(0.1, options.time_budget_s - (time.monotonic() - started))
+        found, ran = run_portfolio(
+            {n: models[n].problem for n in engines},
+            options=dataclasses.replace(options, time_budget_s=left),
+            check=check,
+        )
+        candidates += found
+        reports.update({r.engine: r for r in ran})
+    return _activity_plan(
+        candidates,
+        [reports[n] for n in names],
+        lambda c: models[c.engine].schedule_from_plan(c.plan),
+        started,
+        lambda s: replay(scenario, s, lengths, energies=energies),
+    )
+
+
+def _run_in_process(name, scenario, lengths, energies, model, time_limit_s, check):
+    """The exact search or the fleet optimiser as a portfolio member: (candidate or None, report)."""
+    from drake_mapp.activity.fleet import FleetOptions, optimise_fleet
+    from drake_mapp.activity.reference import optimal_plan
+
+    started = time.monotonic()
+    limit = max(0.1, time_limit_s)
+    try:
+        if name == "fleet":
+            result = optimise_fleet(scenario, lengths, energies=energies, options=FleetOptions(time_limit_s=limit))
+        else:
+            result = optimal_plan(scenario, lengths, energies=energies, epsilon=0.001, time_limit_s=limit)
+    except DrakeMappError as error:
+        return None, EngineReport(name, "timeout", time.monotonic() - started, message=str(error))
+    spent = time.monotonic() - started
+    bound = "" if result.lower_bound is None else f"; lower bound {result.lower_bound:.6g}, gap {result.gap:.2%}"
+    if result.status == "infeasible":
+        return None, EngineReport(name, "unsolvable", spent, message="exhaustive search found no plan")
+    if result.status not in ("optimal", "solved"):
+        why = result.reports[0].stopped_because if result.reports else result.status
+        return None, EngineReport(name, "timeout", spent, message=f"no plan: {why}")
+    plan = model.plan_from_schedule(result.schedule)
+    ok, why = validate_plan(model.problem, plan)
+    if ok:
+        ok, why = check(name, plan)
+    if not ok:
+        return None, EngineReport(name, "invalid", spent, plans_found=1, message=f"plan rejected: {why}")
+    note = "optimal up to the 0.001 s separation between actions" if result.status == "optimal" else "not proved"
+    if result.status != "optimal" and result.reports and hasattr(result.reports[0], "stopped_because"):
+        note = result.reports[0].stopped_because
+    return _Candidate(name, result.makespan, plan, spent), EngineReport(
+        name,
+        result.status,
+        round(spent, 3),
+        result.makespan,
+        1,
+        1,
+        spent,
+        spent,
+        note + bound,
+        lower_bound=result.lower_bound,
+    )
+
+
+def solve_pddl(
+    domain: str | Path,
+    problem: str | Path,
+    *,
+    options: PortfolioOptions | None = None,
+    pddl: PddlInput | None = None,
+) -> ActivityPlan:
+    """Solve any PDDL domain + problem pair with the same portfolio.
+
+    The pair is read by :func:`~drake_mapp.activity.pddl_input.read_pddl` (UP's reader, after the
+    equivalent rewrites of IPC constructs it cannot read), unless ``pddl`` gives what it read already
+    (the CLI does, to print the route). The schedule's actions and parameters carry the PDDL names. No
+    replay (there is no scenario); every plan is checked by UP's validator (times snapped to exact
+    fractions when the engine printed rounded decimals). When the rewrite stored a ``?duration``,
+    engines plan on ``pddl.planning_variant`` and each plan must also be valid on the exact rewrite,
+    with no overlapping equal instances; an engine's "unsolvable" on the variant becomes 'no-plan'.
+    A classical (non-temporal) problem's plan comes back with step i at time i, duration 0, and its
+    length as ``makespan``.
+
+    Raises:
+        PddlInputError: the pair cannot be read (the message names the construct and the reader's error).
+    """
+    options = options or PortfolioOptions(engines=PDDL_ENGINES)
+    started = time.monotonic()
+    pddl = pddl or read_pddl(domain, problem)
+    parsed = pddl.problem
+    names = [engine_spec(n).name for n in options.engines if engine_spec(n).name not in IN_PROCESS]
+
+    planned = pddl.planning_variant or parsed
+
+    def check(name, plan):
+        overlaps = overlapping_instances(plan, pddl.captured_actions)
+        if overlaps:
+            return False, (
+                f"equal instances overlap in time ({', '.join(overlaps[:3])}): the ?duration rewrite cannot judge it"
+            )
+        exact = _plan_of(parsed, _rows(plan))  # the same plan, on the exact rewrite
+        ok, why = validate_plan(parsed, exact)
+        return ok, "" if ok else f"valid on the planning variant, not on the exact rewrite: {why}"
+
+    candidates, reports = (
+        run_portfolio({n: planned for n in names}, options=options, check=check if pddl.captured_actions else None)
+        if names
+        else ([], [])
+    )
+    if pddl.planning_variant is not None:  # a proof on the variant is no proof on the problem
+        reports = [
+            dataclasses.replace(r, status="no-plan", message=f"unsolvable only as planned (variant); {r.message}")
+            if r.status == "unsolvable"
+            else r
+            for r in reports
+        ]
+    for name in reversed([n for n in IN_PROCESS if n in [engine_spec(e).name for e in options.engines]]):
+        reports.insert(0, EngineReport(name, "unsupported", 0.0, message="needs a scenario, not PDDL"))
+
+    def schedule_of(candidate):
+        return tuple(
+            sorted(
+                (
+                    ScheduledAction(
+                        start=float(s),
+                        duration=float(d or 0),
+                        action=a.action.name,
+                        parameters=tuple(str(p) for p in a.actual_parameters),
+                    )
+                    for s, a, d in _timed(candidate.plan)
+                ),
+                key=lambda x: x.start,
+            )
+        )
+
+    return _activity_plan(candidates, reports, schedule_of, started)
