@@ -35,6 +35,7 @@ import time
 from dataclasses import dataclass
 
 from drake_mapp.activity.capacity import serialise_places
+from drake_mapp.activity.fleet_bound import fleet_lower_bound
 from drake_mapp.activity.fleet_oracle import VehicleOracle
 from drake_mapp.activity.reference import OBJECTIVES
 from drake_mapp.activity.schedule import ActivityPlan, replay
@@ -70,7 +71,13 @@ class FleetOptions:
     """Seconds an exact search may take while building the first assignment (None: 5 % of the time limit,
     or 0.2 s without one)."""
 
+    relaxation_share: float = 0.3
+    """Share of the time limit (of 30 s without one) for the routing relaxation's bound
+    (:mod:`~drake_mapp.activity.fleet_bound`), solved before the search; 0: the search's own bound only."""
+
     def __post_init__(self):
+        if not 0 <= self.relaxation_share < 1:
+            raise ValueError(f"relaxation_share must be in [0, 1), not {self.relaxation_share!r}")
         if self.objective not in OBJECTIVES:
             raise ValueError(f"objective must be one of {OBJECTIVES}, not {self.objective!r}")
         if self.time_limit_s is not None and not self.time_limit_s > 0:
@@ -95,6 +102,8 @@ class FleetStats:
     first_value: float
     """The greedy (and improved) assignment's value, before the tree search."""
     capacity_waits: int = 0
+    relaxation_bound: float = 0.0
+    """The routing relaxation's proven bound (:mod:`~drake_mapp.activity.fleet_bound`; 0: not run or none)."""
 
 
 class _Search:
@@ -210,13 +219,31 @@ def optimise_fleet(
     heap: list = []
     floor = math.inf  # the least capacity-free value among whole assignments that had to take turns
     stopped = "the search closed"
+    relaxation, relaxed = None, 0.0
     try:
         # hardest packages first: the ones whose best vehicle alone already needs the most
         alone = {p: min(oracle.value(v, 1 << p) for v in search.vehicles) for p in range(count)}
         order = sorted(range(count), key=lambda p: -alone[p])
+        if options.relaxation_share > 0 and count:
+            share = options.relaxation_share * (options.time_limit_s or 30.0)
+            relaxation = fleet_lower_bound(
+                scenario,
+                lengths,
+                energies=energies,
+                objective=options.objective,
+                alone=lambda v, p: oracle.memo.get((oracle.kinds[v], 1 << p)),
+                time_limit_s=share,
+            )
+            relaxed = relaxation.value
         incumbent = search.greedy(order)
+        if relaxation is not None and relaxation.assignment is not None:  # the relaxation's assignment, if better
+            masks = [0] * len(scenario.vehicles)
+            for p, v in enumerate(relaxation.assignment):
+                masks[v] |= 1 << p
+            if search.total(masks, upper=True) < search.total(incumbent, upper=True):
+                incumbent = tuple(masks)
         if options.improve:
-            quarter = None if deadline is None else started + 0.25 * (deadline - started)
+            quarter = None if deadline is None else time.monotonic() + 0.25 * (deadline - time.monotonic())
             incumbent = search.improve(incumbent, count, quarter)
         value = first = search.with_turns(incumbent, search.total(incumbent, upper=True), upper=True)
         if math.isinf(value):
@@ -226,8 +253,8 @@ def optimise_fleet(
         heap = [(search.bound(root[0], order), 0, next(counter), root)]
         while heap:
             bound, _, _, (masks, k) = heap[0]
-            lower = min(bound, value, floor)
-            if bound >= value * (1 - options.relative_gap) - _TOLERANCE:
+            lower = max(min(bound, value, floor), min(relaxed, value))
+            if max(bound, relaxed) >= value * (1 - options.relative_gap) - _TOLERANCE:
                 break  # every open bound is at least this one: the plan is proven within the gap
             if deadline is not None and time.monotonic() > deadline:
                 raise DrakeMappError("the fleet optimiser reached its time limit")
@@ -254,9 +281,12 @@ def optimise_fleet(
     except DrakeMappError as error:
         stopped = str(error)
         open_bounds = [entry[0] for entry in heap]
-        singles = [oracle.memo.get((oracle.kinds[v], 1 << p), 0.0) for p in range(count) for v in search.vehicles]
-        fallback = max(singles, default=0.0) if search.makespan and singles else 0.0  # a package alone: valid
+        # a package alone on the best vehicle for it: valid (the least over vehicles, each value known)
+        singles = [[oracle.memo.get((oracle.kinds[v], 1 << p)) for v in search.vehicles] for p in range(count)]
+        known = [min(row) for row in singles if None not in row]
+        fallback = max(known, default=0.0) if search.makespan else 0.0
         lower = min([value, floor, *open_bounds]) if open_bounds else min(value, fallback)
+        lower = max(lower, min(relaxed, value))
     proved = stopped == "the search closed"
     if proved and lower < value - _TOLERANCE * max(1.0, abs(value)):
         stopped = (
@@ -275,7 +305,7 @@ def optimise_fleet(
         lower,
         proved,
         started,
-        FleetStats(nodes, oracle.calls, proved, stopped, first),
+        FleetStats(nodes, oracle.calls, proved, stopped, first, relaxation_bound=relaxed),
     )
 
 
