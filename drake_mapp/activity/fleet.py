@@ -226,13 +226,13 @@ def optimise_fleet(
         order = sorted(range(count), key=lambda p: -alone[p])
         if options.relaxation_share > 0 and count:
             share = options.relaxation_share * (options.time_limit_s or 30.0)
+            until = time.monotonic() + share
+
+            def exact(v, mask):  # the oracle, within the relaxation's share of the time
+                return oracle.value(v, mask, limit_s=max(until - time.monotonic(), 1e-3))
+
             relaxation = fleet_lower_bound(
-                scenario,
-                lengths,
-                energies=energies,
-                objective=options.objective,
-                alone=lambda v, p: oracle.memo.get((oracle.kinds[v], 1 << p)),
-                time_limit_s=share,
+                scenario, lengths, energies=energies, objective=options.objective, exact=exact, time_limit_s=share
             )
             relaxed = relaxation.value
         incumbent = search.greedy(order)

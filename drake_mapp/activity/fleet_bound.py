@@ -24,6 +24,7 @@ k-th vehicle of its kind only if k <= p.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import time
 from collections.abc import Callable
@@ -35,6 +36,7 @@ from scipy.sparse import coo_array
 from scipy.sparse.csgraph import connected_components
 
 from drake_mapp.activity.tables import Lengths, cheapest_energy, vehicle_flights
+from drake_mapp.exceptions import DrakeMappError
 from drake_mapp.scenario import Scenario
 
 _TOL = 1e-6
@@ -53,8 +55,10 @@ class FleetBound:
     rounds: int
     """MILPs solved (one per round of subtour cuts)."""
     closed: bool
-    """The last MILP was solved to optimality with no subtour left (no further round would raise it)."""
+    """The last MILP was solved to optimality with nothing left to cut (no further round would raise it)."""
     time_s: float
+    upper: float = math.inf
+    """The exact value of ``assignment`` (capacity-free; inf: not evaluated)."""
 
 
 def _kind(vehicle) -> tuple:
@@ -62,10 +66,11 @@ def _kind(vehicle) -> tuple:
 
 
 class _Model:
-    """Variables: x[v, p] binary, z[v, a, b] integer flights, r[v] recharge seconds, then the objective t."""
+    """Variables: x[u, p] binary, w[u] the unit's value, z[u, a, b] integer flights, r[u] recharge, then t."""
 
-    def __init__(self, scenario: Scenario, lengths: Lengths, energies, objective: str, alone, pooled: bool):
-        self.scenario, self.makespan = scenario, objective == "makespan"
+    def __init__(self, scenario: Scenario, lengths: Lengths, energies, objective: str, pooled: bool, routing: bool):
+        self.scenario, self.makespan, self.pooled = scenario, objective == "makespan", pooled
+        self.routing = routing or not self.makespan or pooled
         packages = scenario.packages
         classes: dict[tuple, list[int]] = {}
         for v, vehicle in enumerate(scenario.vehicles):
@@ -74,29 +79,31 @@ class _Model:
             self.units = [(scenario.vehicles[members[0]], len(members), members) for members in classes.values()]
         else:
             self.units = [(vehicle, 1, [v]) for v, vehicle in enumerate(scenario.vehicles)]
-        vehicles = [unit[0] for unit in self.units]
-        self.V, self.P = len(vehicles), len(packages)
-        names = list(scenario.roi_names)
-        self.columns, cost_t, cost_e = [], [], []
-        self.x = {(v, p): self._new(("x", v, p)) for v in range(self.V) for p in range(self.P)}
-        self.z: dict[tuple[int, str, str], int] = {}
-        self.nodes: list[list[str]] = []
-        for v, vehicle in enumerate(vehicles):
-            times, spent = vehicle_flights(vehicle, lengths, energies)
-            chain_t, chain_e = cheapest_energy(times, names), cheapest_energy(spent, names)
-            nodes = sorted({vehicle.start, vehicle.finish} | {q for p in packages for q in (p.origin, p.destination)})
-            self.nodes.append(nodes)
-            for a in nodes:
-                for b in nodes:
-                    if a != b and math.isfinite(chain_t[a, b]) and math.isfinite(chain_e[a, b]):
-                        self.z[v, a, b] = self._new(("z", v, a, b))
-                        cost_t.append((self.z[v, a, b], chain_t[a, b]))
-                        cost_e.append((self.z[v, a, b], chain_e[a, b]))
-        self.r = [self._new(("r", v)) for v in range(self.V)]
+        self.V, self.P = len(self.units), len(packages)
+        self.columns: list[tuple] = []
+        self.x = {(u, p): self._new(("x", u, p)) for u in range(self.V) for p in range(self.P)}
+        self.w = [self._new(("w", u)) for u in range(self.V)]
         self.t = self._new(("t",))
-        self.cost_t, self.cost_e = dict(cost_t), dict(cost_e)
+        self.z: dict[tuple[int, str, str], int] = {}
+        self.cost_t: dict[int, float] = {}
+        self.cost_e: dict[int, float] = {}
+        self.nodes: list[list[str]] = []
         self.rows: list[tuple[dict[int, float], float, float]] = []
-        self._constraints(alone)
+        for p in range(self.P):
+            self.row({self.x[u, p]: 1.0 for u in range(self.V)}, 1.0, 1.0)
+        for u in range(self.V):  # makespan: the largest vehicle time (pooled: the kind's average); energy: the sum
+            self.row({self.w[u]: 1.0, self.t: -1.0}, ub=0.0)
+        if not self.makespan:
+            self.row({**{w: 1.0 for w in self.w}, self.t: -1.0}, ub=0.0)
+        self.kind_of = [_kind(unit[0]) for unit in self.units]
+        self.fixed_zero = set()
+        if not pooled:  # identical vehicles: package p goes to the k-th of its kind only if k <= p
+            for members in classes.values():
+                for k, u in enumerate(members):
+                    self.fixed_zero |= {self.x[u, p] for p in range(min(k, self.P))}
+        if self.routing:
+            for u in range(self.V):
+                self._route(u, lengths, energies)
 
     def _new(self, key) -> int:
         self.columns.append(key)
@@ -105,64 +112,86 @@ class _Model:
     def row(self, coefficients: dict[int, float], lb: float = -np.inf, ub: float = np.inf):
         self.rows.append((coefficients, lb, ub))
 
-    def flights(self, v: int, *, into: str | None = None, out_of: str | None = None) -> dict[int, float]:
+    def flights(self, u: int, *, into: str | None = None, out_of: str | None = None) -> dict[int, float]:
         return {
             i: 1.0
-            for (u, a, b), i in self.z.items()
-            if u == v and (into is None or b == into) and (out_of is None or a == out_of)
+            for (k, a, b), i in self.z.items()
+            if k == u and (into is None or b == into) and (out_of is None or a == out_of)
         }
 
-    def _constraints(self, alone):
-        scenario, actions = self.scenario, self.scenario.actions
-        for p in range(self.P):
-            self.row({self.x[v, p]: 1.0 for v in range(self.V)}, 1.0, 1.0)
-        classes: dict[tuple, list[int]] = {}
-        for u, (vehicle, _, _) in enumerate(self.units):
-            classes.setdefault(_kind(vehicle), []).append(u)
-        self.fixed_zero = {
-            self.x[v, p] for members in classes.values() for k, v in enumerate(members) for p in range(min(k, self.P))
-        }
-        for v, (vehicle, count, _) in enumerate(self.units):
-            for node in self.nodes[v]:
-                balance = count * ((node == vehicle.start) - (node == vehicle.finish))
-                flow = self.flights(v, out_of=node)
-                for i in self.flights(v, into=node):
-                    flow[i] = flow.get(i, 0.0) - 1.0
-                self.row(flow, balance, balance)
-            for p, package in enumerate(scenario.packages):
-                x = self.x[v, p]
-                needs = []
-                if package.origin != vehicle.start:
-                    needs.append(self.flights(v, into=package.origin))
-                if package.destination != package.origin:
-                    needs.append(self.flights(v, into=package.destination))
-                    needs.append(self.flights(v, out_of=package.origin))
-                if package.origin != vehicle.start or package.destination != vehicle.start:
-                    needs.append(self.flights(v, out_of=vehicle.start))
-                for need in needs:
-                    self.row({**need, x: -1.0}, 0.0)
+    def _route(self, u: int, lengths, energies):
+        """The unit's flights between its places, their time and energy, the recharge they need."""
+        vehicle, count, _ = self.units[u]
+        packages, actions = self.scenario.packages, self.scenario.actions
+        names = list(self.scenario.roi_names)
+        times, spent = vehicle_flights(vehicle, lengths, energies)
+        chain_t, chain_e = cheapest_energy(times, names), cheapest_energy(spent, names)
+        nodes = sorted({vehicle.start, vehicle.finish} | {q for p in packages for q in (p.origin, p.destination)})
+        self.nodes.append(nodes)
+        own = {}
+        for a in nodes:
+            for b in nodes:
+                if a != b and math.isfinite(chain_t[a, b]) and math.isfinite(chain_e[a, b]):
+                    own[a, b] = self.z[u, a, b] = self._new(("z", u, a, b))
+                    self.cost_t[own[a, b]], self.cost_e[own[a, b]] = chain_t[a, b], chain_e[a, b]
+        for node in nodes:  # flow from start to finish (count vehicles of the kind when pooled)
+            balance = count * ((node == vehicle.start) - (node == vehicle.finish))
+            flow = self.flights(u, out_of=node)
+            for i in self.flights(u, into=node):
+                flow[i] = flow.get(i, 0.0) - 1.0
+            self.row(flow, balance, balance)
+        for p, package in enumerate(packages):  # each assigned package's places entered and left
+            needs = []
+            if package.origin != vehicle.start:
+                needs.append(self.flights(u, into=package.origin))
+            if package.destination != package.origin:
+                needs.append(self.flights(u, into=package.destination))
+                needs.append(self.flights(u, out_of=package.origin))
+            if vehicle.start not in (package.origin, package.destination) or package.origin != package.destination:
+                needs.append(self.flights(u, out_of=vehicle.start))
+            for need in needs:
+                self.row({**need, self.x[u, p]: -1.0}, 0.0)
+        for cost, chain in ((self.cost_t, chain_t), (self.cost_e, chain_e)):
+            # carrying: at most `capacity` on board, each package flown at least from its origin to its destination
+            carried = {self.x[u, k]: -chain[p.origin, p.destination] / vehicle.capacity for k, p in enumerate(packages)}
+            if all(math.isfinite(c) for c in carried.values()):
+                self.row({**{i: cost[i] for i in own.values()}, **carried}, 0.0)
+        if self.makespan:
             # recharge: energy flown beyond the initial energy comes from stations, at the vehicle's rate
-            energy = {i: c for (u, *_), i in self.z.items() if u == v for c in (self.cost_e[i],)}
+            r = self._new(("r", u))
+            rate = vehicle.recharge_rate
             self.row(
-                {**{i: c / vehicle.recharge_rate for i, c in energy.items()}, self.r[v]: -1.0},
-                ub=count * vehicle.initial_energy / vehicle.recharge_rate,
+                {**{i: self.cost_e[i] / rate for i in own.values()}, r: -1.0}, ub=count * vehicle.initial_energy / rate
             )
-            services = {self.x[v, p]: actions.pickup + actions.deliver for p in range(self.P)}
-            if self.makespan:
-                time_v = {**{i: self.cost_t[i] for i in energy}, **services, self.r[v]: 1.0}
-                self.row({**time_v, self.t: -float(count)}, ub=0.0)
-            for p in range(self.P):
-                single = alone(self.units[v][2][0], p) if alone is not None else None
-                if single is not None and math.isfinite(single) and self.makespan:
-                    self.row({self.x[v, p]: single, self.t: -1.0}, ub=0.0)
-        if not self.makespan:  # energy: t is the energy flown by the whole fleet
-            self.row({**self.cost_e, self.t: -1.0}, ub=0.0)
-            for v in range(self.V):
-                for p in range(self.P):
-                    single = alone(self.units[v][2][0], p) if alone is not None else None
-                    if single is not None and math.isfinite(single):
-                        energy = {i: self.cost_e[i] for (u, *_), i in self.z.items() if u == v}
-                        self.row({**energy, self.x[v, p]: -single}, 0.0)
+            services = {self.x[u, p]: actions.pickup + actions.deliver for p in range(self.P)}
+            self.row(
+                {**{i: self.cost_t[i] for i in own.values()}, **services, r: 1.0, self.w[u]: -float(count)}, ub=0.0
+            )
+        else:
+            self.row({**{i: self.cost_e[i] for i in own.values()}, self.w[u]: -1.0}, ub=0.0)
+
+    def forbid(self, u: int, mask: int) -> None:
+        """No vehicle of this kind can take every package of ``mask`` (it has no plan for them)."""
+        members = [p for p in range(self.P) if mask >> p & 1]
+        if self.pooled and len(members) != 1:
+            return  # two vehicles of the kind might share them
+        for k in range(self.V):
+            if self.kind_of[k] == self.kind_of[u]:
+                self.row({self.x[k, p]: 1.0 for p in members}, ub=len(members) - 1)
+
+    def cut(self, u: int, mask: int, value: float) -> None:
+        """A vehicle given every package of ``mask`` is worth at least ``value`` (the set's exact optimum, which
+        more packages never lower); on every vehicle of the same kind. Pooled: one package's value bounds t."""
+        members = [p for p in range(self.P) if mask >> p & 1]
+        if self.pooled:
+            if len(members) == 1 and self.makespan:
+                self.row({self.x[u, members[0]]: value, self.t: -1.0}, ub=0.0)
+            elif len(members) == 1:
+                self.row({self.w[u]: 1.0, self.x[u, members[0]]: -value}, lb=0.0)
+            return
+        for k in range(self.V):
+            if self.kind_of[k] == self.kind_of[u]:
+                self.row({self.w[k]: 1.0, **{self.x[k, p]: -value for p in members}}, lb=value * (1 - len(members)))
 
     def solve(self, time_limit: float):
         n = len(self.columns)
@@ -201,7 +230,7 @@ class _Model:
     def subtour_cuts(self, solution) -> int:
         """'Enter this set' cuts for every cycle of the solution that does not reach its vehicle's start."""
         added = 0
-        for v, (vehicle, _, _) in enumerate(self.units):
+        for v, (vehicle, _, _) in enumerate(self.units if self.routing else ()):
             nodes = self.nodes[v]
             index = {a: k for k, a in enumerate(nodes)}
             used = [(index[a], index[b]) for (u, a, b), i in self.z.items() if u == v and solution[i] > 0.5]
@@ -226,15 +255,21 @@ def fleet_lower_bound(
     *,
     energies: Lengths | None = None,
     objective: str = "makespan",
-    alone: Callable[[int, int], float] | None = None,
+    exact: Callable[[int, int], float] | None = None,
     time_limit_s: float = 10.0,
-    max_rounds: int = 20,
+    max_rounds: int = 60,
     pooled: bool | None = None,
+    routing: bool = False,
 ) -> FleetBound:
-    """The routing relaxation's proven bound (see the module docstring); ``alone(v, p)``: vehicle v's exact
-    value with package p alone (optional, tightens the bound). ``pooled``: one unit per kind of vehicle (its
-    total work over its count: smaller, so it solves on big fleets), per vehicle (False), or both, the
-    pooled one first (None), the larger bound kept."""
+    """The relaxation's proven bound (see the module docstring).
+
+    ``exact(v, mask)``: vehicle v's exact optimum with the packages of the bit mask (optional; may raise
+    :class:`~drake_mapp.exceptions.DrakeMappError` when out of time, which ends the rounds). With it, every
+    package alone and every pair are cuts from the start, and each round's assignment gives its vehicles'
+    sets as cuts (logic-based Benders) and an upper bound. ``pooled``: one unit per kind of vehicle with
+    its routing (its total work over its count), per vehicle (False), or both, pooled first (None), the
+    larger bound kept. ``routing``: the per-vehicle model carries the routing too (slower on big fleets).
+    """
     started = time.monotonic()
     if not scenario.packages:
         return FleetBound("proven", 0.0, (), 0, True, 0.0)
@@ -243,42 +278,85 @@ def fleet_lower_bound(
         left = time_limit_s - (time.monotonic() - started)
         if left <= 0:
             break
-        found = _solve(_Model(scenario, lengths, energies, objective, alone, pool), left, max_rounds, pool)
+        if not pool and exact is None and not routing and objective == "makespan":
+            continue  # nothing to bound it with
+        found = _solve(scenario, lengths, energies, objective, exact, pool, routing, started + left, max_rounds)
         if best is None or found.value > best.value:
-            best = (
-                found
-                if best is None or found.assignment is not None
-                else dataclasses.replace(found, assignment=best.assignment)
-            )
-        elif best.assignment is None and found.assignment is not None:
-            best = dataclasses.replace(best, assignment=found.assignment)
-        if best.closed and not pool:
-            break
+            keep = found.assignment if found.assignment is not None else best and best.assignment
+            upper = found.upper if found.assignment is not None else best and best.upper
+            best = dataclasses.replace(found, assignment=keep, upper=upper if upper is not None else math.inf)
+        elif found.assignment is not None and (best.assignment is None or found.upper < best.upper):
+            best = dataclasses.replace(best, assignment=found.assignment, upper=found.upper)
     if best is None:
         return FleetBound("unsolved", 0.0, None, 0, False, time.monotonic() - started)
     return dataclasses.replace(best, time_s=time.monotonic() - started)
 
 
-def _solve(model: _Model, time_limit_s: float, max_rounds: int, pooled: bool) -> FleetBound:
+def _solve(scenario, lengths, energies, objective, exact, pooled, routing, stop, max_rounds) -> FleetBound:
     started = time.monotonic()
-    best, assignment, rounds, closed = 0.0, None, 0, False
-    while rounds < max_rounds:
-        left = time_limit_s - (time.monotonic() - started)
-        if left <= 0:
-            break
-        result = model.solve(left)
-        rounds += 1
-        bound = getattr(result, "mip_dual_bound", None)
-        if bound is not None and math.isfinite(bound):
-            best = max(best, float(bound))
-        if result.x is None:
-            break
-        if not pooled:
-            assignment = tuple(max(range(model.V), key=lambda v, p=p: result.x[model.x[v, p]]) for p in range(model.P))
-        if model.subtour_cuts(result.x) == 0:
-            closed = result.status == 0
-            break
+    model = _Model(scenario, lengths, energies, objective, pooled, routing)
+    kinds = {}
+    for u, kind in enumerate(model.kind_of):
+        kinds.setdefault(kind, u)
+    first = {kind: model.units[u][2][0] for kind, u in kinds.items()}  # a vehicle of each kind
+    best, assignment, upper, rounds, closed = 0.0, None, math.inf, 0, False
+    combine = max if model.makespan else sum
+    try:
+        if exact is not None:
+            for kind, u in kinds.items():
+                v = first[kind]
+                alone = [exact(v, 1 << p) for p in range(model.P)]
+                for p in range(model.P):
+                    if math.isfinite(alone[p]):
+                        model.cut(u, 1 << p, alone[p])
+                    else:  # no vehicle of this kind can deliver it
+                        model.forbid(u, 1 << p)
+                if pooled:
+                    continue
+                empty = exact(v, 0)  # flying from start to finish with nothing
+                if math.isfinite(empty):
+                    model.cut(u, 0, empty)
+                for p, q in itertools.combinations(range(model.P), 2):
+                    if math.isinf(alone[p]) or math.isinf(alone[q]):
+                        continue
+                    both = exact(v, (1 << p) | (1 << q))
+                    if math.isinf(both):
+                        model.forbid(u, (1 << p) | (1 << q))
+                    elif both > max(alone[p], alone[q]) + 1e-9:
+                        model.cut(u, (1 << p) | (1 << q), both)
+        while rounds < max_rounds:
+            left = stop - time.monotonic()
+            if left <= 0:
+                break
+            result = model.solve(left)
+            rounds += 1
+            bound = getattr(result, "mip_dual_bound", None)
+            if bound is not None and math.isfinite(bound):
+                best = max(best, float(bound))
+            if result.x is None:
+                break
+            more = model.subtour_cuts(result.x)
+            if not pooled:
+                owner = [max(range(model.V), key=lambda u, p=p: result.x[model.x[u, p]]) for p in range(model.P)]
+                masks = [sum(1 << p for p in range(model.P) if owner[p] == u) for u in range(model.V)]
+                if exact is not None:
+                    values = [exact(model.units[u][2][0], m) for u, m in enumerate(masks)]
+                    if combine(values) < upper:
+                        upper, assignment = combine(values), tuple(owner)
+                    for u, (m, value) in enumerate(zip(masks, values, strict=True)):
+                        if math.isinf(value):  # no plan for this set, nor for any set holding it
+                            model.forbid(u, m)
+                            more += 1
+                        elif value > result.x[model.w[u]] + 1e-6 * max(1.0, value):
+                            model.cut(u, m, value)
+                            more += 1
+                elif assignment is None or more == 0:
+                    assignment = tuple(owner)
+            if more == 0:
+                closed = result.status == 0
+                break
+    except DrakeMappError:
+        pass  # out of time in an exact search: the bound so far holds
     status = "proven" if rounds and best > 0 else "unsolved"
-    return FleetBound(
-        status, best * (1 - _TOL) if best > 0 else 0.0, assignment, rounds, closed, time.monotonic() - started
-    )
+    value = best * (1 - _TOL) if best > 0 else 0.0
+    return FleetBound(status, value, assignment, rounds, closed, time.monotonic() - started, upper)
