@@ -5,7 +5,8 @@
 - :mod:`~drake_mapp.activity.schedule`: the typed schedule, its independent replay and text forms;
 - :mod:`~drake_mapp.activity.reference`: the exact single-vehicle optimum, to measure engines against;
 - :mod:`~drake_mapp.activity.fleet`: the fleet optimiser (assignments by branch and bound, proven bound and gap),
-  with :mod:`~drake_mapp.activity.fleet_oracle` (each vehicle's plan per set of packages);
+  with :mod:`~drake_mapp.activity.fleet_oracle` (each vehicle's plan per set of packages) and
+  :mod:`~drake_mapp.activity.fleet_bound` (its lower bound: Benders over assignments, a pooled routing relaxation);
 - :mod:`~drake_mapp.activity.capacity`: vehicles take turns at places that take fewer than want them;
 - :mod:`~drake_mapp.activity.domain`, :mod:`~drake_mapp.activity.diagnosis`, :mod:`~drake_mapp.activity.tables`:
   the planning domain's actions, the infeasibility found in the data, the flight tables.
@@ -25,6 +26,7 @@ from drake_mapp.activity.engines import (
     validate_plan,
 )
 from drake_mapp.activity.fleet import FleetOptions, FleetStats, optimise_fleet
+from drake_mapp.activity.fleet_bound import FleetBound, fleet_lower_bound
 from drake_mapp.activity.model import MissionModel, MissionModelOptions, build_mission_model, diagnose_mission
 from drake_mapp.activity.reference import OBJECTIVES, optimal_plan, optimal_single_vehicle_plan
 from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction, markdown_table, plan_text, replay
@@ -35,6 +37,7 @@ __all__ = [
     "OBJECTIVES",
     "ActivityPlan",
     "EngineReport",
+    "FleetBound",
     "FleetOptions",
     "FleetStats",
     "Serialised",
@@ -47,6 +50,7 @@ __all__ = [
     "build_mission_model",
     "diagnose_mission",
     "engine_available",
+    "fleet_lower_bound",
     "markdown_table",
     "optimal_plan",
     "optimal_single_vehicle_plan",

@@ -17,7 +17,10 @@ assignment: the vehicles' values so far, and, for every package still unassigned
 value would become with it added (makespan: the largest of these; energy: the largest least increase).
 Best-first search on that bound, started from a greedy assignment improved by moves and swaps, proves the
 optimum or, when time runs out, reports the smallest bound still open. Identical vehicles with identical
-loads are branched on once.
+loads are branched on once. Before it, a share of the time (``relaxation_share``) goes to
+:mod:`~drake_mapp.activity.fleet_bound` (logic-based Benders over assignments with the oracle, and a pooled
+routing relaxation): its bound counts the work the vehicles share, the reported bound is the larger of the
+two, and its best assignment is a candidate first plan.
 
 Capacity of places (one vehicle charging at a time at a station by default) is not in the bound: the
 chosen assignment's plans take turns where a place is full (:func:`~drake_mapp.activity.capacity.serialise_places`).

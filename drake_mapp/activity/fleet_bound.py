@@ -1,24 +1,30 @@
-"""A lower bound on a fleet's optimum that counts the work the vehicles share: a routing relaxation as a MILP.
+"""A lower bound on a fleet's optimum that counts the work the vehicles share: MILPs over assignments.
 
 Takes a scenario, the path lengths (optionally the energy table), the objective (``"makespan"`` or
-``"energy"``), optionally each vehicle's exact value for every package alone, and a time limit; gives back a
-:class:`FleetBound`: a value never above the capacity-free fleet optimum (the MILP's proven dual bound,
-HiGHS through :func:`scipy.optimize.milp`), with the relaxation's own assignment of packages to vehicles
-(a start for the optimiser's upper bound) and a status.
+``"energy"``), optionally ``exact(v, mask)`` (vehicle v's exact single-vehicle optimum for a set of packages,
+the fleet optimiser's oracle) and a time limit; gives back a :class:`FleetBound`: a value never above the
+capacity-free fleet optimum (the proven dual bound of MILPs solved by HiGHS through
+:func:`scipy.optimize.milp`), the best assignment of packages to vehicles the rounds met, its exact value,
+and whether the rounds closed (then bound = value: the assignment is optimal).
 
-The relaxation, per vehicle: integer counts of flights between the places that matter (its start and
-finish, its packages' origins and destinations), each flight costing the least chained time (energy) between
-the two places (:func:`~drake_mapp.activity.tables.cheapest_energy`); flow conservation from start to
-finish; each assigned package's places entered and left; cycles that do not reach the start cut away
-lazily (solve, find them, add "enter this set" cuts, solve again). Package order, the vehicle's capacity,
-battery limits and where recharging happens are dropped. The vehicle's time is at least its services
-(pickups and deliveries), its flights and the recharge that the energy flown beyond its initial energy
-needs at its rate (recharging being the only source of energy); and at least its exact value for each
-package alone. Makespan: the largest vehicle time; energy: the sum of energies flown. Every fleet plan
-gives a feasible point of the relaxation (each vehicle's visits to those places, in order, with the
-flights between them merged), so its optimum, and the MILP's dual bound, never exceed the fleet optimum.
-Identical vehicles (all fields but the name) are made interchangeable only once: package p goes to the
-k-th vehicle of its kind only if k <= p.
+Two models, the larger bound kept:
+
+- **Per vehicle, logic-based Benders** (needs ``exact``): binary x[v, p] assigns packages; each vehicle's
+  value w[v] is at least its exact value for every set S it is given all of (a vehicle's optimum never falls
+  when it gets one more package: drop that package's pickup and delivery and a plan stays a plan), written
+  w[v] >= value(S) * (sum of x[v, p] over S - |S| + 1); sets with no plan are forbidden. The cuts start with
+  every package alone, every pair and the empty set; each round solves the MILP, evaluates each vehicle's
+  chosen set exactly (an upper bound), and adds its cut where the MILP undervalued it. When no cut is
+  added, the MILP's assignment is optimal. Identical vehicles (all fields but the name) share cuts and are
+  made interchangeable only once: package p goes to the k-th vehicle of its kind only if k <= p.
+- **Pooled routing relaxation** (one unit per kind of vehicle, standing for its total work): integer counts
+  of flights between the places that matter (start, finish, the packages' origins and destinations), each
+  costing the least chained time (energy) between them (:func:`~drake_mapp.activity.tables.cheapest_energy`);
+  flow conservation; each assigned package's places entered and left; cycles that do not reach the start cut
+  away lazily; flights at least the packages' origin-destination legs over the vehicle's capacity; time at
+  least services plus flights plus the recharge the energy beyond the initial energy needs. Makespan: the
+  kind's total time over its count; package order, battery limits and where recharging happens are dropped,
+  so every fleet plan is a feasible point. The same routing can be added per vehicle (``routing=True``).
 """
 
 from __future__ import annotations
