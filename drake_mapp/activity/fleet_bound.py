@@ -76,7 +76,7 @@ class _Model:
 
     def __init__(self, scenario: Scenario, lengths: Lengths, energies, objective: str, pooled: bool, routing: bool):
         self.scenario, self.makespan, self.pooled = scenario, objective == "makespan", pooled
-        self.routing = routing or not self.makespan or pooled
+        self.routing = routing or pooled
         packages = scenario.packages
         classes: dict[tuple, list[int]] = {}
         for v, vehicle in enumerate(scenario.vehicles):
@@ -284,7 +284,7 @@ def fleet_lower_bound(
         left = time_limit_s - (time.monotonic() - started)
         if left <= 0:
             break
-        if not pool and exact is None and not routing and objective == "makespan":
+        if not pool and exact is None and not routing:
             continue  # nothing to bound it with
         found = _solve(scenario, lengths, energies, objective, exact, pool, routing, started + left, max_rounds)
         if best is None or found.value > best.value:
