@@ -7,9 +7,11 @@ row per (size, method): the makespan, the proven lower bound, the gap, the time,
 independent replay accepts the plan including the capacity of places. Methods: the fleet optimiser
 (:mod:`drake_mapp.activity.fleet`), the exact search (:func:`drake_mapp.activity.reference.optimal_plan`,
 where it finishes) and the UP engines (``kairos``, ``tamer``) through the portfolio (UP validation and the
-replay). Separation in the air is judged downstream of the activity plan (the flight stage), not here.
+replay); ``bound`` runs the fleet optimiser's lower bound alone (:mod:`drake_mapp.activity.fleet_bound`) for
+the whole budget and prints it with the exact value of the best assignment its rounds met.
+Separation in the air is judged downstream of the activity plan (the flight stage), not here.
 
-Run: ``python benchmarks/bench_fleet.py [--sizes 3x8,5x20] [--methods fleet,reference,kairos,tamer]
+Run: ``python benchmarks/bench_fleet.py [--sizes 3x8,5x20] [--methods fleet,reference,kairos,tamer,bound]
 [--budget 60] [--objective makespan|energy]``.
 """
 
@@ -29,6 +31,8 @@ sys.path.insert(0, str(ROOT))
 
 from drake_mapp.activity.engines import PortfolioOptions, plan_activities  # noqa: E402
 from drake_mapp.activity.fleet import FleetOptions, optimise_fleet  # noqa: E402
+from drake_mapp.activity.fleet_bound import fleet_lower_bound  # noqa: E402
+from drake_mapp.activity.fleet_oracle import VehicleOracle  # noqa: E402
 from drake_mapp.activity.reference import optimal_plan  # noqa: E402
 from drake_mapp.environment import machine_description  # noqa: E402
 from drake_mapp.exceptions import DrakeMappError  # noqa: E402
@@ -115,6 +119,19 @@ def main(argv=None) -> None:
     for (vehicles, packages), seed in itertools.product(sizes, range(args.seeds)):
         scenario, lengths, stations = random_fleet(vehicles, packages, seed)
         for method in args.methods.split(","):
+            if method == "bound":  # the lower bound alone (fleet_bound) for the whole budget: where the gap comes from
+                oracle = VehicleOracle(scenario, lengths, None, FleetOptions(objective=args.objective), None)
+                started = time.monotonic()
+                found = fleet_lower_bound(
+                    scenario, lengths, objective=args.objective, exact=oracle.value, time_limit_s=args.budget
+                )
+                print(
+                    f"| {vehicles}x{packages} | {stations} | bound | {found.status}, {found.rounds} rounds | - "
+                    f"| its best assignment: {_cell(found.upper)} | {_cell(found.value)} | - "
+                    f"| {time.monotonic() - started:.1f} | - |",
+                    flush=True,
+                )
+                continue
             plan, spent, note = run(method, scenario, lengths, args.budget, args.objective)
             if plan is None or not plan.schedule:
                 status = note or (plan.status if plan else "-")
