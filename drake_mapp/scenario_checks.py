@@ -264,6 +264,28 @@ class Checker:
         if abs(signed_area) <= 1e-9 * scale**2:
             raise self.fail(name, vertices, "is degenerate: its area is (nearly) zero")
 
+    def object_name(self, value, field_name: str, pddl_names: dict[str, str], what: str) -> str:
+        name = self.name(value, field_name)
+        other = pddl_names.get(name.lower())
+        if other is not None:
+            raise self.fail(
+                field_name,
+                name,
+                f"clashes with {other}: names of regions of interest, vehicles and "
+                "packages must all differ, ignoring case (they become PDDL objects)",
+            )
+        pddl_names[name.lower()] = f"{what} {name!r}"
+        return name
+
+    def region_name(self, value, field_name, roi_names: set[str]) -> str:
+        """A reference to a region of interest; not checked against an empty set (already reported)."""
+        if not isinstance(value, str):
+            raise self.fail(field_name, value, "must be the name of a region of interest (a string)")
+        if roi_names and value not in roi_names:
+            known = ", ".join(sorted(roi_names)) or "none"
+            raise self.fail(field_name, value, f"names no region of interest; known: {known}")
+        return value
+
 
 # ---- convex geometry -----------------------------------------------------------------------------------
 
@@ -335,3 +357,10 @@ def free_point(
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, dimension)
     found = free(grid[strictly_inside(grid, a, b)])
     return found[0] if len(found) else None
+
+
+def contains(hull: tuple[np.ndarray, np.ndarray], points: np.ndarray) -> bool:
+    """Whether every point lies in the closed convex set ``{x : A x <= b}`` (within a relative 1e-9)."""
+    a, b = hull
+    tolerance = 1e-9 * max(1.0, float(np.abs(b).max(initial=0.0)))
+    return bool(np.all(np.atleast_2d(points) @ a.T <= b + tolerance))
