@@ -364,3 +364,27 @@ def contains(hull: tuple[np.ndarray, np.ndarray], points: np.ndarray) -> bool:
     a, b = hull
     tolerance = 1e-9 * max(1.0, float(np.abs(b).max(initial=0.0)))
     return bool(np.all(np.atleast_2d(points) @ a.T <= b + tolerance))
+
+
+def convex_hull(points: np.ndarray) -> np.ndarray:
+    """The counter-clockwise convex hull of 2D ``points`` (Andrew's monotone chain; collinear points dropped),
+    from the lowest-leftmost vertex, shape (k, 2)."""
+    pts = sorted(map(tuple, np.asarray(points, float).tolist()))
+
+    def half(sequence):
+        chain: list = []
+        for p in sequence:
+            while (
+                len(chain) >= 2
+                and (
+                    (chain[-1][0] - chain[-2][0]) * (p[1] - chain[-2][1])
+                    - (chain[-1][1] - chain[-2][1]) * (p[0] - chain[-2][0])
+                )
+                <= 0
+            ):
+                chain.pop()
+            chain.append(p)
+        return chain
+
+    lower, upper = half(pts), half(reversed(pts))
+    return np.array(lower[:-1] + upper[:-1])
