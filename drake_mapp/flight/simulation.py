@@ -289,12 +289,12 @@ def obstacle_clearance(points: np.ndarray, scenario: Scenario) -> np.ndarray:
         return np.full(len(points), np.inf)
     if scenario.dimension == 2:
         return signed_distance_to_polygons(points[:, :2], [o.vertices for o in scenario.obstacles])
-    from scipy.spatial import ConvexHull
+    from drake_mapp.scenario_checks import halfspaces
 
     best = np.full(len(points), np.inf)
     for obstacle in scenario.obstacles:
-        equations = ConvexHull(np.asarray(obstacle.vertices, dtype=float)).equations  # n . x + d <= 0 inside
-        best = np.minimum(best, np.max(points @ equations[:, :3].T + equations[:, 3], axis=1))
+        normals, offsets = halfspaces(obstacle.vertices)  # unit normals: normals @ x <= offsets inside
+        best = np.minimum(best, np.max(points @ normals.T - offsets, axis=1))
     return best
 
 
