@@ -289,7 +289,7 @@ def obstacle_clearance(points: np.ndarray, scenario: Scenario) -> np.ndarray:
         return np.full(len(points), np.inf)
     if scenario.dimension == 2:
         return signed_distance_to_polygons(points[:, :2], [o.vertices for o in scenario.obstacles])
-    from drake_mapp.scenario_checks import halfspaces
+    from drake_mapp.convex import halfspaces
 
     best = np.full(len(points), np.inf)
     for obstacle in scenario.obstacles:

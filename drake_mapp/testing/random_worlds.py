@@ -32,9 +32,9 @@ from typing import Any
 
 import numpy as np
 
+from drake_mapp.convex import convex_hull
 from drake_mapp.exceptions import GeometryError
 from drake_mapp.scenario import Scenario, scenario_from_dict, scenario_to_dict
-from drake_mapp.scenario_checks import convex_hull
 
 UNSOLVABLE_REASONS = ("leg_exceeds_battery", "sealed_customer", "stranded_at_start")
 

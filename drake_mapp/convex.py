@@ -1,0 +1,118 @@
+"""Small convex geometry on vertex arrays: half-spaces, a convex hull, containment, a free interior point.
+
+Takes vertex arrays (an ordered convex polygon in 2D; any point set in higher dimensions) and gives their
+half-space form ``(A, b)`` with unit-norm rows (:func:`halfspaces`), the counter-clockwise hull of 2D points
+(:func:`convex_hull`), whether points lie inside (:func:`contains`, :func:`strictly_inside`) and a point of a
+region outside every obstacle (:func:`free_point`). numpy only in 2D, Drake's ``VPolytope`` / ``HPolyhedron``
+in higher dimensions. The one builder of each, for the scenario's validation, the random worlds and the
+simulation's clearance.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+GEOMETRY_TOLERANCE = 1e-9
+"""Relative: how far inside a face a point must be to count as strictly inside."""
+
+__all__ = ["GEOMETRY_TOLERANCE", "halfspaces", "convex_hull", "contains", "strictly_inside", "free_point"]
+
+
+def halfspaces(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(A, b)`` with unit-norm rows such that the convex hull of ``vertices`` is ``{x : A x <= b}``.
+
+    In 2D the vertices must be an ordered convex polygon (as validated); otherwise Drake computes the hull.
+    """
+    vertices = np.asarray(vertices, dtype=float)
+    if vertices.shape[1] == 2:
+        edges = np.roll(vertices, -1, axis=0) - vertices
+        signed_area = float(
+            np.sum(vertices[:, 0] * np.roll(vertices[:, 1], -1) - np.roll(vertices[:, 0], -1) * vertices[:, 1])
+        )
+        normals = np.column_stack([edges[:, 1], -edges[:, 0]]) * (1.0 if signed_area > 0 else -1.0)
+    else:
+        from pydrake.geometry.optimization import HPolyhedron, VPolytope
+
+        hull = HPolyhedron(VPolytope(vertices.T))
+        normals, offsets = hull.A(), hull.b()
+        norms = np.linalg.norm(normals, axis=1)
+        return normals / norms[:, None], offsets / norms
+    norms = np.linalg.norm(normals, axis=1)
+    keep = norms > 0
+    normals = normals[keep] / norms[keep, None]
+    return normals, np.sum(normals * vertices[keep], axis=1)
+
+
+def strictly_inside(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Per point, whether it lies in the interior of ``{x : A x <= b}`` (by more than a relative 1e-9)."""
+    tolerance = GEOMETRY_TOLERANCE * max(1.0, float(np.abs(b).max(initial=0.0)))
+    return np.all(np.atleast_2d(points) @ a.T < b - tolerance, axis=1)
+
+
+def free_point(
+    vertices: np.ndarray,
+    obstacle_halfspaces: list[tuple[np.ndarray, np.ndarray]],
+    *,
+    samples_per_axis: int | None = None,
+) -> np.ndarray | None:
+    """A point of the region's interior outside every obstacle's interior, or None if none was found.
+
+    Tries the centroid, then a regular grid over the region's bounding box (cell centres inside the region).
+    """
+    vertices = np.asarray(vertices, dtype=float)
+    dimension = vertices.shape[1]
+    centroid = vertices.mean(axis=0, keepdims=True)
+    if not obstacle_halfspaces:
+        return centroid[0]
+    a_all = np.vstack([a for a, _ in obstacle_halfspaces])
+    b_all = np.concatenate(
+        [b - GEOMETRY_TOLERANCE * max(1.0, float(np.abs(b).max(initial=0.0))) for _, b in obstacle_halfspaces]
+    )
+    starts = np.cumsum([0] + [len(b) for _, b in obstacle_halfspaces[:-1]])
+
+    def free(points: np.ndarray) -> np.ndarray:
+        inside_rows = points @ a_all.T < b_all  # (points, all half-spaces)
+        blocked = np.logical_and.reduceat(inside_rows, starts, axis=1).any(axis=1)
+        return points[~blocked]
+
+    found = free(centroid)
+    if len(found):
+        return found[0]
+    a, b = halfspaces(vertices)
+    count = samples_per_axis or (32 if dimension == 2 else 10)
+    lo, hi = vertices.min(axis=0), vertices.max(axis=0)
+    axes = [lo[i] + (np.arange(count) + 0.5) * (hi[i] - lo[i]) / count for i in range(dimension)]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, dimension)
+    found = free(grid[strictly_inside(grid, a, b)])
+    return found[0] if len(found) else None
+
+
+def contains(hull: tuple[np.ndarray, np.ndarray], points: np.ndarray) -> bool:
+    """Whether every point lies in the closed convex set ``{x : A x <= b}`` (within a relative 1e-9)."""
+    a, b = hull
+    tolerance = 1e-9 * max(1.0, float(np.abs(b).max(initial=0.0)))
+    return bool(np.all(np.atleast_2d(points) @ a.T <= b + tolerance))
+
+
+def convex_hull(points: np.ndarray) -> np.ndarray:
+    """The counter-clockwise convex hull of 2D ``points`` (Andrew's monotone chain; collinear points dropped),
+    from the lowest-leftmost vertex, shape (k, 2)."""
+    pts = sorted(map(tuple, np.asarray(points, float).tolist()))
+
+    def half(sequence):
+        chain: list = []
+        for p in sequence:
+            while (
+                len(chain) >= 2
+                and (
+                    (chain[-1][0] - chain[-2][0]) * (p[1] - chain[-2][1])
+                    - (chain[-1][1] - chain[-2][1]) * (p[0] - chain[-2][0])
+                )
+                <= 0
+            ):
+                chain.pop()
+            chain.append(p)
+        return chain
+
+    lower, upper = half(pts), half(reversed(pts))
+    return np.array(lower[:-1] + upper[:-1])
