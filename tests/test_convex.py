@@ -1,0 +1,43 @@
+"""The one convex-geometry builder of each kind, checked against scipy's Qhull (code written apart)."""
+
+import numpy as np
+import pytest
+from scipy.spatial import ConvexHull
+
+from drake_mapp.convex import contains, convex_hull, halfspaces, strictly_inside
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_the_hull_is_qhulls_counter_clockwise_from_the_lowest_leftmost_vertex(seed):
+    rng = np.random.default_rng(seed)
+    points = rng.normal(size=(int(rng.integers(3, 40)), 2))
+    hull = convex_hull(points)
+    expected = points[ConvexHull(points).vertices]  # Qhull: counter-clockwise in 2D, any start
+    start = min(range(len(expected)), key=lambda i: tuple(expected[i]))
+    np.testing.assert_allclose(hull, np.roll(expected, -start, axis=0))
+    edges = np.roll(hull, -1, axis=0) - hull
+    turns = edges[:, 0] * np.roll(edges[:, 1], -1) - edges[:, 1] * np.roll(edges[:, 0], -1)
+    assert np.all(turns > 0)  # strictly convex, counter-clockwise: no collinear vertex kept
+
+
+def test_collinear_points_are_dropped_from_the_hull():
+    square = np.array([[0, 0], [1, 0], [2, 0], [2, 2], [1, 2], [0, 2], [0, 1], [1, 1]], dtype=float)
+    np.testing.assert_allclose(convex_hull(square), [[0, 0], [2, 0], [2, 2], [0, 2]])
+
+
+@pytest.mark.parametrize("dimension", [2, 3])
+def test_halfspaces_are_qhulls_facets(dimension):
+    rng = np.random.default_rng(dimension)
+    for _ in range(10):
+        points = rng.normal(size=(15, dimension))
+        vertices = convex_hull(points) if dimension == 2 else points
+        normals, offsets = halfspaces(vertices[::-1] if dimension == 2 else vertices)  # either orientation in 2D
+        np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0)
+        queries = rng.normal(size=(300, dimension)) * 1.5
+        equations = ConvexHull(points).equations  # unit n . x + d <= 0 inside
+        expected = np.max(queries @ equations[:, :-1].T + equations[:, -1], axis=1)
+        np.testing.assert_allclose(np.max(queries @ normals.T - offsets, axis=1), expected, atol=1e-9)
+        inside = expected < -1e-6
+        assert np.array_equal(strictly_inside(queries[inside | (expected > 1e-6)], normals, offsets),
+                              inside[inside | (expected > 1e-6)])
+        assert contains((normals, offsets), points) and not contains((normals, offsets), queries[expected > 1e-6])
