@@ -5,9 +5,12 @@ the linear length, maximum curvature by the paper's equation 13, integral of squ
 clearance) and checks (obstacle free, inside the bounds, C2 at the joints in time, endpoints in the right
 regions of interest, turning radius) as a frozen :class:`PathQuality`.
 
-The checks are independent of the optimisers: they sample the Drake trajectory densely and measure
-against the scenario's ORIGINAL obstacle polygons and region-of-interest polygons, never the IRIS regions
-the optimiser was given.
+The checks are independent of the optimisers: every number is evaluated through the path's Drake
+trajectory (``SmoothPath.trajectory``, a ``CompositeTrajectory`` of ``BezierCurve`` pieces: ``vector_values``
+of the piece and of its ``MakeDerivative(k)``), never through the Bernstein and derivative matrices of
+:mod:`drake_mapp.trajectory.common` that the optimisers build their programs from, so a wrong matrix cannot
+fool both the optimiser and its check. The samples are measured against the scenario's ORIGINAL obstacle
+polygons and region-of-interest polygons, never the IRIS regions the optimiser was given.
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drake_mapp.scenario import Scenario
-from drake_mapp.trajectory.common import SmoothPath, bernstein_values, derivative_matrix
+from drake_mapp.trajectory.common import SmoothPath
 
 DEFAULT_SPACING = 0.01
 """Dense sampling: at most this distance (map units) between consecutive samples of the curve."""
@@ -55,23 +58,37 @@ class PathQuality:
                 and self.ends_in_roi and self.turning_radius_ok is not False)
 
 
+def _pieces(path: SmoothPath) -> list:
+    """The Drake ``BezierCurve`` pieces of the path's trajectory, in time order."""
+    trajectory = path.trajectory
+    return [trajectory.segment(i) for i in range(trajectory.get_number_of_segments())]
+
+
+def _derivative_values(piece, order: int, times: np.ndarray) -> np.ndarray:
+    """``d^order x / dt^order`` of one Drake piece at ``times``, as ``(len(times), d)``."""
+    if order == 0:
+        return np.asarray(piece.vector_values(times)).T
+    if order > piece.order():
+        return np.zeros((len(times), piece.rows()))
+    return np.asarray(piece.MakeDerivative(order).vector_values(times)).T
+
+
+def _chord(piece) -> float:
+    """Length of the control polygon of a Drake piece (an upper bound on its arc length)."""
+    return float(np.linalg.norm(np.diff(np.asarray(piece.control_points()), axis=1), axis=0).sum())
+
+
 def sample_path(path: SmoothPath, *, spacing: float = DEFAULT_SPACING, minimum_per_segment: int = 200,
                 derivatives: int = 2) -> tuple[np.ndarray, list[np.ndarray]]:
-    """Dense samples of the path: times and ``[x, dx/dt, d2x/dt2, ...]`` (each ``(samples, d)``)."""
+    """Dense samples of the path's Drake trajectory: times and ``[x, dx/dt, d2x/dt2, ...]`` (each
+    ``(samples, d)``), with at least ``minimum_per_segment`` samples per piece."""
     times, values = [], [[] for _ in range(derivatives + 1)]
-    start = 0.0
-    for segment in path.segments:
-        points, n, duration = segment.control_points, segment.degree, segment.duration_s
-        chord = float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
-        count = max(minimum_per_segment, int(np.ceil(chord / spacing)) + 1)
-        s = np.linspace(0.0, 1.0, count)
-        times.append(start + s * duration)
+    for piece in _pieces(path):
+        count = max(minimum_per_segment, int(np.ceil(_chord(piece) / spacing)) + 1)
+        t = np.linspace(piece.start_time(), piece.end_time(), count)
+        times.append(t)
         for k in range(derivatives + 1):
-            if k > n:
-                values[k].append(np.zeros((count, points.shape[1])))
-            else:
-                values[k].append(bernstein_values(n - k, s) @ (derivative_matrix(n, k) @ points) / duration**k)
-        start += duration
+            values[k].append(_derivative_values(piece, k, t))
     return np.concatenate(times), [np.vstack(v) for v in values]
 
 
@@ -104,15 +121,16 @@ def path_length(path: SmoothPath, *, nodes: int = 32) -> float:
 
 
 def segment_lengths(path: SmoothPath, *, nodes: int = 32) -> np.ndarray:
-    """Arc length of each segment (Gauss-Legendre on each half of the segment)."""
+    """Arc length of each piece of the Drake trajectory (Gauss-Legendre of the speed on each half)."""
     x, w = np.polynomial.legendre.leggauss(nodes)
-    lengths = np.zeros(len(path.segments))
-    for i, segment in enumerate(path.segments):
-        points, n = segment.control_points, segment.degree
-        derivative = derivative_matrix(n, 1) @ points
+    pieces = _pieces(path)
+    lengths = np.zeros(len(pieces))
+    for i, piece in enumerate(pieces):
+        t0, duration = piece.start_time(), piece.end_time() - piece.start_time()
         for low in (0.0, 0.5):
-            s = low + (x + 1) / 4
-            lengths[i] += float(np.sum(w / 4 * np.linalg.norm(bernstein_values(n - 1, s) @ derivative, axis=1)))
+            t = t0 + (low + (x + 1) / 4) * duration
+            speed = np.linalg.norm(_derivative_values(piece, 1, t), axis=1)
+            lengths[i] += float(np.sum(w / 4 * duration * speed))
     return lengths
 
 
@@ -122,13 +140,17 @@ def snap_integral(path: SmoothPath) -> float:
 
 
 def squared_derivative_integral(path: SmoothPath, order: int) -> float:
-    """Integral over time of |d^k x / dt^k|^2, exactly (order 3: jerk, 4: snap)."""
-    from drake_mapp.trajectory.common import squared_derivative_integral_matrix
-
+    """Integral over time of |d^k x / dt^k|^2 (order 3: jerk, 4: snap), exact up to round-off: on each
+    piece of degree n the integrand is a polynomial of degree 2(n - k), which Gauss-Legendre with n - k + 1
+    nodes integrates exactly."""
     total = 0.0
-    for segment in path.segments:
-        matrix = squared_derivative_integral_matrix(segment.degree, order, segment.duration_s)
-        total += float(np.einsum("ic,ij,jc->", segment.control_points, matrix, segment.control_points))
+    for piece in _pieces(path):
+        if order > piece.order():
+            continue
+        x, w = np.polynomial.legendre.leggauss(piece.order() - order + 1)
+        t0, duration = piece.start_time(), piece.end_time() - piece.start_time()
+        values = _derivative_values(piece, order, t0 + (x + 1) / 2 * duration)
+        total += float(np.sum(w * duration / 2 * np.sum(values**2, axis=1)))
     return total
 
 
@@ -213,8 +235,7 @@ def joint_jumps(path: SmoothPath) -> tuple[float, float, float]:
     of the derivative's magnitude there and the path's own scale (length / duration^k), so that a nearly
     straight path (acceleration ~ 0) is not failed for solver round-off."""
     trajectory = path.trajectory
-    extent = sum(float(np.linalg.norm(np.diff(s.control_points, axis=0), axis=1).sum()) for s in path.segments)
-    extent = max(extent, 1e-12)
+    extent = max(sum(_chord(piece) for piece in _pieces(path)), 1e-12)
     jumps = [0.0, 0.0, 0.0]
     for i in range(trajectory.get_number_of_segments() - 1):
         left, right = trajectory.segment(i), trajectory.segment(i + 1)
@@ -222,7 +243,8 @@ def joint_jumps(path: SmoothPath) -> tuple[float, float, float]:
         for order in range(3):
             a = left.value(t_left).ravel() if order == 0 else left.EvalDerivative(t_left, order).ravel()
             b = right.value(t_right).ravel() if order == 0 else right.EvalDerivative(t_right, order).ravel()
-            scale = max(np.linalg.norm(a), np.linalg.norm(b), extent / path.total_duration_s**order)
+            duration = trajectory.end_time() - trajectory.start_time()
+            scale = max(np.linalg.norm(a), np.linalg.norm(b), extent / duration**order)
             jumps[order] = max(jumps[order], float(np.linalg.norm(a - b) / scale))
     return tuple(jumps)
 
