@@ -12,7 +12,9 @@ from drake_mapp.trajectory.metrics import (
     joint_jumps,
     max_curvature,
     path_length,
+    sample_path,
     signed_distance_to_polygons,
+    snap_integral,
 )
 from tests.test_bezier import corridor_scenario
 
@@ -79,3 +81,44 @@ def test_turning_radius_check():
     assert quality.turning_radius_ok is False
     assert evaluate_path(turn, scenario, min_turning_radius=0.01).turning_radius_ok is True
     assert evaluate_path(turn, scenario).turning_radius_ok is None
+
+
+def test_the_check_judges_the_drake_trajectory_not_the_optimisers_segments():
+    # A path whose segments (what the optimiser's matrices would read) go round the block while its Drake
+    # trajectory cuts through it, and the converse: the check follows the trajectory both times.
+    from drake_mapp.trajectory.common import segments_to_trajectory
+
+    scenario = corridor_scenario("L")
+    around = path_of((1.0, [[1, 1], [5, 1], [9, 1]]), (1.0, [[9, 1], [9, 5], [9, 9]]))
+    through = path_of((1.0, [[1, 1], [3, 3], [6, 6], [9, 9]]))
+    assert evaluate_path(around, scenario).obstacle_free and not evaluate_path(through, scenario).obstacle_free
+    lying = SmoothPath("hand", "optimal", around.segments, "-", 0.0,
+                       _trajectory=segments_to_trajectory(through.segments))
+    quality = evaluate_path(lying, scenario, start_roi="start", goal_roi="goal")
+    assert not quality.obstacle_free and quality.clearance < -1 and quality.c2_continuous
+    assert quality.length == pytest.approx(np.sqrt(128)) and quality.snap == 0.0
+    honest = SmoothPath("hand", "optimal", through.segments, "-", 0.0,
+                        _trajectory=segments_to_trajectory(around.segments))
+    quality = evaluate_path(honest, scenario, start_roi="start", goal_roi="goal")
+    assert quality.obstacle_free and quality.length == pytest.approx(16.0) and not quality.c2_continuous
+
+
+def test_a_wrong_optimiser_matrix_cannot_fool_the_check(monkeypatch):
+    # Break the Bezier algebra the optimisers build their programs from (every matrix doubled); the
+    # check must still give the hand-computed numbers, because it evaluates Drake's curves instead.
+    from drake_mapp.trajectory import common
+
+    parabola = path_of((1.0, [[-1, 1], [0, -1], [1, 1]]))  # y = x^2: curvature 2 at the vertex
+    quartic = path_of((2.0, [[0, 0], [0, 0], [0, 0], [0, 0], [1, 0]]))  # x = (t/2)^4: snap 24/16 for 2 s
+    before = common.derivative_matrix(2, 1) @ parabola.segments[0].control_points
+    for name in ("bernstein_values", "derivative_matrix", "squared_derivative_integral_matrix"):
+        original = getattr(common, name)
+        monkeypatch.setattr(common, name, lambda *args, _f=original: 2.0 * _f(*args))
+    broken = common.derivative_matrix(2, 1) @ parabola.segments[0].control_points
+    assert not np.allclose(broken, before)  # the sabotage is real: a matrix-based check would be wrong
+    assert max_curvature(parabola) == pytest.approx(2.0, rel=1e-3)
+    assert path_length(path_of((2.0, [[0, 0], [1, 1], [2, 2], [3, 3]]))) == pytest.approx(np.sqrt(18))
+    assert snap_integral(quartic) == pytest.approx(576 / 2.0**7)
+    _, (positions, velocity) = sample_path(quartic, derivatives=1)
+    np.testing.assert_allclose(positions[-1], [1, 0], atol=1e-12)
+    np.testing.assert_allclose(velocity[-1], [4 / 2.0, 0], atol=1e-12)  # d/dt (t/2)^4 at t = 2
