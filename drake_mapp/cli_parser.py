@@ -39,18 +39,23 @@ def _positive_int(text: str) -> int:
     return value
 
 
-def _positive_float(text: str) -> float:
-    value = float(text)
-    if not value > 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, not {text}")
-    return value
+def _positive(unit: str):
+    """An argument type for a positive finite number of ``unit`` (the error names the unit the flag takes)."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = float("nan")
+        if not value > 0 or value == float("inf"):
+            raise argparse.ArgumentTypeError(f"must be a positive number of {unit}, not {text}")
+        return value
+
+    return parse
 
 
-def _positive_rate(text: str) -> float:
-    value = float(text)
-    if not value > 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"must be a positive number of samples per second, not {text}")
-    return value
+_positive_seconds = _positive("seconds")
+_positive_hertz = _positive("samples per second")
 
 
 def _nonnegative_metres(text: str) -> float:
@@ -137,7 +142,7 @@ def build_parser() -> argparse.ArgumentParser:
                            "misocp (mixed-integer, SCIP, a line per path), gcs (default: bezier)")
     plan.add_argument("--planner", action="append", metavar="NAME", type=_engine,
                       help="activity planner engine, repeat for a portfolio; " + _engines_help())
-    plan.add_argument("--planner-time", type=_positive_float, default=None, metavar="S",
+    plan.add_argument("--planner-time", type=_positive_seconds, default=None, metavar="S",
                       help=f"time budget of the planner portfolio per round, seconds (default: {_default_budget():g})")
     plan.add_argument("--radius", type=_nonnegative_metres, default=None, metavar="R",
                       help="every vehicle's body radius (overrides the scenario's; 0: a point); every flown path "
@@ -149,7 +154,7 @@ def build_parser() -> argparse.ArgumentParser:
                       help="fly the mission in a Drake simulation: simulation.json and figures/simulation_*.png")
     plan.add_argument("--animate", action="store_true",
                       help="write mission.html: the mission in 3D (Meshcat), opens in a browser with no server")
-    plan.add_argument("--setpoint-rate", type=_positive_rate, default=50.0, metavar="HZ",
+    plan.add_argument("--setpoint-rate", type=_positive_hertz, default=50.0, metavar="HZ",
                       help="samples per second of the setpoints_<vehicle>.csv files (default: 50)")
     plan.add_argument("--frame", choices=("enu", "ned"), default="enu",
                       help="frame of the setpoints: enu (the map's, default) or ned (PX4's)")
@@ -163,7 +168,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help=f"methods to compare (default: all of {', '.join(bench_methods())})")
     bench.add_argument("--repeats", type=_positive_int, default=5,
                        help="runs per fast method; the median is kept (default: 5)")
-    bench.add_argument("--time-limit", type=_positive_float, default=60.0, metavar="S",
+    bench.add_argument("--time-limit", type=_positive_seconds, default=60.0, metavar="S",
                        help="time limit per mixed-integer solve, seconds (default: 60)")
     bench.add_argument("--out", type=Path,
                        help="directory for paths.md (the Markdown tables) and paths_rows.json (default: print only)")
@@ -173,7 +178,7 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("problem", type=Path, help="PDDL problem file")
     solve.add_argument("--planner", action="append", metavar="NAME", type=_engine,
                        help="engine, repeat for a portfolio (default here: kairos, lpg, tamer); " + _engines_help())
-    solve.add_argument("--time", type=_positive_float, default=None, metavar="S",
+    solve.add_argument("--time", type=_positive_seconds, default=None, metavar="S",
                        help=f"time budget of the portfolio, seconds (default: {_default_budget():g})")
     solve.add_argument("--out", type=Path, help="write the plan here (default: print it only)")
 
@@ -193,7 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="Dask scheduler address, e.g. tcp://host:8786 (default: a LocalCluster here)")
     batch.add_argument("--workers", type=_positive_int, default=2, metavar="N",
                        help="LocalCluster workers, one process each (default: 2)")
-    batch.add_argument("--timeout", type=_positive_float, default=600.0, metavar="S",
+    batch.add_argument("--timeout", type=_positive_seconds, default=600.0, metavar="S",
                        help="wall-clock limit of one run, seconds; a run over it is a timed_out row (default: 600)")
     batch.add_argument("--retry-failed", action="store_true",
                        help="run again the recorded runs that crashed, timed out or failed (default: skip them)")
@@ -203,7 +208,7 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("plan_dir", type=Path, metavar="PLAN_DIR", help="a directory drake-mapp plan wrote")
     simulate.add_argument("--scenario", type=Path, help="the scenario (default: the one plan.json carries)")
     simulate.add_argument("--out", type=Path, help="output directory (default: PLAN_DIR)")
-    simulate.add_argument("--control-rate", type=_positive_float, default=200.0, metavar="HZ",
+    simulate.add_argument("--control-rate", type=_positive_hertz, default=200.0, metavar="HZ",
                           help="the tracking controller's rate (default: 200 Hz)")
     simulate.add_argument("--radius", type=_nonnegative_metres, default=None, metavar="M",
                           help="a flight closer than this to an obstacle fails (default: the vehicle's radius, or 0)")
