@@ -99,7 +99,16 @@ from drake_mapp.scenario import (
     scenario_from_dict,
     scenario_to_dict,
 )
-from drake_mapp.status import ActivityStatus, BatchStatus, EngineStatus, MissionStatus, PathStatus, RunStatus
+from drake_mapp.status import (
+    ActivityStatus,
+    BatchStatus,
+    EngineStatus,
+    MissionStatus,
+    PathStatus,
+    RetimingStatus,
+    RunStatus,
+    SimulationStatus,
+)
 from drake_mapp.trajectory import (
     BezierOptions,
     BezierSegment,
@@ -124,6 +133,8 @@ __all__ = [
     "MissionStatus",
     "PathStatus",
     "RunStatus",
+    "RetimingStatus",
+    "SimulationStatus",
     "run_batch",
     "scenarios_dir",
     "FreeSpace",

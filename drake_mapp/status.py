@@ -11,7 +11,18 @@ from __future__ import annotations
 
 from enum import Enum
 
-__all__ = ["ActivityStatus", "BatchStatus", "EngineStatus", "MissionStatus", "PathStatus", "RunStatus", "Status"]
+__all__ = [
+    "ActivityStatus",
+    "BatchStatus",
+    "EngineStatus",
+    "MissionStatus",
+    "PathStatus",
+    "RetimingStatus",
+    "RunStatus",
+    "SeparationStatus",
+    "SimulationStatus",
+    "Status",
+]
 
 
 class Status(str, Enum):
@@ -138,3 +149,47 @@ class BatchStatus(Status):
     @property
     def ok(self) -> bool:
         return self is BatchStatus.COMPLETE
+
+
+class RetimingStatus(Status):
+    """How a flight holds its vehicle's limits (:class:`~drake_mapp.flight.limits.Retiming`)."""
+
+    WITHIN_LIMITS = "within_limits"
+    """At cruise speed it holds every limit (k = 1)."""
+    SLOWED = "slowed"
+    """It holds them once flown k > 1 times slower."""
+    UNREACHABLE = "unreachable"
+    """No slow-down up to ``LimitOptions.max_slowdown`` makes it hold them (see its ``message``)."""
+
+    @property
+    def ok(self) -> bool:
+        return self is not RetimingStatus.UNREACHABLE
+
+
+class SeparationStatus(Status):
+    """Whether simultaneous flights keep apart (:class:`~drake_mapp.flight.separation.SeparationResult`)."""
+
+    SEPARATED = "separated"
+    """Every two simultaneous flights stay their separation apart (after the waits, if any)."""
+    CONFLICTS = "conflicts"
+    """Some simultaneous flights come closer (only when ``resolve`` is off)."""
+
+    @property
+    def ok(self) -> bool:
+        return self is SeparationStatus.SEPARATED
+
+
+class SimulationStatus(Status):
+    """The outcome of a simulated flight, or of the whole mission (the worst of its flights;
+    :mod:`drake_mapp.flight.simulation`)."""
+
+    CLEAR = "clear"
+    """Tracked, and never closer to an obstacle than the vehicle's radius."""
+    TOO_CLOSE = "too_close"
+    """The simulated path came closer to an obstacle than the vehicle's radius (or entered one)."""
+    DIVERGED = "diverged"
+    """The tracking error exceeded ``SimulationOptions.divergence_m``: the controller lost the trajectory."""
+
+    @property
+    def ok(self) -> bool:
+        return self is SimulationStatus.CLEAR

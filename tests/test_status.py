@@ -11,7 +11,17 @@ import pytest
 
 from drake_mapp.activity.engines import EngineReport
 from drake_mapp.activity.schedule import ActivityPlan
-from drake_mapp.status import ActivityStatus, EngineStatus, MissionStatus, PathStatus, RunStatus
+from drake_mapp.flight.limits import LimitCheck, Retiming
+from drake_mapp.status import (
+    ActivityStatus,
+    EngineStatus,
+    MissionStatus,
+    PathStatus,
+    RetimingStatus,
+    RunStatus,
+    SeparationStatus,
+    SimulationStatus,
+)
 from drake_mapp.trajectory.common import BezierSegment, SmoothPath
 
 
@@ -47,3 +57,18 @@ def test_ok_of_paths_engines_and_runs():
     assert {s for s in EngineStatus if s.ok} == {EngineStatus.OPTIMAL, EngineStatus.SOLVED}
     assert [s for s in RunStatus if s.ok] == [RunStatus.CONSISTENT]
     assert [s for s in MissionStatus if s.ok] == [MissionStatus.CONSISTENT]
+
+
+def test_the_flight_stages_statuses_are_of_the_same_vocabulary():
+    check = LimitCheck(vehicle="quad0", model="point", duration_s=1.0, samples=2, measures=())
+
+    def retiming(word):
+        return Retiming(word, "quad0", 1.0, 1.0, 1.0, check, "", "")
+
+    assert retiming("slowed").status is RetimingStatus.SLOWED and retiming("within_limits").ok
+    assert not retiming("unreachable").ok
+    with pytest.raises(ValueError, match="slow"):
+        retiming("slow")
+    assert json.dumps([SeparationStatus.CONFLICTS, SimulationStatus.TOO_CLOSE]) == '["conflicts", "too_close"]'
+    assert [s for s in SeparationStatus if s.ok] == [SeparationStatus.SEPARATED]
+    assert [s for s in SimulationStatus if s.ok] == [SimulationStatus.CLEAR]

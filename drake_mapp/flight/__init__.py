@@ -59,6 +59,7 @@ from drake_mapp.flight.timeline import (
     mission_flights_from_document,
     vehicle_timelines,
 )
+from drake_mapp.status import RetimingStatus
 
 __all__ = [
     "DubinsInputs",
@@ -89,6 +90,7 @@ __all__ = [
     "LimitMeasure",
     "LimitOptions",
     "Retiming",
+    "RetimingStatus",
     "check_limits",
     "retime_for_fleet",
     "retime_to_limits",

@@ -24,12 +24,14 @@ import numpy as np
 from drake_mapp.exceptions import InfeasibleMission, SolverFailure
 from drake_mapp.flight.flatness import dubins_inputs, flat_outputs, quadrotor_inputs, segment_sample_times
 from drake_mapp.scenario import Scenario, Vehicle
+from drake_mapp.status import RetimingStatus
 from drake_mapp.trajectory.common import SmoothPath
 from drake_mapp.trajectory.metrics import path_length
 
-RETIMING_STATUSES = ("within_limits", "slowed", "unreachable")
-"""``within_limits``: the flight at cruise speed holds every limit (k = 1); ``slowed``: it holds them once k > 1
-times slower; ``unreachable``: no slow-down up to ``max_slowdown`` makes it hold them (see ``message``)."""
+RETIMING_STATUSES = tuple(s.value for s in RetimingStatus)
+"""The words of :class:`~drake_mapp.status.RetimingStatus`: ``within_limits``: the flight at cruise speed holds every
+limit (k = 1); ``slowed``: it holds them once k > 1 times slower; ``unreachable``: no slow-down up to
+``max_slowdown`` makes it hold them (see ``message``)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -99,8 +101,8 @@ class LimitCheck:
 class Retiming:
     """How much slower than cruise speed a flight must be flown for its vehicle to hold every limit."""
 
-    status: str
-    """One of :data:`RETIMING_STATUSES`."""
+    status: RetimingStatus
+    """A :class:`~drake_mapp.status.RetimingStatus` (built from its word, e.g. ``"slowed"``)."""
     vehicle: str
     factor: float
     """k >= 1: the flight lasts k x (length / cruise speed); NaN when unreachable."""
@@ -116,9 +118,12 @@ class Retiming:
     """Why unreachable: ``hover`` (even a hover breaks the limit: the vehicle can fly nothing), ``geometry`` (the
     limit does not depend on time, e.g. curvature) or ``max_slowdown`` (still broken at the largest k allowed)."""
 
+    def __post_init__(self):
+        object.__setattr__(self, "status", RetimingStatus(self.status))
+
     @property
     def ok(self) -> bool:
-        return self.status != "unreachable"
+        return self.status.ok
 
 
 def has_limits(vehicle: Vehicle) -> bool:
@@ -208,8 +213,9 @@ def retime_to_limits(path: SmoothPath, vehicle: Vehicle, *, altitude: float = 1.
         return check_limits(path.retimed(cruise * factor), vehicle, altitude=altitude, options=options)
 
     def result(status, factor, check, binding, message, cause=""):
-        duration = cruise * factor if status != "unreachable" else math.nan
-        return Retiming(status=status, vehicle=vehicle.name, factor=factor if status != "unreachable" else math.nan,
+        reached = RetimingStatus(status).ok
+        duration = cruise * factor if reached else math.nan
+        return Retiming(status=status, vehicle=vehicle.name, factor=factor if reached else math.nan,
                         cruise_duration_s=cruise, duration_s=duration, check=check, binding=binding, message=message,
                         cause=cause)
 

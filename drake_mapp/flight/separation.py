@@ -27,7 +27,6 @@ always succeeds (at worst the flights are serialised), so a separated schedule i
 
 from __future__ import annotations
 
-import enum
 import itertools
 import math
 import time
@@ -39,6 +38,7 @@ import numpy as np
 from drake_mapp.activity.schedule import TIME_TOLERANCE, ScheduledAction
 from drake_mapp.flight.conflicts import Approach, Flight, closest_approach, flight_of
 from drake_mapp.scenario import Scenario
+from drake_mapp.status import SeparationStatus
 
 DEFAULT_SEPARATION_MARGIN = 0.02
 """Without ``Scenario.separation``: the margin added to the two vehicles' radii, as a fraction of the map's
@@ -89,13 +89,6 @@ class SeparationOptions:
             raise ValueError(f"max_samples must be at least 64, not {self.max_samples}")
         if self.max_priority_orders < 0:
             raise ValueError(f"max_priority_orders must not be negative, not {self.max_priority_orders}")
-
-
-class SeparationStatus(enum.Enum):
-    SEPARATED = "separated"
-    """Every two simultaneous flights stay their separation apart (after the waits, if any)."""
-    CONFLICTS = "conflicts"
-    """Some simultaneous flights come closer (only when ``resolve`` is off)."""
 
 
 @dataclass(frozen=True)

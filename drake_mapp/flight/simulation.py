@@ -21,7 +21,6 @@ the nearest face plane of each convex obstacle, a lower bound outside it).
 
 from __future__ import annotations
 
-import enum
 import math
 import time
 from collections.abc import Mapping, Sequence
@@ -36,19 +35,9 @@ from drake_mapp.exceptions import ScenarioError, ScenarioProblem
 from drake_mapp.flight.flatness import quadrotor_inputs
 from drake_mapp.flight.timeline import MissionFlight, Track, VehicleTimeline, lift, vehicle_timelines
 from drake_mapp.scenario import Scenario
+from drake_mapp.status import SimulationStatus
 from drake_mapp.trajectory.metrics import signed_distance_to_polygons
 from drake_mapp.vehicles import QuadrotorParams
-
-
-class SimulationStatus(str, enum.Enum):
-    """The outcome of a flight, or of the whole mission (the worst of its flights)."""
-
-    CLEAR = "clear"
-    """Tracked, and never closer to an obstacle than the vehicle's radius."""
-    TOO_CLOSE = "too_close"
-    """The simulated path came closer to an obstacle than the vehicle's radius (or entered one)."""
-    DIVERGED = "diverged"
-    """The tracking error exceeded ``SimulationOptions.divergence_m``: the controller lost the trajectory."""
 
 
 @dataclass(frozen=True, kw_only=True)
