@@ -41,7 +41,7 @@ from scipy.optimize import Bounds, LinearConstraint, milp
 from scipy.sparse import coo_array
 from scipy.sparse.csgraph import connected_components
 
-from drake_mapp.activity.tables import Lengths, cheapest_energy, vehicle_flights
+from drake_mapp.activity.tables import Lengths, cheapest_energy, vehicle_flights, vehicle_kind
 from drake_mapp.exceptions import DrakeMappError
 from drake_mapp.scenario import Scenario
 
@@ -67,10 +67,6 @@ class FleetBound:
     """The exact value of ``assignment`` (capacity-free; inf: not evaluated)."""
 
 
-def _kind(vehicle) -> tuple:
-    return tuple(getattr(vehicle, f) for f in vehicle.__dataclass_fields__ if f != "name")
-
-
 class _Model:
     """Variables: x[u, p] binary, w[u] the unit's value, z[u, a, b] integer flights, r[u] recharge, then t."""
 
@@ -80,7 +76,7 @@ class _Model:
         packages = scenario.packages
         classes: dict[tuple, list[int]] = {}
         for v, vehicle in enumerate(scenario.vehicles):
-            classes.setdefault(_kind(vehicle), []).append(v)
+            classes.setdefault(vehicle_kind(vehicle), []).append(v)
         if pooled:  # one unit per kind of vehicle, standing for all of them (their total work)
             self.units = [(scenario.vehicles[members[0]], len(members), members) for members in classes.values()]
         else:
@@ -101,7 +97,7 @@ class _Model:
             self.row({self.w[u]: 1.0, self.t: -1.0}, ub=0.0)
         if not self.makespan:
             self.row({**{w: 1.0 for w in self.w}, self.t: -1.0}, ub=0.0)
-        self.kind_of = [_kind(unit[0]) for unit in self.units]
+        self.kind_of = [vehicle_kind(unit[0]) for unit in self.units]
         self.fixed_zero = set()
         if not pooled:  # identical vehicles: package p goes to the k-th of its kind only if k <= p
             for members in classes.values():

@@ -17,7 +17,7 @@ import time
 
 from drake_mapp.activity.reference import optimal_single_vehicle_plan
 from drake_mapp.activity.schedule import ActivityPlan
-from drake_mapp.activity.tables import Lengths, cheapest_energy, vehicle_flights
+from drake_mapp.activity.tables import Lengths, cheapest_energy, vehicle_flights, vehicle_kind
 from drake_mapp.exceptions import DrakeMappError
 from drake_mapp.scenario import Scenario, Vehicle
 
@@ -149,8 +149,3 @@ class VehicleOracle:
             max_labels=self.options.max_labels,
         )
         return plan if plan.status == "optimal" else None
-
-
-def vehicle_kind(vehicle: Vehicle) -> tuple:
-    """Everything but the name: vehicles of one kind have the same optimum for the same packages."""
-    return tuple(getattr(vehicle, f.name) for f in dataclasses.fields(vehicle) if f.name != "name")

@@ -4,13 +4,15 @@ Takes a :class:`~drake_mapp.scenario.Scenario` and the table of path lengths (``
 map units, per ordered pair of region-of-interest names; optionally the paper's separate energy table) and
 gives back seconds and energy per flight (:func:`vehicle_flights` for one vehicle, :func:`flight_tables`
 for the fleet), the least energy between every two places with flights chained (:func:`cheapest_energy`,
-through :func:`scipy.sparse.csgraph.shortest_path`), and each place's capacity in force
-(:func:`place_capacities`). Every stage after the geometry (the planning model, the exact search, the
-fleet optimiser, the diagnosis) reads its costs from here, so they agree.
+through :func:`scipy.sparse.csgraph.shortest_path`), each place's capacity in force
+(:func:`place_capacities`) and what makes two vehicles interchangeable (:func:`vehicle_kind`). Every stage
+after the geometry (the planning model, the exact search, the fleet optimiser, the diagnosis) reads its costs
+from here, so they agree.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 
@@ -71,3 +73,9 @@ def place_capacities(scenario: Scenario) -> dict[str, int]:
         for r in scenario.regions_of_interest
         if r.vehicles_at_once is not None and r.vehicles_at_once < fleet
     }
+
+
+def vehicle_kind(vehicle: Vehicle) -> tuple:
+    """Everything but the name: vehicles of one kind have the same optimum for the same packages (the fleet
+    optimiser's search and its lower bound both pool vehicles by it)."""
+    return tuple(getattr(vehicle, f.name) for f in dataclasses.fields(vehicle) if f.name != "name")
