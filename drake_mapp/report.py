@@ -88,7 +88,7 @@ def plan_to_json(plan) -> dict:
                         "flown_makespan_s": it.flown_makespan, "violations": list(it.violations),
                         "replanned_pairs": [list(p) for p in it.replanned_pairs], "planner": it.planner}
                        for it in plan.iterations],
-        "separation": separation_to_json(getattr(plan, "separation", None)),
+        "separation": separation_to_json(plan.separation),
         "regions": len(plan.cover.regions),
         "coverage": plan.cover.coverage,
         "stage_times_s": dict(plan.stage_times_s),
@@ -98,12 +98,14 @@ def plan_to_json(plan) -> dict:
 
 def _limits_json(plan, flown) -> dict:
     """The flight's slow-down and its limits as flown (issue 11); nothing for an unlimited point vehicle."""
-    if getattr(flown, "limits", None) is None:
+    if flown.limits is None:
         return {}
-    slowdown = getattr(plan, "slowdowns", {}).get((flown.origin, flown.destination), 1.0)
+    slowdown = plan.slowdowns.get((flown.origin, flown.destination), 1.0)
     return {"slowdown": slowdown, "limits_held": flown.limits.ok,
             "limits": [{"name": m.name, "kind": m.kind, "peak": m.peak, "bound": m.bound, "unit": m.unit,
                         "at_time_s": m.at_time_s, "held": m.held} for m in flown.limits.measures]}
+
+
 def separation_to_json(separation) -> dict | None:
     """The closest approach between flying vehicles, the separation asked and the waits that keep it."""
     if separation is None:

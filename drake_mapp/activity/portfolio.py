@@ -171,7 +171,7 @@ def _activity_plan(candidates, reports, schedule_of, started: float, replay_of=N
     best = min(candidates, key=lambda c: (c.makespan, c.found_s))
     schedule = schedule_of(best)
     # a bound one engine proved holds for every engine's plan (the fleet optimiser's, or an exact optimum)
-    bounds = [r.lower_bound for r in reports if getattr(r, "lower_bound", None) is not None]
+    bounds = [r.lower_bound for r in reports if r.lower_bound is not None]
     bound = max(bounds) if bounds else None
     return ActivityPlan(
         status="solved",

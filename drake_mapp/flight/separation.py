@@ -51,12 +51,11 @@ def required_separation(scenario: Scenario, first: str, second: str) -> float:
     ``Scenario.separation`` when given; otherwise the sum of their radii (0 for a vehicle without one) plus
     :data:`DEFAULT_SEPARATION_MARGIN` x the map's diagonal.
     """
-    asked = getattr(scenario, "separation", None)
-    if asked is not None:
-        return float(asked)
+    if scenario.separation is not None:
+        return float(scenario.separation)
 
     def radius(name: str) -> float:
-        return float(getattr(scenario.vehicle(name), "radius", None) or 0.0)
+        return float(scenario.vehicle(name).radius)
 
     diagonal = float(np.linalg.norm(np.asarray(scenario.bounds_max) - np.asarray(scenario.bounds_min)))
     return radius(first) + radius(second) + DEFAULT_SEPARATION_MARGIN * diagonal

@@ -306,13 +306,11 @@ def simulate_mission(scenario: Scenario, flights: Sequence[MissionFlight], *,
     results, measured = {}, []
     for name, timeline in timelines.items():
         vehicle = scenario.vehicle(name)
-        params = getattr(vehicle, "quadrotor", None) or QuadrotorParams()
-        limits = getattr(vehicle, "limits", None)
-        simulation = simulate_vehicle(timeline, params, yaw=options.yaw, end_s=timeline.end_s + options.settle_s,
-                                      options=options,
-                                      max_rotor_thrust=getattr(limits, "max_rotor_thrust", None))
+        simulation = simulate_vehicle(timeline, vehicle.quadrotor, yaw=options.yaw,
+                                      end_s=timeline.end_s + options.settle_s, options=options,
+                                      max_rotor_thrust=vehicle.limits.max_rotor_thrust)
         results[name] = simulation
-        radius = options.radius if options.radius is not None else float(getattr(vehicle, "radius", 0.0) or 0.0)
+        radius = options.radius if options.radius is not None else float(vehicle.radius)
         for flight in timeline.flights:
             measured.append(_measure(flight, simulation, scenario, radius, timeline.altitude, options))
     order = (SimulationStatus.CLEAR, SimulationStatus.TOO_CLOSE, SimulationStatus.DIVERGED)
