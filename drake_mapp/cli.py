@@ -11,7 +11,7 @@ from __future__ import annotations
 import sys
 
 from drake_mapp.cli_commands import COMMANDS, default_scenario
-from drake_mapp.cli_parser import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, build_parser
+from drake_mapp.cli_parser import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, build_parser
 
 __all__ = ["main", "build_parser", "default_scenario", "EXIT_OK", "EXIT_FAILED", "EXIT_BAD_INPUT"]
 
@@ -37,7 +37,7 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

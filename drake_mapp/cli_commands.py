@@ -2,8 +2,8 @@
 
 Takes the ``argparse.Namespace`` of :func:`~drake_mapp.cli_parser.build_parser`; each ``command_*`` function
 combines the stages (loading, planning, reporting, flying) and returns an exit code (``EXIT_OK``,
-``EXIT_FAILED``, ``EXIT_BAD_INPUT`` of :mod:`drake_mapp.cli_parser`); :data:`COMMANDS` maps each sub-command's
-name to its function.
+``EXIT_FAILED``, ``EXIT_BAD_INPUT``, ``EXIT_INTERRUPTED`` of :mod:`drake_mapp.cli_parser`); :data:`COMMANDS` maps
+each sub-command's name to its function.
 Errors of the project's own are raised to :func:`drake_mapp.cli.main`, which prints them as one line.
 """
 
@@ -13,7 +13,7 @@ import sys
 import time
 from pathlib import Path
 
-from drake_mapp.cli_parser import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, batch_keys, bench_methods
+from drake_mapp.cli_parser import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, batch_keys, bench_methods
 
 __all__ = ["COMMANDS", "default_scenario", "portfolio_options"]
 
@@ -140,7 +140,7 @@ def _fly(scenario, flights, out: Path, *, simulate: bool, animate: bool, control
         print(f"simulation: {simulation.status.value}; wrote {', '.join(str(p.relative_to(out)) for p in written)}")
         tracks = {name: v.track for name, v in simulation.vehicles.items()}
         if not simulation.ok:
-            bad = next(f for f in simulation.flights if f.status.value != "clear")
+            bad = next(f for f in simulation.flights if not f.status.ok)
             print(f"error: simulation: flight {bad.schedule_index} ({bad.origin}->{bad.destination}) is "
                   f"{bad.status.value}: clearance {bad.clearance_m:.4f} m against a radius of {bad.radius_m:g} m, "
                   f"tracking error up to {bad.max_error_m:.4f} m; a vehicle radius (inflated obstacles) or a "
@@ -273,7 +273,7 @@ def command_batch(args) -> int:
     if not result.ok:
         print("interrupted: the finished runs are written; run the same command again to do the rest",
               file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     return EXIT_OK
 
 

@@ -11,13 +11,23 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-__all__ = ["EXIT_OK", "EXIT_FAILED", "EXIT_BAD_INPUT", "build_parser", "bench_methods", "batch_keys"]
+__all__ = [
+    "EXIT_OK",
+    "EXIT_FAILED",
+    "EXIT_BAD_INPUT",
+    "EXIT_INTERRUPTED",
+    "build_parser",
+    "bench_methods",
+    "batch_keys",
+]
 
 EXIT_OK = 0
 EXIT_FAILED = 1
 """The mission is infeasible, a solver failed, or the plan is not consistent."""
 EXIT_BAD_INPUT = 2
 """The scenario or the command line is wrong."""
+EXIT_INTERRUPTED = 130
+"""Stopped by Ctrl-C (128 + SIGINT, as a shell reports it); what was finished is written."""
 
 
 def _scenario(text: str) -> Path:
@@ -123,7 +133,7 @@ def _overview() -> str:
         "planner " + _engines_help(),
         "bundled examples (give a name where a scenario is asked for): " + _example_names(),
         f"exit codes: {EXIT_OK} plan consistent / done, {EXIT_FAILED} infeasible, solver failure or inconsistent "
-        f"plan, {EXIT_BAD_INPUT} bad input, 130 interrupted (partial results written)",
+        f"plan, {EXIT_BAD_INPUT} bad input, {EXIT_INTERRUPTED} interrupted (partial results written)",
         "each command has its own --help",
     ])
 
