@@ -52,11 +52,11 @@ def mission_options(point: Mapping[str, Any]):
     if "engines" in point:
         planner = replace(planner, engines=tuple(str(point["engines"]).split("+")))
     if "planner_time" in point:
-        planner = replace(planner, time_budget_s=float(point["planner_time"]))
+        planner = replace(planner, time_budget_s=OPTION_TYPES["planner_time"](point["planner_time"]))
     fields = {"planner": planner}
-    for key, cast in (("method", str), ("max_iterations", int), ("first_lengths", str), ("energy_reserve", float)):
+    for key in ("method", "max_iterations", "first_lengths", "energy_reserve"):  # the planner's keys are above
         if key in point:
-            fields[key] = cast(point[key])
+            fields[key] = OPTION_TYPES[key](point[key])
     return MissionOptions(**fields)
 
 
