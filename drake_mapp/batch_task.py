@@ -103,7 +103,7 @@ def run_task(task: Mapping[str, Any]) -> dict[str, Any]:
         return _ended(row, RunStatus.ERROR, f"{type(error).__name__}: {error} ({last})", started)
     row.update(_plan_figures(plan))
     row["status"] = RunStatus.CONSISTENT.value if plan.ok else RunStatus.INCONSISTENT.value
-    row["reason"] = "" if plan.ok else _inconsistency(plan)
+    row["reason"] = plan.inconsistency
     row["wall_s"] = time.perf_counter() - started
     return row
 
@@ -115,11 +115,6 @@ def _ended(row: dict[str, Any], status: RunStatus, error: Exception | str, start
     if "cover" in partial:
         row["regions"] = len(partial["cover"].regions)
     return row
-
-
-def _inconsistency(plan) -> str:
-    last = plan.iterations[-1]
-    return last.violations[0] if last.violations else "smooth lengths still differ from the planned ones"
 
 
 def _plan_figures(plan) -> dict[str, Any]:

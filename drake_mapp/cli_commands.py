@@ -98,9 +98,8 @@ def command_plan(args) -> int:
 
         flown_ok = _fly(scenario, mission_flights(plan), out, simulate=args.simulate, animate=args.animate)
     if not plan.ok:
-        last = plan.iterations[-1]
-        reason = last.violations[0] if last.violations else "smooth lengths still differ from the planned ones"
-        print(f"error: the plan is not consistent after {len(plan.iterations)} rounds: {reason}", file=sys.stderr)
+        print(f"error: the plan is not consistent after {len(plan.iterations)} rounds: {plan.inconsistency}",
+              file=sys.stderr)
         return EXIT_FAILED
     print(f"consistent plan: makespan {plan.makespan:.2f} s, {len(plan.paths)} smooth paths, "
           f"lowest battery {min(e for trace in plan.replay.energy.values() for _, e in trace):.2f}")

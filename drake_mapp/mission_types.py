@@ -160,6 +160,15 @@ class MissionPlan:
     def makespan(self) -> float:
         return max((a.end for a in self.schedule), default=0.0)
 
+    @property
+    def inconsistency(self) -> str:
+        """Why the plan is not consistent ('' when it is): the last round's first violation as flown, or the
+        smooth lengths that still differ from those it was planned with."""
+        if self.ok:
+            return ""
+        last = self.iterations[-1]
+        return last.violations[0] if last.violations else "smooth lengths still differ from the planned ones"
+
 
 Progress = Callable[[str, float], None]
 """Called after each stage with its name and wall time (the CLI prints it)."""

@@ -72,3 +72,18 @@ def test_the_flight_stages_statuses_are_of_the_same_vocabulary():
     assert json.dumps([SeparationStatus.CONFLICTS, SimulationStatus.TOO_CLOSE]) == '["conflicts", "too_close"]'
     assert [s for s in SeparationStatus if s.ok] == [SeparationStatus.SEPARATED]
     assert [s for s in SimulationStatus if s.ok] == [SimulationStatus.CLEAR]
+
+
+def test_an_inconsistent_plan_says_why_and_a_consistent_one_says_nothing():
+    from drake_mapp.mission_types import Iteration, MissionPlan
+
+    def plan(status, violations):
+        last = Iteration(index=0, makespan=10.0, flown_makespan=11.0, violations=violations,
+                         replanned_pairs=(("depot", "a"),), planner="reference")
+        return MissionPlan(status=status, scenario=None, cover=None, graph=None, distances=None, activity=None,
+                           schedule=(), paths=(), replay=None, iterations=(last,), lengths={}, refused_pairs={},
+                           stage_times_s={})
+
+    assert plan("inconsistent", ("quad0 runs out of energy at t=3",)).inconsistency == "quad0 runs out of energy at t=3"
+    assert "still differ" in plan("inconsistent", ()).inconsistency
+    assert plan("consistent", ("stale",)).inconsistency == ""
