@@ -20,14 +20,11 @@ from pydrake.trajectories import CompositeTrajectory
 from drake_mapp.exceptions import ScenarioError, ScenarioProblem
 from drake_mapp.trajectory.common import BezierSegment, segments_to_trajectory
 
-DEFAULT_ALTITUDE_M = 1.0
-"""Altitude at which a 2D scenario is flown when the scenario does not say (metres)."""
 
-
-def flight_altitude(scenario, default: float = DEFAULT_ALTITUDE_M) -> float:
-    """The altitude a 2D scenario flies at: the scenario's ``altitude`` field when it has one, else ``default``."""
-    value = getattr(scenario, "altitude", None)
-    return float(default if value is None else value)
+def flight_altitude(scenario) -> float:
+    """The altitude a 2D scenario flies at, metres: its ``altitude`` field (which has its own default), the one
+    the flight limits are checked at too."""
+    return float(scenario.altitude)
 
 
 @dataclass(frozen=True)
