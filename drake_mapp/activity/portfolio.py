@@ -272,7 +272,7 @@ def _run_in_process(name, scenario, lengths, energies, model, time_limit_s, chec
     if not ok:
         return None, EngineReport(name, "invalid", spent, plans_found=1, message=f"plan rejected: {why}")
     note = "optimal up to the 0.001 s separation between actions" if result.status == "optimal" else "not proved"
-    if result.status != "optimal" and result.reports and hasattr(result.reports[0], "stopped_because"):
+    if result.status != "optimal" and result.reports:  # the fleet optimiser's FleetStats (the exact search has none)
         note = result.reports[0].stopped_because
     return _Candidate(name, result.makespan, plan, spent), EngineReport(
         name,
