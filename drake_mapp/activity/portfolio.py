@@ -171,7 +171,7 @@ def _activity_plan(candidates, reports, schedule_of, started: float, replay_of=N
     best = min(candidates, key=lambda c: (c.makespan, c.found_s))
     schedule = schedule_of(best)
     # a bound one engine proved holds for every engine's plan (the fleet optimiser's, or an exact optimum)
-    bounds = [r.lower_bound for r in reports if getattr(r, "lower_bound", None) is not None]
+    bounds = [r.lower_bound for r in reports if r.lower_bound is not None]
     bound = max(bounds) if bounds else None
     return ActivityPlan(
         status="solved",
@@ -272,7 +272,7 @@ def _run_in_process(name, scenario, lengths, energies, model, time_limit_s, chec
     if not ok:
         return None, EngineReport(name, "invalid", spent, plans_found=1, message=f"plan rejected: {why}")
     note = "optimal up to the 0.001 s separation between actions" if result.status == "optimal" else "not proved"
-    if result.status != "optimal" and result.reports and hasattr(result.reports[0], "stopped_because"):
+    if result.status != "optimal" and result.reports:  # the fleet optimiser's FleetStats (the exact search has none)
         note = result.reports[0].stopped_because
     return _Candidate(name, result.makespan, plan, spent), EngineReport(
         name,

@@ -27,7 +27,6 @@ always succeeds (at worst the flights are serialised), so a separated schedule i
 
 from __future__ import annotations
 
-import enum
 import itertools
 import math
 import time
@@ -39,6 +38,7 @@ import numpy as np
 from drake_mapp.activity.schedule import TIME_TOLERANCE, ScheduledAction
 from drake_mapp.flight.conflicts import Approach, Flight, closest_approach, flight_of
 from drake_mapp.scenario import Scenario
+from drake_mapp.status import SeparationStatus
 
 DEFAULT_SEPARATION_MARGIN = 0.02
 """Without ``Scenario.separation``: the margin added to the two vehicles' radii, as a fraction of the map's
@@ -51,12 +51,11 @@ def required_separation(scenario: Scenario, first: str, second: str) -> float:
     ``Scenario.separation`` when given; otherwise the sum of their radii (0 for a vehicle without one) plus
     :data:`DEFAULT_SEPARATION_MARGIN` x the map's diagonal.
     """
-    asked = getattr(scenario, "separation", None)
-    if asked is not None:
-        return float(asked)
+    if scenario.separation is not None:
+        return float(scenario.separation)
 
     def radius(name: str) -> float:
-        return float(getattr(scenario.vehicle(name), "radius", None) or 0.0)
+        return float(scenario.vehicle(name).radius)
 
     diagonal = float(np.linalg.norm(np.asarray(scenario.bounds_max) - np.asarray(scenario.bounds_min)))
     return radius(first) + radius(second) + DEFAULT_SEPARATION_MARGIN * diagonal
@@ -89,13 +88,6 @@ class SeparationOptions:
             raise ValueError(f"max_samples must be at least 64, not {self.max_samples}")
         if self.max_priority_orders < 0:
             raise ValueError(f"max_priority_orders must not be negative, not {self.max_priority_orders}")
-
-
-class SeparationStatus(enum.Enum):
-    SEPARATED = "separated"
-    """Every two simultaneous flights stay their separation apart (after the waits, if any)."""
-    CONFLICTS = "conflicts"
-    """Some simultaneous flights come closer (only when ``resolve`` is off)."""
 
 
 @dataclass(frozen=True)
