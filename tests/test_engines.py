@@ -162,7 +162,7 @@ def test_a_hung_engine_ends_as_a_timeout_and_leaves_no_process(paper, monkeypatc
     assert plan.status == "unsolved" and plan.schedule == ()
     assert reports["sleeping"].status == "timeout"
     assert reports["missing"].status == "unavailable" and "no_such_planner_module" in reports["missing"].message
-    assert elapsed < 1.0 + engines._GRACE_S + 3.0
+    assert elapsed < 1.0 + engines.GRACE_S + 3.0
     pid = int(pid_file.read_text())
     with pytest.raises(ProcessLookupError):
         os.kill(pid, 0)

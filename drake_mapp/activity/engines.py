@@ -43,7 +43,7 @@ from drake_mapp.activity.plan_checks import (
 from drake_mapp.exceptions import DrakeMappError
 from drake_mapp.status import EngineStatus
 
-_GRACE_S = 2.0
+GRACE_S = 2.0
 """Seconds an engine may overrun the budget before its process group is killed."""
 
 
@@ -175,7 +175,7 @@ class EngineReport:
 
 
 @dataclass(frozen=True)
-class _Candidate:
+class Candidate:
     engine: str
     makespan: float
     plan: TimeTriggeredPlan
@@ -185,14 +185,14 @@ class _Candidate:
 # --- the engine process ---------------------------------------------------------------------
 
 
-def _timed(plan) -> list[tuple[Fraction, ActionInstance, Fraction | None]]:
+def timed_actions(plan) -> list[tuple[Fraction, ActionInstance, Fraction | None]]:
     """(start, action, duration) of a time-triggered plan; a sequential plan's steps at 0, 1, 2, ..."""
     if isinstance(plan, SequentialPlan):
         return [(Fraction(i), instance, None) for i, instance in enumerate(plan.actions)]
     return list(plan.timed_actions)
 
 
-def _rows(plan) -> tuple[bool, list[tuple[str, str, list[str], str | None]]]:
+def plan_rows(plan) -> tuple[bool, list[tuple[str, str, list[str], str | None]]]:
     """A plan as plain data (sent from the engine's process): (sequential?, rows)."""
     return isinstance(plan, SequentialPlan), [
         (
@@ -201,11 +201,11 @@ def _rows(plan) -> tuple[bool, list[tuple[str, str, list[str], str | None]]]:
             [str(p) for p in instance.actual_parameters],
             None if duration is None else str(duration),
         )
-        for start, instance, duration in _timed(plan)
+        for start, instance, duration in timed_actions(plan)
     ]
 
 
-def _worker(spec: EngineSpec, problem, timeout: float, connection) -> None:
+def engine_worker(spec: EngineSpec, problem, timeout: float, connection) -> None:
     os.setpgid(0, 0)  # own process group: the parent ends the engine and anything it started
     warnings.filterwarnings("ignore")
     started = time.monotonic()
@@ -224,12 +224,12 @@ def _worker(spec: EngineSpec, problem, timeout: float, connection) -> None:
                 result = None
                 for result in planner.get_solutions(problem, timeout=timeout):
                     if result.plan is not None:
-                        connection.send(("plan", time.monotonic() - started, _rows(result.plan)))
+                        connection.send(("plan", time.monotonic() - started, plan_rows(result.plan)))
         else:
             with up_shortcuts.OneshotPlanner(name=spec.up_name, params=dict(spec.params)) as planner:
                 result = planner.solve(problem, timeout=timeout)
             if result.plan is not None:
-                connection.send(("plan", time.monotonic() - started, _rows(result.plan)))
+                connection.send(("plan", time.monotonic() - started, plan_rows(result.plan)))
         status = _STATUS.get(result.status, result.status.name.lower()) if result is not None else "error"
         logs = "; ".join(str(m) for m in (result.log_messages or [])[:3]) if result is not None else ""
         connection.send(("done", status, "; ".join(x for x in (note, logs) if x)))
@@ -250,7 +250,7 @@ _STATUS = {
 }
 
 
-def _end_group(process) -> None:
+def end_process_group(process) -> None:
     for sig in (signal.SIGTERM, signal.SIGKILL):
         try:
             os.killpg(process.pid, sig)
@@ -316,14 +316,14 @@ def validate_plan(problem, plan: TimeTriggeredPlan | SequentialPlan) -> tuple[bo
     return False, "no validator could check the plan: " + "; ".join(messages)
 
 
-def _makespan(plan) -> float:
+def plan_makespan(plan) -> float:
     """The end of the last action (a sequential plan: its number of steps)."""
     if isinstance(plan, SequentialPlan):
         return float(len(plan.actions))
     return max((float(start) + float(duration or 0) for start, _, duration in plan.timed_actions), default=0.0)
 
 
-def _plan_of(problem, data):
+def plan_of(problem, data):
     sequential, rows = data
     if sequential:
         return SequentialPlan(

@@ -21,19 +21,19 @@ from pathlib import Path
 from unified_planning.plans import TimeTriggeredPlan
 
 from drake_mapp.activity.engines import (
-    _GRACE_S,
+    GRACE_S,
     IN_PROCESS,
     PDDL_ENGINES,
+    Candidate,
     EngineReport,
     PortfolioOptions,
-    _Candidate,
-    _end_group,
-    _makespan,
-    _plan_of,
-    _rows,
-    _timed,
-    _worker,
+    end_process_group,
     engine_spec,
+    engine_worker,
+    plan_makespan,
+    plan_of,
+    plan_rows,
+    timed_actions,
     validate_plan,
 )
 from drake_mapp.activity.model import Lengths, MissionModel, build_mission_model
@@ -45,7 +45,7 @@ from drake_mapp.exceptions import DrakeMappError
 
 def run_portfolio(
     problems: Mapping[str, object], *, options: PortfolioOptions | None = None, check=None
-) -> tuple[list[_Candidate], list[EngineReport]]:
+) -> tuple[list[Candidate], list[EngineReport]]:
     """Run each engine on its problem (engine name -> UP problem) within the budget.
 
     ``check(engine, plan) -> (ok, message)`` adds a check beyond UP's validator (the replay).
@@ -64,7 +64,7 @@ def run_portfolio(
             name = pending.pop(0)
             receiver, sender = context.Pipe(duplex=False)
             process = context.Process(
-                target=_worker,
+                target=engine_worker,
                 daemon=True,
                 args=(engine_spec(name), problems[name], max(0.1, deadline - time.monotonic()), sender),
             )
@@ -89,19 +89,19 @@ def run_portfolio(
             if message is not None:
                 final[name] = (message[1], message[2], time.monotonic() - started)
             del running[receiver]
-            _end_group(process)
+            end_process_group(process)
             if options.stop_when_optimal and final.get(name, ("",))[0] == "optimal":
                 pending.clear()
                 for other, (other_name, other_process, other_started) in list(running.items()):
-                    _end_group(other_process)
+                    end_process_group(other_process)
                     final.setdefault(
                         other_name,
                         ("stopped", f"{name} proved its plan optimal", time.monotonic() - other_started),
                     )
                     del running[other]
-        if time.monotonic() > deadline + _GRACE_S:
+        if time.monotonic() > deadline + GRACE_S:
             for receiver, (name, process, started) in list(running.items()):
-                _end_group(process)
+                end_process_group(process)
                 final.setdefault(name, ("timeout", "stopped at the end of the budget", time.monotonic() - started))
                 del running[receiver]
     candidates, reports = [], []
@@ -111,7 +111,7 @@ def run_portfolio(
         notes = [message] if message else []
         for found_s, rows in found[name]:
             try:
-                plan = _plan_of(problems[name], rows)
+                plan = plan_of(problems[name], rows)
             except Exception as error:  # a plan naming what the problem lacks
                 notes.append(f"plan not readable: {error}")
                 continue
@@ -128,7 +128,7 @@ def run_portfolio(
             if ok and check is not None:
                 ok, why = check(name, plan)
             if ok:
-                valid.append(_Candidate(name, _makespan(plan), plan, found_s))
+                valid.append(Candidate(name, plan_makespan(plan), plan, found_s))
                 if accepted_by not in validated:
                     validated.append(accepted_by)
             else:
@@ -274,7 +274,7 @@ def _run_in_process(name, scenario, lengths, energies, model, time_limit_s, chec
     note = "optimal up to the 0.001 s separation between actions" if result.status == "optimal" else "not proved"
     if result.status != "optimal" and result.reports:  # the fleet optimiser's FleetStats (the exact search has none)
         note = result.reports[0].stopped_because
-    return _Candidate(name, result.makespan, plan, spent), EngineReport(
+    return Candidate(name, result.makespan, plan, spent), EngineReport(
         name,
         result.status,
         round(spent, 3),
@@ -324,7 +324,7 @@ def solve_pddl(
             return False, (
                 f"equal instances overlap in time ({', '.join(overlaps[:3])}): the ?duration rewrite cannot judge it"
             )
-        exact = _plan_of(parsed, _rows(plan))  # the same plan, on the exact rewrite
+        exact = plan_of(parsed, plan_rows(plan))  # the same plan, on the exact rewrite
         ok, why = validate_plan(parsed, exact)
         return ok, "" if ok else f"valid on the planning variant, not on the exact rewrite: {why}"
 
@@ -353,7 +353,7 @@ def solve_pddl(
                         action=a.action.name,
                         parameters=tuple(str(p) for p in a.actual_parameters),
                     )
-                    for s, a, d in _timed(candidate.plan)
+                    for s, a, d in timed_actions(candidate.plan)
                 ),
                 key=lambda x: x.start,
             )
