@@ -14,6 +14,10 @@ from drake_mapp.scenario import RegionOfInterest, Scenario
 
 _INSIDE_TOLERANCE = 1e-9
 _REPAIR_DEPTH = 1e-3
+_TILE_ABOVE = 200_000
+"""signed_distance_bound tiles the points when points x polyhedra exceeds this."""
+_TILE_POINTS = 64
+"""About this many points per tile."""
 
 
 def obstacle_polyhedra(scenario: Scenario) -> list[HPolyhedron]:
@@ -42,13 +46,50 @@ def signed_distance_bound(polyhedra: list[HPolyhedron], points: np.ndarray) -> n
 
     The distance to a polyhedron is bounded below by the largest distance to one of its half-spaces
     (exact when the nearest point lies on a facet's interior).
+
+    Many points and polyhedra (large maps): the points are split into spatial tiles and, per tile, the
+    polyhedra are visited nearest first by a bound that holds over the tile's whole box (per face, its
+    value at the box corner nearest the face's side; the bound per polyhedron is the largest over its
+    faces); the visit stops once that bound reaches the largest value found so far in the tile. The
+    skipped polyhedra cannot lower any point's value, so the answer is the same as visiting them all.
     """
+    points = np.asarray(points, dtype=float)
     nearest = np.full(len(points), np.inf)
+    if not polyhedra or len(points) == 0:
+        return nearest
+    faces = []
     for polyhedron in polyhedra:
         A, b = polyhedron.A(), polyhedron.b()
         norms = np.linalg.norm(A, axis=1)
-        distance = np.max((points @ A.T - b) / norms, axis=1)
-        nearest = np.minimum(nearest, distance)
+        faces.append((A / norms[:, None], b / norms))
+    if len(polyhedra) * len(points) <= _TILE_ABOVE or len(polyhedra) < 8:
+        for A, b in faces:
+            nearest = np.minimum(nearest, np.max(points @ A.T - b, axis=1))
+        return nearest
+    all_A = np.vstack([A for A, _ in faces])
+    all_b = np.concatenate([b for _, b in faces])
+    starts = np.concatenate([[0], np.cumsum([len(b) for _, b in faces])[:-1]])
+    low, high = points.min(axis=0), points.max(axis=0)
+    per_axis = max(1, int(round((len(points) / _TILE_POINTS) ** (1.0 / points.shape[1]))))
+    size = np.maximum((high - low) / per_axis, 1e-12)
+    cell = np.minimum(((points - low) / size).astype(int), per_axis - 1)
+    key = np.ravel_multi_index(cell.T, (per_axis,) * points.shape[1])
+    order = np.argsort(key, kind="stable")
+    bounds = np.flatnonzero(np.diff(key[order])) + 1
+    for rows in np.split(order, bounds):
+        tile = points[rows]
+        t_low, t_high = tile.min(axis=0), tile.max(axis=0)
+        # per face, min over the tile's box of a.x - b: the corner picked coordinate-wise by the sign of a
+        corner_min = np.where(all_A > 0, t_low, t_high)
+        per_face = np.sum(all_A * corner_min, axis=1) - all_b
+        floor = np.maximum.reduceat(per_face, starts)  # <= the value at any point of the tile
+        best = np.full(len(rows), np.inf)
+        for index in np.argsort(floor, kind="stable"):
+            if floor[index] >= best.max():
+                break
+            A, b = faces[index]
+            best = np.minimum(best, np.max(tile @ A.T - b, axis=1))
+        nearest[rows] = best
     return nearest
 
 
