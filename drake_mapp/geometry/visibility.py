@@ -12,6 +12,9 @@ It scales to maps of thousands of obstacles:
 * only *tangent* edges are kept (the reduced visibility graph): a shortest path turns at a corner only
   along a line that leaves the corner's polygon on one side, so an edge whose end corner has its two
   neighbours on opposite sides of it can be dropped without changing any shortest path;
+* a raster of the cells wholly inside an obstacle rejects most blocked segments first (12 samples on every
+  segment, then about one sample per cell on the long ones, in rounds of 32, 128 and 512 samples); it only
+  ever rejects a segment that surely crosses an obstacle, so the graph is the same;
 * the remaining segments are tested against all the obstacles at once, as one prepared Shapely
   ``MultiPolygon`` (GEOS builds a spatial index of its edges; exact predicates), not one by one;
 * shortest paths by Dijkstra (``scipy.sparse.csgraph``) from the given points only.
@@ -154,8 +157,19 @@ class _InsideRaster:
                 full &= np.all(x @ normals.T < offsets - 1e-9, axis=1)
             self.inside[cells[full, 0], cells[full, 1]] = True
 
-    def surely_blocked(self, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
-        t = (np.arange(self.samples) + 0.5) / self.samples
+    def blocked_among(self, starts: np.ndarray, ends: np.ndarray, chosen: np.ndarray, samples: int) -> np.ndarray:
+        """A mask over all the segments: the ``chosen`` ones that ``samples`` points show surely blocked
+        (in blocks of segments that bound the memory)."""
+        blocked = np.zeros(len(starts), dtype=bool)
+        step = max(1, _CHUNK // samples)
+        for first in range(0, len(chosen), step):
+            part = chosen[first:first + step]
+            blocked[part] = self.surely_blocked(starts[part], ends[part], samples)
+        return blocked
+
+    def surely_blocked(self, starts: np.ndarray, ends: np.ndarray, samples: int | None = None) -> np.ndarray:
+        samples = samples or self.samples
+        t = (np.arange(samples) + 0.5) / samples
         points = starts[:, None, :] + t[None, :, None] * (ends - starts)[:, None, :]
         cells = ((points - self.origin) / self.cell).astype(np.int32)  # points lie in the bounds: >= 0
         np.minimum(cells, self.shape - 1, out=cells)
@@ -207,6 +221,12 @@ def visibility_paths(obstacles: Sequence[np.ndarray], points: np.ndarray, bounds
         if raster is not None and len(i):
             clear = ~raster.surely_blocked(nodes[i], nodes[j])
             i, j = i[clear], j[clear]
+            # the survivors again, about one sample per raster cell along them (long segments are the
+            # ones the first, coarse pass misses), in blocks that bound the memory
+            cells = np.linalg.norm(nodes[j] - nodes[i], axis=1) / raster.cell
+            for samples in (32, 128, 512):
+                blocked = raster.blocked_among(nodes[i], nodes[j], np.flatnonzero(cells > samples / 4), samples)
+                i, j, cells = i[~blocked], j[~blocked], cells[~blocked]
         sources.append(i)
         targets.append(j)
     i = np.concatenate(sources) if sources else np.zeros(0, dtype=int)
