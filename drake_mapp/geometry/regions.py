@@ -307,7 +307,9 @@ class CoverBuilder(ShortcutSeeding):
         self.regions.append(region)
         self.seeds.append(np.asarray(seed, dtype=float))
         self.kinds.append(kind)
-        self.covered |= points_in(region, self.free)
+        # only the samples in the region's bounding box (a little grown: points_in has a tolerance) can be in it
+        in_box = np.flatnonzero(np.all((self.free >= low - 1e-6) & (self.free <= high + 1e-6), axis=1))
+        self.covered[in_box] |= points_in(region, self.free[in_box])
         if len(self.obstacles) <= self.options.cull_above:
             self.clearance = np.minimum(self.clearance, signed_distance_bound([region], self.free))
         else:  # large maps: only the samples the region can come closer to (the box distance is a bound too)

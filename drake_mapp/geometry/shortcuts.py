@@ -102,12 +102,14 @@ class ShortcutSeeding:
         added = 0
         if len(points) == 0:
             return added
-        inside = np.column_stack([points_in(region, points) for region in self.regions])
+        # whether check points k and k + 1 share a region, kept up to date region by region
+        shared = np.zeros(len(points), dtype=bool)
+        for region in self.regions:
+            inside = points_in(region, points)
+            shared[:-1] |= inside[:-1] & inside[1:]
         clearance = signed_distance_bound(self.obstacles, points) if self.obstacles else np.ones(len(points))
         tried: set[tuple[int, int]] = set()
         while True:
-            shared = np.zeros(len(points), dtype=bool)
-            shared[:-1] = np.any(inside[:-1] & inside[1:], axis=1)
             broken = np.concatenate([[False], joined & ~shared, [False]]).astype(np.int8)
             steps = np.diff(broken)
             runs = [(int(a), int(b)) for a, b in zip(np.flatnonzero(steps == 1), np.flatnonzero(steps == -1),
@@ -123,4 +125,5 @@ class ShortcutSeeding:
                 continue
             self.add(region, 0.5 * (points[first] + points[last]), "shortcut")
             added += 1
-            inside = np.column_stack([inside, points_in(region, points)])
+            inside = points_in(region, points)
+            shared[:-1] |= inside[:-1] & inside[1:]
