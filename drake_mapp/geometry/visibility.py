@@ -170,10 +170,13 @@ class _InsideRaster:
     def surely_blocked(self, starts: np.ndarray, ends: np.ndarray, samples: int | None = None) -> np.ndarray:
         samples = samples or self.samples
         t = (np.arange(samples) + 0.5) / samples
-        points = starts[:, None, :] + t[None, :, None] * (ends - starts)[:, None, :]
-        cells = ((points - self.origin) / self.cell).astype(np.int32)  # points lie in the bounds: >= 0
-        np.minimum(cells, self.shape - 1, out=cells)
-        return self.inside[cells[..., 0], cells[..., 1]].any(axis=1)
+        start, step = (starts - self.origin) / self.cell, (ends - starts) / self.cell
+        flat = None
+        for axis in (0, 1):  # points lie in the bounds: cell indices >= 0
+            index = (start[:, axis, None] + t[None, :] * step[:, axis, None]).astype(np.int32)
+            np.minimum(index, self.shape[axis] - 1, out=index)
+            flat = index if flat is None else flat * self.shape[1] + index
+        return self.inside.ravel()[flat].any(axis=1)
 
 
 def visibility_paths(obstacles: Sequence[np.ndarray], points: np.ndarray, bounds_min: np.ndarray,
@@ -212,12 +215,13 @@ def visibility_paths(obstacles: Sequence[np.ndarray], points: np.ndarray, bounds
     columns = np.arange(count)
     for first in range(0, count, rows_per_chunk):
         rows = np.arange(first, min(count, first + rows_per_chunk))
-        direction = nodes[None, :, :] - nodes[rows, None, :]  # (rows, count, 2), dense
-        keep = columns[None, :] > rows[:, None]
+        later = slice(first + 1, count)  # pairs (row, column > row) only: each unordered pair once
+        direction = nodes[None, later, :] - nodes[rows, None, :]  # (rows, count - first - 1, 2), dense
+        keep = columns[None, later] > rows[:, None]
         keep &= ~is_corner[rows, None] | _tangent(direction, before[rows, None, :], after[rows, None, :])
-        keep &= ~is_corner[None, :] | _tangent(direction, before[None, :, :], after[None, :, :])
+        keep &= ~is_corner[None, later] | _tangent(direction, before[None, later, :], after[None, later, :])
         i, j = np.nonzero(keep)
-        i = rows[i]
+        i, j = rows[i], j + first + 1
         if raster is not None and len(i):
             clear = ~raster.surely_blocked(nodes[i], nodes[j])
             i, j = i[clear], j[clear]
