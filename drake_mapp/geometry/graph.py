@@ -128,9 +128,11 @@ def build_region_graph(scenario: Scenario, cover: RegionCover, *, free_space: Fr
     boxes = [VPolytope(region).vertices() for region in regions]
     low = np.array([b.min(axis=1) for b in boxes]).reshape(count, scenario.dimension)
     high = np.array([b.max(axis=1) for b in boxes]).reshape(count, scenario.dimension)
-    for i, j in itertools.combinations(range(count), 2):
-        if np.any(low[i] > high[j] + 1e-9) or np.any(low[j] > high[i] + 1e-9):
-            continue  # bounding boxes apart: no overlap (cheaper than Drake's LP)
+    # bounding boxes apart: no overlap (cheaper than Drake's LP); only the other pairs are solved
+    boxes_meet = np.all((low[:, None, :] <= high[None, :, :] + 1e-9) & (low[None, :, :] <= high[:, None, :] + 1e-9),
+                        axis=2)
+    for i, j in zip(*np.nonzero(np.triu(boxes_meet, k=1)), strict=True):
+        i, j = int(i), int(j)
         if regions[i].IntersectsWith(regions[j]):
             adjacency[i, j] = adjacency[j, i] = True
             centre = regions[i].Intersection(regions[j]).ChebyshevCenter()
@@ -142,7 +144,9 @@ def build_region_graph(scenario: Scenario, cover: RegionCover, *, free_space: Fr
     roi_point_regions: dict[str, tuple[int, ...]] = {}
     for roi in scenario.regions_of_interest:
         polyhedron = roi_polyhedron(roi)
-        touching = tuple(i for i, region in enumerate(regions) if region.IntersectsWith(polyhedron))
+        roi_low, roi_high = roi.vertices.min(axis=0), roi.vertices.max(axis=0)
+        near = np.flatnonzero(np.all((low <= roi_high + 1e-9) & (roi_low <= high + 1e-9), axis=1))
+        touching = tuple(int(i) for i in near if regions[i].IntersectsWith(polyhedron))
         point = cover.roi_points[roi.name]
         holding = tuple(i for i, region in enumerate(regions)
                         if region.PointInSet(point, _CONTAINS_TOLERANCE))
