@@ -245,6 +245,20 @@ def hop_count_region_path(graph: RegionGraph, origin: str, destination: str, *,
     return region_path_between(graph, start, goal)
 
 
+_TABLES: list = []
+"""The last region graph :func:`_search_tables` saw, and its tables (one entry)."""
+
+
+def _search_tables(graph: RegionGraph) -> tuple[list[tuple[int, ...]], dict[tuple[int, int], tuple[float, ...]]]:
+    """Per region its neighbours, and per edge its overlap centre as a tuple: the same for every pair of
+    regions of interest, so kept for the last (frozen) graph."""
+    if not (_TABLES and _TABLES[0] is graph):
+        neighbours = [graph.neighbours(i) for i in range(graph.region_count)]
+        centres = {edge: tuple(point.tolist()) for edge, point in graph.transition_points.items()}
+        _TABLES[:] = [graph, (neighbours, centres)]
+    return _TABLES[1]
+
+
 def _estimated_paths(graph: RegionGraph, origin: str, destination: str, endpoints: str,
                      expansion_limit: int, per_state_limit: int) -> Iterator[tuple[float, tuple[int, ...]]]:
     """Loop-free region paths in order of estimated length (straight lines through overlap centres).
@@ -256,8 +270,7 @@ def _estimated_paths(graph: RegionGraph, origin: str, destination: str, endpoint
     target = tuple(graph.roi_points[destination].tolist())
     source = tuple(graph.roi_points[origin].tolist())
     goals = set(endpoint_regions(graph, destination, endpoints))
-    neighbours = [graph.neighbours(i) for i in range(graph.region_count)]
-    centres = {edge: tuple(point.tolist()) for edge, point in graph.transition_points.items()}
+    neighbours, centres = _search_tables(graph)
     to_target = {edge: math.dist(point, target) for edge, point in centres.items()}
     tie = itertools.count()
     # entries: (priority, tie, cost so far, path, point, complete)
