@@ -302,24 +302,6 @@ def _estimated_paths(graph: RegionGraph, origin: str, destination: str, endpoint
                                    False))
 
 
-_STACKED: list = []
-"""The last regions whose half-spaces :func:`_stacked_halfspaces` stacked, and that stack (one entry)."""
-
-
-def _stacked_halfspaces(regions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every region's faces in one matrix (rows A, offsets b) and where each region's rows start; kept for
-    the last ``regions`` sequence seen (the distance table asks for the same cover's regions per pair)."""
-    if _STACKED and _STACKED[0] is regions:
-        return _STACKED[1]
-    if not isinstance(regions, tuple):  # a list may change in place: no keeping
-        regions = tuple(regions)
-    A = np.vstack([region.A() for region in regions])
-    b = np.concatenate([region.b() for region in regions])
-    starts = np.concatenate([[0], np.cumsum([len(region.b()) for region in regions])[:-1]]).astype(np.intp)
-    _STACKED[:] = [regions, (A, b, starts)]
-    return A, b, starts
-
-
 def region_path_along(graph: RegionGraph, regions, polyline: np.ndarray, origin: str, destination: str, *,
                       endpoints: str = "free", spacing: float = 0.1) -> tuple[int, ...] | None:
     """The fewest regions a polyline (e.g. the shortest free path between two regions of interest) can be
@@ -338,12 +320,7 @@ def region_path_along(graph: RegionGraph, regions, polyline: np.ndarray, origin:
         t = np.linspace(0.0, 1.0, steps + 1)[:-1, None]
         pieces.append((1 - t) * start + t * end)
     points = np.vstack([*pieces, polyline[-1:]])
-    if all(len(region.b()) for region in regions):
-        A, b, starts = _stacked_halfspaces(regions)
-        # per point and region: all of the region's faces hold (the faces' minimum of "holds" is True)
-        inside = np.minimum.reduceat(points @ A.T <= b + 1e-9, starts, axis=1)
-    else:  # a region without faces (the whole space): one region at a time
-        inside = np.column_stack([np.all(points @ r.A().T <= r.b() + 1e-9, axis=1) for r in regions])
+    inside = np.column_stack([np.all(points @ region.A().T <= region.b() + 1e-9, axis=1) for region in regions])
     # reach[k, r]: the last check point of the run of points in region r that starts at point k
     count = len(points)
     reach = np.full(inside.shape, -1)
