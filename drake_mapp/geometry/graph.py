@@ -128,9 +128,11 @@ def build_region_graph(scenario: Scenario, cover: RegionCover, *, free_space: Fr
     boxes = [VPolytope(region).vertices() for region in regions]
     low = np.array([b.min(axis=1) for b in boxes]).reshape(count, scenario.dimension)
     high = np.array([b.max(axis=1) for b in boxes]).reshape(count, scenario.dimension)
-    for i, j in itertools.combinations(range(count), 2):
-        if np.any(low[i] > high[j] + 1e-9) or np.any(low[j] > high[i] + 1e-9):
-            continue  # bounding boxes apart: no overlap (cheaper than Drake's LP)
+    # bounding boxes apart: no overlap (cheaper than Drake's LP); only the other pairs are solved
+    boxes_meet = np.all((low[:, None, :] <= high[None, :, :] + 1e-9) & (low[None, :, :] <= high[:, None, :] + 1e-9),
+                        axis=2)
+    for i, j in zip(*np.nonzero(np.triu(boxes_meet, k=1)), strict=True):
+        i, j = int(i), int(j)
         if regions[i].IntersectsWith(regions[j]):
             adjacency[i, j] = adjacency[j, i] = True
             centre = regions[i].Intersection(regions[j]).ChebyshevCenter()
@@ -142,7 +144,9 @@ def build_region_graph(scenario: Scenario, cover: RegionCover, *, free_space: Fr
     roi_point_regions: dict[str, tuple[int, ...]] = {}
     for roi in scenario.regions_of_interest:
         polyhedron = roi_polyhedron(roi)
-        touching = tuple(i for i, region in enumerate(regions) if region.IntersectsWith(polyhedron))
+        roi_low, roi_high = roi.vertices.min(axis=0), roi.vertices.max(axis=0)
+        near = np.flatnonzero(np.all((low <= roi_high + 1e-9) & (roi_low <= high + 1e-9), axis=1))
+        touching = tuple(int(i) for i in near if regions[i].IntersectsWith(polyhedron))
         point = cover.roi_points[roi.name]
         holding = tuple(i for i, region in enumerate(regions)
                         if region.PointInSet(point, _CONTAINS_TOLERANCE))
@@ -241,6 +245,20 @@ def hop_count_region_path(graph: RegionGraph, origin: str, destination: str, *,
     return region_path_between(graph, start, goal)
 
 
+_TABLES: list = []
+"""The last region graph :func:`_search_tables` saw, and its tables (one entry)."""
+
+
+def _search_tables(graph: RegionGraph) -> tuple[list[tuple[int, ...]], dict[tuple[int, int], tuple[float, ...]]]:
+    """Per region its neighbours, and per edge its overlap centre as a tuple: the same for every pair of
+    regions of interest, so kept for the last (frozen) graph."""
+    if not (_TABLES and _TABLES[0] is graph):
+        neighbours = [graph.neighbours(i) for i in range(graph.region_count)]
+        centres = {edge: tuple(point.tolist()) for edge, point in graph.transition_points.items()}
+        _TABLES[:] = [graph, (neighbours, centres)]
+    return _TABLES[1]
+
+
 def _estimated_paths(graph: RegionGraph, origin: str, destination: str, endpoints: str,
                      expansion_limit: int, per_state_limit: int) -> Iterator[tuple[float, tuple[int, ...]]]:
     """Loop-free region paths in order of estimated length (straight lines through overlap centres).
@@ -252,8 +270,7 @@ def _estimated_paths(graph: RegionGraph, origin: str, destination: str, endpoint
     target = tuple(graph.roi_points[destination].tolist())
     source = tuple(graph.roi_points[origin].tolist())
     goals = set(endpoint_regions(graph, destination, endpoints))
-    neighbours = [graph.neighbours(i) for i in range(graph.region_count)]
-    centres = {edge: tuple(point.tolist()) for edge, point in graph.transition_points.items()}
+    neighbours, centres = _search_tables(graph)
     to_target = {edge: math.dist(point, target) for edge, point in centres.items()}
     tie = itertools.count()
     # entries: (priority, tie, cost so far, path, point, complete)
