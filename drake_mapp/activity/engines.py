@@ -132,6 +132,12 @@ class PortfolioOptions:
     """Engines running at once (one per core)."""
     stop_when_optimal: bool = True
     """Stop every engine once one proves its plan optimal."""
+    stop_within_gap: float = 0.2
+    """Do not start the UP engines once an in-process engine (the exact search, the fleet optimiser) has a
+    plan proven within this fraction of the optimum, (makespan - lower bound) / makespan; 0: only a proof
+    stops them. Measured: on fleets the UP engines never improved such a plan (benchmarks/bench_fleet.py:
+    no plan at 3 x 8 or 5 x 20; on a 200-obstacle, 3-vehicle world with turns at the chargers, Kairos
+    333.6 s after 9.6 s against the fleet optimiser's 173.3 s, proven within 10.4 %, in 0.03 s)."""
 
     def __post_init__(self):
         if not self.engines:
@@ -142,6 +148,8 @@ class PortfolioOptions:
             raise ValueError(f"time_budget_s must be a positive number of seconds, not {self.time_budget_s!r}")
         if self.max_parallel < 1:
             raise ValueError(f"max_parallel must be at least 1, not {self.max_parallel!r}")
+        if not 0.0 <= self.stop_within_gap < 1.0:
+            raise ValueError(f"stop_within_gap is a fraction in [0, 1), not {self.stop_within_gap!r}")
 
 
 @dataclass(frozen=True)

@@ -223,8 +223,12 @@ def plan_activities(
         candidates += [candidate] if candidate else []
     engines = [n for n in names if n not in IN_PROCESS]
     proved = any(r.status in ("optimal", "unsolvable") for r in reports.values())
-    if proved and options.stop_when_optimal:
-        why = "an exact engine proved " + ("the optimum" if candidates else "that no plan exists")
+    gap = _proven_gap(reports.values())
+    close = gap is not None and gap <= options.stop_within_gap
+    if (proved or close) and options.stop_when_optimal:
+        why = ("an exact engine proved " + ("the optimum" if candidates else "that no plan exists") if proved else
+               f"a plan is proven within {gap:.1%} of the optimum (PortfolioOptions.stop_within_gap "
+               f"{options.stop_within_gap:g}; 0 runs the UP engines until a proof)")
         reports.update({n: EngineReport(n, "not-run", 0.0, message=why) for n in engines})
     elif engines:
         left = max(0.1, options.time_budget_s - (time.monotonic() - started))
@@ -242,6 +246,13 @@ def plan_activities(
         started,
         lambda s: replay(scenario, s, lengths, energies=energies),
     )
+
+
+def _proven_gap(reports) -> float | None:
+    """The least (makespan - lower bound) / makespan over the engines' validated plans with a proven bound."""
+    gaps = [(r.makespan - r.lower_bound) / r.makespan for r in reports
+            if r.makespan and r.lower_bound is not None and r.status in ("optimal", "solved")]
+    return min(gaps, default=None)
 
 
 def _run_in_process(name, scenario, lengths, energies, model, time_limit_s, check):
