@@ -8,6 +8,7 @@ failure is still written to the output directory.
 
 from __future__ import annotations
 
+import logging
 import sys
 
 from drake_mapp.cli_commands import COMMANDS, default_scenario
@@ -22,6 +23,8 @@ def main(argv: list[str] | None = None) -> int:
     """Run the CLI; returns the exit code (0 on success)."""
     args = build_parser().parse_args(argv)
     from drake_mapp.exceptions import DrakeMappError, ScenarioError
+
+    _show_progress()
 
     try:
         return COMMANDS[args.command](args)
@@ -38,6 +41,25 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+
+
+class _CurrentStderr(logging.StreamHandler):
+    """A handler that writes to whatever ``sys.stderr`` is when a line is logged (tests capture it)."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.stream = sys.stderr
+        super().emit(record)
+
+
+def _show_progress() -> None:
+    """The stages' progress lines (``logging`` INFO on the ``drake_mapp`` logger: a long IRIS cover, a
+    ``gcs_graph`` search) on stderr, unless the caller gave that logger handlers of its own."""
+    logger = logging.getLogger("drake_mapp")
+    if not logger.handlers:
+        handler = _CurrentStderr()
+        handler.setFormatter(logging.Formatter("  %(message)s"))
+        logger.addHandler(handler)
+        logger.setLevel(logging.INFO)
 
 
 if __name__ == "__main__":

@@ -180,3 +180,12 @@ def test_bench_writes_the_files_under_the_names_they_have_in_docs(tmp_path):
     rows = load_rows(tmp_path / "paths_rows.json")
     assert len(rows) == 3 and all(r.method == "bezier_time_scaled" and r.obstacle_free for r in rows)  # 3 roi pairs
     assert "bezier_time_scaled" in (tmp_path / "paths.md").read_text()
+
+
+def test_a_cover_reports_its_phases_as_progress_on_stderr(tmp_path, capsys):
+    assert main(["plan", "two_rooms", "--out", str(tmp_path)]) == 0
+    captured = capsys.readouterr()
+    phases = [line for line in captured.err.splitlines() if line.startswith("  IRIS cover:")]
+    assert [p.split(":")[1].split(" phase")[0].strip() for p in phases if "phase done" in p] == [
+        "regions of interest", "extra seeds", "shortest paths", "coverage", "connection"]
+    assert "IRIS cover" not in captured.out  # the plan's own lines stay on stdout, progress on stderr

@@ -40,6 +40,7 @@ is deterministic for a given ``random_seed``. The code never assumes two dimensi
 
 from __future__ import annotations
 
+import logging
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
@@ -60,6 +61,9 @@ from drake_mapp.geometry.polytopes import (
 )
 from drake_mapp.geometry.shortcuts import ShortcutSeeding
 from drake_mapp.scenario import Scenario
+
+_LOG = logging.getLogger(__name__)
+"""Progress of a long cover (a line per phase and every 25 regions); the CLI shows it on stderr."""
 
 __all__ = ["CoverBuilder", "RegionCover", "RegionCoverOptions", "bounds_polyhedron", "build_region_cover",
            "free_point_in_roi", "obstacle_polyhedra", "points_in", "roi_polyhedron"]
@@ -307,6 +311,8 @@ class CoverBuilder(ShortcutSeeding):
         self.regions.append(region)
         self.seeds.append(np.asarray(seed, dtype=float))
         self.kinds.append(kind)
+        if len(self.regions) % 25 == 0:
+            _LOG.info("IRIS cover: %d regions (%s)", len(self.regions), kind)
         # only the samples in the region's bounding box (a little grown: points_in has a tolerance) can be in it
         in_box = np.flatnonzero(np.all((self.free >= low - 1e-6) & (self.free <= high + 1e-6), axis=1))
         self.covered[in_box] |= points_in(region, self.free[in_box])
@@ -422,12 +428,14 @@ class CoverBuilder(ShortcutSeeding):
         )
 
     def build(self) -> RegionCover:
-        """Every phase of the module docstring, in order."""
-        self.seed_rois()
-        self.seed_extra()
-        self.seed_for_shortcuts()
-        self.seed_for_coverage()
-        self.seed_for_connection()
+        """Every phase of the module docstring, in order, each logged as it ends (``drake_mapp`` logger)."""
+        started = time.perf_counter()
+        for name, phase in (("regions of interest", self.seed_rois), ("extra seeds", self.seed_extra),
+                            ("shortest paths", self.seed_for_shortcuts), ("coverage", self.seed_for_coverage),
+                            ("connection", self.seed_for_connection)):
+            phase()
+            _LOG.info("IRIS cover: %s phase done, %d regions, %.1f %% covered, %.1f s", name, len(self.regions),
+                      100 * self.coverage, time.perf_counter() - started)
         return self.result()
 
 

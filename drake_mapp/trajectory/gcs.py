@@ -15,6 +15,7 @@ start/goal points (order-0 pieces) are dropped from the result. Open solvers by 
 
 from __future__ import annotations
 
+import logging
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
@@ -34,6 +35,8 @@ from drake_mapp.trajectory.common import (
     trajectory_to_segments,
 )
 
+_LOG = logging.getLogger(__name__)
+"""Progress of the whole-graph search (it can take seconds); the CLI shows it on stderr."""
 
 @dataclass(frozen=True, kw_only=True)
 class GcsOptions:
@@ -158,8 +161,10 @@ def solve_gcs_graph(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpo
     search = replace(options, order=options.graph_order, energy_weight=0.0,
                      continuity=min(options.continuity, options.graph_continuity))
     gcs, main, source, target = _build(regions, None, start, goal, search)
+    _LOG.info("gcs_graph: searching %d regions (convex relaxation and rounding)", len(regions))
     try:
         _, result = gcs.SolvePath(source, target, _graph_options(options, relaxation=True))
+        _LOG.info("gcs_graph: search done in %.1f s", time.perf_counter() - clock)
         if not result.is_success():
             return failed_path("gcs_graph", options.solver, time.perf_counter() - clock,
                                f"{result.get_solution_result()}")
