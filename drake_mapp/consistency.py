@@ -165,6 +165,7 @@ def consistency_loop(scenario, cover, graph, distances, options, stage, partial,
             continue
         flown_at, flown_energies = slow.lengths(flown_lengths), slow.energies(flown_lengths)
         flown = as_flown(scenario, activity.schedule, flown_at)
+
         def admissible(waited, at=flown_at, used=flown_energies) -> bool:
             return replay(scenario, waited, at, energies=used).ok
 
