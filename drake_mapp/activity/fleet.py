@@ -79,10 +79,11 @@ class FleetOptions:
     """Share of the time limit (of 30 s without one) for the routing relaxation's bound
     (:mod:`~drake_mapp.activity.fleet_bound`), solved before the search; 0: the search's own bound only."""
 
-    partition_rounds: int = 4
+    partition_rounds: int = 8
     """After the moves and swaps, up to this many rounds of a set-partitioning MILP over every set of packages
-    priced so far (:mod:`~drake_mapp.activity.fleet_columns`), each followed by moves and swaps again; 0: none."""
-    pricing_share: float = 0.2
+    priced so far (:mod:`~drake_mapp.activity.fleet_columns`), each followed by moves and swaps again;
+    they end early once every vehicle's splits were priced in vain; 0: none."""
+    pricing_share: float = 0.15
     """Share of the time left that each partition round first spends pricing new sets: the worst vehicle's
     packages with each other vehicle's, split every way into sets of the current sizes."""
 
@@ -256,16 +257,20 @@ def optimise_fleet(
         if options.improve:
             quarter = None if deadline is None else time.monotonic() + 0.25 * (deadline - time.monotonic())
             incumbent = search.improve(incumbent, count, quarter)
+            rank = 0  # which vehicle, from the worst, has its splits priced; the next one after a round in vain
             for _ in range(options.partition_rounds):  # price splits around the plan, recombine all, improve
                 if deadline is not None:
                     now = time.monotonic()
-                    price_pairs(oracle, incumbent, now + options.pricing_share * (deadline - now))
+                    price_pairs(oracle, incumbent, now + options.pricing_share * (deadline - now), rank=rank)
                 left = 5.0 if deadline is None else min(5.0, 0.1 * (deadline - time.monotonic()))
                 current = search.total(incumbent, upper=True)
                 found = best_partition(oracle, options.objective, left, below=current) if left > 0 else None
                 if found is None or not found[1] < current - _TOLERANCE:
-                    break
-                incumbent = search.improve(found[0], count, quarter)
+                    rank += 1
+                    if rank >= len(scenario.vehicles):
+                        break
+                    continue
+                rank, incumbent = 0, search.improve(found[0], count, quarter)
         value = first = search.with_turns(incumbent, search.total(incumbent, upper=True), upper=True)
         if math.isinf(value):
             incumbent = None

@@ -112,11 +112,12 @@ def _least_total(columns, priced, members, count, time_limit_s):
     return chosen
 
 
-def price_pairs(oracle, masks, stop: float) -> int:
-    """Price new columns around an assignment: for the worst vehicle with each other one (least loaded
-    first), every split of their packages into sets of their current sizes. Gives the sets priced."""
+def price_pairs(oracle, masks, stop: float, *, rank: int = 0) -> int:
+    """Price new columns around an assignment: for its worst vehicle (``rank`` 1: the second worst...) with
+    each other one (least loaded first), every split of their packages into sets of their current sizes.
+    Gives the number of sets priced."""
     values = [oracle.upper(v, m) for v, m in enumerate(masks)]
-    worst = max(range(len(masks)), key=lambda v: values[v])
+    worst = sorted(range(len(masks)), key=lambda v: -values[v])[rank % len(masks)]
     priced = 0
     for other in sorted((u for u in range(len(masks)) if u != worst), key=lambda u: values[u]):
         pool = [p for p in range(len(oracle.scenario.packages)) if (masks[worst] | masks[other]) >> p & 1]
