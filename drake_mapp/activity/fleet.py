@@ -15,7 +15,8 @@ packages). A vehicle's optimum never falls when it is given one more package (dr
 and delivery from a plan and it stays a plan, flights unchanged), which gives the bound of a partial
 assignment: the vehicles' values so far, and, for every package still unassigned, the least any vehicle's
 value would become with it added (makespan: the largest of these; energy: the largest least increase).
-Best-first search on that bound, started from a greedy assignment improved by moves and swaps, proves the
+Best-first search on that bound, started from a greedy assignment improved by moves and swaps and by
+set-partitioning rounds over the sets priced so far (:mod:`~drake_mapp.activity.fleet_columns`), proves the
 optimum or, when time runs out, reports the smallest bound still open. Identical vehicles with identical
 loads are branched on once. Before it, a share of the time (``relaxation_share``) goes to
 :mod:`~drake_mapp.activity.fleet_bound` (logic-based Benders over assignments with the oracle, and a pooled
