@@ -15,7 +15,8 @@ packages). A vehicle's optimum never falls when it is given one more package (dr
 and delivery from a plan and it stays a plan, flights unchanged), which gives the bound of a partial
 assignment: the vehicles' values so far, and, for every package still unassigned, the least any vehicle's
 value would become with it added (makespan: the largest of these; energy: the largest least increase).
-Best-first search on that bound, started from a greedy assignment improved by moves and swaps, proves the
+Best-first search on that bound, started from a greedy assignment improved by moves and swaps and by
+set-partitioning rounds over the sets priced so far (:mod:`~drake_mapp.activity.fleet_columns`), proves the
 optimum or, when time runs out, reports the smallest bound still open. Identical vehicles with identical
 loads are branched on once. Before it, a share of the time (``relaxation_share``) goes to
 :mod:`~drake_mapp.activity.fleet_bound` (logic-based Benders over assignments with the oracle, and a pooled
@@ -39,6 +40,7 @@ from dataclasses import dataclass
 
 from drake_mapp.activity.capacity import serialise_places
 from drake_mapp.activity.fleet_bound import fleet_lower_bound
+from drake_mapp.activity.fleet_columns import best_partition, price_pairs
 from drake_mapp.activity.fleet_oracle import VehicleOracle
 from drake_mapp.activity.reference import OBJECTIVES
 from drake_mapp.activity.schedule import ActivityPlan, replay
@@ -77,6 +79,14 @@ class FleetOptions:
     relaxation_share: float = 0.3
     """Share of the time limit (of 30 s without one) for the routing relaxation's bound
     (:mod:`~drake_mapp.activity.fleet_bound`), solved before the search; 0: the search's own bound only."""
+
+    partition_rounds: int = 8
+    """After the moves and swaps, up to this many rounds of a set-partitioning MILP over every set of packages
+    priced so far (:mod:`~drake_mapp.activity.fleet_columns`), each followed by moves and swaps again;
+    they end early once every vehicle's splits were priced in vain; 0: none."""
+    pricing_share: float = 0.15
+    """Share of the time left that each partition round first spends pricing new sets: the worst vehicle's
+    packages with each other vehicle's, split every way into sets of the current sizes."""
 
     def __post_init__(self):
         if not 0 <= self.relaxation_share < 1:
@@ -248,6 +258,20 @@ def optimise_fleet(
         if options.improve:
             quarter = None if deadline is None else time.monotonic() + 0.25 * (deadline - time.monotonic())
             incumbent = search.improve(incumbent, count, quarter)
+            rank = 0  # which vehicle, from the worst, has its splits priced; the next one after a round in vain
+            for _ in range(options.partition_rounds):  # price splits around the plan, recombine all, improve
+                if deadline is not None:
+                    now = time.monotonic()
+                    price_pairs(oracle, incumbent, now + options.pricing_share * (deadline - now), rank=rank)
+                left = 5.0 if deadline is None else min(5.0, 0.1 * (deadline - time.monotonic()))
+                current = search.total(incumbent, upper=True)
+                found = best_partition(oracle, options.objective, left, below=current) if left > 0 else None
+                if found is None or not found[1] < current - _TOLERANCE:
+                    rank += 1
+                    if rank >= len(scenario.vehicles):
+                        break
+                    continue
+                rank, incumbent = 0, search.improve(found[0], count, quarter)
         value = first = search.with_turns(incumbent, search.total(incumbent, upper=True), upper=True)
         if math.isinf(value):
             incumbent = None
