@@ -183,7 +183,7 @@ def _activity_plan(candidates, reports, schedule_of, started: float, replay_of=N
         solve_time_s=elapsed,
         objective_value=best.makespan,
         lower_bound=bound,
-        gap=None if bound is None or best.makespan <= 0 else max(0.0, (best.makespan - bound) / best.makespan),
+        gap=_gap(best.makespan, bound),
     )
 
 
@@ -248,11 +248,17 @@ def plan_activities(
     )
 
 
+def _gap(makespan: float | None, bound: float | None) -> float | None:
+    """(makespan - lower bound) / makespan, never below 0; None without a bound or a positive makespan."""
+    if bound is None or not makespan or makespan <= 0:
+        return None
+    return max(0.0, (makespan - bound) / makespan)
+
+
 def _proven_gap(reports) -> float | None:
-    """The least (makespan - lower bound) / makespan over the engines' validated plans with a proven bound."""
-    gaps = [(r.makespan - r.lower_bound) / r.makespan for r in reports
-            if r.makespan and r.lower_bound is not None and r.status in ("optimal", "solved")]
-    return min(gaps, default=None)
+    """The least gap over the engines' validated plans with a proven bound."""
+    gaps = [_gap(r.makespan, r.lower_bound) for r in reports if r.status in ("optimal", "solved")]
+    return min((g for g in gaps if g is not None), default=None)
 
 
 def _run_in_process(name, scenario, lengths, energies, model, time_limit_s, check):
