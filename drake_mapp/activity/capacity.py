@@ -9,6 +9,11 @@ frees, and everything it does afterwards moves later by as much; each action kee
 had after the previous one (the validators' epsilon). Vehicles are served in the order they become
 ready, so no one waits for ever (every use of a place lasts a finite time). The result says how much
 later the last action ends, so a planner knows whether its capacity-free optimum still stands.
+
+With an ``airspace`` (:class:`~drake_mapp.activity.airspace.Airspace`: pairs of flights two vehicles may not
+fly at some relative times, learned from the conflicts of a flown plan), a flight is likewise delayed, its
+vehicle waiting on the ground where it stands, until it is outside every excluded window of the flights
+placed so far.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from drake_mapp.activity.airspace import Airspace, FlightExclusion
 from drake_mapp.activity.schedule import ScheduledAction
 from drake_mapp.activity.tables import place_capacities
 from drake_mapp.scenario import Scenario
@@ -48,12 +54,17 @@ def _fits(uses: list[tuple[float, float]], start: float, duration: float, epsilo
     )
 
 
-def serialise_places(scenario: Scenario, schedule: Sequence[ScheduledAction], *, epsilon: float = 0.001) -> Serialised:
-    """The schedule with uses of each place beyond its capacity delayed (see the module docstring)."""
+def serialise_places(scenario: Scenario, schedule: Sequence[ScheduledAction], *, epsilon: float = 0.001,
+                     airspace: Airspace | Sequence[FlightExclusion] | None = None) -> Serialised:
+    """The schedule with uses of each place beyond its capacity delayed, and flights out of the ``airspace``
+    windows (see the module docstring)."""
     limits = place_capacities(scenario)
     before = max((a.end for a in schedule), default=0.0)
-    if not limits:
+    if airspace is not None and not isinstance(airspace, Airspace):
+        airspace = Airspace(airspace)
+    if not limits and not airspace:
         return Serialised(tuple(schedule), 0, before, before)
+    flown: list[tuple[str, tuple[str, str], float]] = []  # (vehicle, edge, start) of the flights placed
     queues: dict[str, list[ScheduledAction]] = {}
     for item in sorted(schedule, key=lambda a: (a.start, a.end)):
         queues.setdefault(item.vehicle, []).append(item)
@@ -71,6 +82,10 @@ def serialise_places(scenario: Scenario, schedule: Sequence[ScheduledAction], *,
             candidates = sorted({start} | {e + epsilon for _, e in uses[place] if e + epsilon > start})
             start = next(t for t in candidates if _fits(uses[place], t, item.duration, epsilon, limits[place]))
             uses[place].append((start, start + item.duration))
+        elif item.action == "navigate" and airspace:
+            edge = (item.parameters[1], item.parameters[2])
+            start = airspace.earliest_start(name, edge, start, flown)
+            flown.append((name, edge, start))
         if start > ready[name] + 1e-12:
             waits += 1
         shift[name] = start - item.start

@@ -38,6 +38,7 @@ import math
 import time
 from dataclasses import dataclass
 
+from drake_mapp.activity.airspace import Airspace
 from drake_mapp.activity.capacity import serialise_places
 from drake_mapp.activity.fleet_bound import fleet_lower_bound
 from drake_mapp.activity.fleet_columns import best_partition, price_pairs
@@ -120,10 +121,10 @@ class FleetStats:
 
 
 class _Search:
-    def __init__(self, oracle: VehicleOracle, objective: str):
-        self.oracle, self.makespan = oracle, objective == "makespan"
+    def __init__(self, oracle: VehicleOracle, objective: str, airspace=None):
+        self.oracle, self.makespan, self.airspace = oracle, objective == "makespan", airspace
         self.vehicles = range(len(oracle.scenario.vehicles))
-        self.limited = bool(place_capacities(oracle.scenario))
+        self.limited = bool(place_capacities(oracle.scenario)) or bool(airspace)
 
     def combine(self, values) -> float:
         return max(values) if self.makespan else sum(values)
@@ -158,6 +159,7 @@ class _Search:
             self.oracle.scenario,
             [a for v, m in zip(self.vehicles, masks, strict=True) for a in own(v, m)[0]],
             epsilon=self.oracle.options.epsilon,
+            airspace=self.airspace,
         )
         return free + max(0.0, taken.makespan - taken.makespan_before)
 
@@ -213,20 +215,29 @@ class _Search:
 
 
 def optimise_fleet(
-    scenario: Scenario, lengths: Lengths, *, energies: Lengths | None = None, options: FleetOptions | None = None
+    scenario: Scenario,
+    lengths: Lengths,
+    *,
+    energies: Lengths | None = None,
+    options: FleetOptions | None = None,
+    airspace=None,
 ) -> ActivityPlan:
     """The best fleet plan found, its proven lower bound and gap (see the module docstring).
 
     Status: 'optimal' (the search closed and taking turns at full places delayed nothing), 'solved' (a
     plan, with the gap to the bound still open), 'infeasible' (no assignment has a plan: proven, as the
     capacity-free problem is a relaxation) or 'unsolved' (time or a single-vehicle search's label cap ran
-    out before any plan; the reason is in the stats).
+    out before any plan; the reason is in the stats). ``airspace``
+    (:class:`~drake_mapp.activity.airspace.Airspace` or its exclusions): flights two vehicles may not fly at
+    some relative times; the vehicles wait for them as at a full place, and the search sees what that costs.
     """
     options = options or FleetOptions()
+    if airspace is not None and not isinstance(airspace, Airspace):
+        airspace = Airspace(airspace)
     started = time.monotonic()
     deadline = None if options.time_limit_s is None else started + options.time_limit_s
     oracle = VehicleOracle(scenario, lengths, energies, options, deadline)
-    search = _Search(oracle, options.objective)
+    search = _Search(oracle, options.objective, airspace)
     count = len(scenario.packages)
     nodes, incumbent, value, first, lower = 0, None, math.inf, math.inf, 0.0
     heap: list = []
@@ -317,7 +328,8 @@ def optimise_fleet(
     proved = stopped == "the search closed"
     if proved and lower < value - _TOLERANCE * max(1.0, abs(value)):
         stopped = (
-            "the search closed, but vehicles take turns at a full place; the bound without capacity leaves this gap"
+            "the search closed, but vehicles take turns at a full place (or in the air, for the flight exclusions); "
+            "the bound without them leaves this gap"
             if lower >= floor - _TOLERANCE
             else f"proven within the relative gap {options.relative_gap:g}"
         )
@@ -333,10 +345,12 @@ def optimise_fleet(
         proved,
         started,
         FleetStats(nodes, oracle.calls, proved, stopped, first, relaxation_bound=relaxed),
+        airspace,
     )
 
 
-def _fleet_plan(scenario, lengths, energies, options, oracle, masks, lower, proved, started, stats) -> ActivityPlan:
+def _fleet_plan(scenario, lengths, energies, options, oracle, masks, lower, proved, started, stats,
+                airspace=None) -> ActivityPlan:
     """The chosen assignment's plans, scheduled with epsilon, taking turns at full places, and replayed."""
     if masks is None:
         status = "infeasible" if stats.proved or stats.stopped_because == "the search closed" else "unsolved"
@@ -352,7 +366,7 @@ def _fleet_plan(scenario, lengths, energies, options, oracle, masks, lower, prov
         )
     parts = [oracle.upper_plan(v, mask) for v, mask in enumerate(masks)]
     own = [a for schedule, _ in parts for a in schedule]
-    taken = serialise_places(scenario, own, epsilon=options.epsilon)
+    taken = serialise_places(scenario, own, epsilon=options.epsilon, airspace=airspace)
     schedule = taken.schedule
     makespan = max((a.end for a in schedule), default=0.0)
     if options.objective == "makespan":

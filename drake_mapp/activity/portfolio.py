@@ -188,14 +188,21 @@ def _activity_plan(candidates, reports, schedule_of, started: float, replay_of=N
 
 
 def plan_activities(
-    scenario, lengths: Lengths, *, energies: Lengths | None = None, options: PortfolioOptions | None = None
+    scenario,
+    lengths: Lengths,
+    *,
+    energies: Lengths | None = None,
+    options: PortfolioOptions | None = None,
+    airspace=None,
 ) -> ActivityPlan:
     """Plan a scenario's mission with the portfolio.
 
     Each engine gets the model variant it can read (``ENGINES[name].model``); every returned plan has
     passed UP's validator and the independent replay. The 'reference' engine (exact) runs first, in
     this process, for at most half the budget; when it proves the optimum and ``stop_when_optimal`` is
-    set, the UP engines are not started.
+    set, the UP engines are not started. ``airspace`` (:class:`~drake_mapp.activity.airspace.Airspace`:
+    flights two vehicles may not fly at some relative times) reaches the in-process engines only (the exact
+    search and the fleet optimiser schedule around it); the UP engines' plans ignore it.
 
     Raises:
         InfeasibleMission: the data shows the mission cannot be done (before any engine runs).
@@ -219,7 +226,8 @@ def plan_activities(
             reports[name] = EngineReport(name, "not-run", 0.0, message="an exact engine already proved the answer")
             continue
         left = options.time_budget_s - (time.monotonic() - started)
-        candidate, reports[name] = _run_in_process(name, scenario, lengths, energies, models[name], left / 2, check)
+        candidate, reports[name] = _run_in_process(name, scenario, lengths, energies, models[name], left / 2, check,
+                                                   airspace)
         candidates += [candidate] if candidate else []
     engines = [n for n in names if n not in IN_PROCESS]
     proved = any(r.status in ("optimal", "unsolvable") for r in reports.values())
@@ -261,7 +269,7 @@ def _proven_gap(reports) -> float | None:
     return min((g for g in gaps if g is not None), default=None)
 
 
-def _run_in_process(name, scenario, lengths, energies, model, time_limit_s, check):
+def _run_in_process(name, scenario, lengths, energies, model, time_limit_s, check, airspace=None):
     """The exact search or the fleet optimiser as a portfolio member: (candidate or None, report)."""
     from drake_mapp.activity.fleet import FleetOptions, optimise_fleet
     from drake_mapp.activity.reference import optimal_plan
@@ -270,9 +278,11 @@ def _run_in_process(name, scenario, lengths, energies, model, time_limit_s, chec
     limit = max(0.1, time_limit_s)
     try:
         if name == "fleet":
-            result = optimise_fleet(scenario, lengths, energies=energies, options=FleetOptions(time_limit_s=limit))
+            result = optimise_fleet(scenario, lengths, energies=energies, options=FleetOptions(time_limit_s=limit),
+                                    airspace=airspace)
         else:
-            result = optimal_plan(scenario, lengths, energies=energies, epsilon=0.001, time_limit_s=limit)
+            result = optimal_plan(scenario, lengths, energies=energies, epsilon=0.001, time_limit_s=limit,
+                                  airspace=airspace)
     except DrakeMappError as error:
         return None, EngineReport(name, "timeout", time.monotonic() - started, message=str(error))
     spent = time.monotonic() - started

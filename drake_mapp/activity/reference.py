@@ -296,6 +296,7 @@ def optimal_plan(
     epsilon: float = 0.0,
     time_limit_s: float | None = None,
     max_assignments: int = 100_000,
+    airspace=None,
 ) -> ActivityPlan:
     """The minimum-makespan plan for any number of vehicles (status 'optimal'), or status 'infeasible'.
 
@@ -308,7 +309,8 @@ def optimal_plan(
     (:func:`~drake_mapp.activity.capacity.serialise_places`); if that delays the end, the plan is
     'solved', not 'optimal' (the fleet optimiser, :mod:`drake_mapp.activity.fleet`, searches further).
     ``lower_bound`` is the capacity-free optimum without the epsilon separations. With one vehicle it is
-    always exact.
+    always exact. ``airspace`` (:class:`~drake_mapp.activity.airspace.Airspace` or its exclusions): flights
+    two vehicles may not fly at some relative times; the vehicles wait for them as at a full place.
 
     Raises:
         DrakeMappError: more than ``max_assignments`` assignments, or ``time_limit_s`` exceeded.
@@ -349,7 +351,8 @@ def optimal_plan(
     elapsed = time.monotonic() - started
     if best_parts is None:
         return _answer(scenario, None, float("inf"), lengths, energies, elapsed)
-    taken = serialise_places(scenario, [a for part in best_parts for a in part.schedule], epsilon=epsilon)
+    taken = serialise_places(scenario, [a for part in best_parts for a in part.schedule], epsilon=epsilon,
+                             airspace=airspace)
     plan = _answer(scenario, taken.schedule, taken.makespan, lengths, energies, elapsed)
     if taken.makespan > taken.makespan_before + _EPS:  # vehicles took turns at a full place: optimum unproven
         plan = dataclasses.replace(plan, status="solved")
