@@ -14,10 +14,12 @@ import time
 from collections.abc import Mapping
 from dataclasses import replace
 
+from drake_mapp.activity.airspace import FlightExclusion
 from drake_mapp.activity.model import diagnose_mission
 from drake_mapp.activity.portfolio import plan_activities
-from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
+from drake_mapp.activity.schedule import TIME_TOLERANCE, ActivityPlan, ScheduledAction, replay
 from drake_mapp.exceptions import GeometryError, InfeasibleMission, SolverFailure
+from drake_mapp.flight.airspace_rounds import Resolution, SeparationRounds, learn_exclusions, round_label
 from drake_mapp.flight.limits import FlightTimes
 from drake_mapp.flight.separation import SeparationResult, separate_flights
 from drake_mapp.geometry.free_space import FreeSpace
@@ -123,14 +125,20 @@ def consistency_loop(scenario, cover, graph, distances, options, stage, partial,
                 lengths[pair] = path_length(smooth[pair])
         stage.report(f"smooth paths ({len(smooth)})", time.perf_counter() - started)
     iterations: list[Iteration] = []
-    for index in range(options.max_iterations):
+    airspace: tuple[FlightExclusion, ...] = ()  # flights the planner must keep apart, learned from conflicts
+    rounds_left = options.separation.planner_rounds
+    kept: list[tuple[Resolution, dict]] = []  # every consistent, separated schedule, with what made it
+    index, tries = -1, 0
+    while tries < options.max_iterations:  # consistency iterations since the exclusions last changed
+        index, tries = index + 1, tries + 1
         for pair in refused:
             lengths.pop(pair, None)
         try:
             planned_slow = dict(slow.factors)
             activity = stage("activity plan", lambda: plan_activities(planned, slow.lengths(lengths),
                                                                       energies=slow.energies(lengths),
-                                                                      options=options.planner))
+                                                                      options=options.planner,
+                                                                      airspace=airspace or None))  # noqa: B023
         except InfeasibleMission as error:
             if not refused:
                 raise
@@ -161,7 +169,8 @@ def consistency_loop(scenario, cover, graph, distances, options, stage, partial,
             iterations.append(Iteration(index=index, makespan=activity.makespan, flown_makespan=float("nan"),
                                         violations=tuple(f"{a}->{b}: no smooth path: {refused[(a, b)]}"
                                                          for a, b in unflyable),
-                                        replanned_pairs=tuple(unflyable), planner=activity.engine))
+                                        replanned_pairs=tuple(unflyable), planner=activity.engine,
+                                        exclusions=len(airspace)))
             continue
         flown_at, flown_energies = slow.lengths(flown_lengths), slow.energies(flown_lengths)
         flown = as_flown(scenario, activity.schedule, flown_at)
@@ -169,8 +178,9 @@ def consistency_loop(scenario, cover, graph, distances, options, stage, partial,
         def admissible(waited, at=flown_at, used=flown_energies) -> bool:
             return replay(scenario, waited, at, energies=used).ok
 
-        separation = stage("separation", lambda f=flown, ok=admissible: separate_flights(
-            scenario, f, _trajectories(f, smooth), options=options.separation, admissible=ok), report=False)
+        unseparated, timed = flown, _trajectories(flown, smooth)
+        separation = stage("separation", lambda f=flown, t=timed, ok=admissible: separate_flights(
+            scenario, f, t, options=options.separation, admissible=ok), report=False)
         flown = separation.schedule  # the vehicles wait on the ground where a flight would come too close
         check = replay(scenario, flown, flown_at, energies=flown_energies)
         if not separation.ok:
@@ -179,13 +189,33 @@ def consistency_loop(scenario, cover, graph, distances, options, stage, partial,
                  or slow.factors.get(pair, 1.0) != planned_slow.get(pair, 1.0)]
         iterations.append(Iteration(index=index, makespan=activity.makespan, flown_makespan=check.makespan,
                                     violations=check.violations, replanned_pairs=tuple(stale),
-                                    planner=activity.engine))
+                                    planner=activity.engine, exclusions=len(airspace)))
         if not stale and check.ok:
+            kept.append((Resolution(label=round_label(len(airspace), options.separation.planner_rounds - rounds_left),
+                                    exclusions=len(airspace), planner=activity.engine,
+                                    planned_makespan_s=activity.makespan,
+                                    unseparated_makespan_s=separation.makespan_before, makespan_s=check.makespan,
+                                    waits=len(separation.waits)),
+                         {"activity": activity, "flown": flown, "check": check, "separation": separation}))
+            if rounds_left and separation.makespan_cost_s > TIME_TOLERANCE:  # the waits cost: tell the planner
+                learned = stage("separation", lambda u=unseparated, t=timed, c=separation.conflicts, a=airspace:
+                                learn_exclusions(scenario, u, t, c, a, options=options.separation), report=False)
+                if learned != airspace:
+                    airspace, rounds_left, tries = learned, rounds_left - 1, 0
+                    continue
             break
         lengths.update({pair: flown_lengths[pair] for pair in checked})
     else:
-        if unflyable:
+        if unflyable and not kept:
             raise SolverFailure("smooth paths", options.method, iterations[-1].violations[0])
+    rounds = None
+    if kept:  # the lowest makespan (the earliest on a tie: post hoc unless a planner-aware round beats it)
+        best, state = min(kept, key=lambda item: item[0].makespan_s)
+        activity, flown, check, separation = state["activity"], state["flown"], state["check"], state["separation"]
+        partial["activity"], stale = activity, []
+        if len(kept) > 1 or airspace:
+            rounds = SeparationRounds(winner=best.label, resolutions=tuple(r for r, _ in kept), exclusions=airspace)
+        flown_pairs = sorted({(a.parameters[1], a.parameters[2]) for a in flown if a.action == "navigate"})
     # Index the final schedule (as flown) so that schedule_index and durations are those of MissionPlan.schedule.
     paths = tuple(flown_path(i, a, distances, smooth, checked) for i, a in enumerate(flown) if a.action == "navigate")
     paths = tuple(stage("flight limits", lambda p=p: with_limits(scenario, p, options.limits), report=False)
@@ -195,7 +225,8 @@ def consistency_loop(scenario, cover, graph, distances, options, stage, partial,
                        activity=activity, schedule=flown, paths=paths, replay=check,
                        iterations=tuple(iterations), lengths=dict(lengths), refused_pairs=dict(refused),
                        stage_times_s=dict(stage.times), separation=separation,
-                       slowdowns={pair: k for pair, k in slow.factors.items() if pair in flown_pairs})
+                       slowdowns={pair: k for pair, k in slow.factors.items() if pair in flown_pairs},
+                       separation_rounds=rounds)
 
 
 def _trajectories(schedule, smooth) -> dict[int, object]:

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 from drake_mapp.activity.engines import PortfolioOptions
 from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction
+from drake_mapp.flight.airspace_rounds import SeparationRounds
 from drake_mapp.flight.limits import LimitCheck, LimitOptions
 from drake_mapp.flight.separation import SeparationOptions, SeparationResult
 from drake_mapp.geometry.free_space import FreeSpace
@@ -114,6 +115,8 @@ class Iteration:
     replanned_pairs: tuple[tuple[str, str], ...]
     """Pairs whose smooth length went into the table for the next round."""
     planner: str
+    exclusions: int = 0
+    """Flight exclusions the planner was given (conflicts learned from earlier rounds; flight/airspace_rounds.py)."""
 
 
 @dataclass(frozen=True)
@@ -148,6 +151,9 @@ class MissionPlan:
     """The exact free-space oracle (for the body: obstacles inflated by ``scenario.body_radius``)."""
     geometry_note: str = ""
     """What the adaptive geometry reached (e.g. every linear path within 1 % of the exact shortest)."""
+    separation_rounds: SeparationRounds | None = None
+    """Where the post-hoc waits cost makespan: the post-hoc and planner-aware resolutions tried (each flown,
+    separated and replayed) and which was kept (None: no planner-aware round ran)."""
 
     def __post_init__(self):
         object.__setattr__(self, "status", MissionStatus(self.status))

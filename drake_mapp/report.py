@@ -17,6 +17,7 @@ import numpy as np
 
 from drake_mapp.activity.model import build_mission_model
 from drake_mapp.activity.schedule import markdown_table, plan_text
+from drake_mapp.flight.airspace_rounds import rounds_to_json
 from drake_mapp.geometry.cover_io import save_region_cover
 from drake_mapp.scenario import scenario_from_dict, scenario_to_dict
 
@@ -86,9 +87,11 @@ def plan_to_json(plan) -> dict:
         "energy": energy,
         "iterations": [{"index": it.index, "planned_makespan_s": it.makespan,
                         "flown_makespan_s": it.flown_makespan, "violations": list(it.violations),
-                        "replanned_pairs": [list(p) for p in it.replanned_pairs], "planner": it.planner}
+                        "replanned_pairs": [list(p) for p in it.replanned_pairs], "planner": it.planner,
+                        "flight_exclusions": it.exclusions}
                        for it in plan.iterations],
         "separation": separation_to_json(plan.separation),
+        "separation_resolution": rounds_to_json(plan.separation_rounds),
         "regions": len(plan.cover.regions),
         "coverage": plan.cover.coverage,
         "stage_times_s": dict(plan.stage_times_s),

@@ -79,7 +79,14 @@ class SeparationOptions:
     """Placements the local search may try after the best order, where a wait costs makespan: each swaps who
     waits for whom in one conflict (0: none)."""
 
+    planner_rounds: int = 2
+    """Where the post-hoc waits cost makespan, plan the activities again up to this many times with the
+    conflicting flights declared exclusive at the offsets where they met
+    (:mod:`drake_mapp.flight.airspace_rounds`), and keep the better separated schedule (0: post hoc only)."""
+
     def __post_init__(self):
+        if self.planner_rounds < 0:
+            raise ValueError(f"planner_rounds must not be negative, not {self.planner_rounds}")
         if self.max_swaps < 0:
             raise ValueError(f"max_swaps must not be negative, not {self.max_swaps}")
         if not 0.0 < self.tolerance < 1.0:
