@@ -210,7 +210,10 @@ def consistency_loop(scenario, cover, graph, distances, options, stage, partial,
             raise SolverFailure("smooth paths", options.method, iterations[-1].violations[0])
     rounds = None
     if kept:  # the lowest makespan (the earliest on a tie: post hoc unless a planner-aware round beats it)
-        best, state = min(kept, key=lambda item: item[0].makespan_s)
+        best, state = kept[0]
+        for resolution, candidate in kept[1:]:
+            if resolution.makespan_s < best.makespan_s - TIME_TOLERANCE:
+                best, state = resolution, candidate
         activity, flown, check, separation = state["activity"], state["flown"], state["check"], state["separation"]
         partial["activity"], stale = activity, []
         if len(kept) > 1 or airspace:

@@ -20,6 +20,7 @@ from pathlib import Path
 
 from unified_planning.plans import TimeTriggeredPlan
 
+from drake_mapp.activity.capacity import serialise_places
 from drake_mapp.activity.engines import (
     GRACE_S,
     IN_PROCESS,
@@ -156,7 +157,7 @@ def run_portfolio(
     return candidates, reports
 
 
-def _activity_plan(candidates, reports, schedule_of, started: float, replay_of=None) -> ActivityPlan:
+def _activity_plan(candidates, reports, schedule_of, started: float, replay_of=None, rank=None) -> ActivityPlan:
     elapsed = time.monotonic() - started
     if not candidates:
         status = "infeasible" if any(r.status == "unsolvable" for r in reports) else "unsolved"
@@ -168,7 +169,7 @@ def _activity_plan(candidates, reports, schedule_of, started: float, replay_of=N
             reports=tuple(reports),
             solve_time_s=elapsed,
         )
-    best = min(candidates, key=lambda c: (c.makespan, c.found_s))
+    best = min(candidates, key=lambda c: (rank(c) if rank else c.makespan, c.found_s))
     schedule = schedule_of(best)
     # a bound one engine proved holds for every engine's plan (the fleet optimiser's, or an exact optimum)
     bounds = [r.lower_bound for r in reports if r.lower_bound is not None]
@@ -247,12 +248,19 @@ def plan_activities(
         )
         candidates += found
         reports.update({r.engine: r for r in ran})
+    def schedule_of(candidate):
+        return models[candidate.engine].schedule_from_plan(candidate.plan)
+
+    def rank(candidate):  # a UP engine's plan, compared once it waits for the exclusions (as it will, post hoc)
+        return serialise_places(scenario, schedule_of(candidate), airspace=airspace).makespan
+
     return _activity_plan(
         candidates,
         [reports[n] for n in names],
-        lambda c: models[c.engine].schedule_from_plan(c.plan),
+        schedule_of,
         started,
         lambda s: replay(scenario, s, lengths, energies=energies),
+        rank if airspace else None,
     )
 
 
