@@ -10,11 +10,13 @@
 - :mod:`~drake_mapp.activity.fleet`: the fleet optimiser (assignments by branch and bound, proven bound and gap),
   with :mod:`~drake_mapp.activity.fleet_oracle` (each vehicle's plan per set of packages) and
   :mod:`~drake_mapp.activity.fleet_bound` (its lower bound: Benders over assignments, a pooled routing relaxation);
-- :mod:`~drake_mapp.activity.capacity`: vehicles take turns at places that take fewer than want them;
+- :mod:`~drake_mapp.activity.capacity`: vehicles take turns at places that take fewer than want them, and wait
+  out the flight exclusions of :mod:`~drake_mapp.activity.airspace`;
 - :mod:`~drake_mapp.activity.domain`, :mod:`~drake_mapp.activity.diagnosis`, :mod:`~drake_mapp.activity.tables`:
   the planning domain's actions, the infeasibility found in the data, the flight tables.
 """
 
+from drake_mapp.activity.airspace import Airspace, FlightExclusion
 from drake_mapp.activity.capacity import Serialised, serialise_places
 from drake_mapp.activity.engines import (
     DEFAULT_ENGINES,
@@ -37,6 +39,8 @@ from drake_mapp.activity.reference import OBJECTIVES, optimal_plan, optimal_sing
 from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction, markdown_table, plan_text, replay
 
 __all__ = [
+    "Airspace",
+    "FlightExclusion",
     "DEFAULT_ENGINES",
     "ENGINES",
     "OBJECTIVES",

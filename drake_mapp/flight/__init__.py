@@ -5,6 +5,7 @@ Reads the smooth paths and the schedule and returns flown results: vehicle model
 setpoints for an autopilot and the Meshcat animation. The mission loop decides what to replan.
 """
 
+from drake_mapp.flight.airspace_rounds import Resolution, SeparationRounds, learn_exclusions
 from drake_mapp.flight.animation import AnimationOptions, MissionAnimation, animate_mission
 from drake_mapp.flight.conflicts import Approach, Flight, closest_approach, flight_of
 from drake_mapp.flight.flatness import (
@@ -62,6 +63,9 @@ from drake_mapp.flight.timeline import (
 from drake_mapp.status import RetimingStatus
 
 __all__ = [
+    "Resolution",
+    "SeparationRounds",
+    "learn_exclusions",
     "DubinsInputs",
     "QuadrotorInputs",
     "QuadrotorParams",
