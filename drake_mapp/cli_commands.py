@@ -110,6 +110,12 @@ def command_plan(args) -> int:
               f"({closest.first_vehicle}, {closest.second_vehicle} at t={closest.time_s:.2f} s); "
               f"{len(separation.conflicts)} conflict(s) resolved by {len(separation.waits)} wait(s) on the "
               f"ground, makespan +{separation.makespan_cost_s:.2f} s")
+    rounds = plan.separation_rounds
+    if rounds is not None:
+        aware = rounds.planner_aware_makespan_s
+        print(f"separation resolved {rounds.winner}: makespan {rounds.post_hoc_makespan_s:.2f} s with post-hoc "
+              f"waits, {'-' if aware is None else f'{aware:.2f}'} s planned around "
+              f"{len(rounds.exclusions)} flight exclusion(s)")
     if plan.paths:
         body = plan.scenario.body_radius
         print(f"clearance of the flown paths from the obstacles: {min(p.quality.clearance for p in plan.paths):.3f} "

@@ -16,6 +16,9 @@ paths the planner was told about, so the planned mission could run out of batter
    that schedule again with battery and goals;
 4. where a flown pair's smooth length differs from the length the planner used, put the smooth length into
    the table and plan again; stop when every flown pair was planned with the length actually flown.
+5. where the waits of step 3 cost makespan, hand the conflicting flights back to the planner as flight
+   exclusions (:mod:`drake_mapp.flight.airspace_rounds`) and plan again from step 1 (at most
+   ``SeparationOptions.planner_rounds`` times); keep the separated, replayed schedule of lowest makespan.
 
 So the final schedule's navigate durations and energies are those of the smooth paths, and the replay
 that accepts it uses those same lengths. The loop ends within ``max_iterations``; otherwise the plan is

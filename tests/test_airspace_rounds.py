@@ -97,6 +97,24 @@ def test_the_planner_aware_round_beats_the_post_hoc_waits_and_both_are_separated
     assert any(it["flight_exclusions"] for it in document["iterations"])
 
 
+def test_the_cli_prints_which_resolution_won_and_its_plan_is_a_plan_of_the_pddl(tmp_path, capsys):
+    from unified_planning.io import PDDLReader
+
+    from drake_mapp.activity.engines import validate_plan
+    from drake_mapp.cli import main
+    from drake_mapp.scenario import dump_scenario
+
+    scenario_file = dump_scenario(shuttle_world(), tmp_path / "shuttle.yaml")
+    out = tmp_path / "out"
+    assert main(["plan", str(scenario_file), "--out", str(out), "--planner-time", "5"]) == 0
+    assert "separation resolved planner-aware round 1" in capsys.readouterr().out
+    document = json.loads((out / "plan.json").read_text())
+    assert document["separation_resolution"]["winner"] == "planner-aware round 1"
+    problem = PDDLReader().parse_problem(str(out / "domain.pddl"), str(out / "problem.pddl"))
+    ok, why = validate_plan(problem, PDDLReader().parse_plan_string(problem, (out / "plan.txt").read_text()))
+    assert ok, why
+
+
 def test_a_planner_aware_round_that_gains_nothing_leaves_the_post_hoc_plan():
     # crossing at right angles: the planner can only wait as the resolver does, so the tie keeps post hoc
     def depot(x, y):
