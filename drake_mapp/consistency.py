@@ -140,12 +140,18 @@ def consistency_loop(scenario, cover, graph, distances, options, stage, partial,
                                                                       options=options.planner,
                                                                       airspace=airspace or None))  # noqa: B023
         except InfeasibleMission as error:
+            if kept:  # a planner-aware round found no plan: the schedules kept so far stand
+                _round_failed(iterations, index, len(airspace), error.reason)
+                break
             if not refused:
                 raise
             unflown = "; ".join(f"{a}->{b}: {why}" for (a, b), why in sorted(refused.items()))
             raise InfeasibleMission(f"{error.reason} (flights without an acceptable smooth path: {unflown})"
                                     ) from None
         partial["activity"] = activity
+        if not activity.ok and kept:
+            _round_failed(iterations, index, len(airspace), _planner_reason(activity))
+            break
         if not activity.ok:
             raise SolverFailure("activity plan", activity.engine or "portfolio", _planner_reason(activity))
         flights = [(i, a) for i, a in enumerate(activity.schedule) if a.action == "navigate"]
@@ -230,6 +236,12 @@ def consistency_loop(scenario, cover, graph, distances, options, stage, partial,
                        stage_times_s=dict(stage.times), separation=separation,
                        slowdowns={pair: k for pair, k in slow.factors.items() if pair in flown_pairs},
                        separation_rounds=rounds)
+
+
+def _round_failed(iterations: list[Iteration], index: int, exclusions: int, reason: str) -> None:
+    iterations.append(Iteration(index=index, makespan=float("nan"), flown_makespan=float("nan"),
+                                violations=(f"planner-aware round: no plan ({reason}); the best schedule so far "
+                                            "is kept",), replanned_pairs=(), planner="", exclusions=exclusions))
 
 
 def _trajectories(schedule, smooth) -> dict[int, object]:

@@ -115,6 +115,26 @@ def test_the_cli_prints_which_resolution_won_and_its_plan_is_a_plan_of_the_pddl(
     assert ok, why
 
 
+def test_a_planner_aware_round_without_a_plan_keeps_the_post_hoc_schedule(monkeypatch):
+    import drake_mapp.consistency as loop
+    from drake_mapp.activity.schedule import ActivityPlan
+
+    planned = loop.plan_activities
+
+    def no_plan_with_exclusions(*args, airspace=None, **kwargs):
+        if airspace:
+            return ActivityPlan(status="unsolved", schedule=(), makespan=math.inf, engine="")
+        return planned(*args, **kwargs)
+
+    monkeypatch.setattr(loop, "plan_activities", no_plan_with_exclusions)
+    plan = plan_mission(shuttle_world(), options=OPTIONS)
+    assert plan.ok and plan.separation_rounds.winner == POST_HOC
+    assert plan.makespan == pytest.approx(plan.separation_rounds.post_hoc_makespan_s)
+    assert plan.separation_rounds.planner_aware_makespan_s is None
+    assert "planner-aware round: no plan" in plan.iterations[-1].violations[0]
+    _separated_and_replayed(plan, SEPARATION)
+
+
 def test_a_planner_aware_round_that_gains_nothing_leaves_the_post_hoc_plan():
     # crossing at right angles: the planner can only wait as the resolver does, so the tie keeps post hoc
     def depot(x, y):
