@@ -227,3 +227,20 @@ def test_bad_exclusions_and_rounds_are_named():
         FlightExclusion(first=("a",), second=("c", "d"), lower_s=0.0, upper_s=1.0)
     with pytest.raises(ValueError, match="planner_rounds"):
         SeparationOptions(planner_rounds=-1)
+
+
+@pytest.mark.parametrize(("vehicles", "packages", "seed"), [(2, 4, 2), (3, 5, 2)])
+def test_on_random_worlds_the_kept_schedule_is_never_above_the_post_hoc_one(vehicles, packages, seed):
+    from drake_mapp.testing.worlds import WorldOptions, random_world
+
+    world = WorldOptions(vehicles=vehicles, customers=packages, obstacle_count=6, recharge_stations=1)
+    scenario = random_world(seed, options=world).scenario
+    separation = 0.02 * float(np.linalg.norm(np.subtract(scenario.bounds_max, scenario.bounds_min)))
+    post_hoc = plan_mission(scenario, options=replace(OPTIONS, separation=SeparationOptions(planner_rounds=0)))
+    kept = plan_mission(scenario, options=OPTIONS, cover=post_hoc.cover)
+    assert post_hoc.ok and kept.ok
+    assert kept.makespan <= post_hoc.makespan + 1e-6
+    for plan in (post_hoc, kept):
+        _separated_and_replayed(plan, separation)
+    assert kept.separation_rounds is not None, "the fixture needs post-hoc waits that cost makespan"
+    assert kept.separation_rounds.post_hoc_makespan_s == pytest.approx(post_hoc.makespan, abs=1e-6)
