@@ -3,7 +3,10 @@
 Takes the scenario, its cover, region graph and linear distance table, :class:`~drake_mapp.mission_types.MissionOptions`
 and the stage timer of :func:`~drake_mapp.mission.plan_mission`; gives the
 :class:`~drake_mapp.mission_types.MissionPlan` (status ``consistent``, or ``inconsistent`` with the violation
-after ``max_iterations``). The steps are those listed in :mod:`drake_mapp.mission`. Beside it:
+after ``max_iterations``). The steps are those listed in :mod:`drake_mapp.mission`; where the post-hoc
+separation waits cost makespan, the conflicts go back to the planner as flight exclusions
+(:mod:`drake_mapp.flight.airspace_rounds`) and the separated, replayed schedule of lowest makespan is kept,
+recorded in ``MissionPlan.separation_rounds``. Beside it:
 :func:`with_reserve` (the batteries the planner sees) and :func:`as_flown` (a schedule with the navigate
 durations of the paths actually flown).
 """

@@ -36,9 +36,10 @@ import heapq
 import itertools
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 
-from drake_mapp.activity.airspace import Airspace
+from drake_mapp.activity.airspace import Airspace, FlightExclusion
 from drake_mapp.activity.capacity import serialise_places
 from drake_mapp.activity.fleet_bound import fleet_lower_bound
 from drake_mapp.activity.fleet_columns import best_partition, price_pairs
@@ -220,7 +221,7 @@ def optimise_fleet(
     *,
     energies: Lengths | None = None,
     options: FleetOptions | None = None,
-    airspace=None,
+    airspace: Airspace | Sequence[FlightExclusion] | None = None,
 ) -> ActivityPlan:
     """The best fleet plan found, its proven lower bound and gap (see the module docstring).
 

@@ -14,12 +14,13 @@ import dataclasses
 import math
 import multiprocessing
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from multiprocessing.connection import wait
 from pathlib import Path
 
 from unified_planning.plans import TimeTriggeredPlan
 
+from drake_mapp.activity.airspace import Airspace, FlightExclusion
 from drake_mapp.activity.capacity import serialise_places
 from drake_mapp.activity.engines import (
     GRACE_S,
@@ -194,7 +195,7 @@ def plan_activities(
     *,
     energies: Lengths | None = None,
     options: PortfolioOptions | None = None,
-    airspace=None,
+    airspace: Airspace | Sequence[FlightExclusion] | None = None,
 ) -> ActivityPlan:
     """Plan a scenario's mission with the portfolio.
 

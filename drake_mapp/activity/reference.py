@@ -22,8 +22,10 @@ import dataclasses
 import heapq
 import itertools
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 
+from drake_mapp.activity.airspace import Airspace, FlightExclusion
 from drake_mapp.activity.capacity import serialise_places
 from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
 from drake_mapp.activity.tables import Lengths, cheapest_energy, vehicle_flights
@@ -296,7 +298,7 @@ def optimal_plan(
     epsilon: float = 0.0,
     time_limit_s: float | None = None,
     max_assignments: int = 100_000,
-    airspace=None,
+    airspace: Airspace | Sequence[FlightExclusion] | None = None,
 ) -> ActivityPlan:
     """The minimum-makespan plan for any number of vehicles (status 'optimal'), or status 'infeasible'.
 
