@@ -22,7 +22,13 @@ from drake_mapp.activity.model import diagnose_mission
 from drake_mapp.activity.portfolio import plan_activities
 from drake_mapp.activity.schedule import TIME_TOLERANCE, ActivityPlan, ScheduledAction, replay
 from drake_mapp.exceptions import GeometryError, InfeasibleMission, SolverFailure
-from drake_mapp.flight.airspace_rounds import Resolution, SeparationRounds, learn_exclusions, round_label
+from drake_mapp.flight.airspace_rounds import (
+    Resolution,
+    SeparationRounds,
+    learn_exclusions,
+    round_label,
+    without_planned_waits,
+)
 from drake_mapp.flight.limits import FlightTimes
 from drake_mapp.flight.separation import SeparationResult, separate_flights
 from drake_mapp.geometry.free_space import FreeSpace
@@ -182,16 +188,18 @@ def consistency_loop(scenario, cover, graph, distances, options, stage, partial,
                                         exclusions=len(airspace)))
             continue
         flown_at, flown_energies = slow.lengths(flown_lengths), slow.energies(flown_lengths)
-        flown = as_flown(scenario, activity.schedule, flown_at)
 
         def admissible(waited, at=flown_at, used=flown_energies) -> bool:
             return replay(scenario, waited, at, energies=used).ok
 
-        unseparated, timed = flown, _trajectories(flown, smooth)
-        separation = stage("separation", lambda f=flown, t=timed, ok=admissible: separate_flights(
-            scenario, f, t, options=options.separation, admissible=ok), report=False)
-        flown = separation.schedule  # the vehicles wait on the ground where a flight would come too close
-        check = replay(scenario, flown, flown_at, energies=flown_energies)
+        # the vehicles wait on the ground where a flight would come too close; in a planner-aware round, the
+        # resolver may also place the waits itself in the planner's assignment and order, whichever is lower
+        plans = [activity.schedule] + ([without_planned_waits(scenario, activity.schedule)] if airspace else [])
+        variants = [_separated(scenario, as_flown(scenario, plan, flown_at), smooth, options.separation, admissible,
+                               stage, flown_at, flown_energies) for plan in plans]
+        _, _, separation, check = min(variants, key=lambda found: (not (found[3].ok and found[2].ok),
+                                                                    found[2].makespan))
+        flown = separation.schedule
         if not separation.ok:
             check = replace(check, ok=False, violations=check.violations + _conflicts(separation))
         stale = [pair for pair in flown_pairs if not _same(lengths[pair], flown_lengths[pair])
@@ -206,12 +214,15 @@ def consistency_loop(scenario, cover, graph, distances, options, stage, partial,
                                     unseparated_makespan_s=separation.makespan_before, makespan_s=check.makespan,
                                     waits=len(separation.waits)),
                          {"activity": activity, "flown": flown, "check": check, "separation": separation}))
-            if rounds_left and separation.makespan_cost_s > TIME_TOLERANCE:  # the waits cost: tell the planner
-                learned = stage("separation", lambda u=unseparated, t=timed, c=separation.conflicts, a=airspace:
-                                learn_exclusions(scenario, u, t, c, a, options=options.separation), report=False)
-                if learned != airspace:
-                    airspace, rounds_left, tries = learned, rounds_left - 1, 0
-                    continue
+            learned = airspace
+            for unseparated, timed, waited, _ in variants if rounds_left else ():
+                if waited.makespan_cost_s > TIME_TOLERANCE:  # the waits cost: tell the planner about the conflicts
+                    learned = stage("separation", lambda u=unseparated, t=timed, c=waited.conflicts, a=learned:
+                                    learn_exclusions(scenario, u, t, c, a, options=options.separation),
+                                    report=False)
+            if learned != airspace:
+                airspace, rounds_left, tries = learned, rounds_left - 1, 0
+                continue
             break
         lengths.update({pair: flown_lengths[pair] for pair in checked})
     else:
@@ -239,6 +250,14 @@ def consistency_loop(scenario, cover, graph, distances, options, stage, partial,
                        stage_times_s=dict(stage.times), separation=separation,
                        slowdowns={pair: k for pair, k in slow.factors.items() if pair in flown_pairs},
                        separation_rounds=rounds)
+
+
+def _separated(scenario, flown, smooth, options, admissible, stage, flown_at, flown_energies):
+    """(flown, its trajectories, the separation result, the replay of the separated schedule)."""
+    timed = _trajectories(flown, smooth)
+    separation = stage("separation", lambda: separate_flights(scenario, flown, timed, options=options,
+                                                              admissible=admissible), report=False)
+    return flown, timed, separation, replay(scenario, separation.schedule, flown_at, energies=flown_energies)
 
 
 def _round_failed(iterations: list[Iteration], index: int, exclusions: int, reason: str) -> None:

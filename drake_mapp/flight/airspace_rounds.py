@@ -24,6 +24,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 
 from drake_mapp.activity.airspace import FlightExclusion
+from drake_mapp.activity.capacity import serialise_places
 from drake_mapp.activity.schedule import ScheduledAction
 from drake_mapp.flight.conflicts import Approach, Flight, closest_approach, flight_of
 from drake_mapp.flight.separation import SeparationOptions, required_separation
@@ -102,6 +103,22 @@ def learn_exclusions(scenario: Scenario, schedule: Sequence[ScheduledAction], tr
         window = FlightExclusion(first=edges[0], second=edges[1], lower_s=lower, upper_s=upper)
         learned = _merged(learned, window)
     return tuple(learned)
+
+
+def without_planned_waits(scenario: Scenario, schedule: Sequence[ScheduledAction], *,
+                          epsilon: float = 0.001) -> tuple[ScheduledAction, ...]:
+    """``schedule`` with each vehicle's actions back to back (``epsilon`` apart, the first at 0), then taking
+    turns at full places again: the planner's assignment and order without the waits it placed for the
+    exclusions, for the post-hoc resolver to place its own (it searches priority orders and swaps, where
+    the planner's scheduling step serves flights first come first served)."""
+    packed = []
+    for vehicle in scenario.vehicles:
+        now = None
+        for action in sorted((a for a in schedule if a.vehicle == vehicle.name), key=lambda a: (a.start, a.end)):
+            start = 0.0 if now is None else now + epsilon
+            packed.append(replace(action, start=min(start, action.start)))
+            now = packed[-1].end
+    return serialise_places(scenario, packed, epsilon=epsilon).schedule
 
 
 def _edge(action: ScheduledAction) -> tuple[str, str]:
