@@ -244,3 +244,26 @@ def test_on_random_worlds_the_kept_schedule_is_never_above_the_post_hoc_one(vehi
         _separated_and_replayed(plan, separation)
     assert kept.separation_rounds is not None, "the fixture needs post-hoc waits that cost makespan"
     assert kept.separation_rounds.post_hoc_makespan_s == pytest.approx(post_hoc.makespan, abs=1e-6)
+
+
+def test_without_planned_waits_packs_each_vehicle_and_still_takes_turns_at_a_full_place():
+    from drake_mapp.flight.airspace_rounds import without_planned_waits
+
+    data = {"name": "station", "bounds": {"min": [0, 0], "max": [10, 10]},
+            "regions_of_interest": {"west": {"kind": "depot", "box": _box(1, 5)},
+                                    "east": {"kind": "depot", "box": _box(9, 5)},
+                                    "pad": {"kind": "recharge", "box": _box(5, 9)}},
+            "vehicles": [_vehicle("alpha", "west"), _vehicle("bravo", "east")], "packages": []}
+    scenario = scenario_from_dict(data)
+    schedule = [ScheduledAction(0.0, 4.0, "recharge", ("alpha", "pad")),
+                ScheduledAction(9.0, 8.0, "navigate", ("alpha", "west", "east")),  # waited 5 s for an exclusion
+                ScheduledAction(4.001, 3.0, "recharge", ("bravo", "pad")),  # took its turn at the pad
+                ScheduledAction(12.0, 8.0, "navigate", ("bravo", "east", "west"))]  # waited 5 s
+    packed = without_planned_waits(scenario, schedule)
+    by_vehicle = {name: [a for a in packed if a.vehicle == name] for name in ("alpha", "bravo")}
+    assert [a.action for a in by_vehicle["alpha"]] == ["recharge", "navigate"]
+    assert by_vehicle["alpha"][1].start == pytest.approx(4.001)  # the exclusion's wait is gone
+    # bravo still waits for the pad (one vehicle at a time), then flies at once
+    assert by_vehicle["bravo"][0].start >= by_vehicle["alpha"][0].end - 1e-9
+    assert by_vehicle["bravo"][1].start == pytest.approx(by_vehicle["bravo"][0].end + 0.001)
+    assert max(a.end for a in packed) < max(a.end for a in schedule)
