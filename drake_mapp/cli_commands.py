@@ -56,6 +56,10 @@ def command_plan(args) -> int:
     out = prepare_output(args.out or Path("out") / scenario.name)
     options = MissionOptions(method=args.method, planner=portfolio_options(args.planner, args.planner_time),
                              max_iterations=args.max_iterations)
+    if args.separation_rounds is not None:
+        from dataclasses import replace
+
+        options = replace(options, separation=replace(options.separation, planner_rounds=args.separation_rounds))
     if args.rest_to_rest:
         if args.method != "bezier":
             print(f"error: --rest-to-rest needs --method bezier (the {args.method} paths have free end velocities)",

@@ -49,6 +49,13 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _nonnegative_int(text: str) -> int:
+    value = int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a whole number of at least 0, not {text}")
+    return value
+
+
 def _positive(unit: str):
     """An argument type for a positive finite number of ``unit`` (the error names the unit the flag takes)."""
 
@@ -160,6 +167,10 @@ def build_parser() -> argparse.ArgumentParser:
                            "(default: each vehicle's own)")
     plan.add_argument("--max-iterations", type=_positive_int, default=6, metavar="N",
                       help="plan-fly-replay rounds before giving up on consistency (default: 6)")
+    plan.add_argument("--separation-rounds", type=_nonnegative_int, default=None, metavar="N",
+                      help="where the waits that keep flying vehicles apart cost makespan, plan again up to N times "
+                           "with the conflicting flights as exclusions and keep the lower makespan "
+                           "(0: waits after the fact only; default: 2)")
     plan.add_argument("--simulate", action="store_true",
                       help="fly the mission in a Drake simulation: simulation.json and figures/simulation_*.png")
     plan.add_argument("--animate", action="store_true",

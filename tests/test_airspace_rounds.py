@@ -113,6 +113,17 @@ def test_the_cli_prints_which_resolution_won_and_its_plan_is_a_plan_of_the_pddl(
     problem = PDDLReader().parse_problem(str(out / "domain.pddl"), str(out / "problem.pddl"))
     ok, why = validate_plan(problem, PDDLReader().parse_plan_string(problem, (out / "plan.txt").read_text()))
     assert ok, why
+    # --separation-rounds 0: the waits after the fact only
+    assert main(["plan", str(scenario_file), "--out", str(tmp_path / "post"), "--planner-time", "5",
+                 "--separation-rounds", "0"]) == 0
+    post_hoc = json.loads((tmp_path / "post" / "plan.json").read_text())
+    assert post_hoc["separation_resolution"] is None
+    assert post_hoc["separation"]["makespan_cost_s"] > 1.0
+
+    def end(plan_json):
+        return max(row["start_s"] + row["duration_s"] for row in plan_json["schedule"])
+
+    assert end(post_hoc) > end(document) + 1.0
 
 
 def test_a_planner_aware_round_without_a_plan_keeps_the_post_hoc_schedule(monkeypatch):
