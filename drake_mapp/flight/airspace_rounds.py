@@ -8,7 +8,8 @@ in which the two flown paths come closer than the separation. The consistency lo
 so the exact search and the fleet optimiser schedule around them and see what they cost; the new plan is
 separated after the fact again (residual conflicts: pairs not yet learned, a UP engine's plan, or a window
 met by vehicles of another speed) and the better of the flown, separated, replayed schedules is kept. Each
-is a :class:`Resolution`; :class:`SeparationRounds` records them all and which won.
+is a :class:`Resolution`; :class:`SeparationRounds` records them all and which won. The resolver also gets
+the new plan without the planner's own waits (:func:`without_planned_waits`), to place every wait itself.
 
 The window around the offset ``d0`` at which two flights met is found as the resolver finds a wait: from a
 conflicting offset, no offset closer than ``(separation - distance) / speed`` can be clear (shifting one
