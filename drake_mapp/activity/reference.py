@@ -21,6 +21,7 @@ from __future__ import annotations
 import dataclasses
 import heapq
 import itertools
+import math
 import time
 from dataclasses import dataclass
 
@@ -104,6 +105,7 @@ def optimal_single_vehicle_plan(
     max_labels: int = 2_000_000,
     time_limit_s: float | None = None,
     objective: str = "makespan",
+    cutoff: float | None = None,
 ) -> ActivityPlan:
     """The minimum-makespan plan of a one-vehicle mission (status 'optimal'), or status 'infeasible'.
 
@@ -113,6 +115,14 @@ def optimal_single_vehicle_plan(
     ``epsilon`` seconds separate consecutive actions in the returned schedule, as PDDL validators
     require (UP and Kairos use 0.001); the optimum itself is found without it, so with ``epsilon = 0``
     ``makespan`` is the true optimum and with ``epsilon > 0`` it is that plan's makespan as scheduled.
+
+    ``cutoff``: only plans worth at most this much are searched for; when the optimum is above it the answer
+    is status 'unsolved' with ``lower_bound = cutoff`` (proven: no plan is worth less), not 'infeasible'.
+
+    When every direct flight is the cheapest way between its places in time and in energy (as with shortest
+    path lengths), the vehicle flies only where it can do something (a pending pickup, a delivery on board,
+    a station with nothing on board, the finish): stopping anywhere else is never better. Otherwise every
+    flight is tried.
 
     Raises:
         DrakeMappError: the scenario has more than one vehicle, or the search exceeds ``max_labels``
@@ -131,6 +141,7 @@ def optimal_single_vehicle_plan(
     neighbours: dict[str, list[str]] = {}
     for a, b in flight_time:
         neighbours.setdefault(a, []).append(b)
+    useful = _useful_targets(scenario, vehicle, flight_time, flight_energy, stations)
 
     def settle(label: _Label) -> _Label:
         """At a station with nothing on board the vehicle may charge here: headroom to a full battery."""
@@ -159,7 +170,7 @@ def optimal_single_vehicle_plan(
             best = label
             break
         successors = []
-        for target in neighbours.get(label.place, ()):
+        for target in useful(label) if useful is not None else neighbours.get(label.place, ()):
             need = flight_energy[label.place, target]
             shortfall = max(0.0, need - label.energy)
             if shortfall > label.headroom + _EPS:
@@ -212,14 +223,49 @@ def optimal_single_vehicle_plan(
                     cost = (successor.spent + ahead, successor.time)
                 else:
                     cost = (successor.time + ahead, successor.spent)
+                if cutoff is not None and cost[0] > cutoff + _EPS * max(1.0, abs(cutoff)):
+                    continue  # worth more than the cutoff whatever follows (the estimate never overestimates)
                 heapq.heappush(heap, (cost, next(counter), successor))
     elapsed = time.monotonic() - started
+    if best is None and cutoff is not None:
+        return ActivityPlan(status="unsolved", schedule=(), makespan=float("inf"), engine="reference",
+                            solve_time_s=elapsed, objective=objective, lower_bound=cutoff)
     if best is None:
         return _answer(scenario, None, float("inf"), lengths, energies, elapsed)
     schedule = _schedule(best, vehicle, scenario, flight_time, flight_energy, stations, epsilon)
     plan = _answer(scenario, schedule, max((a.end for a in schedule), default=0.0), lengths, energies, elapsed)
     value = best.spent if by_energy else best.time
     return dataclasses.replace(plan, objective=objective, objective_value=value, lower_bound=value, gap=0.0)
+
+
+def _useful_targets(scenario, vehicle, flight_time, flight_energy, stations):
+    """Where a label may fly next, when no stop on the way can help (see the docstring); None otherwise."""
+    names = list(scenario.roi_names)
+    chain_t, chain_e = cheapest_energy(flight_time, names), cheapest_energy(flight_energy, names)
+    for (a, b), best in chain_t.items():
+        if a != b and math.isfinite(best):
+            direct = flight_time.get((a, b))
+            if direct is None or direct > best * (1 + 1e-9) or flight_energy[a, b] > chain_e[a, b] * (1 + 1e-9):
+                return None
+    packages, finish, capacity = scenario.packages, vehicle.finish, vehicle.capacity
+    memo: dict[tuple[str, tuple[int, ...]], list[str]] = {}
+
+    def targets(label: _Label) -> list[str]:
+        key = (label.place, label.packages)
+        if key not in memo:
+            on_board = label.packages.count(1)
+            wanted = {finish}
+            for package, state in zip(packages, label.packages, strict=True):
+                if state == 0 and on_board < capacity:
+                    wanted.add(package.origin)
+                elif state == 1:
+                    wanted.add(package.destination)
+            if on_board == 0:
+                wanted |= stations
+            memo[key] = [b for b in sorted(wanted) if (label.place, b) in flight_time]
+        return memo[key]
+
+    return targets
 
 
 def _answer(scenario, schedule, makespan, lengths, energies, elapsed) -> ActivityPlan:
