@@ -1,4 +1,4 @@
-"""The fleet optimiser: packages assigned to vehicles by branch and bound, with a proven lower bound and gap.
+"""The fleet optimiser: packages assigned to vehicles, with a proven lower bound and gap.
 
 Takes a scenario with any number of vehicles, the path lengths (optionally the paper's energy table) and
 :class:`FleetOptions` (the objective: ``"makespan"``, the paper's, or ``"energy"``, the energy flown by the
@@ -6,27 +6,34 @@ whole fleet; a time limit; a gap at which to stop), and gives back an
 :class:`~drake_mapp.activity.schedule.ActivityPlan` (engine ``"fleet"``) whose ``lower_bound`` is proven and
 whose ``gap`` is ``(value - lower_bound) / value``, with the search's :class:`FleetStats` in ``reports``.
 
-The method (chosen by measuring, ``benchmarks/bench_fleet.py``): in this model vehicles share nothing but
-the places (no hand-overs: a package is delivered by the vehicle that picked it up), so a fleet plan is an
-assignment of packages to vehicles plus each vehicle's own plan, and the capacity-free optimum of an
-assignment is each vehicle's exact single-vehicle optimum (the oracle,
-:func:`~drake_mapp.activity.reference.optimal_single_vehicle_plan`, memoised per vehicle kind and set of
-packages). A vehicle's optimum never falls when it is given one more package (drop that package's pickup
-and delivery from a plan and it stays a plan, flights unchanged), which gives the bound of a partial
-assignment: the vehicles' values so far, and, for every package still unassigned, the least any vehicle's
-value would become with it added (makespan: the largest of these; energy: the largest least increase).
-Best-first search on that bound, started from a greedy assignment improved by moves and swaps and by
-set-partitioning rounds over the sets priced so far (:mod:`~drake_mapp.activity.fleet_columns`), proves the
-optimum or, when time runs out, reports the smallest bound still open. Identical vehicles with identical
-loads are branched on once. Before it, a share of the time (``relaxation_share``) goes to
-:mod:`~drake_mapp.activity.fleet_bound` (logic-based Benders over assignments with the oracle, and a pooled
-routing relaxation): its bound counts the work the vehicles share, the reported bound is the larger of the
-two, and its best assignment is a candidate first plan.
+In this model vehicles share nothing but the places (no hand-overs: a package is delivered by the vehicle that
+picked it up), so a fleet plan is an assignment of packages to vehicles plus each vehicle's own plan, and the
+capacity-free optimum of an assignment is each vehicle's exact single-vehicle optimum (the oracle,
+:mod:`~drake_mapp.activity.fleet_oracle`, memoised per vehicle kind and set of packages). A vehicle's optimum
+never falls when it is given one more package (drop that package's pickup and delivery from a plan and it
+stays a plan, flights unchanged). The methods (chosen by measuring, ``benchmarks/bench_fleet.py``):
+
+- **Makespan: the threshold search** (:mod:`~drake_mapp.activity.fleet_sets`, the default). A greedy
+  assignment improved by moves and swaps (:mod:`~drake_mapp.activity.fleet_search`) gives a plan in hand;
+  the pooled routing relaxation (:mod:`~drake_mapp.activity.fleet_bound`, a short share of the time) and the
+  hardest package give a first bound; then, for rising makespans T, every set of packages each vehicle kind
+  can deliver within T is enumerated and a set-partitioning MILP decides whether one set per vehicle covers
+  every package: the first T where one does gives the exact optimum; until then each T is a proven bound.
+- **Energy (and makespan with** ``threshold_search=False``**): branch and bound over assignments.** The bound
+  of a partial assignment is the vehicles' values so far and, for every package still unassigned, the least
+  any vehicle's value would become with it added (makespan: the largest of these; energy: the largest least
+  increase). Best-first search on it, started from the greedy assignment improved by moves and swaps and by
+  set-partitioning rounds over the sets priced so far (:mod:`~drake_mapp.activity.fleet_columns`), proves
+  the optimum or, when time runs out, reports the smallest bound still open. Identical vehicles with
+  identical loads are branched on once. Before it, ``relaxation_share`` of the time goes to
+  :mod:`~drake_mapp.activity.fleet_bound` (logic-based Benders over assignments, and the pooled routing
+  relaxation); the reported bound is the larger of the two, and its best assignment is a candidate plan.
 
 Capacity of places (one vehicle charging at a time at a station by default) is not in the bound: the
-chosen assignment's plans take turns where a place is full (:func:`~drake_mapp.activity.capacity.serialise_places`).
-The capacity-free optimum is still a valid lower bound; when taking turns delays the end, the plan is
-'solved' with the gap that delay leaves, not 'optimal'.
+chosen assignment's plans take turns where a place is full (:func:`~drake_mapp.activity.capacity.serialise_places`),
+and the threshold search then tries other choices of sets below the delayed makespan for one whose turns
+cost less. The capacity-free optimum is still a valid lower bound; when taking turns delays the end, the plan
+is 'solved' with the gap that delay leaves, not 'optimal'.
 """
 
 from __future__ import annotations
@@ -42,9 +49,11 @@ from drake_mapp.activity.capacity import serialise_places
 from drake_mapp.activity.fleet_bound import fleet_lower_bound
 from drake_mapp.activity.fleet_columns import best_partition, price_pairs
 from drake_mapp.activity.fleet_oracle import VehicleOracle
+from drake_mapp.activity.fleet_search import AssignmentSearch
+from drake_mapp.activity.fleet_sets import exact_makespan, turn_aware_choice
 from drake_mapp.activity.reference import OBJECTIVES
 from drake_mapp.activity.schedule import ActivityPlan, replay
-from drake_mapp.activity.tables import Lengths, place_capacities
+from drake_mapp.activity.tables import Lengths
 from drake_mapp.exceptions import DrakeMappError
 from drake_mapp.scenario import Scenario
 
@@ -78,7 +87,9 @@ class FleetOptions:
 
     relaxation_share: float = 0.3
     """Share of the time limit (of 30 s without one) for the routing relaxation's bound
-    (:mod:`~drake_mapp.activity.fleet_bound`), solved before the search; 0: the search's own bound only."""
+    (:mod:`~drake_mapp.activity.fleet_bound`), solved before the search; 0: the search's own bound only. With
+    the threshold search, a third of it goes to the pooled relaxation alone (the first bound the thresholds
+    rise from)."""
 
     partition_rounds: int = 8
     """After the moves and swaps, up to this many rounds of a set-partitioning MILP over every set of packages
@@ -88,9 +99,18 @@ class FleetOptions:
     """Share of the time left that each partition round first spends pricing new sets: the worst vehicle's
     packages with each other vehicle's, split every way into sets of the current sizes."""
 
+    threshold_search: bool = True
+    """Makespan: after the first assignment (greedy, then moves and swaps for at most ``improve_share`` of the
+    time limit), the optimum is decided by the threshold search (:mod:`~drake_mapp.activity.fleet_sets`: every
+    set a vehicle can deliver within a makespan, then set partitioning) instead of the Benders rounds, the
+    partition rounds and the branch and bound (False: those, as for the energy objective)."""
+    improve_share: float = 0.05
+    """With the threshold search: the share of the time limit (of 30 s without one) the moves and swaps may take."""
+
     def __post_init__(self):
-        if not 0 <= self.relaxation_share < 1:
-            raise ValueError(f"relaxation_share must be in [0, 1), not {self.relaxation_share!r}")
+        for name in ("relaxation_share", "improve_share"):
+            if not 0 <= getattr(self, name) < 1:
+                raise ValueError(f"{name} must be in [0, 1), not {getattr(self, name)!r}")
         if self.objective not in OBJECTIVES:
             raise ValueError(f"objective must be one of {OBJECTIVES}, not {self.objective!r}")
         if self.time_limit_s is not None and not self.time_limit_s > 0:
@@ -119,99 +139,6 @@ class FleetStats:
     """The routing relaxation's proven bound (:mod:`~drake_mapp.activity.fleet_bound`; 0: not run or none)."""
 
 
-class _Search:
-    def __init__(self, oracle: VehicleOracle, objective: str):
-        self.oracle, self.makespan = oracle, objective == "makespan"
-        self.vehicles = range(len(oracle.scenario.vehicles))
-        self.limited = bool(place_capacities(oracle.scenario))
-
-    def combine(self, values) -> float:
-        return max(values) if self.makespan else sum(values)
-
-    def total(self, masks, *, upper: bool = False) -> float:
-        value = self.oracle.upper if upper else self.oracle.value
-        return self.combine([value(v, m) for v, m in zip(self.vehicles, masks, strict=True)])
-
-    def bound(self, masks, unassigned) -> float:
-        values = [self.oracle.value(v, m) for v, m in zip(self.vehicles, masks, strict=True)]
-        base = self.combine(values)
-        if math.isinf(base):
-            return math.inf
-        ahead = 0.0
-        for p in unassigned:
-            bit = 1 << p
-            if self.makespan:
-                least = min(self.oracle.value(v, masks[v] | bit) for v in self.vehicles)
-            else:
-                least = min(self.oracle.value(v, masks[v] | bit) - values[v] for v in self.vehicles)
-            ahead = max(ahead, least)
-            if math.isinf(ahead):
-                return math.inf
-        return max(base, ahead) if self.makespan else base + ahead
-
-    def with_turns(self, masks, free: float, *, upper: bool = False) -> float:
-        """A whole assignment's value once its vehicles take turns at full places (makespan: the delay added)."""
-        if not self.makespan or math.isinf(free) or not self.limited:
-            return free
-        own = self.oracle.upper_plan if upper else (lambda v, m: (self.oracle.schedule(v, m), None))
-        taken = serialise_places(
-            self.oracle.scenario,
-            [a for v, m in zip(self.vehicles, masks, strict=True) for a in own(v, m)[0]],
-            epsilon=self.oracle.options.epsilon,
-        )
-        return free + max(0.0, taken.makespan - taken.makespan_before)
-
-    def branches(self, masks):
-        """Vehicles to try for the next package: one of each (kind, load) class."""
-        seen = set()
-        for v in self.vehicles:
-            key = (self.oracle.kinds[v], masks[v])
-            if key not in seen:
-                seen.add(key)
-                yield v
-
-    def greedy(self, order) -> tuple[int, ...]:
-        masks = [0] * len(self.vehicles)
-        for p in order:
-
-            def after(v, p=p):
-                trial = list(masks)
-                trial[v] |= 1 << p
-                return (self.total(trial, upper=True), sum(self.oracle.upper(u, m) for u, m in enumerate(trial)))
-
-            masks[min(self.vehicles, key=after)] |= 1 << p
-        return tuple(masks)
-
-    def improve(self, masks, packages: int, stop: float | None) -> tuple[int, ...]:
-        """Moves of one package and swaps of two, while the (objective, total) pair falls."""
-
-        def score(m):
-            return (self.total(m, upper=True), sum(self.oracle.upper(v, x) for v, x in enumerate(m)))
-
-        best, best_score, better = list(masks), score(masks), True
-        while better and (stop is None or time.monotonic() < stop):
-            better = False
-            owner = {p: v for v in self.vehicles for p in range(packages) if best[v] >> p & 1}
-            moves = [("move", p, v) for p in range(packages) for v in self.vehicles if v != owner[p]]
-            moves += [("swap", p, q) for p, q in itertools.combinations(range(packages), 2) if owner[p] != owner[q]]
-            for how, p, other in moves:
-                trial = list(best)
-                if how == "move":
-                    trial[owner[p]] &= ~(1 << p)
-                    trial[other] |= 1 << p
-                else:  # p and q change vehicles
-                    both = (1 << p) | (1 << other)
-                    trial[owner[p]] ^= both
-                    trial[owner[other]] ^= both
-                trial_score = score(trial)
-                if trial_score < best_score:
-                    best, best_score, better = trial, trial_score, True
-                    break
-                if stop is not None and time.monotonic() > stop:
-                    break
-        return tuple(best)
-
-
 def optimise_fleet(
     scenario: Scenario, lengths: Lengths, *, energies: Lengths | None = None, options: FleetOptions | None = None
 ) -> ActivityPlan:
@@ -226,7 +153,7 @@ def optimise_fleet(
     started = time.monotonic()
     deadline = None if options.time_limit_s is None else started + options.time_limit_s
     oracle = VehicleOracle(scenario, lengths, energies, options, deadline)
-    search = _Search(oracle, options.objective)
+    search = AssignmentSearch(oracle, options.objective)
     count = len(scenario.packages)
     nodes, incumbent, value, first, lower = 0, None, math.inf, math.inf, 0.0
     heap: list = []
@@ -237,15 +164,17 @@ def optimise_fleet(
         # hardest packages first: the ones whose best vehicle alone already needs the most
         alone = {p: min(oracle.value(v, 1 << p) for v in search.vehicles) for p in range(count)}
         order = sorted(range(count), key=lambda p: -alone[p])
-        if options.relaxation_share > 0 and count:
-            share = options.relaxation_share * (options.time_limit_s or 30.0)
+        thresholds = options.threshold_search and search.makespan and count > 0
+        if options.relaxation_share > 0 and count:  # with the threshold search: the pooled relaxation, briefly
+            share = options.relaxation_share * (options.time_limit_s or 30.0) * (1 / 3 if thresholds else 1)
             until = time.monotonic() + share
 
             def exact(v, mask):  # the oracle, within the relaxation's share of the time
                 return oracle.value(v, mask, limit_s=max(until - time.monotonic(), 1e-3))
 
             relaxation = fleet_lower_bound(
-                scenario, lengths, energies=energies, objective=options.objective, exact=exact, time_limit_s=share
+                scenario, lengths, energies=energies, objective=options.objective, exact=exact, time_limit_s=share,
+                pooled=True if thresholds else None,
             )
             relaxed = relaxation.value
         incumbent = search.greedy(order)
@@ -255,7 +184,10 @@ def optimise_fleet(
                 masks[v] |= 1 << p
             if search.total(masks, upper=True) < search.total(incumbent, upper=True):
                 incumbent = tuple(masks)
-        if options.improve:
+        if options.improve and thresholds:
+            share = options.improve_share * (options.time_limit_s or 30.0)
+            incumbent = search.improve(incumbent, count, time.monotonic() + share)
+        elif options.improve:
             quarter = None if deadline is None else time.monotonic() + 0.25 * (deadline - time.monotonic())
             incumbent = search.improve(incumbent, count, quarter)
             rank = 0  # which vehicle, from the worst, has its splits priced; the next one after a round in vain
@@ -278,6 +210,23 @@ def optimise_fleet(
         root = ((0,) * len(scenario.vehicles), 0)
         counter = itertools.count()
         heap = [(search.bound(root[0], order), 0, next(counter), root)]
+        if thresholds:  # decides the capacity-free optimum, or raises the bound until the time is up
+            upper = search.total(incumbent, upper=True) if incumbent else math.inf
+            decided = exact_makespan(oracle, max(heap[0][0], relaxed), upper, deadline, gap=options.relative_gap)
+            relaxed = decided.lower_bound
+            if decided.status == "optimal":  # nothing left to search (taking turns aside)
+                heap, free = [], decided.value
+                value, incumbent = search.with_turns(decided.masks, free), decided.masks
+                if value > free + _TOLERANCE:  # taking turns costs: another choice of sets may cost less
+                    floor = free
+                    other = turn_aware_choice(
+                        oracle, value, lambda m: search.with_turns(m, search.total(m)), deadline
+                    )
+                    value, incumbent = other[::-1] if other is not None else (value, incumbent)
+            elif deadline is not None and time.monotonic() >= deadline:
+                raise DrakeMappError("the fleet optimiser reached its time limit in the threshold search")
+            else:  # proven within the relative gap: the loop below stops at once
+                heap = [(decided.lower_bound, 0, next(counter), root)]
         while heap:
             bound, _, _, (masks, k) = heap[0]
             lower = max(min(bound, value, floor), min(relaxed, value))

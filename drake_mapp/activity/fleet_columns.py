@@ -57,7 +57,7 @@ def best_partition(
         columns = [key for key, value in priced.items() if value < cap - slack]
         if objective != "makespan":
             columns = list(priced)
-        found = _least_total(columns, priced, members, count, stop - time.monotonic())
+        found, _ = least_total(columns, priced, members, count, stop - time.monotonic())
         if found is None:
             break
         masks = [0] * len(oracle.kinds)
@@ -74,10 +74,14 @@ def best_partition(
     return best
 
 
-def _least_total(columns, priced, members, count, time_limit_s):
-    """The (kind, mask) columns of least total value covering each package once, as many per kind as vehicles."""
-    if not columns or time_limit_s <= 0:
-        return None
+def least_total(columns, priced, members, count, time_limit_s, exclude=()) -> tuple[list | None, bool]:
+    """The (kind, mask) columns of least total value covering each package once, as many per kind as vehicles
+    (a column of the empty set may be taken by several), and whether HiGHS proved that no such choice exists.
+    ``exclude``: choices already seen (lists of columns), each forbidden as a whole."""
+    if not columns:
+        return None, True
+    if time_limit_s <= 0:
+        return None, False
     rows, cols, lb, ub = [], [], [], []
     for p in range(count):
         hits = [i for i, (_, mask) in enumerate(columns) if mask >> p & 1]
@@ -91,6 +95,14 @@ def _least_total(columns, priced, members, count, time_limit_s):
         cols += hits
         lb.append(len(vehicles))
         ub.append(len(vehicles))
+    where = {key: i for i, key in enumerate(columns)}
+    for choice in exclude:
+        if all(key in where for key in choice):
+            hits = sorted({where[key] for key in choice})
+            rows += [len(lb)] * len(hits)
+            cols += hits
+            lb.append(-np.inf)
+            ub.append(len(choice) - 1.0)
     n = len(columns)
     result = milp(
         np.array([priced[key] for key in columns]),
@@ -100,16 +112,16 @@ def _least_total(columns, priced, members, count, time_limit_s):
         options={"time_limit": max(time_limit_s, 0.01)},
     )
     if result.x is None:
-        return None
+        return None, result.status == 2  # 2: the MILP is infeasible (proven); otherwise out of time
     chosen = [key for i, key in enumerate(columns) for _ in range(round(result.x[i]))]
     covered = 0
     for _, mask in chosen:
         if covered & mask:
-            return None  # not a partition (rounding): keep the search's own assignment
+            return None, False  # not a partition (rounding): keep the search's own assignment
         covered |= mask
     if covered != (1 << count) - 1 or any(sum(k == kind for k, _ in chosen) != len(v) for kind, v in members.items()):
-        return None
-    return chosen
+        return None, False
+    return chosen, False
 
 
 def price_pairs(oracle, masks, stop: float, *, rank: int = 0) -> int:

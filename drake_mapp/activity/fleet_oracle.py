@@ -6,7 +6,11 @@ and set of packages (a bit mask over ``scenario.packages``): :meth:`VehicleOracl
 single-vehicle optimum (:func:`~drake_mapp.activity.reference.optimal_single_vehicle_plan`, memoised per
 vehicle kind: vehicles equal but for their names share it; inf when there is no plan) with its schedule;
 and :meth:`VehicleOracle.upper_plan`, a plan fast on big sets (the packages taken three at a time, nearest first, each
-chunk an exact plan), for the optimiser's first assignment.
+chunk an exact plan), for the optimiser's first assignment; :meth:`VehicleOracle.within`, the exact optimum only
+if it is at most a cap (the search cut off there, and what it proved above the cap remembered).
+
+Packages with the same origin and destination are interchangeable: a set's search runs once for all the
+sets that differ only by which of such packages they hold, and its plan is handed on with the names swapped.
 """
 
 from __future__ import annotations
@@ -38,6 +42,11 @@ class VehicleOracle:
         self.plans: dict[tuple, ActivityPlan] = {}
         self.chained: dict[tuple, tuple[list, float]] = {}
         self.too_big: set[tuple] = set()  # exact searches that did not finish in first_try_s
+        self.above: dict[tuple, float] = {}  # (kind, canonical mask) -> a value the optimum is proven above
+        twins: dict[tuple[str, str], list[int]] = {}
+        for i, package in enumerate(scenario.packages):
+            twins.setdefault((package.origin, package.destination), []).append(i)
+        self.twins = [members for members in twins.values() if len(members) > 1]
         budget = options.time_limit_s
         self.first_try_s = options.first_try_s if options.first_try_s is not None else (budget or 4.0) / 20
         self.calls = 0
@@ -46,10 +55,41 @@ class VehicleOracle:
         packages = tuple(p for i, p in enumerate(self.scenario.packages) if mask >> i & 1)
         return dataclasses.replace(self.scenario, vehicles=(self.scenario.vehicles[v],), packages=packages)
 
+    def canonical(self, mask: int) -> tuple[int, dict[int, int]]:
+        """The set with each group of interchangeable packages replaced by its first members, and the renaming
+        (canonical package -> this set's package) that turns the canonical set's plan into this set's."""
+        renaming = {}
+        for members in self.twins:
+            held = [p for p in members if mask >> p & 1]
+            for first, own in zip(members, held, strict=False):
+                mask &= ~(1 << own)
+                renaming[first] = own
+            for first in members[: len(held)]:
+                mask |= 1 << first
+        return mask, renaming
+
     def value(self, v: int, mask: int, *, limit_s: float | None = None) -> float:
         """The exact optimum (raises DrakeMappError past the deadline, or past ``limit_s`` for this call)."""
+        found = self._search(v, mask, limit_s, None)
+        return math.inf if found is None else found
+
+    def within(self, v: int, mask: int, cap: float, *, limit_s: float | None = None) -> float | None:
+        """The exact optimum if it is at most ``cap``, else None (proven: no plan for these packages is worth
+        ``cap`` or less). The search is cut off at the cap, so a set far above it costs little."""
+        if (self.kinds[v], mask) in self.memo:
+            value = self.memo[self.kinds[v], mask]
+            return value if value <= cap else None
+        return self._search(v, mask, limit_s, cap)
+
+    def _search(self, v: int, mask: int, limit_s: float | None, cap: float | None) -> float | None:
         key = (self.kinds[v], mask)
-        if key not in self.memo:
+        if key in self.memo:
+            return self.memo[key]
+        canonical, renaming = self.canonical(mask)
+        twin = (self.kinds[v], canonical)
+        if twin not in self.memo:
+            if cap is not None and self.above.get(twin, -math.inf) >= cap:
+                return None
             left = None if self.deadline is None else self.deadline - time.monotonic()
             if left is not None and left <= 0:
                 raise DrakeMappError("the fleet optimiser reached its time limit")
@@ -57,16 +97,30 @@ class VehicleOracle:
                 left = limit_s if left is None else min(left, limit_s)
             self.calls += 1
             plan = optimal_single_vehicle_plan(
-                self.part(v, mask),
+                self.part(v, canonical),
                 self.lengths,
                 energies=self.energies,
                 objective=self.options.objective,
                 time_limit_s=left,
                 max_labels=self.options.max_labels,
                 epsilon=self.options.epsilon,
+                cutoff=cap,
             )
-            self.memo[key] = plan.objective_value if plan.status == "optimal" else math.inf
-            self.plans[key] = plan
+            if plan.status == "unsolved":  # cut off: worth more than the cap
+                self.above[twin] = max(cap, self.above.get(twin, -math.inf))
+                return None
+            self.memo[twin] = plan.objective_value if plan.status == "optimal" else math.inf
+            self.plans[twin] = plan
+        if twin != key:  # the same plan, each interchangeable package under this set's own name
+            names = {self.scenario.packages[a].name: self.scenario.packages[b].name for a, b in renaming.items()}
+            plan = self.plans[twin]
+            schedule = tuple(
+                dataclasses.replace(a, parameters=(a.parameters[0], names.get(a.parameters[1], a.parameters[1]),
+                                                   *a.parameters[2:]))
+                if a.action in ("pickup", "deliver") else a
+                for a in plan.schedule
+            )
+            self.memo[key], self.plans[key] = self.memo[twin], dataclasses.replace(plan, schedule=schedule)
         return self.memo[key]
 
     def schedule(self, v: int, mask: int):
