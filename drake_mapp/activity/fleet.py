@@ -210,8 +210,8 @@ def optimise_fleet(
         root = ((0,) * len(scenario.vehicles), 0)
         counter = itertools.count()
         heap = [(search.bound(root[0], order), 0, next(counter), root)]
-        if thresholds:  # decides the capacity-free optimum, or raises the bound until the time is up
-            upper = search.total(incumbent, upper=True) if incumbent else math.inf
+        if thresholds and incumbent is not None:  # decides the capacity-free optimum, or raises the bound
+            upper = search.total(incumbent, upper=True)
             decided = exact_makespan(oracle, max(heap[0][0], relaxed), upper, deadline, gap=options.relative_gap)
             relaxed = decided.lower_bound
             if decided.status == "optimal":  # nothing left to search (taking turns aside)

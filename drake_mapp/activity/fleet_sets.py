@@ -55,7 +55,12 @@ def exact_makespan(oracle, lower: float, upper: float, stop: float | None, *, ga
     """The capacity-free minimum makespan between ``lower`` (proven) and ``upper`` (a plan's value).
 
     Stops with 'bounded' at ``stop`` (monotonic seconds) or once ``lower`` is within ``gap`` of ``upper``.
+
+    Raises:
+        ValueError: ``upper`` is not finite (without a plan in hand nothing says where to stop).
     """
+    if not math.isfinite(upper):
+        raise ValueError(f"the threshold search needs the value of a plan in hand as its upper end, not {upper!r}")
     members: dict[tuple, list[int]] = {}
     for v, kind in enumerate(oracle.kinds):
         members.setdefault(kind, []).append(v)
@@ -64,12 +69,12 @@ def exact_makespan(oracle, lower: float, upper: float, stop: float | None, *, ga
     sets = 0
     try:
         while upper - lower > max(gap * upper, 1e-9 * max(1.0, upper)):
-            if math.isinf(upper):  # no plan in hand: double until one is within
-                threshold = 2.0 * lower + 1.0
-            elif upper - lower <= _CLOSE * upper:  # near the plan in hand: the plan's own value settles it
+            if upper - lower <= _CLOSE * upper:  # near the plan in hand: the plan's own value settles it
                 threshold = upper
             else:  # halfway, but no more than a step above the bound: the families grow fast with T
-                threshold = min(0.5 * (lower + upper), lower * (1 + _STEP))
+                threshold = 0.5 * (lower + upper)
+                if lower > 0:
+                    threshold = min(threshold, lower * (1 + _STEP))
             tried.append(threshold)
             families = {kind: _family(oracle, vehicles[0], threshold, stop) for kind, vehicles in members.items()}
             sets = sum(len(f) for f in families.values())
