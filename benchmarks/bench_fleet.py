@@ -5,13 +5,14 @@ vehicle charging at a time, the default) on random maps of places (straight-line
 places in a 40 x 40 square, depots, customers and stations; a fixed seed per size), and prints one Markdown
 row per (size, method): the makespan, the proven lower bound, the gap, the time, and whether the
 independent replay accepts the plan including the capacity of places. Methods: the fleet optimiser
-(:mod:`drake_mapp.activity.fleet`), the exact search (:func:`drake_mapp.activity.reference.optimal_plan`,
+(:mod:`drake_mapp.activity.fleet`; for the makespan its threshold search, ``fleet-bb`` its branch and bound over
+assignments instead, as for the energy objective), the exact search (:func:`drake_mapp.activity.reference.optimal_plan`,
 where it finishes) and the UP engines (``kairos``, ``tamer``) through the portfolio (UP validation and the
 replay); ``bound`` runs the fleet optimiser's lower bound alone (:mod:`drake_mapp.activity.fleet_bound`) for
 the whole budget and prints it with the exact value of the best assignment its rounds met.
 Separation in the air is judged downstream of the activity plan (the flight stage), not here.
 
-Run: ``python benchmarks/bench_fleet.py [--sizes 3x8,5x20] [--methods fleet,reference,kairos,tamer,bound]
+Run: ``python benchmarks/bench_fleet.py [--sizes 3x8,5x20] [--methods fleet,fleet-bb,reference,kairos,tamer,bound]
 [--budget 60] [--objective makespan|energy]``.
 """
 
@@ -90,8 +91,9 @@ def _cell(value, digits=1):
 def run(method: str, scenario, lengths, budget: float, objective: str):
     started = time.monotonic()
     try:
-        if method == "fleet":
-            plan = optimise_fleet(scenario, lengths, options=FleetOptions(time_limit_s=budget, objective=objective))
+        if method in ("fleet", "fleet-bb"):  # fleet-bb: branch and bound over assignments, no threshold search
+            options = FleetOptions(time_limit_s=budget, objective=objective, threshold_search=method == "fleet")
+            plan = optimise_fleet(scenario, lengths, options=options)
         elif method == "reference":
             plan = optimal_plan(scenario, lengths, epsilon=0.001, time_limit_s=budget)
         else:
