@@ -138,7 +138,10 @@ class FleetStats:
     """The greedy (and improved) assignment's value, before the tree search."""
     capacity_waits: int = 0
     relaxation_bound: float = 0.0
-    """The routing relaxation's proven bound (:mod:`~drake_mapp.activity.fleet_bound`; 0: not run or none)."""
+    """The routing relaxation's proven bound (:mod:`~drake_mapp.activity.fleet_bound`; 0: not run or none);
+    with the threshold search, the largest threshold proven below the optimum."""
+    thresholds: tuple[float, ...] = ()
+    """The makespans the threshold search tried, in order (:mod:`~drake_mapp.activity.fleet_sets`)."""
 
 
 def optimise_fleet(
@@ -170,7 +173,7 @@ def optimise_fleet(
     heap: list = []
     floor = math.inf  # the least capacity-free value among whole assignments that had to take turns
     stopped = "the search closed"
-    relaxation, relaxed = None, 0.0
+    relaxation, relaxed, tried = None, 0.0, ()
     try:
         # hardest packages first: the ones whose best vehicle alone already needs the most
         alone = {p: min(oracle.value(v, 1 << p) for v in search.vehicles) for p in range(count)}
@@ -224,7 +227,7 @@ def optimise_fleet(
         if thresholds and incumbent is not None:  # decides the capacity-free optimum, or raises the bound
             upper = search.total(incumbent, upper=True)
             decided = exact_makespan(oracle, max(heap[0][0], relaxed), upper, deadline, gap=options.relative_gap)
-            relaxed = decided.lower_bound
+            relaxed, tried = decided.lower_bound, decided.thresholds
             if decided.status == "optimal":  # nothing left to search (taking turns aside)
                 heap, free = [], decided.value
                 value, incumbent = search.with_turns(decided.masks, free), decided.masks
@@ -293,7 +296,7 @@ def optimise_fleet(
         lower,
         proved,
         started,
-        FleetStats(nodes, oracle.calls, proved, stopped, first, relaxation_bound=relaxed),
+        FleetStats(nodes, oracle.calls, proved, stopped, first, relaxation_bound=relaxed, thresholds=tried),
         airspace,
     )
 
