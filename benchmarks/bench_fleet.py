@@ -10,15 +10,22 @@ assignments instead, as for the energy objective), the exact search (:func:`drak
 where it finishes) and the UP engines (``kairos``, ``tamer``) through the portfolio (UP validation and the
 replay); ``bound`` runs the fleet optimiser's lower bound alone (:mod:`drake_mapp.activity.fleet_bound`) for
 the whole budget and prints it with the exact value of the best assignment its rounds met.
-Separation in the air is judged downstream of the activity plan (the flight stage), not here.
+``--maps`` adds the bundled examples' maps (``paper_delivery``, ``city_block``, ``two_quadcopters``: their
+obstacles and places, lengths from the linear paths of their free-space cover, copies of their first vehicle at
+their depots, random packages between their places that are not stations). Separation in the air is judged
+downstream of the activity plan, by flying it: with ``--fly``, on a bundled map, the fleet optimiser's plan is
+flown end to end (:func:`~drake_mapp.mission.plan_mission` with the cover reused: smooth paths, the replay,
+separation after the fact and the planner-aware rounds) and a row gives the flown makespan and the closest
+approach between flying vehicles against the separation.
 
 Run: ``python benchmarks/bench_fleet.py [--sizes 3x8,5x20] [--methods fleet,fleet-bb,reference,kairos,tamer,bound]
-[--budget 60] [--objective makespan|energy]``.
+[--budget 60] [--objective makespan|energy] [--maps random,paper_delivery,city_block,two_quadcopters] [--fly]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import itertools
 import random
 import sys
@@ -37,8 +44,13 @@ from drake_mapp.activity.fleet_oracle import VehicleOracle  # noqa: E402
 from drake_mapp.activity.portfolio import plan_activities  # noqa: E402
 from drake_mapp.activity.reference import optimal_plan  # noqa: E402
 from drake_mapp.environment import machine_description  # noqa: E402
+from drake_mapp.examples import load_example  # noqa: E402
 from drake_mapp.exceptions import DrakeMappError  # noqa: E402
-from drake_mapp.scenario import scenario_from_dict  # noqa: E402
+from drake_mapp.geometry.adaptive import build_geometry  # noqa: E402
+from drake_mapp.geometry.inflation import inflate_scenario  # noqa: E402
+from drake_mapp.mission import plan_mission  # noqa: E402
+from drake_mapp.mission_types import MissionOptions  # noqa: E402
+from drake_mapp.scenario import Package, scenario_from_dict  # noqa: E402
 
 SIZES = [(v, p) for v in (2, 3, 5) for p in (4, 8, 12, 20)]
 GOALS = {(3, 8): "proven within 1 % in <= 10 s", (5, 20): "within 5 % of its bound in <= 60 s"}
@@ -84,6 +96,48 @@ def random_fleet(vehicles: int, packages: int, seed: int = 0):
     return scenario, lengths, stations
 
 
+MAPS = ("random", "paper_delivery", "city_block", "two_quadcopters")
+"""``random``: places in a square with straight-line lengths; the others: the bundled examples' maps."""
+_GEOMETRY: dict[str, object] = {}
+
+
+def bundled_fleet(name: str, vehicles: int, packages: int, seed: int = 0):
+    """A bundled example's map (obstacles, places, the linear paths' lengths, its free-space cover computed once)
+    with copies of its first vehicle at its depots and random packages between its places that are not stations."""
+    base = load_example(name)
+    if name not in _GEOMETRY:
+        _GEOMETRY[name] = build_geometry(inflate_scenario(base))
+    geometry = _GEOMETRY[name]
+    rng = random.Random(1000 * vehicles + packages + seed)
+    depots = [r.name for r in base.regions_of_interest if r.kind == "depot"] or [base.vehicles[0].start]
+    places = [r.name for r in base.regions_of_interest if r.kind != "recharge"]
+    template = base.vehicles[0]
+    fleet = tuple(
+        dataclasses.replace(template, name=f"uav{i}", start=depots[i % len(depots)], finish=depots[i % len(depots)])
+        for i in range(vehicles)
+    )
+    parcels = tuple(Package(f"p{i}", *rng.sample(places, 2)) for i in range(packages))
+    scenario = dataclasses.replace(base, name=f"{name}_{vehicles}x{packages}", vehicles=fleet, packages=parcels)
+    stations = sum(r.kind == "recharge" for r in base.regions_of_interest)
+    return scenario, geometry.distances.lengths(), stations
+
+
+def fly(scenario, where: str, budget: float) -> str:
+    """The fleet optimiser's plan flown end to end on the map (cover reused): separated makespan and closest
+    approach in the air against the separation, or why it failed."""
+    options = MissionOptions(planner=PortfolioOptions(engines=("fleet",), time_budget_s=budget))
+    try:
+        plan = plan_mission(scenario, options=options, cover=_GEOMETRY[where].cover)
+    except DrakeMappError as error:
+        return f"failed: {str(error)[:50]}"
+    closest = plan.separation.closest if plan.separation is not None else None
+    if closest is None:
+        return f"{plan.status}, flown {plan.replay.makespan:.1f} s, none fly together"
+    holds = "holds" if not closest.conflict else "VIOLATED"
+    return (f"{plan.status}, flown {plan.replay.makespan:.1f} s, closest {closest.distance:.3f} "
+            f"(separation {closest.required:.3f}) {holds}")
+
+
 def _cell(value, digits=1):
     return "-" if value is None else f"{value:.{digits}f}"
 
@@ -110,7 +164,13 @@ def main(argv=None) -> None:
     parser.add_argument("--budget", type=float, default=60.0, help="seconds per method and size (default 60)")
     parser.add_argument("--objective", default="makespan", choices=("makespan", "energy"), help="fleet optimiser")
     parser.add_argument("--seeds", type=int, default=1, help="random maps per size (default 1)")
+    parser.add_argument("--maps", default="random", help=f"comma-separated, of {', '.join(MAPS)} (default random)")
+    parser.add_argument("--fly", action="store_true",
+                        help="on a bundled map, also fly the fleet optimiser's plan (separation in the air)")
     args = parser.parse_args(argv)
+    maps = args.maps.split(",")
+    if unknown := sorted(set(maps) - set(MAPS)):
+        parser.error(f"unknown map(s) {', '.join(unknown)}: choose from {', '.join(MAPS)}")
     sizes = [tuple(int(x) for x in size.split("x")) for size in args.sizes.split(",")]
     print(f"machine: {machine_description()}")
     print(f"budget {args.budget:g} s per method and size; objective {args.objective}\n")
@@ -119,8 +179,12 @@ def main(argv=None) -> None:
         "| replay + capacity |"
     )
     print("| --- | ---: | --- | --- | ---: | ---: | ---: | ---: | ---: | --- |")
-    for (vehicles, packages), seed in itertools.product(sizes, range(args.seeds)):
-        scenario, lengths, stations = random_fleet(vehicles, packages, seed)
+    for where, (vehicles, packages), seed in itertools.product(maps, sizes, range(args.seeds)):
+        if where == "random":
+            scenario, lengths, stations = random_fleet(vehicles, packages, seed)
+        else:
+            scenario, lengths, stations = bundled_fleet(where, vehicles, packages, seed)
+        label = f"{vehicles}x{packages}" if where == "random" else f"{where} {vehicles}x{packages}"
         for method in args.methods.split(","):
             if method == "bound":  # the lower bound alone (fleet_bound) for the whole budget: where the gap comes from
                 oracle = VehicleOracle(scenario, lengths, None, FleetOptions(objective=args.objective), None)
@@ -129,7 +193,7 @@ def main(argv=None) -> None:
                     scenario, lengths, objective=args.objective, exact=oracle.value, time_limit_s=args.budget
                 )
                 print(
-                    f"| {vehicles}x{packages} | {stations} | bound | {found.status}, {found.rounds} rounds | - "
+                    f"| {label} | {stations} | bound | {found.status}, {found.rounds} rounds | - "
                     f"| its best assignment: {_cell(found.upper)} | {_cell(found.value)} | - "
                     f"| {time.monotonic() - started:.1f} | - |",
                     flush=True,
@@ -138,16 +202,19 @@ def main(argv=None) -> None:
             plan, spent, note = run(method, scenario, lengths, args.budget, args.objective)
             if plan is None or not plan.schedule:
                 status = note or (plan.status if plan else "-")
-                print(f"| {vehicles}x{packages} | {stations} | {method} | {status} | - | - | - | - | {spent:.1f} | - |")
+                print(f"| {label} | {stations} | {method} | {status} | - | - | - | - | {spent:.1f} | - |")
                 continue
             checked = "ok" if plan.replay is not None and plan.replay.ok else "REFUSED"
             gap = "-" if plan.gap is None else f"{100 * plan.gap:.2f} %"
             value = f"{plan.objective}: {_cell(plan.objective_value)}"
             print(
-                f"| {vehicles}x{packages} | {stations} | {method} | {plan.status} | {plan.makespan:.1f} | {value} "
+                f"| {label} | {stations} | {method} | {plan.status} | {plan.makespan:.1f} | {value} "
                 f"| {_cell(plan.lower_bound)} | {gap} | {spent:.1f} | {checked} |",
                 flush=True,
             )
+            if args.fly and where != "random" and method == "fleet":
+                flown = fly(scenario, where, args.budget)
+                print(f"| {label} | {stations} | fleet, flown | {flown} | | | | | | |", flush=True)
     print("\ngoals: " + "; ".join(f"{v}x{p}: {goal}" for (v, p), goal in GOALS.items()))
 
 

@@ -243,17 +243,20 @@ def test_the_exact_fleet_optimum_shares_packages_and_beats_one_vehicle(paper):
         fleet, regions_of_interest=tuple(dataclasses.replace(r, capacity=2) for r in fleet.regions_of_interest)
     )
     plan = plan_activities(roomy, PAPER_LENGTHS, options=PortfolioOptions(time_budget_s=BUDGET))
-    assert plan.status == "solved" and plan.engine == "reference" and plan.replay.ok
+    # a fleet goes to the fleet optimiser; the exact search (every assignment) is checked on its own below
+    assert plan.status == "solved" and plan.engine == "fleet" and plan.replay.ok
+    assert plan.reports[0].engine == "reference" and plan.reports[0].status == "not-run"
     assert {a.vehicle for a in plan.schedule if a.action == "deliver"} == {"quad0", "quad1"}
     alone = optimal_single_vehicle_plan(paper, PAPER_LENGTHS).makespan
     assert plan.makespan < alone
     # every assignment, every order, every recharge stop, checked by code apart from the exact search
     truth = fleet_optimum(roomy, PAPER_LENGTHS, max_stops=2)
     assert truth - 1e-6 <= plan.makespan <= truth + 0.05  # the 0.001 s separations only
-    assert plan.lower_bound == pytest.approx(truth, abs=1e-6)  # the exact search's bound, carried into the plan
-    from drake_mapp.activity.fleet import optimise_fleet
+    assert plan.lower_bound == pytest.approx(truth, abs=1e-6)  # the fleet optimiser's bound, carried into the plan
+    from drake_mapp.activity.reference import optimal_plan
 
-    assert optimise_fleet(roomy, PAPER_LENGTHS).lower_bound == pytest.approx(truth, abs=1e-6)
+    exact = optimal_plan(roomy, PAPER_LENGTHS, epsilon=0.001)
+    assert exact.lower_bound == pytest.approx(truth, abs=1e-6) and exact.replay.ok
 
 
 def _random_mission(seed: int):

@@ -156,16 +156,17 @@ def turn_aware_choice(oracle, below: float, worth, stop: float | None, *, tries:
     """Among the choices of sets whose capacity-free makespan is below ``below``, the one ``worth`` (the
     makespan once vehicles take turns at full places) values least, if below ``below``: (masks, worth) or None.
 
-    Choices are drawn from the MILP least total first, each then forbidden, at most ``tries`` of them; the cap
-    falls to the best worth so far (taking turns never shortens a plan, so a choice above it cannot win).
+    The sets are those the oracle has planned exactly so far (every set within the thresholds tried, and
+    more). Choices are drawn from the MILP least total first, each then forbidden, at most ``tries`` of them;
+    the cap falls to the best worth so far (taking turns never shortens a plan, so a choice above it cannot
+    win).
     """
     members: dict[tuple, list[int]] = {}
     for v, kind in enumerate(oracle.kinds):
         members.setdefault(kind, []).append(v)
     count, best, seen = len(oracle.scenario.packages), None, []
+    priced = {key: value for key, value in oracle.memo.items() if key[0] in members and value < below}
     try:
-        families = {kind: _family(oracle, vehicles[0], below, stop) for kind, vehicles in members.items()}
-        priced = {(kind, mask): value for kind, family in families.items() for mask, value in family.items()}
         for _ in range(tries):
             cap = below if best is None else best[1]
             columns = [key for key, value in priced.items() if value < cap - 1e-9 * max(1.0, abs(cap))]

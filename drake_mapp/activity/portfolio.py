@@ -5,7 +5,9 @@ or any PDDL domain + problem pair, and gives back an :class:`~drake_mapp.activit
 the validated plan of shortest makespan and an :class:`~drake_mapp.activity.engines.EngineReport` per engine.
 The engines themselves (by name, each in its own process, their plans validated) are in
 :mod:`drake_mapp.activity.engines`; the in-process ones (the exact search and the fleet optimiser) run here
-first, the UP engines get the rest of the budget.
+first, the UP engines get the rest of the budget. A mission with several vehicles skips the exact search when
+the fleet optimiser is in the portfolio: the exact search tries every assignment, the fleet optimiser decides the
+same optimum faster and also weighs the turns at full places.
 """
 
 from __future__ import annotations
@@ -227,6 +229,9 @@ def plan_activities(
         if any(r.status in ("optimal", "unsolvable") for r in reports.values()):
             reports[name] = EngineReport(name, "not-run", 0.0, message="an exact engine already proved the answer")
             continue
+        if name == "reference" and len(scenario.vehicles) > 1 and "fleet" in models:
+            reports[name] = EngineReport(name, "not-run", 0.0, message=_FLEET_FIRST)
+            continue
         left = options.time_budget_s - (time.monotonic() - started)
         candidate, reports[name] = _run_in_process(name, scenario, lengths, energies, models[name], left / 2, check,
                                                    airspace)
@@ -270,6 +275,10 @@ def _gap(makespan: float | None, bound: float | None) -> float | None:
     if bound is None or not makespan or makespan <= 0:
         return None
     return max(0.0, (makespan - bound) / makespan)
+
+
+_FLEET_FIRST = ("a fleet goes to the fleet optimiser, which decides the same capacity-free optimum without "
+                "trying every assignment")
 
 
 def _proven_gap(reports) -> float | None:
