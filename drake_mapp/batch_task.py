@@ -17,7 +17,6 @@ import sys
 import time
 import traceback
 from collections.abc import Mapping
-from dataclasses import replace
 from enum import Enum
 from typing import Any
 
@@ -42,18 +41,15 @@ OPTION_TYPES = {"method": str, "max_iterations": int, "first_lengths": str, "ene
 
 def mission_options(point: Mapping[str, Any]):
     """The :class:`~drake_mapp.mission.MissionOptions` of one grid point (plain values, see OPTION_KEYS)."""
-    from drake_mapp.activity.engines import PortfolioOptions
+    from drake_mapp.activity.engines import portfolio_options
     from drake_mapp.mission import MissionOptions
 
     unknown = sorted(set(point) - set(OPTION_KEYS))
     if unknown:
         raise ValueError(f"unknown option(s) {unknown}; known: {', '.join(OPTION_KEYS)}")
-    planner = PortfolioOptions()
-    if "engines" in point:
-        planner = replace(planner, engines=tuple(str(point["engines"]).split("+")))
-    if "planner_time" in point:
-        planner = replace(planner, time_budget_s=OPTION_TYPES["planner_time"](point["planner_time"]))
-    fields = {"planner": planner}
+    engines = str(point["engines"]) if "engines" in point else None
+    budget = OPTION_TYPES["planner_time"](point["planner_time"]) if "planner_time" in point else None
+    fields = {"planner": portfolio_options(engines, time_budget_s=budget)}
     for key in ("method", "max_iterations", "first_lengths", "energy_reserve"):  # the planner's keys are above
         if key in point:
             fields[key] = OPTION_TYPES[key](point[key])

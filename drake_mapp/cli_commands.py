@@ -15,7 +15,7 @@ from pathlib import Path
 
 from drake_mapp.cli_parser import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, batch_keys, bench_methods
 
-__all__ = ["COMMANDS", "default_scenario", "portfolio_options"]
+__all__ = ["COMMANDS", "default_scenario"]
 
 
 
@@ -27,24 +27,12 @@ def default_scenario() -> Path:
 
 
 
-def portfolio_options(engines: list[str] | None, budget_s: float | None):
-    """The default portfolio with the engines and budget given on the command line, if any."""
-    from dataclasses import replace
-
-    from drake_mapp.activity.engines import PortfolioOptions
-
-    overrides = {"engines": tuple(engines)} if engines else {}
-    if budget_s is not None:
-        overrides["time_budget_s"] = budget_s
-    return replace(PortfolioOptions(), **overrides)
-
-
-
 def _progress(name: str, seconds: float) -> None:
     print(f"  {name:<22s} {seconds:8.3f} s", flush=True)
 
 
 def command_plan(args) -> int:
+    from drake_mapp.activity.engines import portfolio_options
     from drake_mapp.exceptions import DrakeMappError
     from drake_mapp.mission import MissionOptions, plan_mission
     from drake_mapp.report import prepare_output, remove_mission_files, write_geometry_files, write_mission_files
@@ -54,8 +42,8 @@ def command_plan(args) -> int:
     if args.radius is not None:
         scenario = _with_radius(scenario, args.radius)
     out = prepare_output(args.out or Path("out") / scenario.name)
-    options = MissionOptions(method=args.method, planner=portfolio_options(args.planner, args.planner_time),
-                             max_iterations=args.max_iterations)
+    planner = portfolio_options(args.planner, time_budget_s=args.planner_time)
+    options = MissionOptions(method=args.method, planner=planner, max_iterations=args.max_iterations)
     if args.separation_rounds is not None:
         from dataclasses import replace
 
@@ -211,14 +199,14 @@ def command_bench(args) -> int:
 
 
 def command_solve_pddl(args) -> int:
-    from drake_mapp.activity.engines import PDDL_ENGINES
+    from drake_mapp.activity.engines import PDDL_ENGINES, portfolio_options
     from drake_mapp.activity.pddl_input import PddlInputError, read_pddl
     from drake_mapp.activity.plan_checks import val_verdict
     from drake_mapp.activity.portfolio import solve_pddl
     from drake_mapp.activity.schedule import plan_text
     from drake_mapp.report import prepare_output
 
-    options = portfolio_options(args.planner or list(PDDL_ENGINES), args.time)
+    options = portfolio_options(args.planner or PDDL_ENGINES, time_budget_s=args.time)
     for path in (args.domain, args.problem):
         if not path.is_file():
             print(f"error: {path}: no such file; give a PDDL domain and a PDDL problem", file=sys.stderr)

@@ -77,3 +77,16 @@ def test_sources_and_grid_are_checked_before_any_cluster(tmp_path):
     with pytest.raises(ValueError, match="max_iterations.*int"):
         expand_grid({"max_iterations": ["many"]})
     assert not (tmp_path / "runs.jsonl").exists()
+
+
+@pytest.mark.parametrize("engines", ["", "reference+", "nosuch"])
+def test_an_empty_or_unknown_engine_in_the_grid_is_refused_naming_the_known_ones(engines, tmp_path, capsys):
+    from drake_mapp.cli import main
+
+    with pytest.raises(ValueError, match="known: reference, fleet, kairos"):
+        run_batch(["two_rooms"], {"engines": [engines]}, options=BatchOptions(out=tmp_path))
+    assert main(["batch", "two_rooms", "--grid", f"engines={engines}", "--out", str(tmp_path / "cli")]) == 2
+    error = capsys.readouterr().err
+    assert "Traceback" not in error
+    assert ("known: reference, fleet" if engines else "write KEY=V1,V2") in error  # '--grid engines=' is no grid
+    assert not (tmp_path / "runs.jsonl").exists() and not (tmp_path / "cli" / "runs.jsonl").exists()

@@ -109,7 +109,9 @@ def test_check_describes_a_valid_scenario():
     assert result.returncode == 0 and "24 obstacles" in result.stdout and "8 regions of interest" in result.stdout
 
 
-@pytest.mark.parametrize("args", [["plan", "--planner", "nosuch"], ["plan", "--max-iterations", "0"],
+@pytest.mark.parametrize("args", [["plan", "--planner", "nosuch"], ["plan", "--planner", ""],
+                                  ["solve-pddl", "d.pddl", "p.pddl", "--planner", ""],
+                                  ["plan", "--max-iterations", "0"],
                                   ["plan", "--planner-time", "-1"], ["bench", "--methods", "nosuch"],
                                   ["bench", "--repeats", "0"]])
 def test_bad_options_are_refused_before_any_work(args, capsys):

@@ -185,6 +185,19 @@ def test_unknown_engine_names_are_refused():
     assert engines.engine_spec("up-kairos").name == "kairos"
 
 
+def test_the_portfolio_is_built_one_way_and_refuses_empty_and_unknown_names():
+    assert engines.portfolio_options() == PortfolioOptions()
+    joined = engines.portfolio_options("reference+kairos", time_budget_s=3.0)
+    assert joined.engines == ("reference", "kairos") and joined.time_budget_s == 3.0
+    assert engines.portfolio_options(["tamer"]).engines == ("tamer",)
+    assert engines.portfolio_options(time_budget_s=2.5).engines == engines.DEFAULT_ENGINES
+    for bad in ("", [], "kairos+", ["kairos", " "], "colin", ["up-kairos", "colin"]):
+        with pytest.raises(ValueError, match="known: reference, fleet, kairos, tamer"):
+            engines.portfolio_options(bad)
+    with pytest.raises(ValueError, match="time_budget_s"):
+        engines.portfolio_options("kairos", time_budget_s=0.0)
+
+
 CLASSICAL_DOMAIN = """(define (domain hops)
   (:requirements :strips :typing)
   (:types place)

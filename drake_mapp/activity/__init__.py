@@ -26,6 +26,7 @@ from drake_mapp.activity.engines import (
     EngineSpec,
     PortfolioOptions,
     engine_available,
+    portfolio_options,
     reports_table,
     validate_plan,
 )
@@ -68,6 +69,7 @@ __all__ = [
     "optimal_plan",
     "optimal_single_vehicle_plan",
     "optimise_fleet",
+    "portfolio_options",
     "overlapping_instances",
     "plan_activities",
     "plan_text",

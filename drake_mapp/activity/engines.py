@@ -140,16 +140,43 @@ class PortfolioOptions:
     333.6 s after 9.6 s against the fleet optimiser's 173.3 s, proven within 10.4 %, in 0.03 s)."""
 
     def __post_init__(self):
+        known = ", ".join(ENGINES)
         if not self.engines:
-            raise ValueError(f"name at least one engine; known: {', '.join(ENGINES)}")
+            raise ValueError(f"name at least one engine; known: {known}")
         for name in self.engines:
-            engine_spec(name)  # an unknown name raises, listing the known ones
+            if not isinstance(name, str) or not name.strip():
+                raise ValueError(f"an empty engine name in {self.engines!r}; known: {known}")
+            try:
+                engine_spec(name)
+            except DrakeMappError as error:  # bad options are a ValueError, like the other fields'
+                raise ValueError(str(error)) from None
         if not self.time_budget_s > 0:
             raise ValueError(f"time_budget_s must be a positive number of seconds, not {self.time_budget_s!r}")
         if self.max_parallel < 1:
             raise ValueError(f"max_parallel must be at least 1, not {self.max_parallel!r}")
         if not 0.0 <= self.stop_within_gap < 1.0:
             raise ValueError(f"stop_within_gap is a fraction in [0, 1), not {self.stop_within_gap!r}")
+
+
+def portfolio_options(engines: str | Sequence[str] | None = None, *,
+                      time_budget_s: float | None = None) -> PortfolioOptions:
+    """The default portfolio with the engines and budget given, if any (the CLI's and the batch's one way).
+
+    Args:
+        engines: Engine names (see ENGINES), or one string of names joined by '+' (``"reference+kairos"``);
+            None keeps DEFAULT_ENGINES.
+        time_budget_s: The portfolio's budget in seconds; None keeps the default.
+
+    Raises:
+        ValueError: No engine, an empty or an unknown engine name (the message lists the known engines), or a
+            budget that is not a positive number of seconds.
+    """
+    overrides: dict[str, object] = {}
+    if engines is not None:
+        overrides["engines"] = tuple(engines.split("+") if isinstance(engines, str) else engines)
+    if time_budget_s is not None:
+        overrides["time_budget_s"] = time_budget_s
+    return PortfolioOptions(**overrides)
 
 
 @dataclass(frozen=True)
