@@ -115,9 +115,9 @@ def command_plan(args) -> int:
     return EXIT_OK if flown_ok else EXIT_FAILED
 
 
-def _fly(scenario, flights, out: Path, *, simulate: bool, animate: bool, control_rate_hz: float = 200.0,
-         radius: float | None = None) -> bool:
-    """Simulate and/or animate the flights, write their files, print a line per flight; False if one failed."""
+def _fly(scenario, flights, out: Path, *, simulate: bool, animate: bool, simulation_options=None) -> bool:
+    """Simulate (with ``simulation_options``, a SimulationOptions; None: the defaults) and/or animate the
+    flights, write their files, print a line per flight; False if one failed."""
     from drake_mapp.flight.animation import animate_mission
     from drake_mapp.flight.simulation import SimulationOptions, simulate_mission
     from drake_mapp.report import write_simulation_files
@@ -125,8 +125,7 @@ def _fly(scenario, flights, out: Path, *, simulate: bool, animate: bool, control
     tracks, ok = None, True
     if simulate:
         started = time.perf_counter()
-        options = SimulationOptions(control_rate_hz=control_rate_hz, radius=radius)
-        simulation = simulate_mission(scenario, flights, options=options)
+        simulation = simulate_mission(scenario, flights, options=simulation_options or SimulationOptions())
         _progress("simulation (Drake)", time.perf_counter() - started)
         written = write_simulation_files(simulation, scenario, out)
         for f in simulation.flights:
@@ -289,6 +288,7 @@ def command_check(args) -> int:
 
 
 def command_simulate(args) -> int:
+    from drake_mapp.flight.simulation import SimulationOptions
     from drake_mapp.report import prepare_output, read_plan_file
     from drake_mapp.scenario import load_scenario
 
@@ -296,8 +296,8 @@ def command_simulate(args) -> int:
     out = prepare_output(args.out or (args.plan_dir if args.plan_dir.is_dir() else args.plan_dir.parent))
     print(f"drake-mapp simulate: {scenario.name}, {len(flights)} flight(s), controller at {args.control_rate:g} Hz",
           flush=True)
-    ok = _fly(scenario, flights, out, simulate=True, animate=args.animate, control_rate_hz=args.control_rate,
-              radius=args.radius)
+    options = SimulationOptions(control_rate_hz=args.control_rate, radius=args.radius)
+    ok = _fly(scenario, flights, out, simulate=True, animate=args.animate, simulation_options=options)
     return EXIT_OK if ok else EXIT_FAILED
 
 

@@ -125,6 +125,12 @@ def _default_budget() -> float:
     return PortfolioOptions().time_budget_s
 
 
+def _default_control_rate() -> float:
+    from drake_mapp.flight.simulation import SimulationOptions
+
+    return SimulationOptions().control_rate_hz
+
+
 def _engines_help() -> str:
     from drake_mapp.activity.engines import DEFAULT_ENGINES, ENGINES, PortfolioOptions
 
@@ -229,8 +235,8 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("plan_dir", type=Path, metavar="PLAN_DIR", help="a directory drake-mapp plan wrote")
     simulate.add_argument("--scenario", type=Path, help="the scenario (default: the one plan.json carries)")
     simulate.add_argument("--out", type=Path, help="output directory (default: PLAN_DIR)")
-    simulate.add_argument("--control-rate", type=_positive_hertz, default=200.0, metavar="HZ",
-                          help="the tracking controller's rate (default: 200 Hz)")
+    simulate.add_argument("--control-rate", type=_positive_hertz, default=_default_control_rate(), metavar="HZ",
+                          help=f"the tracking controller's rate (default: {_default_control_rate():g} Hz)")
     simulate.add_argument("--radius", type=_nonnegative_metres, default=None, metavar="M",
                           help="a flight closer than this to an obstacle fails (default: the vehicle's radius, or 0)")
     simulate.add_argument("--animate", action="store_true", help="also write mission.html (Meshcat, in 3D)")

@@ -16,7 +16,7 @@ import numpy as np
 import yaml
 
 from drake_mapp.exceptions import ScenarioError, ScenarioProblem
-from drake_mapp.scenario_schema import Scenario, Vehicle
+from drake_mapp.scenario_schema import DEFAULT_ALTITUDE, Scenario, Vehicle
 from drake_mapp.scenario_validation import ScenarioValidator
 from drake_mapp.vehicles import QuadrotorParams
 
@@ -165,7 +165,7 @@ def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
         "max_regions": None if fs.max_regions is None else int(fs.max_regions),
         "random_seed": int(fs.random_seed),
     }
-    if scenario.altitude != 1.0:
+    if scenario.altitude != DEFAULT_ALTITUDE:
         data["altitude"] = float(scenario.altitude)
     if scenario.separation is not None:
         data["separation"] = float(scenario.separation)

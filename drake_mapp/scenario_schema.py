@@ -15,7 +15,11 @@ import numpy as np
 
 from drake_mapp.vehicles import QuadrotorParams, VehicleLimits
 
-__all__ = ["Obstacle", "RegionOfInterest", "Vehicle", "Package", "ActionDurations", "FreeSpaceOptions", "Scenario"]
+__all__ = ["DEFAULT_ALTITUDE", "Obstacle", "RegionOfInterest", "Vehicle", "Package", "ActionDurations",
+           "FreeSpaceOptions", "Scenario"]
+
+DEFAULT_ALTITUDE = 1.0
+"""Metres: the height of a 2D mission's flights when its scenario gives no ``altitude``."""
 
 
 @dataclass(frozen=True)
@@ -129,7 +133,7 @@ class Scenario:
     free_space: FreeSpaceOptions = field(default_factory=FreeSpaceOptions)
     source: str = "<dict>"
     description: str = ""
-    altitude: float = 1.0
+    altitude: float = DEFAULT_ALTITUDE
     """Metres: the height at which a 2D mission is flown (the z of its flights, setpoints and simulation)."""
     separation: float | None = None
     """Least distance, map units, between two vehicles in the air at the same moment (vehicles on the ground

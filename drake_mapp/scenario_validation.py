@@ -18,6 +18,7 @@ import numpy as np
 from drake_mapp.exceptions import ScenarioError
 from drake_mapp.scenario_checks import MAX_ITEMS, ROI_KINDS, Invalid, child_field, contains, free_point, halfspaces
 from drake_mapp.scenario_schema import (
+    DEFAULT_ALTITUDE,
     ActionDurations,
     FreeSpaceOptions,
     Obstacle,
@@ -78,7 +79,7 @@ class ScenarioValidator(VehicleChecks):
         packages = self.packages(data.get("packages"), roi_names, pddl_names)
         actions = self.actions(data.get("actions"))
         free_space = self.free_space(data.get("free_space"), dimension, bounds, obstacles)
-        altitude = self.optional(lambda: self.number(data.get("altitude", 1.0), "altitude", positive=True))
+        altitude = self.optional(lambda: self.number(data.get("altitude", DEFAULT_ALTITUDE), "altitude", positive=True))
         separation = self.separation(data.get("separation"))
         clearance = self.optional(lambda: self.number(data.get("clearance", 0.0), "clearance", nonnegative=True))
         self.body_fits(rois, vehicles, clearance or 0.0)
@@ -98,7 +99,7 @@ class ScenarioValidator(VehicleChecks):
             free_space=free_space,
             source=self.source,
             description=description or "",
-            altitude=1.0 if altitude is None else altitude,
+            altitude=DEFAULT_ALTITUDE if altitude is None else altitude,
             separation=separation,
             clearance=float(clearance or 0.0),
         )

@@ -26,7 +26,7 @@ def test_plan_simulate_writes_one_measured_flight_per_navigate_action(flown):
         assert flight["start_s"] == pytest.approx(start)
         assert flight["status"] == "clear" and flight["clearance_m"] >= flight["radius_m"]
         assert 0 < flight["rms_error_m"] <= flight["max_error_m"] < 0.2
-    assert simulation["status"] == "clear"
+    assert simulation["status"] == "clear" and simulation["control_rate_hz"] == 200  # the documented default
     assert (flown / "figures" / "simulation_quad0.png").stat().st_size > 10_000
     assert (flown / "mission.html").read_text(encoding="utf-8").lstrip().lower().startswith("<!doctype html>")
 

@@ -129,6 +129,9 @@ def test_missing_optional_sections_take_defaults(valid):
     scenario = scenario_from_dict(valid, default_name="fallback")
     assert scenario.name == "fallback" and scenario.obstacles == () and scenario.packages == ()
     assert scenario.actions.pickup == 2.0 and scenario.free_space.coverage_target == 0.95
+    assert scenario.altitude == 1.0 and "altitude" not in scenario_to_dict(scenario)  # the documented 1 m
+    higher = scenario_from_dict({**valid, "altitude": 2.5})
+    assert higher.altitude == 2.5 and scenario_from_dict(scenario_to_dict(higher)).altitude == 2.5
 
 
 # ---- files and YAML --------------------------------------------------------------------------------------
