@@ -105,6 +105,7 @@ from drake_mapp.scenario import (
 from drake_mapp.status import (
     ActivityStatus,
     BatchStatus,
+    BoundStatus,
     EngineStatus,
     MissionStatus,
     PathStatus,
@@ -132,6 +133,7 @@ __all__ = [
     "BatchOptions",
     "BatchResult",
     "BatchStatus",
+    "BoundStatus",
     "EngineStatus",
     "MissionStatus",
     "PathStatus",

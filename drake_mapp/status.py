@@ -14,6 +14,7 @@ from enum import Enum
 __all__ = [
     "ActivityStatus",
     "BatchStatus",
+    "BoundStatus",
     "EngineStatus",
     "MissionStatus",
     "PathStatus",
@@ -149,6 +150,19 @@ class BatchStatus(Status):
     @property
     def ok(self) -> bool:
         return self is BatchStatus.COMPLETE
+
+
+class BoundStatus(Status):
+    """Whether a lower bound was proven (:class:`~drake_mapp.activity.fleet_bound.FleetBound`)."""
+
+    PROVEN = "proven"
+    """The bound holds: no plan is below ``value``."""
+    UNSOLVED = "unsolved"
+    """No bound came within the time (``value`` is 0, which holds trivially)."""
+
+    @property
+    def ok(self) -> bool:
+        return self is BoundStatus.PROVEN
 
 
 class RetimingStatus(Status):

@@ -10,10 +10,12 @@ import numpy as np
 import pytest
 
 from drake_mapp.activity.engines import EngineReport
+from drake_mapp.activity.fleet_bound import FleetBound
 from drake_mapp.activity.schedule import ActivityPlan
 from drake_mapp.flight.limits import LimitCheck, Retiming
 from drake_mapp.status import (
     ActivityStatus,
+    BoundStatus,
     EngineStatus,
     MissionStatus,
     PathStatus,
@@ -87,3 +89,12 @@ def test_an_inconsistent_plan_says_why_and_a_consistent_one_says_nothing():
     assert plan("inconsistent", ("quad0 runs out of energy at t=3",)).inconsistency == "quad0 runs out of energy at t=3"
     assert "still differ" in plan("inconsistent", ()).inconsistency
     assert plan("consistent", ("stale",)).inconsistency == ""
+
+
+def test_a_fleet_bound_holds_its_status_in_the_vocabulary():
+    proven = FleetBound("proven", 12.0, (0, 1), 2, True, 0.1)
+    assert proven.status is BoundStatus.PROVEN and proven.status.ok and proven.status == "proven"
+    assert not FleetBound("unsolved", 0.0, None, 0, False, 0.1).status.ok
+    assert json.dumps({"status": proven.status}) == '{"status": "proven"}'
+    with pytest.raises(ValueError, match="holds"):
+        FleetBound("holds", 1.0, None, 0, False, 0.0)

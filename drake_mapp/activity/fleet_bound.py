@@ -44,6 +44,7 @@ from scipy.sparse.csgraph import connected_components
 from drake_mapp.activity.tables import Lengths, cheapest_energy, vehicle_flights, vehicle_kind
 from drake_mapp.exceptions import DrakeMappError
 from drake_mapp.scenario import Scenario
+from drake_mapp.status import BoundStatus
 
 _TOL = 1e-6
 
@@ -52,7 +53,7 @@ _TOL = 1e-6
 class FleetBound:
     """The relaxation's proven bound and the assignment its last solution chose."""
 
-    status: str
+    status: BoundStatus
     """'proven' (the bound holds), 'unsolved' (no bound came within the time: ``value`` is 0)."""
     value: float
     """Never above the capacity-free fleet optimum of the objective."""
@@ -65,6 +66,9 @@ class FleetBound:
     time_s: float
     upper: float = math.inf
     """The exact value of ``assignment`` (capacity-free; inf: not evaluated)."""
+
+    def __post_init__(self):
+        object.__setattr__(self, "status", BoundStatus(self.status))
 
 
 class _Model:
@@ -274,7 +278,7 @@ def fleet_lower_bound(
     """
     started = time.monotonic()
     if not scenario.packages:
-        return FleetBound("proven", 0.0, (), 0, True, 0.0)
+        return FleetBound(BoundStatus.PROVEN, 0.0, (), 0, True, 0.0)
     best = None
     for pool in (True, False) if pooled is None else (pooled,):
         left = time_limit_s - (time.monotonic() - started)
@@ -290,7 +294,7 @@ def fleet_lower_bound(
         elif found.assignment is not None and (best.assignment is None or found.upper < best.upper):
             best = dataclasses.replace(best, assignment=found.assignment, upper=found.upper)
     if best is None:
-        return FleetBound("unsolved", 0.0, None, 0, False, time.monotonic() - started)
+        return FleetBound(BoundStatus.UNSOLVED, 0.0, None, 0, False, time.monotonic() - started)
     return dataclasses.replace(best, time_s=time.monotonic() - started)
 
 
@@ -359,6 +363,6 @@ def _solve(scenario, lengths, energies, objective, exact, pooled, routing, stop,
                 break
     except DrakeMappError:
         pass  # out of time in an exact search: the bound so far holds
-    status = "proven" if rounds and best > 0 else "unsolved"
+    status = BoundStatus.PROVEN if rounds and best > 0 else BoundStatus.UNSOLVED
     value = best * (1 - _TOL) if best > 0 else 0.0
     return FleetBound(status, value, assignment, rounds, closed, time.monotonic() - started, upper)
