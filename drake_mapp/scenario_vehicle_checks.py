@@ -20,6 +20,10 @@ from drake_mapp.vehicles import VEHICLE_MODELS, QuadrotorParams, VehicleLimits
 
 __all__ = ["VehicleChecks"]
 
+_SOLVER_TOLERANCE = 1e-9
+"""Map units: a body this much above the inscribed radius still fits (the LP's centre is found to ~1e-12, so a
+body exactly the region's inscribed radius, e.g. 0.5 in a 1 x 1 box, fits as it did)."""
+
 
 class VehicleChecks(Checker):
     """The checks of the fleet, on top of :class:`~drake_mapp.scenario_checks.Checker`'s field checks."""
@@ -157,7 +161,7 @@ class VehicleChecks(Checker):
         for roi in rois:
             normals, offsets = halfspaces(roi.vertices)
             inscribed = _inscribed_radius(normals, offsets)
-            if inscribed < body:
+            if inscribed < body - _SOLVER_TOLERANCE:
                 self.fail(f"regions_of_interest.{roi.name}", roi.vertices.tolist(),
                           f"is too small to hold the vehicle body: its inscribed radius {inscribed:.4g} is below the "
                           f"largest vehicle radius plus clearance ({body:.4g}); enlarge it or shrink the radius")
@@ -165,13 +169,13 @@ class VehicleChecks(Checker):
 
 
 def _inscribed_radius(normals: np.ndarray, offsets: np.ndarray) -> float:
-    """The radius of the largest ball inside {x : normals x <= offsets} (the Chebyshev LP, scipy's HiGHS)."""
-    from scipy.optimize import linprog
+    """The radius of the largest ball inside {x : normals x <= offsets}: the least distance from Drake's
+    Chebyshev centre (``HPolyhedron.ChebyshevCenter``, an LP) to the faces; 0 for an empty set."""
+    from pydrake.geometry.optimization import HPolyhedron
 
-    norms = np.linalg.norm(normals, axis=1)
-    dimension = normals.shape[1]
-    cost = np.zeros(dimension + 1)
-    cost[-1] = -1.0
-    result = linprog(cost, A_ub=np.column_stack([normals, norms]), b_ub=offsets,
-                     bounds=[(None, None)] * dimension + [(0, None)], method="highs")
-    return float(result.x[-1]) if result.status == 0 else 0.0
+    try:
+        centre = HPolyhedron(normals, offsets).ChebyshevCenter()
+    except RuntimeError:  # the LP has no solution: no point is inside
+        return 0.0
+    distances = (offsets - normals @ centre) / np.linalg.norm(normals, axis=1)
+    return max(0.0, float(distances.min()))

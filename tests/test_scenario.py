@@ -429,3 +429,18 @@ def test_a_bad_place_capacity_is_reported(valid, value):
         str(value),
         "whole number" if not isinstance(value, int) or isinstance(value, bool) else "between",
     )
+
+
+@pytest.mark.parametrize("radius, fits", [(0.99, True), (1.0, True), (1.01, False)])
+def test_a_region_of_interest_must_hold_the_body_by_its_inscribed_circle(valid, radius, fits):
+    triangle = [[6.5, 0.5], [9.5, 0.5], [6.5, 4.5]]  # sides 3, 4, 5: inscribed radius area / semi-perimeter = 1
+    sides = [math.dist(triangle[i], triangle[i - 1]) for i in range(3)]
+    assert 6.0 / (sum(sides) / 2) == pytest.approx(1.0)
+    valid["regions_of_interest"]["station"] = {"kind": "recharge", "vertices": triangle}
+    valid["regions_of_interest"]["depot"]["box"] = {"min": [0.5, 0.5], "max": [3.5, 3.5]}
+    valid["regions_of_interest"]["a"]["box"] = {"min": [7.0, 6.0], "max": [9.8, 9.8]}
+    valid["vehicles"][0]["radius"] = radius
+    if fits:
+        assert scenario_from_dict(valid).vehicles[0].radius == radius
+    else:
+        assert_reported(problems_of(valid), "regions_of_interest.station", "6.5", "inscribed radius 1 is below")
