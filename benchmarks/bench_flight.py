@@ -21,7 +21,7 @@ from pathlib import Path
 from drake_mapp.activity.engines import PortfolioOptions
 from drake_mapp.environment import machine_description
 from drake_mapp.examples import example_path
-from drake_mapp.flight.limits import LimitOptions
+from drake_mapp.flight.limits import LimitOptions, check_limits
 from drake_mapp.flight.setpoints import mission_setpoints
 from drake_mapp.mission import MissionOptions, plan_mission
 from drake_mapp.scenario import load_scenario
@@ -78,6 +78,10 @@ def report(plan, wall_s: float, speed: float, limits: VehicleLimits, rest: bool)
           f"tilt {peak('max_tilt_deg'):.4g} deg, speed {peak('max_speed'):.4g} m/s, thrust/weight "
           f"{peak('max_thrust_to_weight'):.5g}, body rate {peak('max_body_rate_deg'):.4g} deg/s")
     print(f"every limit held on every flight as flown: {'yes' if every else 'NO'}")
+    started = time.perf_counter()
+    for flown in plan.paths:  # the mission's last check, at the flown durations (part of 'flight limits' above)
+        check_limits(flown.smooth, plan.scenario.vehicle(flown.vehicle), altitude=plan.scenario.altitude)
+    print(f"final limit check of the {len(plan.paths)} flights as flown: {time.perf_counter() - started:.3f} s")
     return every
 
 
