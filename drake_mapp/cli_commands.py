@@ -15,7 +15,7 @@ from pathlib import Path
 
 from drake_mapp.cli_parser import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, batch_keys, bench_methods
 
-__all__ = ["COMMANDS", "default_scenario", "portfolio_options"]
+__all__ = ["COMMANDS", "default_scenario"]
 
 
 
@@ -27,24 +27,12 @@ def default_scenario() -> Path:
 
 
 
-def portfolio_options(engines: list[str] | None, budget_s: float | None):
-    """The default portfolio with the engines and budget given on the command line, if any."""
-    from dataclasses import replace
-
-    from drake_mapp.activity.engines import PortfolioOptions
-
-    overrides = {"engines": tuple(engines)} if engines else {}
-    if budget_s is not None:
-        overrides["time_budget_s"] = budget_s
-    return replace(PortfolioOptions(), **overrides)
-
-
-
 def _progress(name: str, seconds: float) -> None:
     print(f"  {name:<22s} {seconds:8.3f} s", flush=True)
 
 
 def command_plan(args) -> int:
+    from drake_mapp.activity.engines import portfolio_options
     from drake_mapp.exceptions import DrakeMappError
     from drake_mapp.mission import MissionOptions, plan_mission
     from drake_mapp.report import prepare_output, remove_mission_files, write_geometry_files, write_mission_files
@@ -54,8 +42,8 @@ def command_plan(args) -> int:
     if args.radius is not None:
         scenario = _with_radius(scenario, args.radius)
     out = prepare_output(args.out or Path("out") / scenario.name)
-    options = MissionOptions(method=args.method, planner=portfolio_options(args.planner, args.planner_time),
-                             max_iterations=args.max_iterations)
+    planner = portfolio_options(args.planner, time_budget_s=args.planner_time)
+    options = MissionOptions(method=args.method, planner=planner, max_iterations=args.max_iterations)
     if args.separation_rounds is not None:
         from dataclasses import replace
 
@@ -127,9 +115,9 @@ def command_plan(args) -> int:
     return EXIT_OK if flown_ok else EXIT_FAILED
 
 
-def _fly(scenario, flights, out: Path, *, simulate: bool, animate: bool, control_rate_hz: float = 200.0,
-         radius: float | None = None) -> bool:
-    """Simulate and/or animate the flights, write their files, print a line per flight; False if one failed."""
+def _fly(scenario, flights, out: Path, *, simulate: bool, animate: bool, simulation_options=None) -> bool:
+    """Simulate (with ``simulation_options``, a SimulationOptions; None: the defaults) and/or animate the
+    flights, write their files, print a line per flight; False if one failed."""
     from drake_mapp.flight.animation import animate_mission
     from drake_mapp.flight.simulation import SimulationOptions, simulate_mission
     from drake_mapp.report import write_simulation_files
@@ -137,8 +125,7 @@ def _fly(scenario, flights, out: Path, *, simulate: bool, animate: bool, control
     tracks, ok = None, True
     if simulate:
         started = time.perf_counter()
-        options = SimulationOptions(control_rate_hz=control_rate_hz, radius=radius)
-        simulation = simulate_mission(scenario, flights, options=options)
+        simulation = simulate_mission(scenario, flights, options=simulation_options or SimulationOptions())
         _progress("simulation (Drake)", time.perf_counter() - started)
         written = write_simulation_files(simulation, scenario, out)
         for f in simulation.flights:
@@ -211,14 +198,14 @@ def command_bench(args) -> int:
 
 
 def command_solve_pddl(args) -> int:
-    from drake_mapp.activity.engines import PDDL_ENGINES
+    from drake_mapp.activity.engines import PDDL_ENGINES, portfolio_options
     from drake_mapp.activity.pddl_input import PddlInputError, read_pddl
     from drake_mapp.activity.plan_checks import val_verdict
     from drake_mapp.activity.portfolio import solve_pddl
     from drake_mapp.activity.schedule import plan_text
     from drake_mapp.report import prepare_output
 
-    options = portfolio_options(args.planner or list(PDDL_ENGINES), args.time)
+    options = portfolio_options(args.planner or PDDL_ENGINES, time_budget_s=args.time)
     for path in (args.domain, args.problem):
         if not path.is_file():
             print(f"error: {path}: no such file; give a PDDL domain and a PDDL problem", file=sys.stderr)
@@ -301,6 +288,7 @@ def command_check(args) -> int:
 
 
 def command_simulate(args) -> int:
+    from drake_mapp.flight.simulation import SimulationOptions
     from drake_mapp.report import prepare_output, read_plan_file
     from drake_mapp.scenario import load_scenario
 
@@ -308,8 +296,8 @@ def command_simulate(args) -> int:
     out = prepare_output(args.out or (args.plan_dir if args.plan_dir.is_dir() else args.plan_dir.parent))
     print(f"drake-mapp simulate: {scenario.name}, {len(flights)} flight(s), controller at {args.control_rate:g} Hz",
           flush=True)
-    ok = _fly(scenario, flights, out, simulate=True, animate=args.animate, control_rate_hz=args.control_rate,
-              radius=args.radius)
+    options = SimulationOptions(control_rate_hz=args.control_rate, radius=args.radius)
+    ok = _fly(scenario, flights, out, simulate=True, animate=args.animate, simulation_options=options)
     return EXIT_OK if ok else EXIT_FAILED
 
 
