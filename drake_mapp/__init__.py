@@ -112,6 +112,7 @@ from drake_mapp.status import (
     RetimingStatus,
     RunStatus,
     SimulationStatus,
+    ThresholdStatus,
 )
 from drake_mapp.trajectory import (
     BezierOptions,
@@ -134,6 +135,7 @@ __all__ = [
     "BatchResult",
     "BatchStatus",
     "BoundStatus",
+    "ThresholdStatus",
     "EngineStatus",
     "MissionStatus",
     "PathStatus",

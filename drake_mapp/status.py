@@ -23,6 +23,7 @@ __all__ = [
     "SeparationStatus",
     "SimulationStatus",
     "Status",
+    "ThresholdStatus",
 ]
 
 
@@ -163,6 +164,20 @@ class BoundStatus(Status):
     @property
     def ok(self) -> bool:
         return self is BoundStatus.PROVEN
+
+
+class ThresholdStatus(Status):
+    """What the fleet optimiser's threshold search decided
+    (:class:`~drake_mapp.activity.fleet_sets.ThresholdSearch`)."""
+
+    OPTIMAL = "optimal"
+    """The capacity-free minimum makespan is proven, with its choice of sets."""
+    BOUNDED = "bounded"
+    """Time ran out (or the gap asked for was reached) first: only the lower bound is proven."""
+
+    @property
+    def ok(self) -> bool:
+        return self is ThresholdStatus.OPTIMAL
 
 
 class RetimingStatus(Status):

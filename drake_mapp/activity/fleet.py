@@ -238,6 +238,9 @@ def optimise_fleet(
                     )
                     value, incumbent = other[::-1] if other is not None else (value, incumbent)
             elif deadline is not None and time.monotonic() >= deadline:
+                if decided.masks is not None:  # a choice met before the time ran out: a plan, if a better one
+                    worth = search.with_turns(decided.masks, decided.value)
+                    value, incumbent = min((value, incumbent), (worth, decided.masks), key=lambda pair: pair[0])
                 raise DrakeMappError("the fleet optimiser reached its time limit in the threshold search")
             else:  # proven within the relative gap: the loop below stops at once
                 heap = [(decided.lower_bound, 0, next(counter), root)]

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 from drake_mapp.activity.fleet_columns import least_total
 from drake_mapp.exceptions import DrakeMappError
+from drake_mapp.status import ThresholdStatus
 
 _STEP = 0.10
 """The next threshold is at most this fraction above the proven bound (and at most halfway to the plan in hand)."""
@@ -37,9 +38,9 @@ _CLOSE = 0.02
 class ThresholdSearch:
     """What the threshold search proved."""
 
-    status: str
+    status: ThresholdStatus
     """'optimal' (``masks`` is a capacity-free optimum, worth ``value``) or 'bounded' (time ran out: only
-    ``lower_bound`` is proven)."""
+    ``lower_bound`` is proven; ``masks`` may still hold the best choice met, worth ``value``)."""
     lower_bound: float
     """No assignment's capacity-free makespan is below this (the optimum itself when 'optimal')."""
     masks: tuple[int, ...] | None
@@ -49,6 +50,9 @@ class ThresholdSearch:
     """The makespans T tried, in order."""
     sets: int
     """Sets of packages within the last threshold, over all vehicle kinds."""
+
+    def __post_init__(self):
+        object.__setattr__(self, "status", ThresholdStatus(self.status))
 
 
 def exact_makespan(oracle, lower: float, upper: float, stop: float | None, *, gap: float = 0.0) -> ThresholdSearch:
@@ -78,9 +82,11 @@ def exact_makespan(oracle, lower: float, upper: float, stop: float | None, *, ga
             tried.append(threshold)
             families = {kind: _family(oracle, vehicles[0], threshold, stop) for kind, vehicles in members.items()}
             sets = sum(len(f) for f in families.values())
-            found = _least_makespan(families, members, count, threshold, stop)
+            found, proven = _least_makespan(families, members, count, threshold, stop)
+            if found is not None and not proven:  # a choice within the threshold, the MILP out of time after it
+                return ThresholdSearch("bounded", lower, found[0], found[1], tuple(tried), sets)
             if found is None and threshold >= upper:
-                break  # the plan in hand is worth more than its value says: never (its sets are exact or above)
+                break  # cannot happen (the plan in hand's sets are within its value): claim no bound above a plan
             if found is None:
                 lower = threshold  # proven: no choice of sets within the threshold covers every package
                 continue
@@ -127,20 +133,24 @@ def _within(oracle, v, mask, cap, stop):
     return oracle.within(v, mask, cap, limit_s=left)
 
 
-def _least_makespan(families, members, count, threshold, stop) -> tuple[tuple[int, ...], float] | None:
-    """The choice of sets (one per vehicle, covering each package once) of least makespan, or None when HiGHS
-    proves there is none within ``threshold``."""
+def _least_makespan(families, members, count, threshold, stop) -> tuple[tuple[tuple[int, ...], float] | None, bool]:
+    """The choice of sets (one per vehicle, covering each package once) of least makespan (None when HiGHS
+    proves there is none within ``threshold``), and whether it is proven least (False: time ran out after it)."""
     priced = {(kind, mask): value for kind, family in families.items() for mask, value in family.items()}
     cap, best = threshold, None
     while True:
         slack = 1e-9 * max(1.0, abs(cap))
         columns = [key for key, value in priced.items() if value <= cap + slack]
         left = math.inf if stop is None else stop - time.monotonic()
+        if left <= 0 and best is not None:
+            return best, False
         if left <= 0:
             raise DrakeMappError("the threshold search reached its time limit")
         chosen, none = least_total(columns, priced, members, count, min(left, 60.0))
-        if chosen is None and not none:
+        if chosen is None and not none and best is None:
             raise DrakeMappError("the set-partitioning MILP ran out of time")
+        if chosen is None and not none:
+            return best, False
         if chosen is None:
             break
         value = max(priced[key] for key in chosen)
@@ -149,7 +159,7 @@ def _least_makespan(families, members, count, threshold, stop) -> tuple[tuple[in
         for kind, mask in chosen:
             masks[free[kind].pop()] = mask
         best, cap = (tuple(masks), value), value - 1e-7 * max(1.0, abs(value))
-    return best
+    return best, True
 
 
 def turn_aware_choice(oracle, below: float, worth, stop: float | None, *, tries: int = 40):
