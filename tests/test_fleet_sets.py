@@ -90,6 +90,10 @@ def test_interchangeable_packages_share_a_search_and_each_keeps_its_own_name():
     oracle = VehicleOracle(scenario, lengths, None, FleetOptions(time_limit_s=None), None)
     one = oracle.value(0, 0b001)
     calls = oracle.calls
+    fresh = VehicleOracle(scenario, lengths, None, FleetOptions(time_limit_s=None), None)
+    assert fresh.value(0, 0b001) == one
+    assert fresh.within(0, 0b010, one * (1 - 1e-6)) is None  # the twin's value, known, is above this cap
+    assert fresh.within(0, 0b010, one) == one
     assert oracle.value(0, 0b010) == one and oracle.calls == calls  # the twin's set: no new search
     for mask in (0b010, 0b110):
         schedule = oracle.schedule(0, mask)

@@ -76,10 +76,8 @@ class VehicleOracle:
     def within(self, v: int, mask: int, cap: float, *, limit_s: float | None = None) -> float | None:
         """The exact optimum if it is at most ``cap``, else None (proven: no plan for these packages is worth
         ``cap`` or less). The search is cut off at the cap, so a set far above it costs little."""
-        if (self.kinds[v], mask) in self.memo:
-            value = self.memo[self.kinds[v], mask]
-            return value if value <= cap else None
-        return self._search(v, mask, limit_s, cap)
+        value = self._search(v, mask, limit_s, cap)  # known already (perhaps as a twin's), or cut off at the cap
+        return value if value is not None and value <= cap else None
 
     def _search(self, v: int, mask: int, limit_s: float | None, cap: float | None) -> float | None:
         key = (self.kinds[v], mask)
