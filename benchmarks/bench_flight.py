@@ -21,7 +21,7 @@ from pathlib import Path
 from drake_mapp.activity.engines import PortfolioOptions
 from drake_mapp.environment import machine_description
 from drake_mapp.examples import example_path
-from drake_mapp.exceptions import InfeasibleMission
+from drake_mapp.exceptions import DrakeMappError
 from drake_mapp.flight.limits import LimitOptions, check_limits
 from drake_mapp.flight.setpoints import mission_setpoints
 from drake_mapp.mission import MissionOptions, plan_mission
@@ -108,9 +108,9 @@ def main(argv: list[str] | None = None) -> int:
     for speed, limits, rest, reweights in runs:
         try:
             plan, wall = run(scenario, speed, limits, args.planner_time, rest, reweights)
-        except InfeasibleMission as error:  # slowed flights cost more energy: the battery may no longer do it
+        except DrakeMappError as error:  # e.g. smooth paths longer than the battery allows
             ends = ", rest-to-rest" if rest else ""
-            print(f"\n## {speed:g} m/s{ends}: refused, {error.reason}")
+            print(f"\n## {speed:g} m/s{ends}: refused, {error}")
             continue
         if reweights:
             print("\n(slowed flights re-solved with the weights of --reweights, the soonest flown kept)")

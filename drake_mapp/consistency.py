@@ -84,6 +84,7 @@ def _diagnose(planned: Scenario, lengths, free_space: FreeSpace, cover: RegionCo
 def consistency_loop(scenario, cover, graph, distances, options, stage, partial, free_space=None,
                      note="") -> MissionPlan:
     lengths = dict(distances.lengths())
+    linear = dict(lengths)  # the diagnosis below passes on these: a later refusal blames the paths, not the mission
     planned = with_reserve(scenario, options.energy_reserve)
     # Smooth paths are shared by the vehicles, so they honour the largest turning radius of the fleet.
     radii = [v.min_turning_radius for v in scenario.vehicles if v.min_turning_radius is not None]
@@ -152,6 +153,12 @@ def consistency_loop(scenario, cover, graph, distances, options, stage, partial,
             if kept:  # a planner-aware round found no plan: the schedules kept so far stand
                 _round_failed(iterations, index, len(airspace), error.reason)
                 break
+            longer = [pair for pair, length in lengths.items() if length > linear.get(pair, length) * (1 + 1e-9)]
+            if not refused and longer:  # the linear lengths passed the diagnosis: the smooth paths are to blame
+                raise SolverFailure("smooth paths", options.method, f"{error.reason}, judged on the smooth paths' "
+                                    f"lengths ({len(longer)} pairs longer than their linear paths), while the linear "
+                                    "lengths pass: paths closer to the linear ones (free end velocities instead of "
+                                    "rest_at_ends, or method 'gcs') or a larger battery would help") from None
             if not refused:
                 raise
             unflown = "; ".join(f"{a}->{b}: {why}" for (a, b), why in sorted(refused.items()))

@@ -109,6 +109,31 @@ def test_a_tight_battery_breaks_the_linear_plan_and_the_loop_repairs_it():
     assert check.ok and min(e for _, e in check.energy["quad0"]) >= 0.0
 
 
+def test_smooth_paths_too_long_for_the_battery_are_blamed_not_the_mission():
+    """Enough energy for the linear path and no station: the smooth path around the corner needs more, so the
+    plan fails at the smooth paths (a SolverFailure naming them), never as an infeasible mission."""
+    import dataclasses
+
+    from drake_mapp.exceptions import InfeasibleMission, SolverFailure
+
+    probe = plan_mission(corridor_world(100.0), options=MissionOptions(planner=FAST_PLANNER))
+    linear = probe.distances.length("depot", "customer")
+    assert probe.lengths[("depot", "customer")] > linear * 1.001
+    tight = corridor_world(round(linear * 1.0002, 6))
+    vehicle = dataclasses.replace(tight.vehicles[0], energy_capacity=tight.vehicles[0].initial_energy)
+    tight = dataclasses.replace(tight, vehicles=(vehicle,),
+                                regions_of_interest=tuple(r for r in tight.regions_of_interest if r.kind != "recharge"))
+    with pytest.raises(SolverFailure) as failure:
+        plan_mission(tight, options=MissionOptions(energy_reserve=0.0, planner=FAST_PLANNER), cover=probe.cover)
+    assert failure.value.stage == "smooth paths" and "linear lengths pass" in failure.value.reason
+    assert not isinstance(failure.value, InfeasibleMission)
+    # a battery short even for the linear path is an infeasible mission, as before
+    short = dataclasses.replace(tight, vehicles=(dataclasses.replace(vehicle, initial_energy=linear * 0.9,
+                                                                     energy_capacity=linear * 0.9),))
+    with pytest.raises(InfeasibleMission):
+        plan_mission(short, options=MissionOptions(energy_reserve=0.0, planner=FAST_PLANNER), cover=probe.cover)
+
+
 def test_as_flown_stretches_navigates_and_shifts_the_rest_of_that_vehicle():
     from drake_mapp.activity.schedule import ScheduledAction
 
