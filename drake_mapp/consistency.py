@@ -214,23 +214,28 @@ def consistency_loop(scenario, cover, graph, distances, options, stage, partial,
         iterations.append(Iteration(index=index, makespan=activity.makespan, flown_makespan=check.makespan,
                                     violations=check.violations, replanned_pairs=tuple(stale),
                                     planner=activity.engine, exclusions=len(airspace)))
-        if not stale and check.ok:
-            kept.append((Resolution(label=round_label(len(airspace), options.separation.planner_rounds - rounds_left),
-                                    exclusions=len(airspace), planner=activity.engine,
-                                    planned_makespan_s=activity.makespan,
-                                    unseparated_makespan_s=separation.makespan_before, makespan_s=check.makespan,
-                                    waits=len(separation.waits)),
-                         {"activity": activity, "flown": flown, "check": check, "separation": separation}))
+        if not stale:
+            if check.ok:
+                kept.append((Resolution(label=round_label(len(airspace),
+                                                          options.separation.planner_rounds - rounds_left),
+                                        exclusions=len(airspace), planner=activity.engine,
+                                        planned_makespan_s=activity.makespan,
+                                        unseparated_makespan_s=separation.makespan_before,
+                                        makespan_s=check.makespan, waits=len(separation.waits)),
+                             {"activity": activity, "flown": flown, "check": check, "separation": separation}))
             learned = airspace
-            for unseparated, timed, waited, _ in variants if rounds_left else ():
-                if waited.makespan_cost_s > TIME_TOLERANCE:  # the waits cost: tell the planner about the conflicts
+            for unseparated, timed, waited, replayed in variants if rounds_left else ():
+                # the waits cost makespan, or placed after the fact they broke the replay (a vehicle delayed into
+                # a full place): tell the planner about the conflicts, which it schedules with the places
+                if waited.conflicts and (waited.makespan_cost_s > TIME_TOLERANCE or not replayed.ok):
                     learned = stage("separation", lambda u=unseparated, t=timed, c=waited.conflicts, a=learned:
                                     learn_exclusions(scenario, u, t, c, a, options=options.separation),
                                     report=False)
             if learned != airspace:
                 airspace, rounds_left, tries = learned, rounds_left - 1, 0
                 continue
-            break
+            if check.ok:
+                break
         lengths.update({pair: flown_lengths[pair] for pair in checked})
     else:
         if unflyable and not kept:
