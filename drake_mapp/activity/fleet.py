@@ -30,10 +30,11 @@ stays a plan, flights unchanged). The methods (chosen by measuring, ``benchmarks
   relaxation); the reported bound is the larger of the two, and its best assignment is a candidate plan.
 
 Capacity of places (one vehicle charging at a time at a station by default) is not in the bound: the
-chosen assignment's plans take turns where a place is full (:func:`~drake_mapp.activity.capacity.serialise_places`),
-and the threshold search then tries other choices of sets below the delayed makespan for one whose turns
-cost less. The capacity-free optimum is still a valid lower bound; when taking turns delays the end, the plan
-is 'solved' with the gap that delay leaves, not 'optimal'.
+chosen assignment's plans take turns where a place is full (:func:`~drake_mapp.activity.capacity.serialise_places`);
+when that delays the end, the threshold search tries other choices of sets below the delayed makespan for one
+whose turns cost less, and the branch and bound then goes on for the time left (its leaves take turns too).
+The capacity-free optimum is still a valid lower bound; when taking turns delays the end, the plan is 'solved'
+with the gap that delay leaves, not 'optimal'.
 """
 
 from __future__ import annotations
@@ -228,15 +229,17 @@ def optimise_fleet(
             upper = search.total(incumbent, upper=True)
             decided = exact_makespan(oracle, max(heap[0][0], relaxed), upper, deadline, gap=options.relative_gap)
             relaxed, tried = decided.lower_bound, decided.thresholds
-            if decided.status == "optimal":  # nothing left to search (taking turns aside)
-                heap, free = [], decided.value
+            if decided.status == "optimal":  # the capacity-free optimum: nothing left unless taking turns costs
+                free = decided.value
                 value, incumbent = search.with_turns(decided.masks, free), decided.masks
-                if value > free + _TOLERANCE:  # taking turns costs: another choice of sets may cost less
+                if value > free + _TOLERANCE:  # another choice of sets may cost less: the sets met, then the tree
                     floor = free
                     other = turn_aware_choice(
                         oracle, value, lambda m: search.with_turns(m, search.total(m)), deadline
                     )
                     value, incumbent = other[::-1] if other is not None else (value, incumbent)
+                else:
+                    heap = []
             elif deadline is not None and time.monotonic() >= deadline:
                 if decided.masks is not None:  # a choice met before the time ran out: a plan, if a better one
                     worth = search.with_turns(decided.masks, decided.value)

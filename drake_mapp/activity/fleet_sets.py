@@ -166,15 +166,21 @@ def turn_aware_choice(oracle, below: float, worth, stop: float | None, *, tries:
     """Among the choices of sets whose capacity-free makespan is below ``below``, the one ``worth`` (the
     makespan once vehicles take turns at full places) values least, if below ``below``: (masks, worth) or None.
 
-    The sets are those the oracle has planned exactly so far (every set within the thresholds tried, and
-    more). Choices are drawn from the MILP least total first, each then forbidden, at most ``tries`` of them;
-    the cap falls to the best worth so far (taking turns never shortens a plan, so a choice above it cannot
-    win).
+    The sets are every set within ``below`` (enumerated as by the threshold search, for at most half the time
+    left; past it, those met so far) and any other the oracle has planned. Choices are drawn from the MILP least
+    total first, each then forbidden, at most ``tries`` of them; the cap falls to the best worth so far (taking
+    turns never shortens a plan, so a choice above it cannot win).
     """
     members: dict[tuple, list[int]] = {}
     for v, kind in enumerate(oracle.kinds):
         members.setdefault(kind, []).append(v)
     count, best, seen = len(oracle.scenario.packages), None, []
+    share = None if stop is None else time.monotonic() + 0.5 * max(0.0, stop - time.monotonic())
+    try:
+        for vehicles in members.values():
+            _family(oracle, vehicles[0], below, share)
+    except DrakeMappError:  # out of its share: the sets met so far are in the oracle's memo
+        pass
     priced = {key: value for key, value in oracle.memo.items() if key[0] in members and value < below}
     try:
         for _ in range(tries):
