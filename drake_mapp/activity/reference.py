@@ -21,7 +21,6 @@ from __future__ import annotations
 import dataclasses
 import heapq
 import itertools
-import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -29,6 +28,7 @@ from dataclasses import dataclass
 from drake_mapp.activity.airspace import Airspace, FlightExclusion
 from drake_mapp.activity.capacity import serialise_places
 from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
+from drake_mapp.activity.search_guide import Estimate, useful_targets
 from drake_mapp.activity.tables import Lengths, cheapest_energy, vehicle_flights
 from drake_mapp.exceptions import DrakeMappError
 from drake_mapp.scenario import Scenario
@@ -59,43 +59,6 @@ def _dominated(label: _Label, front: list[_Label], by_energy: bool = False) -> b
         and o.energy + o.headroom >= label.energy + label.headroom - _EPS
         for o in front
     )
-
-
-class _Estimate:
-    """A* estimate of what is left (seconds, or energy with ``by_energy``), from (place, package states) only.
-
-    The longest single obligation: for each package not yet delivered, the chained flights still needed
-    for it alone (here -> origin -> destination -> finish, or here -> destination -> finish once on board),
-    and here -> finish; plus (for time) the pickups and deliveries still to do. It never overestimates, and
-    it is consistent (a flight lowers it by at most its own cost; a pickup or delivery by exactly its
-    duration), so the first goal label taken off the heap is still the optimum.
-    """
-
-    def __init__(self, scenario, vehicle, flight_time, flight_energy, by_energy: bool):
-        names = list(scenario.roi_names)
-        self.chain = cheapest_energy(flight_energy if by_energy else flight_time, names)
-        self.packages, self.finish, self.by_energy = scenario.packages, vehicle.finish, by_energy
-        self.durations = (scenario.actions.pickup, scenario.actions.deliver)
-        self.memo: dict[tuple[str, tuple[int, ...]], float] = {}
-
-    def __call__(self, label: _Label) -> float:
-        key = (label.place, label.packages)
-        if key not in self.memo:
-            chain, here, finish = self.chain, label.place, self.finish
-            longest, work = chain[here, finish], 0.0
-            for package, state in zip(self.packages, label.packages, strict=True):
-                if state == 0:
-                    need = chain[here, package.origin] + chain[package.origin, package.destination]
-                    work += self.durations[0] + self.durations[1]
-                elif state == 1:
-                    need = chain[here, package.destination]
-                    work += self.durations[1]
-                else:
-                    continue
-                longest = max(longest, need + chain[package.destination, finish])
-            value = longest if self.by_energy else longest + work
-            self.memo[key] = value if value == value else float("inf")  # inf - inf: unreachable
-        return self.memo[key]
 
 
 def optimal_single_vehicle_plan(
@@ -143,7 +106,9 @@ def optimal_single_vehicle_plan(
     neighbours: dict[str, list[str]] = {}
     for a, b in flight_time:
         neighbours.setdefault(a, []).append(b)
-    useful = _useful_targets(scenario, vehicle, flight_time, flight_energy, stations)
+    names = list(scenario.roi_names)
+    chain_t, chain_e = cheapest_energy(flight_time, names), cheapest_energy(flight_energy, names)
+    useful = useful_targets(scenario, vehicle, flight_time, flight_energy, stations, chain_t, chain_e)
 
     def settle(label: _Label) -> _Label:
         """At a station with nothing on board the vehicle may charge here: headroom to a full battery."""
@@ -156,7 +121,7 @@ def optimal_single_vehicle_plan(
     start = settle(_Label(0.0, 0.0, vehicle.initial_energy, 0.0, vehicle.start, (0,) * len(packages), None, None))
     fronts: dict[tuple[str, tuple[int, ...]], list[_Label]] = {}
     counter = itertools.count()
-    estimate = _Estimate(scenario, vehicle, flight_time, flight_energy, by_energy)
+    estimate = Estimate(scenario, vehicle, chain_e if by_energy else chain_t, by_energy)
     heap = [((estimate(start), 0.0), next(counter), start)]
     goal = (2,) * len(packages)
     created = 0
@@ -238,36 +203,6 @@ def optimal_single_vehicle_plan(
     plan = _answer(scenario, schedule, max((a.end for a in schedule), default=0.0), lengths, energies, elapsed)
     value = best.spent if by_energy else best.time
     return dataclasses.replace(plan, objective=objective, objective_value=value, lower_bound=value, gap=0.0)
-
-
-def _useful_targets(scenario, vehicle, flight_time, flight_energy, stations):
-    """Where a label may fly next, when no stop on the way can help (see the docstring); None otherwise."""
-    names = list(scenario.roi_names)
-    chain_t, chain_e = cheapest_energy(flight_time, names), cheapest_energy(flight_energy, names)
-    for (a, b), best in chain_t.items():
-        if a != b and math.isfinite(best):
-            direct = flight_time.get((a, b))
-            if direct is None or direct > best * (1 + 1e-9) or flight_energy[a, b] > chain_e[a, b] * (1 + 1e-9):
-                return None
-    packages, finish, capacity = scenario.packages, vehicle.finish, vehicle.capacity
-    memo: dict[tuple[str, tuple[int, ...]], list[str]] = {}
-
-    def targets(label: _Label) -> list[str]:
-        key = (label.place, label.packages)
-        if key not in memo:
-            on_board = label.packages.count(1)
-            wanted = {finish}
-            for package, state in zip(packages, label.packages, strict=True):
-                if state == 0 and on_board < capacity:
-                    wanted.add(package.origin)
-                elif state == 1:
-                    wanted.add(package.destination)
-            if on_board == 0:
-                wanted |= stations
-            memo[key] = [b for b in sorted(wanted) if (label.place, b) in flight_time]
-        return memo[key]
-
-    return targets
 
 
 def _answer(scenario, schedule, makespan, lengths, energies, elapsed) -> ActivityPlan:
