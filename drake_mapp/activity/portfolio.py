@@ -40,11 +40,11 @@ from drake_mapp.activity.engines import (
     timed_actions,
     validate_plan,
 )
+from drake_mapp.activity.in_process import FLEET_FIRST, run_in_process
 from drake_mapp.activity.model import Lengths, MissionModel, build_mission_model
 from drake_mapp.activity.pddl_input import PddlInput, read_pddl
 from drake_mapp.activity.plan_checks import exact_plan, overlapping_instances, plan_changed
 from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
-from drake_mapp.exceptions import DrakeMappError
 
 
 def run_portfolio(
@@ -230,11 +230,11 @@ def plan_activities(
             reports[name] = EngineReport(name, "not-run", 0.0, message="an exact engine already proved the answer")
             continue
         if name == "reference" and len(scenario.vehicles) > 1 and "fleet" in models:
-            reports[name] = EngineReport(name, "not-run", 0.0, message=_FLEET_FIRST)
+            reports[name] = EngineReport(name, "not-run", 0.0, message=FLEET_FIRST)
             continue
         left = options.time_budget_s - (time.monotonic() - started)
-        candidate, reports[name] = _run_in_process(name, scenario, lengths, energies, models[name], left / 2, check,
-                                                   airspace)
+        candidate, reports[name] = run_in_process(name, scenario, lengths, energies, models[name], left / 2, check,
+                                                  airspace)
         candidates += [candidate] if candidate else []
     engines = [n for n in names if n not in IN_PROCESS]
     proved = any(r.status in ("optimal", "unsolvable") for r in reports.values())
@@ -277,60 +277,10 @@ def _gap(makespan: float | None, bound: float | None) -> float | None:
     return max(0.0, (makespan - bound) / makespan)
 
 
-_FLEET_FIRST = ("a fleet goes to the fleet optimiser, which decides the same capacity-free optimum without "
-                "trying every assignment")
-
-
 def _proven_gap(reports) -> float | None:
     """The least gap over the engines' validated plans with a proven bound."""
     gaps = [_gap(r.makespan, r.lower_bound) for r in reports if r.status in ("optimal", "solved")]
     return min((g for g in gaps if g is not None), default=None)
-
-
-def _run_in_process(name, scenario, lengths, energies, model, time_limit_s, check, airspace=None):
-    """The exact search or the fleet optimiser as a portfolio member: (candidate or None, report)."""
-    from drake_mapp.activity.fleet import FleetOptions, optimise_fleet
-    from drake_mapp.activity.reference import optimal_plan
-
-    started = time.monotonic()
-    limit = max(0.1, time_limit_s)
-    try:
-        if name == "fleet":
-            result = optimise_fleet(scenario, lengths, energies=energies, options=FleetOptions(time_limit_s=limit),
-                                    airspace=airspace)
-        else:
-            result = optimal_plan(scenario, lengths, energies=energies, epsilon=0.001, time_limit_s=limit,
-                                  airspace=airspace)
-    except DrakeMappError as error:
-        return None, EngineReport(name, "timeout", time.monotonic() - started, message=str(error))
-    spent = time.monotonic() - started
-    bound = "" if result.lower_bound is None else f"; lower bound {result.lower_bound:.6g}, gap {result.gap:.2%}"
-    if result.status == "infeasible":
-        return None, EngineReport(name, "unsolvable", spent, message="exhaustive search found no plan")
-    if result.status not in ("optimal", "solved"):
-        why = result.reports[0].stopped_because if result.reports else result.status
-        return None, EngineReport(name, "timeout", spent, message=f"no plan: {why}")
-    plan = model.plan_from_schedule(result.schedule)
-    ok, why = validate_plan(model.problem, plan)
-    if ok:
-        ok, why = check(name, plan)
-    if not ok:
-        return None, EngineReport(name, "invalid", spent, plans_found=1, message=f"plan rejected: {why}")
-    note = "optimal up to the 0.001 s separation between actions" if result.status == "optimal" else "not proved"
-    if result.status != "optimal" and result.reports:  # the fleet optimiser's FleetStats (the exact search has none)
-        note = result.reports[0].stopped_because
-    return Candidate(name, result.makespan, plan, spent), EngineReport(
-        name,
-        result.status,
-        round(spent, 3),
-        result.makespan,
-        1,
-        1,
-        spent,
-        spent,
-        note + bound,
-        lower_bound=result.lower_bound,
-    )
 
 
 def solve_pddl(
