@@ -37,9 +37,7 @@ def best_partition(
     """
     stop = time.monotonic() + time_limit_s
     count = len(oracle.scenario.packages)
-    members: dict[tuple, list[int]] = {}
-    for v, kind in enumerate(oracle.kinds):
-        members.setdefault(kind, []).append(v)
+    members = oracle.members
     for kind, vehicles in members.items():  # the empty set: a vehicle that stays idle (flies start to finish)
         if (kind, 0) not in oracle.memo:
             try:
@@ -60,15 +58,12 @@ def best_partition(
         found, _ = least_total(columns, priced, members, count, stop - time.monotonic())
         if found is None:
             break
-        masks = [0] * len(oracle.kinds)
-        free = {kind: list(vehicles) for kind, vehicles in members.items()}
-        for kind, mask in found:
-            masks[free[kind].pop()] = mask
+        masks = oracle.assign(found)
         values = [priced[oracle.kinds[v], m] for v, m in enumerate(masks)]
         value = max(values) if objective == "makespan" else sum(values)
         if not value < cap:
             break
-        best = (tuple(masks), value)
+        best = (masks, value)
         if objective != "makespan":
             break
     return best

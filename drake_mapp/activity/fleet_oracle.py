@@ -38,6 +38,9 @@ class VehicleOracle:
             deadline,
         )
         self.kinds = [vehicle_kind(v) for v in scenario.vehicles]
+        self.members: dict[tuple, list[int]] = {}  # the vehicles of each kind, in order
+        for v, kind in enumerate(self.kinds):
+            self.members.setdefault(kind, []).append(v)
         self.memo: dict[tuple, float] = {}
         self.plans: dict[tuple, ActivityPlan] = {}
         self.chained: dict[tuple, tuple[list, float]] = {}
@@ -54,6 +57,13 @@ class VehicleOracle:
     def part(self, v: int, mask: int) -> Scenario:
         packages = tuple(p for i, p in enumerate(self.scenario.packages) if mask >> i & 1)
         return dataclasses.replace(self.scenario, vehicles=(self.scenario.vehicles[v],), packages=packages)
+
+    def assign(self, chosen) -> tuple[int, ...]:
+        """One bit mask per vehicle from chosen (kind, mask) sets, as many of each kind as it has vehicles."""
+        masks, free = [0] * len(self.kinds), {kind: list(vehicles) for kind, vehicles in self.members.items()}
+        for kind, mask in chosen:
+            masks[free[kind].pop()] = mask
+        return tuple(masks)
 
     def canonical(self, mask: int) -> tuple[int, dict[int, int]]:
         """The set with each group of interchangeable packages replaced by its first members, and the renaming

@@ -65,10 +65,7 @@ def exact_makespan(oracle, lower: float, upper: float, stop: float | None, *, ga
     """
     if not math.isfinite(upper):
         raise ValueError(f"the threshold search needs the value of a plan in hand as its upper end, not {upper!r}")
-    members: dict[tuple, list[int]] = {}
-    for v, kind in enumerate(oracle.kinds):
-        members.setdefault(kind, []).append(v)
-    count = len(oracle.scenario.packages)
+    members = oracle.members
     tried: list[float] = []
     sets = 0
     try:
@@ -82,7 +79,7 @@ def exact_makespan(oracle, lower: float, upper: float, stop: float | None, *, ga
             tried.append(threshold)
             families = {kind: _family(oracle, vehicles[0], threshold, stop) for kind, vehicles in members.items()}
             sets = sum(len(f) for f in families.values())
-            found, proven = _least_makespan(families, members, count, threshold, stop)
+            found, proven = _least_makespan(oracle, families, threshold, stop)
             if found is not None and not proven:  # a choice within the threshold, the MILP out of time after it
                 return ThresholdSearch("bounded", lower, found[0], found[1], tuple(tried), sets)
             if found is None and threshold >= upper:
@@ -133,9 +130,10 @@ def _within(oracle, v, mask, cap, stop):
     return oracle.within(v, mask, cap, limit_s=left)
 
 
-def _least_makespan(families, members, count, threshold, stop) -> tuple[tuple[tuple[int, ...], float] | None, bool]:
+def _least_makespan(oracle, families, threshold, stop) -> tuple[tuple[tuple[int, ...], float] | None, bool]:
     """The choice of sets (one per vehicle, covering each package once) of least makespan (None when HiGHS
     proves there is none within ``threshold``), and whether it is proven least (False: time ran out after it)."""
+    members, count = oracle.members, len(oracle.scenario.packages)
     priced = {(kind, mask): value for kind, family in families.items() for mask, value in family.items()}
     cap, best = threshold, None
     while True:
@@ -154,11 +152,7 @@ def _least_makespan(families, members, count, threshold, stop) -> tuple[tuple[tu
         if chosen is None:
             break
         value = max(priced[key] for key in chosen)
-        masks = [0] * sum(len(v) for v in members.values())
-        free = {kind: list(vehicles) for kind, vehicles in members.items()}
-        for kind, mask in chosen:
-            masks[free[kind].pop()] = mask
-        best, cap = (tuple(masks), value), value - 1e-7 * max(1.0, abs(value))
+        best, cap = (oracle.assign(chosen), value), value - 1e-7 * max(1.0, abs(value))
     return best, True
 
 
@@ -171,9 +165,7 @@ def turn_aware_choice(oracle, below: float, worth, stop: float | None, *, tries:
     total first, each then forbidden, at most ``tries`` of them; the cap falls to the best worth so far (taking
     turns never shortens a plan, so a choice above it cannot win).
     """
-    members: dict[tuple, list[int]] = {}
-    for v, kind in enumerate(oracle.kinds):
-        members.setdefault(kind, []).append(v)
+    members = oracle.members
     count, best, seen = len(oracle.scenario.packages), None, []
     share = None if stop is None else time.monotonic() + 0.5 * max(0.0, stop - time.monotonic())
     try:
@@ -191,13 +183,10 @@ def turn_aware_choice(oracle, below: float, worth, stop: float | None, *, tries:
             if chosen is None:
                 break
             seen.append(chosen)
-            masks = [0] * len(oracle.kinds)
-            free = {kind: list(vehicles) for kind, vehicles in members.items()}
-            for kind, mask in chosen:
-                masks[free[kind].pop()] = mask
-            value = worth(tuple(masks))
+            masks = oracle.assign(chosen)
+            value = worth(masks)
             if value < cap - 1e-9 * max(1.0, abs(cap)):
-                best = (tuple(masks), value)
+                best = (masks, value)
     except DrakeMappError:  # out of time: the best so far
         pass
     return best
