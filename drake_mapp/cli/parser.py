@@ -134,41 +134,77 @@ def _default_control_rate() -> float:
 
 def _engines_help() -> str:
     from drake_mapp.activity.engines.registry import DEFAULT_ENGINES, ENGINES
-    from drake_mapp.activity.portfolio.options import PortfolioOptions
 
     return (f"engines: {', '.join(ENGINES)} (default portfolio: {' + '.join(DEFAULT_ENGINES)}, "
-            f"{PortfolioOptions().time_budget_s:g} s a round; 'reference' is the exact search)")
+            f"{_default_budget():g} s a round; 'reference' is the exact search)")
 
 
-def _overview() -> str:
-    return "\n".join([
-        "smooth-path methods (plan --method): bezier (default; the paper's QP, time-scaled), misocp (Deits-Tedrake "
-        "mixed-integer, SCIP), gcs (Drake GCS on the region path)",
-        "benchmark methods (bench --methods): " + ", ".join(bench_methods()),
-        "planner " + _engines_help(),
-        "bundled examples (give a name where a scenario is asked for): " + _example_names(),
-        f"exit codes: {EXIT_OK} plan consistent / done, {EXIT_FAILED} infeasible, solver failure or inconsistent "
-        f"plan, {EXIT_BAD_INPUT} bad input, {EXIT_INTERRUPTED} interrupted (partial results written)",
-        "each command has its own --help",
-    ])
+def _bench_method(text: str) -> str:
+    if text not in bench_methods():
+        raise argparse.ArgumentTypeError(f"unknown method {text!r}; known: {', '.join(bench_methods())}")
+    return text
+
+
+_OVERVIEW = "\n".join([
+    "smooth-path methods (plan --method): bezier (default; the paper's QP, time-scaled), misocp (Deits-Tedrake "
+    "mixed-integer, SCIP), gcs (Drake GCS on the region path)",
+    "benchmark methods (bench --methods): %(bench_methods)s",
+    "planner %(engines)s",
+    "bundled examples (give a name where a scenario is asked for): %(examples)s",
+    f"exit codes: {EXIT_OK} plan consistent / done, {EXIT_FAILED} infeasible, solver failure or inconsistent "
+    f"plan, {EXIT_BAD_INPUT} bad input, {EXIT_INTERRUPTED} interrupted (partial results written)",
+    "each command has its own --help",
+])
+
+_HELP_FACTS = {
+    "engines": _engines_help,
+    "bench_methods": lambda: ", ".join(bench_methods()),
+    "examples": _example_names,
+    "planner_budget": lambda: f"{_default_budget():g}",
+    "batch_keys": batch_keys,
+}
+"""What a help text names by ``%(key)s`` and what reads it: the engine catalogue (unified-planning), the
+benchmark's methods (every smooth-path solver) and the portfolio's budget cost seconds to import, so they
+are read only when a help text is shown, not each time a command is parsed."""
+
+
+class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """argparse's formatter (the overview's lines kept as written) that fills in :data:`_HELP_FACTS`."""
+
+    @staticmethod
+    def _facts(text: str) -> str:
+        for key, fact in _HELP_FACTS.items():
+            token = f"%({key})s"
+            if token in text:
+                text = text.replace(token, fact())
+        return text
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        return self._facts(super()._get_help_string(action))
+
+    def _format_text(self, text: str) -> str:
+        return super()._format_text(self._facts(text))
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drake-mapp", description="Plan missions that mix activities with smooth, obstacle-free motion.",
-        epilog=_overview(), formatter_class=argparse.RawDescriptionHelpFormatter)
+        epilog=_OVERVIEW, formatter_class=_HelpFormatter)
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    plan = commands.add_parser("plan", help="plan a mission end to end and write its files")
+    def add_command(name: str, **options) -> argparse.ArgumentParser:
+        return commands.add_parser(name, formatter_class=_HelpFormatter, **options)
+
+    plan = add_command("plan", help="plan a mission end to end and write its files")
     plan.add_argument("scenario", nargs="?", type=_scenario, help=_SCENARIO_HELP)
     plan.add_argument("--out", type=Path, help="output directory (default: out/<scenario name>/)")
     plan.add_argument("--method", choices=_mission_methods(), default="bezier",
                       help="smooth-path method for every navigate action: bezier (the paper's QP, time-scaled), "
                            "misocp (mixed-integer, SCIP, a line per path), gcs (default: bezier)")
     plan.add_argument("--planner", action="append", metavar="NAME", type=_engine,
-                      help="activity planner engine, repeat for a portfolio; " + _engines_help())
+                      help="activity planner engine, repeat for a portfolio; %(engines)s")
     plan.add_argument("--planner-time", type=_positive_seconds, default=None, metavar="S",
-                      help=f"time budget of the planner portfolio per round, seconds (default: {_default_budget():g})")
+                      help="time budget of the planner portfolio per round, seconds (default: %(planner_budget)s)")
     plan.add_argument("--radius", type=_nonnegative_metres, default=None, metavar="R",
                       help="every vehicle's body radius (overrides the scenario's; 0: a point); every flown path "
                            "keeps at least R plus the scenario's clearance from the obstacles "
@@ -194,10 +230,10 @@ def build_parser() -> argparse.ArgumentParser:
                       help="every flight starts and ends at rest (zero velocity and acceleration), joining the hovers "
                            "without a jump, as a quadrotor that stops must (bezier method, degree 5)")
 
-    bench = commands.add_parser("bench", help="time every smooth-path method on the mission's flights")
+    bench = add_command("bench", help="time every smooth-path method on the mission's flights")
     bench.add_argument("scenario", nargs="?", type=_scenario, help=_SCENARIO_HELP)
-    bench.add_argument("--methods", nargs="+", default=None, metavar="METHOD", choices=bench_methods(),
-                       help=f"methods to compare (default: all of {', '.join(bench_methods())})")
+    bench.add_argument("--methods", nargs="+", default=None, metavar="METHOD", type=_bench_method,
+                       help="methods to compare (default: all of %(bench_methods)s)")
     bench.add_argument("--repeats", type=_positive_int, default=5,
                        help="runs per fast method; the median is kept (default: 5)")
     bench.add_argument("--time-limit", type=_positive_seconds, default=60.0, metavar="S",
@@ -205,16 +241,16 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--out", type=Path,
                        help="directory for paths.md (the Markdown tables) and paths_rows.json (default: print only)")
 
-    solve = commands.add_parser("solve-pddl", help="solve any PDDL domain and problem with the planner portfolio")
+    solve = add_command("solve-pddl", help="solve any PDDL domain and problem with the planner portfolio")
     solve.add_argument("domain", type=Path, help="PDDL domain file")
     solve.add_argument("problem", type=Path, help="PDDL problem file")
     solve.add_argument("--planner", action="append", metavar="NAME", type=_engine,
-                       help="engine, repeat for a portfolio (default here: kairos, lpg, tamer); " + _engines_help())
+                       help="engine, repeat for a portfolio (default here: kairos, lpg, tamer); %(engines)s")
     solve.add_argument("--time", type=_positive_seconds, default=None, metavar="S",
-                       help=f"time budget of the portfolio, seconds (default: {_default_budget():g})")
+                       help="time budget of the portfolio, seconds (default: %(planner_budget)s)")
     solve.add_argument("--out", type=Path, help="write the plan here (default: print it only)")
 
-    batch = commands.add_parser(
+    batch = add_command(
         "batch", help="run many missions (files, globs, examples, random worlds) x a grid of options on Dask",
         description="Run every scenario under every combination of --grid values on Dask distributed; one JSON line "
                     "per run in OUT/runs.jsonl, OUT/summary.md and OUT/summary.png. A re-run skips recorded runs.")
@@ -224,7 +260,7 @@ def build_parser() -> argparse.ArgumentParser:
                             "unsolvable)")
     batch.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2",
                        help="option values to try, repeat for a grid (default: none, each scenario once with plan's "
-                            "defaults); keys: " + batch_keys())
+                            "defaults); keys: %(batch_keys)s")
     batch.add_argument("--out", type=Path, default=Path("out/batch"), help="output directory (default: out/batch)")
     batch.add_argument("--scheduler", metavar="ADDRESS", default=None,
                        help="Dask scheduler address, e.g. tcp://host:8786 (default: a LocalCluster here)")
@@ -236,7 +272,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="run again the recorded runs that crashed, timed out or failed (default: skip them)")
     batch.add_argument("--no-progress", action="store_true", help="no progress bar")
 
-    simulate = commands.add_parser("simulate", help="fly a planned mission (plan.json) in a Drake simulation")
+    simulate = add_command("simulate", help="fly a planned mission (plan.json) in a Drake simulation")
     simulate.add_argument("plan_dir", type=Path, metavar="PLAN_DIR", help="a directory drake-mapp plan wrote")
     simulate.add_argument("--scenario", type=Path, help="the scenario (default: the one plan.json carries)")
     simulate.add_argument("--out", type=Path, help="output directory (default: PLAN_DIR)")
@@ -246,7 +282,7 @@ def build_parser() -> argparse.ArgumentParser:
                           help="a flight closer than this to an obstacle fails (default: the vehicle's radius, or 0)")
     simulate.add_argument("--animate", action="store_true", help="also write mission.html (Meshcat, in 3D)")
 
-    check = commands.add_parser("check", help="validate a scenario file and print what it holds")
+    check = add_command("check", help="validate a scenario file and print what it holds")
     check.add_argument("scenario", type=_scenario, help="scenario YAML, or a bundled example's name")
     return parser
 

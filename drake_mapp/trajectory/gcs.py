@@ -22,7 +22,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 from pydrake.geometry.optimization import GraphOfConvexSetsOptions, HPolyhedron, Point
-from pydrake.planning import GcsTrajectoryOptimization
 
 from drake_mapp.exceptions import GeometryError
 from drake_mapp.trajectory.common import (
@@ -69,6 +68,8 @@ class GcsOptions:
 
 
 def _build(regions: Sequence[HPolyhedron], edges, start: Endpoint, goal: Endpoint, options: GcsOptions):
+    from pydrake.planning import GcsTrajectoryOptimization  # here: 0.15 s to import, for the gcs methods only
+
     dimension = regions[0].ambient_dimension()
     gcs = GcsTrajectoryOptimization(dimension)
     if edges is None:
@@ -107,6 +108,8 @@ def _graph_options(options: GcsOptions, *, relaxation: bool) -> GraphOfConvexSet
 
 def _to_path(trajectory, result, method: str, options: GcsOptions, elapsed: float,
              region_path: Sequence[int], regions: Sequence[HPolyhedron]) -> SmoothPath:
+    from pydrake.planning import GcsTrajectoryOptimization
+
     normalized = GcsTrajectoryOptimization.NormalizeSegmentTimes(trajectory)
     segments = tuple(s for s in trajectory_to_segments(normalized) if s.degree > 0)
     segments = tuple(BezierSegment(1.0, s.control_points) for s in segments)

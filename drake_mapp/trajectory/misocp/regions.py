@@ -28,7 +28,6 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import networkx as nx
 import numpy as np
 from pydrake.geometry.optimization import HPolyhedron
 from pydrake.solvers import ClarabelSolver, MathematicalProgramResult, SolutionResult
@@ -49,6 +48,8 @@ def _touches(endpoint: Endpoint, region: HPolyhedron, tolerance: float) -> bool:
 def reachable_candidates(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpoint, segments: int,
                          adjacency: np.ndarray, tolerance: float = 1e-6) -> Candidates:
     """Per segment, the regions a feasible path can use there (see the module text)."""
+    import networkx as nx  # here, not at import: only the mixed-integer method needs it (0.3 s to import)
+
     graph = nx.from_numpy_array(adjacency.astype(int))
     sources = [r for r, region in enumerate(regions) if _touches(start, region, tolerance)]
     targets = [r for r, region in enumerate(regions) if _touches(goal, region, tolerance)]
