@@ -194,8 +194,8 @@ def command_bench(args) -> int:
 
 
 def command_solve_pddl(args) -> int:
+    from drake_mapp.activity.engines.catalogue import PDDL_ENGINES
     from drake_mapp.activity.engines.checks import val_verdict
-    from drake_mapp.activity.engines.registry import PDDL_ENGINES
     from drake_mapp.activity.pddl.reader import PddlInputError, read_pddl
     from drake_mapp.activity.portfolio.options import portfolio_options
     from drake_mapp.activity.portfolio.supervisor import solve_pddl

@@ -84,7 +84,7 @@ def _nonnegative_metres(text: str) -> float:
 
 
 def _engine(text: str) -> str:
-    from drake_mapp.activity.engines.registry import ENGINES, engine_spec
+    from drake_mapp.activity.engines.catalogue import ENGINES, engine_spec
     from drake_mapp.exceptions import DrakeMappError
 
     try:
@@ -94,7 +94,7 @@ def _engine(text: str) -> str:
 
 
 def _mission_methods() -> tuple[str, ...]:
-    from drake_mapp.mission import METHODS
+    from drake_mapp.mission.options import METHODS
 
     return METHODS
 
@@ -133,7 +133,7 @@ def _default_control_rate() -> float:
 
 
 def _engines_help() -> str:
-    from drake_mapp.activity.engines.registry import DEFAULT_ENGINES, ENGINES
+    from drake_mapp.activity.engines.catalogue import DEFAULT_ENGINES, ENGINES
 
     return (f"engines: {', '.join(ENGINES)} (default portfolio: {' + '.join(DEFAULT_ENGINES)}, "
             f"{_default_budget():g} s a round; 'reference' is the exact search)")

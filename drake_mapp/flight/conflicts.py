@@ -22,7 +22,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from drake_mapp.activity.schedule import TIME_TOLERANCE, ScheduledAction
 
@@ -184,6 +183,8 @@ def closest_approach(first: Flight, second: Flight, required: float, *, toleranc
         at_end = values[:, 1:].reshape(-1, values.shape[2])
     bound = max(0.0, min(pruned, distance))
     if not search:
+        from scipy.optimize import minimize_scalar  # here: scipy.optimize costs ~0.3 s to import
+
         step = (upper - lower) / 64
         found = minimize_scalar(lambda t: float(gap(np.array([t]))[0]), method="bounded",
                                 bounds=(max(lower, when - step), min(upper, when + step)),

@@ -39,7 +39,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.trajectories import Trajectory
-from scipy.spatial.transform import Rotation
 
 from drake_mapp.scenario.vehicles import GRAVITY, QuadrotorParams
 
@@ -237,6 +236,8 @@ def quadrotor_inputs(trajectory: Trajectory, times: np.ndarray | list[np.ndarray
     torques = angular_acceleration @ inertia.T + np.cross(rates, rates @ inertia.T)
     thrust = params.mass_kg * c
     plant_input = np.linalg.solve(params.mixer(), np.column_stack([thrust, torques]).T).T
+    from scipy.spatial.transform import Rotation  # here: scipy.spatial costs ~0.5 s to import, quadrotors only
+
     quaternion_xyzw = Rotation.from_matrix(rotation).as_quat()
     quaternion = np.column_stack([quaternion_xyzw[:, 3], quaternion_xyzw[:, :3]])
     quaternion *= np.where(quaternion[:, :1] < 0, -1.0, 1.0)

@@ -26,7 +26,6 @@ from pathlib import Path
 
 import numpy as np
 from pydrake.trajectories import PiecewisePolynomial
-from scipy.spatial.transform import Rotation
 
 from drake_mapp.exceptions import OptionsError
 from drake_mapp.flight.flatness import flat_outputs, quadrotor_inputs
@@ -162,10 +161,15 @@ def write_setpoints_csv(stream: SetpointStream, path: str | Path, *, scenario_na
         handle.write("\n".join(header) + "\n")
         csv.writer(handle).writerow(stream.columns)
         line = "%.6f,%s," + ",".join(["%.9g"] * stream.values.shape[1]) + "\n"
-        values = stream.values + 0.0  # no "-0"
-        handle.writelines(line % (time, phase, *row)
-                          for time, phase, row in zip(stream.times, stream.phases, values.tolist(), strict=True))
+        table = np.empty((len(stream.times), stream.values.shape[1] + 2), dtype=object)
+        table[:, 0], table[:, 1], table[:, 2:] = stream.times, stream.phases, stream.values + 0.0  # + 0.0: no "-0"
+        for first in range(0, len(table), _ROWS_PER_WRITE):  # a block of rows formatted by one % (a third the time)
+            block = table[first:first + _ROWS_PER_WRITE]
+            handle.write((line * len(block)) % tuple(block.ravel().tolist()))
     return path
+
+
+_ROWS_PER_WRITE = 4096
 
 
 def read_setpoints_csv(path: str | Path) -> tuple[tuple[str, ...], list[list[str]]]:
@@ -203,6 +207,8 @@ def _to_frame(values: np.ndarray, columns: tuple[str, ...], frame: str) -> np.nd
     values[:, index["yaw"]] = np.pi / 2 - values[:, index["yaw"]]
     values[:, index["yawspeed"]] = -values[:, index["yawspeed"]]
     if "q_w" in index:
+        from scipy.spatial.transform import Rotation  # here: ~0.5 s to import, for quadrotors in NED only
+
         quaternion = values[:, [index["q_x"], index["q_y"], index["q_z"], index["q_w"]]]  # scipy: x, y, z, w
         rotation = _ENU_TO_NED @ Rotation.from_quat(quaternion).as_matrix() @ _FLU_TO_FRD
         xyzw = Rotation.from_matrix(rotation).as_quat()

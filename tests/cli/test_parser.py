@@ -60,8 +60,25 @@ def test_the_defaults_agree_with_the_options_the_commands_build():
     (["plan", "--frame", "xyz"], "invalid choice: 'xyz'"),
     (["plan", "--radius", "-1"], "radius"),
     (["batch"], "SOURCE"),
+    (["bench", "--methods", "bezier_paper", "nope"], "unknown method 'nope'; known: bezier_paper"),
 ])
 def test_bad_values_are_refused_naming_the_argument(argv, message, capsys):
     with pytest.raises(SystemExit) as stop:
         build_parser().parse_args(argv)
     assert stop.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_parsing_a_plan_imports_no_planner_solver_or_plotting_library():
+    """The help's facts (the engines, the benchmark's methods) are read only when a help text is shown: parsing
+    ``plan`` must not import unified-planning (its engine registry pulls ConfigSpace and scipy.stats), matplotlib,
+    the benchmark harness or the solvers of the other smooth-path methods."""
+    import subprocess
+    import sys
+
+    heavy = ("unified_planning", "ConfigSpace", "scipy.stats", "scipy.optimize", "matplotlib", "networkx",
+             "pydrake.planning", "drake_mapp.bench.paths", "drake_mapp.mission.plan")
+    code = ("import sys; from drake_mapp.cli.parser import build_parser; "
+            "build_parser().parse_args(['plan', 'paper_delivery', '--planner', 'reference']); "
+            f"print(sorted(m for m in {heavy!r} if m in sys.modules))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "[]"

@@ -76,6 +76,19 @@ def test_the_csv_says_its_frame_and_round_trips(plan, tmp_path):
     assert "# origin" not in text  # map units: no place on the globe to name
 
 
+def test_every_row_of_the_csv_is_its_sample_to_nine_digits_across_the_writers_blocks(plan, tmp_path, monkeypatch):
+    import drake_mapp.flight.setpoints as setpoints
+
+    monkeypatch.setattr(setpoints, "_ROWS_PER_WRITE", 7)  # the writer formats blocks of rows: many blocks here
+    stream = mission_setpoints(plan, SetpointOptions(rate_hz=10, frame="ned"))["quad0"]
+    assert len(stream.times) % 7 and len(stream.times) > 3 * 7  # a last block shorter than the others
+    path = write_setpoints_csv(stream, tmp_path / "setpoints_quad0.csv")
+    header, rows = read_setpoints_csv(path)
+    assert header == stream.columns and len(rows) == len(stream.times)
+    for row, time, phase, values in zip(rows, stream.times, stream.phases, stream.values, strict=True):
+        assert row == [f"{time:.6f}", phase, *(f"{value + 0.0:.9g}" for value in values)]  # + 0.0: no "-0"
+
+
 def test_with_a_map_frame_the_csv_names_its_origin(plan, tmp_path):
     from drake_mapp.scenario.geo import LocalFrame
 

@@ -1,6 +1,6 @@
 """Which engines the portfolio runs, and for how long: :class:`PortfolioOptions` and :func:`portfolio_options`.
 
-Takes engine names of the catalogue (:data:`~drake_mapp.activity.engines.registry.ENGINES`); gives the frozen
+Takes engine names of the catalogue (:data:`~drake_mapp.activity.engines.catalogue.ENGINES`); gives the frozen
 options that :mod:`drake_mapp.activity.portfolio.supervisor` runs (checked on creation: an
 :class:`~drake_mapp.exceptions.OptionsError` names a bad field and lists the known engines).
 """
@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from drake_mapp.activity.engines.registry import DEFAULT_ENGINES, ENGINES, engine_spec
+from drake_mapp.activity.engines.catalogue import DEFAULT_ENGINES, ENGINES, engine_spec
 from drake_mapp.exceptions import DrakeMappError, OptionsError
 
 __all__ = ["PortfolioOptions", "portfolio_options"]
