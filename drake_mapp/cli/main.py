@@ -9,13 +9,15 @@ whatever was computed before a failure is still written to the output directory.
 
 from __future__ import annotations
 
+import gc
 import logging
 import sys
+from typing import NoReturn
 
 from drake_mapp.cli.commands import COMMANDS, default_scenario
 from drake_mapp.cli.parser import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, build_parser
 
-__all__ = ["main", "build_parser", "default_scenario", "EXIT_OK", "EXIT_FAILED", "EXIT_BAD_INPUT"]
+__all__ = ["main", "run", "build_parser", "default_scenario", "EXIT_OK", "EXIT_FAILED", "EXIT_BAD_INPUT"]
 
 _parser = build_parser  # the name the tests and older callers use
 
@@ -42,6 +44,21 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+
+
+def run() -> NoReturn:
+    """The process's entry point (``drake-mapp``, ``python -m drake_mapp.cli``): :func:`main`, then exit with its code.
+
+    Before the interpreter shuts down, every object left is moved to the collector's permanent generation
+    (``gc.freeze``), so that the shutdown's garbage collections do not traverse the ~180,000 objects that Drake,
+    unified-planning and scipy.stats leave behind. Those passes took about a second of a paper-mission run, longer
+    than any planning stage but IRIS. Objects are still freed by reference counting and the atexit handlers still
+    run. Only objects in reference cycles are left for the OS to reclaim, and Python does not promise their
+    finalisers at exit anyway. Call :func:`main` to run a command inside a process that goes on.
+    """
+    code = main()
+    gc.freeze()
+    sys.exit(code)
 
 
 class _CurrentStream(logging.StreamHandler):

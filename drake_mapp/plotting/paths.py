@@ -13,8 +13,8 @@ from collections.abc import Mapping, Sequence
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
-from matplotlib.patches import Polygon
 from pydrake.geometry.optimization import HPolyhedron
 
 from drake_mapp.plotting.geometry import plot_scenario, polygon_vertices
@@ -50,10 +50,10 @@ def draw_path(ax: Axes, path: SmoothPath, *, color: str | None = None, label: st
 
 
 def draw_regions(ax: Axes, regions: Sequence[HPolyhedron], *, color: str = "tab:blue") -> None:
-    """The safe regions as dashed outlines (Fig. 7's dashed blue polytopes)."""
-    for region in regions:
-        ax.add_patch(Polygon(polygon_vertices(region), closed=True, fill=False, linestyle="--",
-                             edgecolor=color, linewidth=0.9, zorder=2))
+    """The safe regions as dashed outlines (Fig. 7's dashed blue polytopes), one collection."""
+    if regions:
+        ax.add_collection(PolyCollection([polygon_vertices(region) for region in regions], facecolors="none",
+                                         linestyles="--", edgecolors=color, linewidths=0.9, zorder=2))
 
 
 def plot_paths(scenario: Scenario, paths: Mapping[str, SmoothPath] | Sequence[SmoothPath], *,

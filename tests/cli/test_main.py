@@ -33,3 +33,16 @@ def test_stage_timings_are_rows_on_stdout_and_other_progress_lines_go_to_stderr(
     captured = capsys.readouterr()
     assert f"  {'region graph':<22s} {0.25:8.3f} s\n" in captured.out and "IRIS" not in captured.out
     assert "  IRIS cover: 25 regions\n" in captured.err and "region graph" not in captured.err
+
+
+def test_the_process_entry_point_exits_with_mains_code_and_freezes_only_after_the_command(monkeypatch):
+    import pytest
+
+    import drake_mapp.cli.main as entry
+
+    calls = []
+    monkeypatch.setattr(entry, "main", lambda: calls.append("main") or EXIT_BAD_INPUT)
+    monkeypatch.setattr(entry.gc, "freeze", lambda: calls.append("freeze"))  # not this test process's objects
+    with pytest.raises(SystemExit) as stop:
+        entry.run()
+    assert stop.value.code == EXIT_BAD_INPUT and calls == ["main", "freeze"]
