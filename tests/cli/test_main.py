@@ -36,9 +36,11 @@ def test_stage_timings_are_rows_on_stdout_and_other_progress_lines_go_to_stderr(
 
 
 def test_the_process_entry_point_exits_with_mains_code_and_freezes_only_after_the_command(monkeypatch):
+    import importlib
+
     import pytest
 
-    import drake_mapp.cli.main as entry
+    entry = importlib.import_module("drake_mapp.cli.main")  # the module: drake_mapp.cli.main is also the function
 
     calls = []
     monkeypatch.setattr(entry, "main", lambda: calls.append("main") or EXIT_BAD_INPUT)
