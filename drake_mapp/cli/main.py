@@ -49,16 +49,28 @@ def main(argv: list[str] | None = None) -> int:
 def run() -> NoReturn:
     """The process's entry point (``drake-mapp``, ``python -m drake_mapp.cli``): :func:`main`, then exit with its code.
 
-    Before the interpreter shuts down, every object left is moved to the collector's permanent generation
-    (``gc.freeze``), so that the shutdown's garbage collections do not traverse the ~180,000 objects that Drake,
-    unified-planning and scipy.stats leave behind. Those passes took about a second of a paper-mission run, longer
-    than any planning stage but IRIS. Objects are still freed by reference counting and the atexit handlers still
-    run. Only objects in reference cycles are left for the OS to reclaim, and Python does not promise their
-    finalisers at exit anyway. Call :func:`main` to run a command inside a process that goes on.
+    Two settings of the garbage collector that only a process about to end can afford (measured on a paper-mission
+    run, at load 4 on 2 cores):
+
+    - the young generation is collected every :data:`YOUNG_COLLECTION_THRESHOLD` allocations instead of 700: a run
+      allocates millions of short-lived objects (UP expressions, numpy views), and ~480 young collections took
+      0.4 s of CPU (0.1 s with the higher threshold). Cycles are still collected, a little later;
+    - before the interpreter shuts down, every object left is moved to the collector's permanent generation
+      (``gc.freeze``), so that the shutdown's collections do not traverse the ~180,000 objects that Drake,
+      unified-planning and scipy.stats leave behind (about 1 s). Objects are still freed by reference counting
+      and the atexit handlers still run; only objects in reference cycles are left for the OS to reclaim, and
+      Python does not promise their finalisers at exit anyway.
+
+    Call :func:`main` to run a command inside a process that goes on.
     """
+    gc.set_threshold(YOUNG_COLLECTION_THRESHOLD, *gc.get_threshold()[1:])
     code = main()
     gc.freeze()
     sys.exit(code)
+
+
+YOUNG_COLLECTION_THRESHOLD = 10_000
+"""Allocations between two collections of the youngest generation in a ``drake-mapp`` process (Python's: 700)."""
 
 
 class _CurrentStream(logging.StreamHandler):

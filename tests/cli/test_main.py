@@ -45,6 +45,9 @@ def test_the_process_entry_point_exits_with_mains_code_and_freezes_only_after_th
     calls = []
     monkeypatch.setattr(entry, "main", lambda: calls.append("main") or EXIT_BAD_INPUT)
     monkeypatch.setattr(entry.gc, "freeze", lambda: calls.append("freeze"))  # not this test process's objects
+    monkeypatch.setattr(entry.gc, "set_threshold", lambda *levels: calls.append(levels))
     with pytest.raises(SystemExit) as stop:
         entry.run()
-    assert stop.value.code == EXIT_BAD_INPUT and calls == ["main", "freeze"]
+    older = entry.gc.get_threshold()[1:]
+    assert stop.value.code == EXIT_BAD_INPUT
+    assert calls == [(entry.YOUNG_COLLECTION_THRESHOLD, *older), "main", "freeze"]
