@@ -112,12 +112,20 @@ def _example_names() -> str:
 
 
 _SCENARIO_HELP = "scenario YAML, or a bundled example's name (default: paper_delivery)"
+_ENGINES_HELP = ("engines: %(engines)s (default portfolio: %(default_portfolio)s, %(planner_budget)s s a round; "
+                 "'reference' is the exact search)")
 
 
 def batch_keys() -> str:
     from drake_mapp.batch import OPTION_KEYS
 
     return "; ".join(f"{key} ({meaning})" for key, meaning in OPTION_KEYS.items())
+
+
+def _catalogue():
+    from drake_mapp.activity.engines import catalogue
+
+    return catalogue
 
 
 def _default_budget() -> float:
@@ -132,13 +140,6 @@ def _default_control_rate() -> float:
     return SimulationOptions().control_rate_hz
 
 
-def _engines_help() -> str:
-    from drake_mapp.activity.engines.catalogue import DEFAULT_ENGINES, ENGINES
-
-    return (f"engines: {', '.join(ENGINES)} (default portfolio: {' + '.join(DEFAULT_ENGINES)}, "
-            f"{_default_budget():g} s a round; 'reference' is the exact search)")
-
-
 def _bench_method(text: str) -> str:
     if text not in bench_methods():
         raise argparse.ArgumentTypeError(f"unknown method {text!r}; known: {', '.join(bench_methods())}")
@@ -149,7 +150,7 @@ _OVERVIEW = "\n".join([
     "smooth-path methods (plan --method): bezier (default; the paper's QP, time-scaled), misocp (Deits-Tedrake "
     "mixed-integer, SCIP), gcs (Drake GCS on the region path)",
     "benchmark methods (bench --methods): %(bench_methods)s",
-    "planner %(engines)s",
+    "planner " + _ENGINES_HELP,
     "bundled examples (give a name where a scenario is asked for): %(examples)s",
     f"exit codes: {EXIT_OK} plan consistent / done, {EXIT_FAILED} infeasible, solver failure or inconsistent "
     f"plan, {EXIT_BAD_INPUT} bad input, {EXIT_INTERRUPTED} interrupted (partial results written)",
@@ -157,15 +158,17 @@ _OVERVIEW = "\n".join([
 ])
 
 _HELP_FACTS = {
-    "engines": _engines_help,
+    "engines": lambda: ", ".join(_catalogue().ENGINES),
+    "default_portfolio": lambda: " + ".join(_catalogue().DEFAULT_ENGINES),
+    "pddl_portfolio": lambda: ", ".join(_catalogue().PDDL_ENGINES),
     "bench_methods": lambda: ", ".join(bench_methods()),
     "examples": _example_names,
     "planner_budget": lambda: f"{_default_budget():g}",
     "batch_keys": batch_keys,
 }
-"""What a help text names by ``%(key)s`` and what reads it: the engine catalogue (unified-planning), the
-benchmark's methods (every smooth-path solver) and the portfolio's budget cost seconds to import, so they
-are read only when a help text is shown, not each time a command is parsed."""
+"""What a help text names by ``%(key)s``, and the function that reads it. They are read only when a help text
+is shown, not each time a command is parsed: the benchmark's methods import every smooth-path solver and the
+batch's keys import Dask, about a second each."""
 
 
 class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
@@ -202,7 +205,7 @@ def build_parser() -> argparse.ArgumentParser:
                       help="smooth-path method for every navigate action: bezier (the paper's QP, time-scaled), "
                            "misocp (mixed-integer, SCIP, a line per path), gcs (default: bezier)")
     plan.add_argument("--planner", action="append", metavar="NAME", type=_engine,
-                      help="activity planner engine, repeat for a portfolio; %(engines)s")
+                      help="activity planner engine, repeat for a portfolio; " + _ENGINES_HELP)
     plan.add_argument("--planner-time", type=_positive_seconds, default=None, metavar="S",
                       help="time budget of the planner portfolio per round, seconds (default: %(planner_budget)s)")
     plan.add_argument("--radius", type=_nonnegative_metres, default=None, metavar="R",
@@ -245,7 +248,7 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("domain", type=Path, help="PDDL domain file")
     solve.add_argument("problem", type=Path, help="PDDL problem file")
     solve.add_argument("--planner", action="append", metavar="NAME", type=_engine,
-                       help="engine, repeat for a portfolio (default here: kairos, lpg, tamer); %(engines)s")
+                       help="engine, repeat for a portfolio (default here: %(pddl_portfolio)s); " + _ENGINES_HELP)
     solve.add_argument("--time", type=_positive_seconds, default=None, metavar="S",
                        help="time budget of the portfolio, seconds (default: %(planner_budget)s)")
     solve.add_argument("--out", type=Path, help="write the plan here (default: print it only)")
