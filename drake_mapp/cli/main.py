@@ -53,11 +53,12 @@ def run() -> NoReturn:
     run, at load 4 on 2 cores):
 
     - the young generation is collected every :data:`YOUNG_COLLECTION_THRESHOLD` allocations instead of 700: a run
-      allocates millions of short-lived objects (UP expressions, numpy views), and ~480 young collections took
-      0.4 s of CPU (0.1 s with the higher threshold). Cycles are still collected, a little later;
+      allocates hundreds of thousands of short-lived objects (UP expressions, Drake bindings' wrappers), and its
+      ~480 young collections took 0.4 s of CPU (0.1 s with the higher threshold). Cycles are still collected,
+      a little later;
     - before the interpreter shuts down, every object left is moved to the collector's permanent generation
       (``gc.freeze``), so that the shutdown's collections do not traverse the ~180,000 objects that Drake,
-      unified-planning and scipy.stats leave behind (about 1 s). Objects are still freed by reference counting
+      unified-planning and scipy.stats leave behind (1.0-1.3 s). Objects are still freed by reference counting
       and the atexit handlers still run; only objects in reference cycles are left for the OS to reclaim, and
       Python does not promise their finalisers at exit anyway.
 
