@@ -3,6 +3,7 @@
 Takes nothing; gives :func:`build_parser`, the ``argparse`` parser of every sub-command (``plan``, ``bench``,
 ``solve-pddl``, ``batch``, ``simulate``, ``check``) whose help names the engines, the methods, the bundled
 examples and every default, the exit codes, and the argument types that turn a bad value into a usage error (exit 2).
+What a help text names is read when it is shown (:data:`_HELP_FACTS`): parsing imports no planner nor the benchmark.
 The commands themselves are :mod:`drake_mapp.cli.commands`; :mod:`drake_mapp.cli` runs them.
 """
 
@@ -122,7 +123,7 @@ def batch_keys() -> str:
     return "; ".join(f"{key} ({meaning})" for key, meaning in OPTION_KEYS.items())
 
 
-def _catalogue():
+def _engine_catalogue():
     from drake_mapp.activity.engines import catalogue
 
     return catalogue
@@ -158,9 +159,9 @@ _OVERVIEW = "\n".join([
 ])
 
 _HELP_FACTS = {
-    "engines": lambda: ", ".join(_catalogue().ENGINES),
-    "default_portfolio": lambda: " + ".join(_catalogue().DEFAULT_ENGINES),
-    "pddl_portfolio": lambda: ", ".join(_catalogue().PDDL_ENGINES),
+    "engines": lambda: ", ".join(_engine_catalogue().ENGINES),
+    "default_portfolio": lambda: " + ".join(_engine_catalogue().DEFAULT_ENGINES),
+    "pddl_portfolio": lambda: ", ".join(_engine_catalogue().PDDL_ENGINES),
     "bench_methods": lambda: ", ".join(bench_methods()),
     "examples": _example_names,
     "planner_budget": lambda: f"{_default_budget():g}",
