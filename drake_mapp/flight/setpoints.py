@@ -163,13 +163,14 @@ def write_setpoints_csv(stream: SetpointStream, path: str | Path, *, scenario_na
         line = "%.6f,%s," + ",".join(["%.9g"] * stream.values.shape[1]) + "\n"
         table = np.empty((len(stream.times), stream.values.shape[1] + 2), dtype=object)
         table[:, 0], table[:, 1], table[:, 2:] = stream.times, stream.phases, stream.values + 0.0  # + 0.0: no "-0"
-        for first in range(0, len(table), _ROWS_PER_WRITE):  # a block of rows formatted by one % (a third the time)
+        for first in range(0, len(table), _ROWS_PER_WRITE):  # one % per block, not per row: ~20 % less CPU
             block = table[first:first + _ROWS_PER_WRITE]
             handle.write((line * len(block)) % tuple(block.ravel().tolist()))
     return path
 
 
 _ROWS_PER_WRITE = 4096
+"""Rows of a setpoint CSV formatted and written at once (a block of 4096 rows is about 0.7 MB of text)."""
 
 
 def read_setpoints_csv(path: str | Path) -> tuple[tuple[str, ...], list[list[str]]]:
