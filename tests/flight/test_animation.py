@@ -58,40 +58,46 @@ def test_animation_options_refuse_nonsense():
         AnimationOptions(altitude=-1.0)
 
 
-def _chromium(page, profile, *arguments) -> subprocess.CompletedProcess:
+def _chromium(page, profile, *arguments) -> subprocess.Popen:
+    """Headless Chromium opening ``page``, started and not waited for (``.communicate()`` waits)."""
     command = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
                "--no-first-run", "--disable-component-update", "--disable-sync", f"--user-data-dir={profile}",
-               "--virtual-time-budget=4000", *arguments, page.as_uri()]
-    return subprocess.run(command, capture_output=True, text=True, timeout=180, check=False)
+               "--virtual-time-budget=4000", "--window-size=640,480", *arguments, page.as_uri()]
+    return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="needs Chromium (Debian package 'chromium'; .ci/run installs it)")
 def test_mission_html_draws_the_scene_in_headless_chromium(tmp_path):
+    from pydrake.geometry import Meshcat
+
     scenario = two_rooms()
     page = animate_mission(scenario, _flights(), options=AnimationOptions(speedup=2.0)).save(
         tmp_path / "mission.html")
     source = page.read_text(encoding="utf-8")
+    # the control: an empty Meshcat page, drawn by a second browser at the same time
+    empty = Meshcat()
+    control = tmp_path / "empty.html"
+    control.write_text(empty.StaticHtml(), encoding="utf-8")
+    del empty
+    shots = {"scene": tmp_path / "scene.png", "empty": tmp_path / "empty.png"}
+    scene_browser = _chromium(page, tmp_path / "profile_scene", f"--screenshot={shots['scene']}", "--dump-dom")
+    empty_browser = _chromium(control, tmp_path / "profile_empty", f"--screenshot={shots['empty']}")
+    try:
+        dom = scene_browser.communicate(timeout=180)[0]
+        empty_browser.communicate(timeout=180)
+    finally:
+        for browser in (scene_browser, empty_browser):
+            browser.kill()
 
     # The scene tree Meshcat's page builds from the recorded commands: its control panel lists every object.
-    dom = _chromium(page, tmp_path / "profile_dom", "--dump-dom").stdout
     for name in ["obstacles", "regions_of_interest", "vehicles", "paths",
                  *(o.name for o in scenario.obstacles), *(r.name for r in scenario.regions_of_interest)]:
         title = f'<li class="title">{name}</li>'
         assert title not in source  # so only the page's own JavaScript can have put it there
         assert title in dom, f"the page did not build {name!r} in its scene tree"
 
-    # And it drew them: against a screenshot of an empty Meshcat page, many pixels differ, and the planned
+    # And it drew them: against a screenshot of the empty Meshcat page, many pixels differ, and the planned
     # path (and the depot) put blue where the empty page has next to none.
-    from pydrake.geometry import Meshcat
-
-    empty = Meshcat()
-    control = tmp_path / "empty.html"
-    control.write_text(empty.StaticHtml(), encoding="utf-8")
-    del empty
-    shots = {}
-    for name, html in (("scene", page), ("empty", control)):
-        shots[name] = tmp_path / f"{name}.png"
-        _chromium(html, tmp_path / f"profile_{name}", "--window-size=640,480", f"--screenshot={shots[name]}")
     import matplotlib.image
 
     scene, blank = ((matplotlib.image.imread(shots[n])[..., :3] * 255).astype(int) for n in ("scene", "empty"))

@@ -70,8 +70,7 @@ def exact_lengths_by_shapely(scenario, points: dict) -> dict:
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import dijkstra
 
-    polygons = [shapely.Polygon(o.vertices).convex_hull for o in scenario.obstacles]
-    union = shapely.MultiPolygon(polygons)
+    polygons = np.array([shapely.Polygon(o.vertices).convex_hull for o in scenario.obstacles])
     names = list(points)
     nodes = [np.asarray(points[n], dtype=float) for n in names]
     for obstacle in scenario.obstacles:
@@ -83,7 +82,12 @@ def exact_lengths_by_shapely(scenario, points: dict) -> dict:
     nodes = np.array(nodes)
     i, j = np.triu_indices(len(nodes), k=1)
     segments = shapely.linestrings(np.stack([nodes[i], nodes[j]], axis=1))
-    free = ~shapely.relate_pattern(segments, union, "T********")
+    # the pattern is tested on the (segment, obstacle) pairs that meet at all (an STRtree query): half the time of
+    # testing every segment against the union of the obstacles, and the same answer
+    pair_segment, pair_obstacle = shapely.STRtree(polygons).query(segments, predicate="intersects")
+    met = shapely.relate_pattern(segments[pair_segment], polygons[pair_obstacle], "T********")
+    free = np.ones(len(segments), dtype=bool)
+    free[pair_segment[met]] = False
     weights = np.linalg.norm(nodes[j[free]] - nodes[i[free]], axis=1)
     graph = coo_matrix((weights, (i[free], j[free])), shape=(len(nodes), len(nodes))).tocsr()
     distance = dijkstra(graph, directed=False, indices=np.arange(len(names)))
