@@ -1,5 +1,10 @@
 """Fixtures shared by the tests: the paper scenario and its geometry, computed once per session (per xdist
-worker). Shared builders and independent oracles are in drake_mapp.testing (builders, oracles, brute_force)."""
+worker). Shared builders and independent oracles are in drake_mapp.testing (builders, oracles, brute_force).
+
+And the order the modules are handed to the xdist workers in (``--dist loadfile`` with ``--no-loadscope-reorder``,
+pyproject.toml): the modules that hold a test marked slow, and the notebooks, first. xdist's own order (most tests
+first) left the notebooks and the one-test end-to-end modules for last, so one worker ran them while the other
+had finished; started first, the short modules fill in behind them on whichever worker is free."""
 
 from __future__ import annotations
 
@@ -11,6 +16,12 @@ from drake_mapp.scenario import Scenario, load_scenario
 from drake_mapp.scenario.examples import example_path
 
 PAPER = example_path("paper_delivery")
+
+
+def pytest_collection_modifyitems(config, items):
+    """The modules with a long test first (a slow mark, or a notebook), each module's tests in their own order."""
+    long = {item.path for item in items if item.path.suffix == ".ipynb" or item.get_closest_marker("slow")}
+    items.sort(key=lambda item: item.path not in long)
 
 
 @pytest.fixture(scope="session")

@@ -29,7 +29,7 @@ from drake_mapp.mission import MissionOptions, plan_mission
 from drake_mapp.report.files import plan_to_json
 from drake_mapp.scenario import scenario_from_dict, scenario_to_dict
 
-OPTIONS = MissionOptions(planner=PortfolioOptions(time_budget_s=5.0))
+OPTIONS = MissionOptions(planner=PortfolioOptions(time_budget_s=2.0))
 STEP_S = 1e-3
 
 

@@ -6,9 +6,10 @@ obstacles) and also writes values and YAML text of its own. ``check_case`` is th
 must round-trip through ``scenario_to_dict``; a case that is refused must list problems that each name
 source, field and what is valid; any other exception is a failure.
 
-Size: ``DRAKE_MAPP_FUZZ_EXAMPLES`` examples per test (default 200, a few seconds each). For a long run:
-``DRAKE_MAPP_FUZZ_EXAMPLES=5000 pytest tests/scenario/test_fuzz.py``; ``DRAKE_MAPP_FUZZ_RANDOM=1`` draws new
-examples each run instead of the fixed (derandomized) ones.
+Size: ``DRAKE_MAPP_FUZZ_EXAMPLES`` examples per test (default 100, 1-2 s each; 500 fixed cases over the five
+tests). The large run is the benchmark's (``python benchmarks/bench_reliability.py``: 5000 malformed files by
+the same mutations), or ``DRAKE_MAPP_FUZZ_EXAMPLES=5000 pytest tests/scenario/test_fuzz.py``;
+``DRAKE_MAPP_FUZZ_RANDOM=1`` draws new examples each run instead of the fixed (derandomized) ones.
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ from drake_mapp.testing.fuzz import (
     mutate_scenario,
 )
 
-EXAMPLES = int(os.environ.get("DRAKE_MAPP_FUZZ_EXAMPLES", "200"))
+EXAMPLES = int(os.environ.get("DRAKE_MAPP_FUZZ_EXAMPLES", "100"))
 FUZZ = settings(
     max_examples=EXAMPLES,
     deadline=None,
