@@ -127,13 +127,13 @@ def test_the_portfolio_runs_the_fleet_optimiser_and_keeps_its_bound():
 
 def test_a_plan_proven_within_the_gap_spares_the_up_engines_and_zero_runs_them():
     scenario, lengths = _one_charger()  # turns at the charger: the fleet optimiser proves a gap, not the optimum
-    engines = ("fleet", "kairos")
+    engines = ("fleet", "kairos")  # the fleet optimiser's search closes in 0.1 s; kairos, run, runs to the budget
     close = plan_activities(scenario, lengths,
-                            options=PortfolioOptions(engines=engines, time_budget_s=6, stop_within_gap=0.3))
+                            options=PortfolioOptions(engines=engines, time_budget_s=2, stop_within_gap=0.3))
     assert close.engine == "fleet" and 0 < close.gap <= 0.3  # measured 21.4 %
     assert close.reports[1].status == "not-run" and "stop_within_gap" in close.reports[1].message
     strict = plan_activities(scenario, lengths,
-                             options=PortfolioOptions(engines=engines, time_budget_s=6, stop_within_gap=0.0))
+                             options=PortfolioOptions(engines=engines, time_budget_s=2, stop_within_gap=0.0))
     assert strict.reports[1].status != "not-run" and strict.makespan <= close.makespan + 1e-9
     with pytest.raises(ValueError, match="stop_within_gap"):
         PortfolioOptions(stop_within_gap=1.0)
@@ -143,8 +143,8 @@ def test_when_the_exact_search_hits_its_cap_the_up_engines_take_over(monkeypatch
     scenario, lengths = _one_charger(capacity=2)
     # the real cap on assignments, lowered so that 2^2 assignments exceed it
     monkeypatch.setattr(reference, "optimal_plan", functools.partial(reference.optimal_plan, max_assignments=3))
-    plan = plan_activities(
-        scenario, lengths, options=PortfolioOptions(engines=("reference", "kairos"), time_budget_s=6)
+    plan = plan_activities(  # kairos, an anytime engine, runs to the budget; its first plan came at 0.4-0.8 s
+        scenario, lengths, options=PortfolioOptions(engines=("reference", "kairos"), time_budget_s=3)
     )
     first = plan.reports[0]
     assert first.engine == "reference" and first.status == "timeout" and "exceed 3" in first.message
