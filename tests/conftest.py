@@ -1,10 +1,10 @@
 """Fixtures shared by the tests: the paper scenario and its geometry, computed once per session (per xdist
 worker). Shared builders and independent oracles are in drake_mapp.testing (builders, oracles, brute_force).
 
-And the order the modules are handed to the xdist workers in (``--dist loadfile`` with ``--no-loadscope-reorder``,
-pyproject.toml): the modules that hold a test marked slow, and the notebooks, first. xdist's own order (most tests
-first) left the notebooks and the one-test end-to-end modules for last, so one worker ran them while the other
-had finished; started first, the short modules fill in behind them on whichever worker is free."""
+And the order the modules are handed to the xdist workers in (``--dist loadfile``): the modules that hold a test
+marked slow, and the notebooks, first, and xdist's own reordering (most tests first, as ``--loadscope-reorder``)
+turned off. That order left the notebooks and the one-test end-to-end modules for last, so one worker ran them
+while the other had finished; started first, the short modules fill in behind them on whichever worker is free."""
 
 from __future__ import annotations
 
@@ -16,6 +16,12 @@ from drake_mapp.scenario import Scenario, load_scenario
 from drake_mapp.scenario.examples import example_path
 
 PAPER = example_path("paper_delivery")
+
+
+def pytest_configure(config):
+    """Hand out the modules in the order below (an option of pytest-xdist, when it is there)."""
+    if hasattr(config.option, "loadscopereorder"):
+        config.option.loadscopereorder = False
 
 
 def pytest_collection_modifyitems(config, items):
