@@ -45,7 +45,7 @@ def written_as_polygon(data: Mapping, dimension: int) -> bool:
         return True
     try:
         array = np.array(data["vertices"], dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an integer beyond a float's range
         return False  # let the shape check report it
     return array.ndim == 2 and array.shape[1] == 2 and len(array) >= 3 and not is_convex(array)
 

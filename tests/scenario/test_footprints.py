@@ -10,6 +10,7 @@ import pytest
 import shapely
 from shapely.geometry import Polygon
 
+from drake_mapp.exceptions import ScenarioError
 from drake_mapp.scenario import scenario_from_dict
 from drake_mapp.scenario.field_checks import Checker, Invalid
 from drake_mapp.scenario.footprints import (
@@ -52,9 +53,19 @@ def test_a_footprint_polygon_keeps_its_holes():
     ({"vertices": [["a", 0], [1, 0], [1, 1]]}, 2, False),  # not numbers: the convex shape check reports it
     ({"vertices": [[0, 0], [1, 0]]}, 2, False),           # too few: the convex shape check reports it
     ({"vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]]}, 2, False),  # 3D points in 2D: reported there too
+    ({"vertices": [[0, 0], [10**400, 1], [1, 0], [0, 1]]}, 2, False),  # beyond a float: the magnitude check
 ])
 def test_which_yaml_obstacles_are_footprints(data, dimension, expected):
     assert written_as_polygon(data, dimension) is expected
+
+
+def test_a_crossed_obstacle_with_a_coordinate_beyond_a_float_is_a_scenario_error_naming_it():
+    data = {"dimension": 2, "bounds": {"min": [0, 0], "max": [10, 10]},
+            "obstacles": [{"name": "bowtie", "vertices": [[1, 1], [10**400, 2], [2, 1], [1, 2]]}],
+            "regions_of_interest": {"a": {"kind": "start", "vertices": [[8, 8], [9, 8], [9, 9], [8, 9]]}},
+            "vehicles": [{"name": "uav", "start": "a", "finish": "a"}], "packages": []}
+    with pytest.raises(ScenarioError, match=r"obstacles\[0\]\.vertices\[1\]\[0\].*large"):
+        scenario_from_dict(data)
 
 
 def test_an_obstacle_footprint_is_a_simple_polygon_with_its_holes_inside():
