@@ -219,6 +219,8 @@ def command_solve_pddl(args) -> int:
         print(f"  rewrite: {note}")
     if pddl.planning_variant is not None:
         print("  engines plan on a variant that reads ?duration at the end; a plan counts once valid on the rewrite")
+    if pddl.grounded[0] is not None:
+        print(f"  {pddl.grounded[1]}; plans are mapped back to the actions read")
     result = solve_pddl(args.domain, args.problem, options=options, pddl=pddl)
     for report in result.reports:
         makespan = "-" if report.makespan is None else f"{report.makespan:.3f}"

@@ -60,10 +60,13 @@ when the exact search cannot finish in half the budget. The fleet optimiser (ben
 runs when the exact search gives up or cannot prove its fleet plan (vehicles taking turns at a station): it
 proves 3 vehicles x 8 packages optimal in 2-8 s where the exact search and both UP engines return nothing
 in 10 s, and proves the 2-quadcopter, 5-package mission (591 s) in ~0.2 s."""
-PDDL_ENGINES = ("kairos", "lpg", "tamer")
+PDDL_ENGINES = ("kairos", "lpg", "tamer", "aries")
 """solve_pddl's default (measured on the IPC-2002 temporal domains, benchmarks/bench_ipc.py): Kairos
 solves most; LPG-td (the ``lpg`` extra) the depots problems where Kairos times out; Tamer only
-domains without type hierarchies (up-tamer 1.1.6 rejects an object of a subtype as a parameter)."""
+domains without type hierarchies (up-tamer 1.1.6 rejects an object of a subtype as a parameter); Aries (the
+``aries`` extra; last, so it starts when another engine is done) the problems grounded on their relevant
+actions (IPC temporal-machine-shop: its required concurrency at one action instance per ground action),
+and refuses those with real-valued functions."""
 
 
 def engine_spec(name: str) -> EngineSpec:

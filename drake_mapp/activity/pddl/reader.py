@@ -40,6 +40,10 @@ Three more quirks of the IPC-2006/2011 domains, each read by an equivalent rewri
   ``kiln0``): the declarations become a tree, and a type whose tree holds fewer objects than it truly has
   is read through static ``is-a-TYPE`` facts (:mod:`~drake_mapp.activity.pddl.types`).
 
+Once read, a problem whose goal needs few of its ground actions (IPC temporal-machine-shop: 192 of 5142) is
+also offered grounded on those (``PddlInput.grounded``, :mod:`~drake_mapp.activity.pddl.relevance`): engines plan
+on it, and its plans are mapped back to the actions read and validated there.
+
 ``?duration`` in the body of an action whose duration is only bounded (``(<= ?duration 5)``) has no
 equivalent in UP's model (the value is the planner's choice): :class:`PddlInputError` says so.
 Everything else goes to UP's reader as written; whatever it cannot read is reported with its message.
@@ -49,9 +53,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
+from functools import cached_property
 from pathlib import Path
 
 from drake_mapp.activity.pddl.names import rename_clashes
+from drake_mapp.activity.pddl.relevance import PrunedProblem, prune_problem
 from drake_mapp.activity.pddl.sexpr import (
     _actions,
     _add_conjunct,
@@ -98,6 +104,14 @@ class PddlInput:
     it but a plan counts only once valid on ``problem``, the exact rewrite."""
     renamed_actions: tuple[tuple[str, str], ...] = ()
     """(name in ``problem``, name in the original domain) of every action the rewrites renamed."""
+
+    @cached_property
+    def grounded(self) -> tuple[PrunedProblem | None, str]:
+        """What engines plan on when it is much smaller: the problem they would plan on (``planning_variant`` or
+        ``problem``) grounded on its ground actions relevant to the goal and reachable
+        (:mod:`~drake_mapp.activity.pddl.relevance`; no plan is lost), or None; and a line saying which and why.
+        Computed on first use (grounding takes seconds on large problems)."""
+        return prune_problem(self.planning_variant or self.problem)
 
     def original_action(self, name: str) -> str:
         """The original domain's name of the action ``name`` of ``problem`` (plans are written back with it)."""

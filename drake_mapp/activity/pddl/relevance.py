@@ -46,7 +46,7 @@ class PruneOptions:
     up past this many ground actions grounded (the grounder's time and memory)."""
 
     max_kept_fraction: float = 0.5
-    max_ground_actions: int = 20_000
+    max_ground_actions: int = 3_000
 
 
 @dataclass(frozen=True)

@@ -234,7 +234,9 @@ def solve_pddl(
     replay (there is no scenario); every plan is checked by UP's validator (times snapped to exact
     fractions when the engine printed rounded decimals). When the rewrite stored a ``?duration``,
     engines plan on ``pddl.planning_variant`` and each plan must also be valid on the exact rewrite,
-    with no overlapping equal instances; an engine's "unsolvable" on the variant becomes 'no-plan'.
+    with no overlapping equal instances; an engine's "unsolvable" on the variant becomes 'no-plan'. When
+    ``pddl.grounded`` holds a problem (a goal that needs few of the ground actions), engines plan on it and each
+    plan, mapped back to the lifted actions, must be valid on the problem read.
     A classical (non-temporal) problem's plan comes back with step i at time i, duration 0, and its
     length as ``makespan``.
 
@@ -248,8 +250,13 @@ def solve_pddl(
     names = [engine_spec(n).name for n in options.engines if engine_spec(n).name not in IN_PROCESS]
 
     planned = pddl.planning_variant or parsed
+    grounded = pddl.grounded[0]
+
+    def lifted(plan):
+        return grounded.lifted_plan(plan) if grounded is not None else plan
 
     def check(name, plan):
+        plan = lifted(plan)
         overlaps = overlapping_instances(plan, pddl.captured_actions)
         if overlaps:
             return False, (
@@ -257,10 +264,12 @@ def solve_pddl(
             )
         exact = plan_of(parsed, plan_rows(plan))  # the same plan, on the exact rewrite
         ok, why = validate_plan(parsed, exact)
-        return ok, "" if ok else f"valid on the planning variant, not on the exact rewrite: {why}"
+        return ok, "" if ok else f"valid as planned, not on the problem read: {why}"
 
+    checked = pddl.captured_actions or grounded is not None
     candidates, reports = (
-        run_portfolio({n: planned for n in names}, options=options, check=check if pddl.captured_actions else None)
+        run_portfolio({n: grounded.problem if grounded else planned for n in names}, options=options,
+                      check=check if checked else None)
         if names
         else ([], [])
     )
@@ -285,7 +294,7 @@ def solve_pddl(
                         action=pddl.original_action(a.action.name),
                         parameters=tuple(str(p) for p in a.actual_parameters),
                     )
-                    for s, a, d in timed_actions(candidate.plan)
+                    for s, a, d in timed_actions(lifted(candidate.plan))
                 ),
                 key=lambda x: x.start,
             )
