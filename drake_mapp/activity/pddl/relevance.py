@@ -73,6 +73,8 @@ class PrunedProblem:
     stats: PruneStats
     map_back: object
     """UP's ``map_back_action_instance``: a ground action instance -> the original's lifted one."""
+    kept_actions: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    """The kept ground actions as (the original's action, its parameters' object names)."""
 
     def lifted_plan(self, plan):
         """A plan of ``problem`` as the same plan of ``original`` (its actions lifted, times kept)."""
@@ -335,4 +337,5 @@ def prune_problem(problem, *, options: PruneOptions | None = None) -> tuple[Prun
         selection.setdefault(ground.lifted, []).append(ground.parameters)
     result = Grounder(grounding_actions_map=selection).compile(problem, CompilationKind.GROUNDING)
     stats = PruneStats(naive, len(relevant), len(kept), time.monotonic() - started)
-    return PrunedProblem(result.problem, problem, stats, result.map_back_action_instance), stats.note()
+    names = tuple(sorted((g.lifted.name, tuple(str(p) for p in g.parameters)) for g in kept))
+    return PrunedProblem(result.problem, problem, stats, result.map_back_action_instance, names), stats.note()

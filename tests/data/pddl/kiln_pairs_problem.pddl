@@ -1,0 +1,7 @@
+(define (problem kiln-pairs-1)
+  (:domain kiln-pairs)
+  (:objects p0 p1 p2 p3 - piece k0 - kiln)
+  (:init (energy) (cracked p3))
+  (:goal (and (fired p0 p1) (fired p2 p3)))
+  (:metric minimize (total-time))
+)
