@@ -194,7 +194,7 @@ def command_bench(args) -> int:
 
 
 def command_solve_pddl(args) -> int:
-    from drake_mapp.activity.engines.catalogue import PDDL_ENGINES
+    from drake_mapp.activity.engines.catalogue import PDDL_ENGINES, engine_spec
     from drake_mapp.activity.engines.checks import val_verdict
     from drake_mapp.activity.pddl.reader import PddlInputError, read_pddl
     from drake_mapp.activity.portfolio.options import portfolio_options
@@ -219,8 +219,9 @@ def command_solve_pddl(args) -> int:
         print(f"  rewrite: {note}")
     if pddl.planning_variant is not None:
         print("  engines plan on a variant that reads ?duration at the end; a plan counts once valid on the rewrite")
-    if pddl.grounded[0] is not None:
-        print(f"  {pddl.grounded[1]}; plans are mapped back to the actions read")
+    if any(engine_spec(n).grounded for n in options.engines) and pddl.grounded[0] is not None:
+        print(f"  {pddl.grounded[1]}: {', '.join(n for n in options.engines if engine_spec(n).grounded)} "
+              "plan on it, their plans mapped back to the actions read")
     result = solve_pddl(args.domain, args.problem, options=options, pddl=pddl)
     for report in result.reports:
         makespan = "-" if report.makespan is None else f"{report.makespan:.3f}"

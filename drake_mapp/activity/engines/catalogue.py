@@ -28,6 +28,9 @@ class EngineSpec:
     model: MissionModelOptions
     anytime: bool = False
     params: Mapping[str, object] = field(default_factory=dict)
+    grounded: bool = False
+    """On a PDDL pair: plans on the problem grounded on its relevant actions when there is one
+    (``PddlInput.grounded``), not on the lifted problem."""
 
 
 ENGINES: dict[str, EngineSpec] = {
@@ -36,12 +39,15 @@ ENGINES: dict[str, EngineSpec] = {
     # the fleet optimiser (drake_mapp.activity.fleet.optimiser): proven bound and gap, run in this process
     # after 'reference'
     "fleet": EngineSpec("fleet", "", "drake_mapp.activity.fleet.optimiser", MissionModelOptions()),
-    "kairos": EngineSpec("kairos", "kairos", "up_kairos", MissionModelOptions(), anytime=True),
+    # grounded: on 7 IPC-2011/2014 temporal domains that ground (benchmarks/bench_ipc.py, 15 s), never a worse
+    # plan than on the lifted problem, a shorter one on parc-printer and both turn-and-open
+    "kairos": EngineSpec("kairos", "kairos", "up_kairos", MissionModelOptions(), anytime=True, grounded=True),
     "tamer": EngineSpec(
         "tamer", "tamer", "up_tamer", MissionModelOptions(recharge="fixed", stations="fluent", metric=False)
     ),
     "aries": EngineSpec(
-        "aries", "aries", "up_aries", MissionModelOptions(recharge="fixed", durations="table", integer_units=True)
+        "aries", "aries", "up_aries", MissionModelOptions(recharge="fixed", durations="table", integer_units=True),
+        grounded=True,
     ),
     "nextflap": EngineSpec("nextflap", "nextflap", "up_nextflap", MissionModelOptions(recharge="full")),
     # LPG-td through up-lpg's binary, with a plan reader that understands its temporal plans

@@ -6,7 +6,8 @@ ground actions only, with the grounder's map from a ground action back to the li
 so a plan found on it is written in the original actions (:meth:`PrunedProblem.lifted_plan`).
 
 Two analyses over the ground actions, each on literals (an atom and a truth value; a numeric or object atom
-counts as both its values):
+counts as both its values), done on plain tuples (a ground action is a lifted action and its objects), so only
+the kept actions are written by UP's grounder:
 
 * **forward reachability, delete-relaxed**: the literals of the initial state (an atom absent from it is false)
   and of the timed effects are reachable; an action is reachable when every literal its conditions need can be
@@ -14,7 +15,8 @@ counts as both its values):
   makes true only reachable literals, so it holds only reachable actions.
 * **backward relevance from the goal**: the literals of the goals are relevant (and the atoms the metric reads);
   an action is relevant when one of its effects makes a relevant literal true, and then the literals of its
-  conditions, of its duration, of its effects' values and conditions (these both ways) are relevant too.
+  conditions, of its duration, of its effects' values and conditions (these both ways) are relevant too. Only
+  those actions are enumerated: an effect matching a relevant literal fixes the parameters it names.
 
 Every other ground action is dropped. That loses no plan: remove from any valid plan its irrelevant actions and
 what is left is still valid, with a makespan no larger. By induction over the plan's happenings, a relevant
@@ -26,13 +28,21 @@ the pruned problem has a plan whenever the original has one, and each of its pla
 (its actions are the original's ground actions, unchanged).
 
 Problems this does not take (``None``, with the reason): quantified conditions or effects, simulated effects,
-trajectory constraints or state invariants, and anything UP's grounder cannot ground.
+trajectory constraints or state invariants, fluents as arguments of fluents, anything UP's grounder cannot
+ground, and those where the kept actions are not few (:class:`PruneOptions`): planning on the lifted problem
+is then as good, without the grounding's time.
+
+Measured (IPC temporal-machine-shop, first problem; ``benchmarks/bench_ipc.py``): 192 of 5142 ground actions
+kept (2011), 382 of 20282 (2014), in ~0.1-0.7 s; Aries then solves both (makespan 20, VAL-valid on the original
+files) in 1-3 s, where every engine timed out on the lifted problem.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-from dataclasses import dataclass
+import math
+import time
+from dataclasses import dataclass, field
+from itertools import product
 
 __all__ = ["PruneOptions", "PruneStats", "PrunedProblem", "prune_problem"]
 
@@ -41,12 +51,14 @@ __all__ = ["PruneOptions", "PruneStats", "PrunedProblem", "prune_problem"]
 class PruneOptions:
     """When the pruned problem is worth planning on.
 
-    ``max_kept_fraction``: ground only when at most this share of the ground actions of every parameter choice
-    are kept (else the lifted problem is as small, and grounding only costs time). ``max_ground_actions``: give
-    up past this many ground actions grounded (the grounder's time and memory)."""
+    ``max_kept_fraction``: ground only when at most this share of the ground actions (of every parameter choice)
+    is kept; otherwise the lifted problem is hardly larger and grounding only costs time. ``max_relevant``: stop
+    the analysis past this many relevant ground actions (its time: ~50 µs each). ``max_kept``: ground only up to
+    this many (UP's grounder takes ~2 ms to write one, on a loaded machine)."""
 
     max_kept_fraction: float = 0.5
-    max_ground_actions: int = 3_000
+    max_relevant: int = 20_000
+    max_kept: int = 2_000
 
 
 @dataclass(frozen=True)
@@ -81,90 +93,142 @@ class PrunedProblem:
         return plan.replace_action_instances(self.map_back)
 
 
-# --- literals ----------------------------------------------------------------------------------
+class _Unsupported(Exception):
+    """A construct the analysis does not read (the problem is then planned on as it is)."""
 
 
-def _atoms(node) -> Iterable:
-    """Every fluent expression in ``node``."""
-    stack = [node]
+# --- formulas as tuples: ("lit", fluent, args) | ("not", f) | ("and"/"or", fs) | ("const", b) | ("other", atoms);
+# an argument is ("?", parameter index) or ("=", object name); an atom template is (fluent, args)
+
+
+def _argument(node, parameters: dict) -> tuple:
+    if node.is_parameter_exp():
+        return "?", parameters[node.parameter().name]
+    if node.is_object_exp():
+        return "=", node.object().name
+    raise _Unsupported("a fluent argument that is neither a parameter nor an object")
+
+
+def _atom_template(node, parameters: dict) -> tuple:
+    return node.fluent().name, tuple(_argument(a, parameters) for a in node.args)
+
+
+def _fluents_in(node, parameters: dict) -> tuple:
+    """Every atom template in ``node`` (read both ways)."""
+    found, stack = [], [node]
     while stack:
         current = stack.pop()
         if current.is_fluent_exp():
-            yield current
-        stack.extend(current.args)
+            found.append(_atom_template(current, parameters))
+        elif current.is_variable_exp() or current.is_exists() or current.is_forall():
+            raise _Unsupported("quantified conditions")
+        else:
+            stack.extend(current.args)
+    return tuple(found)
 
 
-def _both(node) -> set:
-    return {(atom, value) for atom in _atoms(node) for value in (True, False)}
-
-
-def _literals(node, positive: bool = True) -> set:
-    """The literals ``node`` needs, by its polarity in negation normal form (an atom under a comparison,
-    an equality or an ``iff``: both values)."""
+def _formula(node, parameters: dict) -> tuple:
     if node.is_fluent_exp() and node.fluent().type.is_bool_type():
-        return {(node, positive)} | set().union(*(_both(a) for a in node.args)) if node.args else {(node, positive)}
+        return "lit", *_atom_template(node, parameters)
     if node.is_not():
-        return _literals(node.arg(0), not positive)
+        return "not", _formula(node.arg(0), parameters)
     if node.is_and() or node.is_or():
-        return set().union(*(_literals(a, positive) for a in node.args))
+        return ("and" if node.is_and() else "or"), tuple(_formula(a, parameters) for a in node.args)
     if node.is_implies():
-        return _literals(node.arg(0), not positive) | _literals(node.arg(1), positive)
-    return _both(node)
-
-
-def _reachable(node, known: set, positive: bool = True) -> bool:
-    """Whether ``node`` may hold once the literals ``known`` can (delete-relaxed: an over-approximation)."""
-    if node.is_fluent_exp() and node.fluent().type.is_bool_type():
-        return (node, positive) in known
-    if node.is_not():
-        return _reachable(node.arg(0), known, not positive)
-    if node.is_and() if positive else node.is_or():
-        return all(_reachable(a, known, positive) for a in node.args)
-    if node.is_or() if positive else node.is_and():
-        return any(_reachable(a, known, positive) for a in node.args)
+        return "or", (("not", _formula(node.arg(0), parameters)), _formula(node.arg(1), parameters))
     if node.is_bool_constant():
-        return node.bool_constant_value() == positive
-    return True
+        return "const", node.bool_constant_value()
+    return "other", _fluents_in(node, parameters)
+
+
+def _atom(template: tuple, binding: tuple) -> tuple:
+    name, arguments = template
+    return name, tuple(binding[v] if kind == "?" else v for kind, v in arguments)
+
+
+def _needs(formula: tuple, binding: tuple, out: set, positive: bool = True) -> None:
+    """The literals ``formula`` needs, by polarity in negation normal form (under ``other``: both values)."""
+    kind = formula[0]
+    if kind == "lit":
+        out.add((_atom(formula[1:], binding), positive))
+    elif kind == "not":
+        _needs(formula[1], binding, out, not positive)
+    elif kind in ("and", "or"):
+        for part in formula[1]:
+            _needs(part, binding, out, positive)
+    elif kind == "other":
+        out.update((_atom(t, binding), v) for t in formula[1] for v in (True, False))
+
+
+def _may_hold(formula: tuple, binding: tuple, known, positive: bool = True) -> bool:
+    """Whether ``formula`` may hold once the literals ``known(literal)`` can (delete-relaxed: may, not must)."""
+    kind = formula[0]
+    if kind == "lit":
+        return known((_atom(formula[1:], binding), positive))
+    if kind == "not":
+        return _may_hold(formula[1], binding, known, not positive)
+    if kind == "const":
+        return formula[1] == positive
+    if kind == "other":
+        return True
+    parts = (_may_hold(p, binding, known, positive) for p in formula[1])
+    return all(parts) if (kind == "and") == positive else any(parts)
+
+
+# --- the actions as templates --------------------------------------------------------------------
 
 
 @dataclass
-class _Ground:
-    """One ground action as literals: what it needs, what it makes true, what decides its effects."""
+class _Template:
+    """A lifted action: its conditions as formulas, what its effects may make, what decides them."""
 
-    lifted: object
-    parameters: tuple
-    conditions: list
-    made: set
-    reads: set
+    action: object
+    choices: list
+    """Per parameter, the names of the objects of its type."""
+    allowed: list = field(default_factory=list)
+    """``choices`` as sets."""
+    conditions: list = field(default_factory=list)
+    makes: list = field(default_factory=list)
+    """(atom template, the values it may give)."""
+    reads: list = field(default_factory=list)
+    """Atom templates read by durations, effect values and effect conditions (both ways)."""
+
+    def needs(self, binding: tuple) -> set:
+        out = {(_atom(t, binding), v) for t in self.reads for v in (True, False)}
+        for condition in self.conditions:
+            _needs(condition, binding, out)
+        return out
+
+    def made(self, binding: tuple) -> set:
+        return {(_atom(t, binding), v) for t, values in self.makes for v in values}
 
 
-def _effect_made(effect) -> set:
+def _effect_values(effect) -> tuple:
     if effect.fluent.type.is_bool_type() and effect.is_assignment() and effect.value.is_bool_constant():
-        return {(effect.fluent, effect.value.bool_constant_value())}
-    return {(effect.fluent, True), (effect.fluent, False)}
+        return (effect.value.bool_constant_value(),)
+    return True, False
 
 
-def _effects(action) -> list:
+def _template(problem, action) -> _Template:
     from unified_planning.model import DurativeAction
 
-    if isinstance(action, DurativeAction):
-        return [e for es in action.effects.values() for e in es]
-    return list(action.effects)
-
-
-def _ground_view(lifted, parameters, action) -> _Ground:
-    from unified_planning.model import DurativeAction
-
+    parameters = {p.name: i for i, p in enumerate(action.parameters)}
+    choices = [[o.name for o in problem.objects(p.type)] for p in action.parameters]
+    template = _Template(action, choices, [set(c) for c in choices])
     if isinstance(action, DurativeAction):
         conditions = [c for cs in action.conditions.values() for c in cs]
-        reads = _both(action.duration.lower) | _both(action.duration.upper)
+        effects = [e for es in action.effects.values() for e in es]
+        for bound in (action.duration.lower, action.duration.upper):
+            template.reads += _fluents_in(bound, parameters)
     else:
-        conditions, reads = list(action.preconditions), set()
-    made = set()
-    for effect in _effects(action):
-        made |= _effect_made(effect)
-        reads |= _both(effect.value) | _both(effect.condition) | set().union(*(_both(a) for a in effect.fluent.args))
-    return _Ground(lifted, parameters, conditions, made, reads)
+        conditions, effects = list(action.preconditions), list(action.effects)
+    template.conditions = [_formula(c, parameters) for c in conditions]
+    for effect in effects:
+        if effect.is_forall():
+            raise _Unsupported("quantified effects")
+        template.makes.append((_atom_template(effect.fluent, parameters), _effect_values(effect)))
+        template.reads += _fluents_in(effect.value, parameters) + _fluents_in(effect.condition, parameters)
+    return template
 
 
 def _refusal(problem) -> str | None:
@@ -178,164 +242,146 @@ def _refusal(problem) -> str | None:
         "bool or integer action parameters": (kind.has_bool_action_parameters()
                                               or kind.has_bounded_int_action_parameters()),
     }
-    found = [name for name, present in checks.items() if present]
-    return ", ".join(found) or None
+    return ", ".join(name for name, present in checks.items() if present) or None
 
 
-def _initial_literals(problem) -> set:
-    known = set()
-    for atom, value in problem.explicit_initial_values.items():
-        if atom.type.is_bool_type() and value.is_bool_constant():
-            known.add((atom, value.bool_constant_value()))
+# --- the two analyses ----------------------------------------------------------------------------
+
+
+class _Analysis:
+    """Backward relevance from the goal over ground actions written as (template, binding), each made only
+    when one of its effects gives a relevant literal; then forward reachability over the relevant ones. Exact
+    for them: every maker of a literal a relevant action needs is relevant, so the others never make
+    reachable what a relevant action needs."""
+
+    def __init__(self, problem, max_relevant: int):
+        self.problem, self.max_relevant = problem, max_relevant
+        self.templates = [_template(problem, a) for a in problem.actions]
+        self.makers: dict = {}
+        """fluent name -> (template, its effect's atom template, the values it may give)."""
+        for template in self.templates:
+            for atom_template, values in template.makes:
+                self.makers.setdefault(atom_template[0], []).append((template, atom_template, values))
+        self.initially_true, self.known = set(), set()
+        for atom, value in problem.explicit_initial_values.items():
+            self._initial(atom, value)
+        for effects in problem.timed_effects.values():
+            for effect in effects:
+                self.known |= {(_atom(_atom_template(effect.fluent, {}), ()), v) for v in _effect_values(effect)}
+        self.default_true = {f.name for f, v in problem.fluents_defaults.items()
+                             if f.type.is_bool_type() and v.is_bool_constant() and v.bool_constant_value()}
+
+    def _initial(self, atom, value) -> None:
+        ground = _atom(_atom_template(atom, {}), ())
+        if atom.type.is_bool_type() and value.is_bool_constant() and value.bool_constant_value():
+            self.initially_true.add(ground)
+        elif atom.type.is_bool_type() and value.is_bool_constant():
+            self.known.add((ground, False))
         else:
-            known |= {(atom, True), (atom, False)}
-    for effects in problem.timed_effects.values():
-        for effect in effects:
-            known |= _effect_made(effect)
-    return known
+            self.known |= {(ground, True), (ground, False)}
 
+    def goal_literals(self) -> set:
+        out: set = set()
+        goals = list(self.problem.goals) + [g for gs in self.problem.timed_goals.values() for g in gs]
+        for goal in goals:
+            _needs(_formula(goal, {}), (), out)
+        for metric in self.problem.quality_metrics:
+            expression = getattr(metric, "expression", None)
+            if expression is not None:
+                out |= {(_atom(t, ()), v) for t in _fluents_in(expression, {}) for v in (True, False)}
+        return out
 
-def _initially_false(problem, atom) -> bool:
-    """Whether the bool atom is false at the start (closed world: absent from the explicit initial values)."""
-    value = problem.explicit_initial_values.get(atom)
-    if value is None:
-        default = problem.fluents_defaults.get(atom.fluent())
-        return default is None or not default.bool_constant_value()
-    return value.is_bool_constant() and not value.bool_constant_value()
-
-
-def _reachable_actions(problem, grounds: list[_Ground]) -> list[_Ground]:
-    """The ground actions, of those given, whose conditions can be reached (delete-relaxed, from the initial
-    state and the timed effects). Given the relevant ones, this is exact: every maker of a relevant literal is
-    relevant, so the others never make reachable what a relevant action needs."""
-    known = _initial_literals(problem)
-    for ground in grounds:  # closed world: a bool atom not made true at the start is false there
-        for condition in ground.conditions:
-            known |= {(atom, False) for atom, value in _literals(condition)
-                      if not value and atom.type.is_bool_type() and _initially_false(problem, atom)}
-    pending, reached, changed = list(grounds), [], True
-    while changed:
-        changed, waiting = False, []
-        for ground in pending:
-            if all(_reachable(c, known) for c in ground.conditions):
-                reached.append(ground)
-                known |= ground.made
-                changed = True
-            else:
-                waiting.append(ground)
-        pending = waiting
-    return reached
-
-
-class _Relevance:
-    """Backward relevance from the goal, grounding only the actions that make a relevant literal: each
-    lifted effect whose atom matches a relevant literal binds the parameters it names, the others range over
-    their type's objects, and UP's grounder grounds the action (dropping it when static facts contradict it)."""
-
-    def __init__(self, problem, helper, max_ground_actions: int):
-        self.problem, self.helper, self.max_ground_actions = problem, helper, max_ground_actions
-        self.templates: dict = {}
-        """fluent -> (lifted action, its effect's atom, the values the effect can give)."""
-        for action in problem.actions:
-            for effect in _effects(action):
-                self.templates.setdefault(effect.fluent.fluent(), []).append(
-                    (action, effect.fluent, {v for _, v in _effect_made(effect)}))
-        self.grounded: dict = {}
-        """(lifted action, parameters) -> its ground view, or None (the grounder dropped it)."""
-        self.kept: dict = {}
-        self.relevant: set = set()
-
-    def run(self) -> list[_Ground] | None:
-        """The relevant ground actions; None once more than ``max_ground_actions`` are grounded."""
-        frontier = [literal for goal in self._goal_expressions() for literal in _literals(goal)]
+    def relevant(self) -> list | None:
+        """(template, binding) of every relevant ground action; None past ``max_relevant``."""
+        relevant, kept = set(), {}
+        frontier = list(self.goal_literals())
         while frontier:
             literal = frontier.pop()
-            if literal in self.relevant:
+            if literal in relevant:
                 continue
-            self.relevant.add(literal)
-            for key in self._makers(literal):
-                ground = self.grounded[key]
-                if ground is None or key in self.kept or literal not in ground.made:
+            relevant.add(literal)
+            (name, objects), value = literal
+            for template, (_, arguments), values in self.makers.get(name, ()):
+                if value not in values:
                     continue
-                self.kept[key] = ground
-                frontier += [x for c in ground.conditions for x in _literals(c)] + list(ground.reads)
-            if len(self.grounded) > self.max_ground_actions:
-                return None
-        return list(self.kept.values())
+                for binding in _bindings(template, arguments, objects):
+                    key = (id(template), binding)
+                    if key in kept:
+                        continue
+                    kept[key] = (template, binding)
+                    if len(kept) > self.max_relevant:
+                        return None
+                    frontier += template.needs(binding) - relevant
+        return list(kept.values())
 
-    def _goal_expressions(self) -> list:
-        goals = list(self.problem.goals) + [g for gs in self.problem.timed_goals.values() for g in gs]
-        em = self.problem.environment.expression_manager
-        metrics = [getattr(m, "expression", None) for m in self.problem.quality_metrics]
-        # an atom a metric reads counts both ways, like one under a comparison
-        return goals + [em.Equals(m, m) for m in metrics if m is not None]
+    def reachable(self, grounds: list) -> list:
+        known = set(self.known) | {(a, True) for a in self.initially_true}
 
-    def _makers(self, literal):
-        """Keys of the ground actions whose effect may give ``literal``, grounded on first sight."""
-        atom, value = literal
-        if not atom.is_fluent_exp():
-            return
-        for action, pattern, values in self.templates.get(atom.fluent(), ()):
-            if value not in values:
-                continue
-            for parameters in self._bindings(action, pattern, atom):
-                key = (action, parameters)
-                if key not in self.grounded:
-                    new = self.helper.ground_action(action, parameters)
-                    self.grounded[key] = None if new is None else _ground_view(action, parameters, new)
-                yield key
+        def may(literal) -> bool:
+            atom, value = literal
+            return literal in known or (not value and atom not in self.initially_true
+                                        and atom[0] not in self.default_true)
 
-    def _bindings(self, action, pattern, atom):
-        from itertools import product
+        pending, reached, changed = list(grounds), [], True
+        while changed:
+            changed, waiting = False, []
+            for template, binding in pending:
+                if all(_may_hold(c, binding, may) for c in template.conditions):
+                    reached.append((template, binding))
+                    known |= template.made(binding)
+                    changed = True
+                else:
+                    waiting.append((template, binding))
+            pending = waiting
+        return reached
 
-        bound: dict = {}
-        for template, argument in zip(pattern.args, atom.args, strict=True):
-            if template.is_parameter_exp():
-                parameter = template.parameter()
-                if bound.setdefault(parameter, argument) != argument or not (
-                        argument.is_object_exp() and argument.object().type.is_subtype(parameter.type)):
-                    return
-            elif template.is_object_exp() and argument.is_object_exp() and template != argument:
+
+def _bindings(template: _Template, arguments: tuple, objects: tuple):
+    """The parameter choices of ``template`` whose effect atom (``arguments``) is the atom of ``objects``."""
+    bound: dict = {}
+    for (kind, value), name in zip(arguments, objects, strict=True):
+        if kind == "=":
+            if value != name:
                 return
-        em = self.problem.environment.expression_manager
-        choices = [[bound[p]] if p in bound else [em.ObjectExp(o) for o in self.problem.objects(p.type)]
-                   for p in action.parameters]
-        yield from product(*choices)
-
-
-def _naive_count(problem) -> int:
-    """Ground actions of every parameter choice (what a grounder without analysis would write)."""
-    import math
-
-    return sum(math.prod(len(list(problem.objects(p.type))) for p in a.parameters) for a in problem.actions)
+        elif bound.setdefault(value, name) != name or name not in template.allowed[value]:
+            return
+    yield from product(*([bound[i]] if i in bound else choices for i, choices in enumerate(template.choices)))
 
 
 def prune_problem(problem, *, options: PruneOptions | None = None) -> tuple[PrunedProblem | None, str]:
     """The problem grounded on its reachable and relevant actions (module docstring), or None and why not."""
-    import time
-
     from unified_planning.engines import CompilationKind
-    from unified_planning.engines.compilers.grounder import Grounder, GrounderHelper
+    from unified_planning.engines.compilers.grounder import Grounder
+    from unified_planning.plans import ActionInstance
 
     options = options or PruneOptions()
     started = time.monotonic()
+    if not Grounder.supports(problem.kind):
+        return None, "not grounded: UP's grounder does not take this problem's kind"
     refusal = _refusal(problem)
     if refusal:
         return None, f"not grounded: the problem has {refusal}"
-    naive = _naive_count(problem)
-    limit = min(options.max_ground_actions, int(naive * options.max_kept_fraction))
-    relevant = _Relevance(problem, GrounderHelper(problem), limit).run()
+    try:
+        analysis = _Analysis(problem, options.max_relevant)
+    except _Unsupported as why:
+        return None, f"not grounded: the problem has {why}"
+    choices = sum(math.prod(len(c) for c in t.choices) for t in analysis.templates)
+    relevant = analysis.relevant()
     if relevant is None:
-        return None, (f"not grounded: more than {limit} of its {naive} ground actions may be relevant "
-                      f"(PruneOptions: max_kept_fraction {options.max_kept_fraction:g}, max_ground_actions "
-                      f"{options.max_ground_actions})")
-    kept = _reachable_actions(problem, relevant)
-    if len(kept) > limit:
-        return None, f"not grounded: {len(kept)} of its {naive} ground actions are relevant and reachable"
+        return None, (f"not grounded: more than {options.max_relevant} ground actions are relevant "
+                      "(PruneOptions.max_relevant)")
+    kept = analysis.reachable(relevant)
+    if len(kept) > min(options.max_kept, options.max_kept_fraction * choices):
+        return None, (f"not grounded: {len(kept)} of its {choices} ground actions are relevant and reachable "
+                      f"(more than PruneOptions.max_kept_fraction {options.max_kept_fraction:g} of them or "
+                      f"PruneOptions.max_kept {options.max_kept})")
     selection: dict = {}
-    for ground in kept:
-        selection.setdefault(ground.lifted, []).append(ground.parameters)
+    for template, binding in kept:
+        selection.setdefault(template.action, []).append(tuple(problem.object(n) for n in binding))
+    em = problem.environment.expression_manager
+    selection = {a: [tuple(em.ObjectExp(o) for o in b) for b in bs] for a, bs in selection.items()}
     result = Grounder(grounding_actions_map=selection).compile(problem, CompilationKind.GROUNDING)
-    stats = PruneStats(naive, len(relevant), len(kept), time.monotonic() - started)
-    names = tuple(sorted((g.lifted.name, tuple(str(p) for p in g.parameters)) for g in kept))
+    lifted = [result.map_back_action_instance(ActionInstance(a)) for a in result.problem.actions]
+    names = tuple(sorted((i.action.name, tuple(str(p) for p in i.actual_parameters)) for i in lifted))
+    stats = PruneStats(choices, len(relevant), len(names), time.monotonic() - started)
     return PrunedProblem(result.problem, problem, stats, result.map_back_action_instance, names), stats.note()

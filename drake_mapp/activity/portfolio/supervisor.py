@@ -235,8 +235,9 @@ def solve_pddl(
     fractions when the engine printed rounded decimals). When the rewrite stored a ``?duration``,
     engines plan on ``pddl.planning_variant`` and each plan must also be valid on the exact rewrite,
     with no overlapping equal instances; an engine's "unsolvable" on the variant becomes 'no-plan'. When
-    ``pddl.grounded`` holds a problem (a goal that needs few of the ground actions), engines plan on it and each
-    plan, mapped back to the lifted actions, must be valid on the problem read.
+    ``pddl.grounded`` holds a problem (a goal that needs few of the ground actions), the engines whose spec says
+    ``grounded`` plan on it, and each of their plans, mapped back to the lifted actions, must be valid on the
+    problem read.
     A classical (non-temporal) problem's plan comes back with step i at time i, duration 0, and its
     length as ``makespan``.
 
@@ -250,13 +251,14 @@ def solve_pddl(
     names = [engine_spec(n).name for n in options.engines if engine_spec(n).name not in IN_PROCESS]
 
     planned = pddl.planning_variant or parsed
-    grounded = pddl.grounded[0]
+    grounded = pddl.grounded[0] if any(engine_spec(n).grounded for n in names) else None
+    problems = {n: grounded.problem if grounded and engine_spec(n).grounded else planned for n in names}
 
-    def lifted(plan):
-        return grounded.lifted_plan(plan) if grounded is not None else plan
+    def lifted(name, plan):
+        return grounded.lifted_plan(plan) if problems[name] is not planned else plan
 
     def check(name, plan):
-        plan = lifted(plan)
+        plan = lifted(name, plan)
         overlaps = overlapping_instances(plan, pddl.captured_actions)
         if overlaps:
             return False, (
@@ -268,8 +270,7 @@ def solve_pddl(
 
     checked = pddl.captured_actions or grounded is not None
     candidates, reports = (
-        run_portfolio({n: grounded.problem if grounded else planned for n in names}, options=options,
-                      check=check if checked else None)
+        run_portfolio(problems, options=options, check=check if checked else None)
         if names
         else ([], [])
     )
@@ -294,7 +295,7 @@ def solve_pddl(
                         action=pddl.original_action(a.action.name),
                         parameters=tuple(str(p) for p in a.actual_parameters),
                     )
-                    for s, a, d in timed_actions(lifted(candidate.plan))
+                    for s, a, d in timed_actions(lifted(candidate.engine, candidate.plan))
                 ),
                 key=lambda x: x.start,
             )

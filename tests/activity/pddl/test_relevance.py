@@ -73,8 +73,10 @@ def _expected_kept(goal: set) -> set:
 
 
 def _plan(problem, rows) -> TimeTriggeredPlan:
-    return TimeTriggeredPlan([(Fraction(str(start)), ActionInstance(problem.action(a), [problem.object(x) for x in args]),
-                               Fraction(str(duration))) for start, a, args, duration in rows])
+    def instance(action, args):
+        return ActionInstance(problem.action(action), [problem.object(x) for x in args])
+
+    return TimeTriggeredPlan([(Fraction(str(s)), instance(a, args), Fraction(str(d))) for s, a, args, d in rows])
 
 
 # a valid plan of the original with irrelevant actions: crack p1 after its join began, join and fire (p1 p0)
@@ -138,7 +140,8 @@ def test_not_grounded_when_most_actions_are_relevant(tmp_path):
     problem = tmp_path / "all_pairs.pddl"
     problem.write_text(PROBLEM.read_text().replace("(and (fired p0 p1) (fired p2 p3))", f"(and {every_pair})"))
     pruned, note = prune_problem(read_pddl(DOMAIN, problem).problem)
-    assert pruned is None and note.startswith("not grounded: more than 25 of its 50")
+    # kept: fire, 4 bakes, 4 mends, 16 joins, 16 fire-pairs
+    assert pruned is None and note.startswith("not grounded: 41 of its 50 ground actions are relevant and reachable")
 
 
 def test_quantified_effects_are_not_grounded(tmp_path):
