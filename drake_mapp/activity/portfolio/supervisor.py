@@ -258,6 +258,8 @@ def solve_pddl(
         return grounded.lifted_plan(plan) if problems[name] is not planned else plan
 
     def check(name, plan):
+        if problems[name] is parsed:  # validated on it already
+            return True, ""
         plan = lifted(name, plan)
         overlaps = overlapping_instances(plan, pddl.captured_actions)
         if overlaps:
