@@ -26,23 +26,14 @@ rewrite, done on the S-expressions before UP reads them:
   :func:`~drake_mapp.activity.engines.checks.overlapping_instances` finds such plans and the portfolio
   rejects them rather than trust them.
 
-Kairos' own plan check rejects every plan of IPC rovers-9 with the stored duration, so engines plan on
-a variant where ``?duration`` is read as ``E`` at the end too (``PddlInput.planning_variant``); their
-plans are validated on the exact rewrite, and any plan that relied on the difference is rejected.
+Kairos' own check rejects every plan of IPC rovers-9 with the stored duration, so engines plan on a variant that
+reads ``E`` at the end too (``PddlInput.planning_variant``); their plans must be valid on the exact rewrite.
 
-Three more quirks of the IPC-2006/2011 domains, each read by an equivalent rewrite:
-
-* one name for two kinds of element (floor-tile's actions ``up``... and predicates ``up``...): PDDL keeps
-  a namespace per kind, UP one for all; the element no plan mentions is renamed
-  (:mod:`~drake_mapp.activity.pddl.names`), and a renamed action is written back in plans
-  (``PddlInput.original_action``);
-* a type of two parents (storage's ``area``) and an object of two types (temporal-machine-shop's
-  ``kiln0``): the declarations become a tree, and a type whose tree holds fewer objects than it truly has
-  is read through static ``is-a-TYPE`` facts (:mod:`~drake_mapp.activity.pddl.types`).
-
-Once read, a problem whose goal needs few of its ground actions (IPC temporal-machine-shop: 192 of 5142) is
-also offered grounded on those (``PddlInput.grounded``, :mod:`~drake_mapp.activity.pddl.relevance`): engines plan
-on it, and its plans are mapped back to the actions read and validated there.
+Three more quirks of the IPC-2006/2011 domains, each read by an equivalent rewrite: one name for two kinds of
+element (floor-tile's action and predicate ``up``: the one no plan mentions is renamed, an action written back
+in plans by ``PddlInput.original_action``; :mod:`~drake_mapp.activity.pddl.names`), and a type of two parents
+(storage's ``area``) or an object of two types (temporal-machine-shop's ``kiln0``), made a tree with static
+``is-a-TYPE`` facts (:mod:`~drake_mapp.activity.pddl.types`). ``PddlInput.grounded``: the relevant actions only.
 
 ``?duration`` in the body of an action whose duration is only bounded (``(<= ?duration 5)``) has no
 equivalent in UP's model (the value is the planner's choice): :class:`PddlInputError` says so.
@@ -107,10 +98,7 @@ class PddlInput:
 
     @cached_property
     def grounded(self) -> tuple[PrunedProblem | None, str]:
-        """What engines plan on when it is much smaller: the problem they would plan on (``planning_variant`` or
-        ``problem``) grounded on its ground actions relevant to the goal and reachable
-        (:mod:`~drake_mapp.activity.pddl.relevance`; no plan is lost), or None; and a line saying which and why.
-        Computed on first use (grounding takes seconds on large problems)."""
+        """(``planning_variant`` or ``problem`` on its relevant ground actions, or None; why), on first use."""
         return prune_problem(self.planning_variant or self.problem)
 
     def original_action(self, name: str) -> str:

@@ -363,10 +363,10 @@ def prune_problem(problem, *, options: PruneOptions | None = None) -> tuple[Prun
         return None, f"not grounded: the problem has {refusal}"
     try:
         analysis = _Analysis(problem, options.max_relevant)
+        relevant = analysis.relevant()
     except _Unsupported as why:
         return None, f"not grounded: the problem has {why}"
     choices = sum(math.prod(len(c) for c in t.choices) for t in analysis.templates)
-    relevant = analysis.relevant()
     if relevant is None:
         return None, (f"not grounded: more than {options.max_relevant} ground actions are relevant "
                       "(PruneOptions.max_relevant)")
@@ -375,11 +375,9 @@ def prune_problem(problem, *, options: PruneOptions | None = None) -> tuple[Prun
         return None, (f"not grounded: {len(kept)} of its {choices} ground actions are relevant and reachable "
                       f"(more than PruneOptions.max_kept_fraction {options.max_kept_fraction:g} of them or "
                       f"PruneOptions.max_kept {options.max_kept})")
-    selection: dict = {}
+    em, selection = problem.environment.expression_manager, {}
     for template, binding in kept:
-        selection.setdefault(template.action, []).append(tuple(problem.object(n) for n in binding))
-    em = problem.environment.expression_manager
-    selection = {a: [tuple(em.ObjectExp(o) for o in b) for b in bs] for a, bs in selection.items()}
+        selection.setdefault(template.action, []).append(tuple(em.ObjectExp(problem.object(n)) for n in binding))
     result = Grounder(grounding_actions_map=selection).compile(problem, CompilationKind.GROUNDING)
     lifted = [result.map_back_action_instance(ActionInstance(a)) for a in result.problem.actions]
     names = tuple(sorted((i.action.name, tuple(str(p) for p in i.actual_parameters)) for i in lifted))
