@@ -39,9 +39,9 @@ ENGINES: dict[str, EngineSpec] = {
     # the fleet optimiser (drake_mapp.activity.fleet.optimiser): proven bound and gap, run in this process
     # after 'reference'
     "fleet": EngineSpec("fleet", "", "drake_mapp.activity.fleet.optimiser", MissionModelOptions()),
-    # grounded: on 7 IPC-2011/2014 temporal domains that ground (benchmarks/bench_ipc.py, 15 s), never a worse
-    # plan than on the lifted problem, a shorter one on parc-printer and both turn-and-open
-    "kairos": EngineSpec("kairos", "kairos", "up_kairos", MissionModelOptions(), anytime=True, grounded=True),
+    # lifted, not grounded: on the grounded problems it gave shorter plans (parc-printer, turn-and-open) but beside
+    # it LPG solved IPC-2011 storage in 8 of 19 runs of 15 s, against 9 of 9 beside the lifted Kairos
+    "kairos": EngineSpec("kairos", "kairos", "up_kairos", MissionModelOptions(), anytime=True),
     "tamer": EngineSpec(
         "tamer", "tamer", "up_tamer", MissionModelOptions(recharge="fixed", stations="fluent", metric=False)
     ),
