@@ -28,6 +28,9 @@ class EngineSpec:
     model: MissionModelOptions
     anytime: bool = False
     params: Mapping[str, object] = field(default_factory=dict)
+    grounded: bool = False
+    """On a PDDL pair: plans on the problem grounded on its relevant actions when there is one
+    (``PddlInput.grounded``), not on the lifted problem."""
 
 
 ENGINES: dict[str, EngineSpec] = {
@@ -36,12 +39,15 @@ ENGINES: dict[str, EngineSpec] = {
     # the fleet optimiser (drake_mapp.activity.fleet.optimiser): proven bound and gap, run in this process
     # after 'reference'
     "fleet": EngineSpec("fleet", "", "drake_mapp.activity.fleet.optimiser", MissionModelOptions()),
+    # lifted, not grounded: on the grounded problems it gave shorter plans (parc-printer, turn-and-open) but beside
+    # it LPG solved IPC-2011 storage in 8 of 19 runs of 15 s, against 9 of 9 beside the lifted Kairos
     "kairos": EngineSpec("kairos", "kairos", "up_kairos", MissionModelOptions(), anytime=True),
     "tamer": EngineSpec(
         "tamer", "tamer", "up_tamer", MissionModelOptions(recharge="fixed", stations="fluent", metric=False)
     ),
     "aries": EngineSpec(
-        "aries", "aries", "up_aries", MissionModelOptions(recharge="fixed", durations="table", integer_units=True)
+        "aries", "aries", "up_aries", MissionModelOptions(recharge="fixed", durations="table", integer_units=True),
+        grounded=True,
     ),
     "nextflap": EngineSpec("nextflap", "nextflap", "up_nextflap", MissionModelOptions(recharge="full")),
     # LPG-td through up-lpg's binary, with a plan reader that understands its temporal plans
@@ -60,10 +66,13 @@ when the exact search cannot finish in half the budget. The fleet optimiser (ben
 runs when the exact search gives up or cannot prove its fleet plan (vehicles taking turns at a station): it
 proves 3 vehicles x 8 packages optimal in 2-8 s where the exact search and both UP engines return nothing
 in 10 s, and proves the 2-quadcopter, 5-package mission (591 s) in ~0.2 s."""
-PDDL_ENGINES = ("kairos", "lpg", "tamer")
+PDDL_ENGINES = ("kairos", "lpg", "tamer", "aries")
 """solve_pddl's default (measured on the IPC-2002 temporal domains, benchmarks/bench_ipc.py): Kairos
 solves most; LPG-td (the ``lpg`` extra) the depots problems where Kairos times out; Tamer only
-domains without type hierarchies (up-tamer 1.1.6 rejects an object of a subtype as a parameter)."""
+domains without type hierarchies (up-tamer 1.1.6 rejects an object of a subtype as a parameter); Aries (the
+``aries`` extra; last, so it starts when another engine is done) the problems grounded on their relevant
+actions (IPC temporal-machine-shop: its required concurrency at one action instance per ground action),
+and refuses those with real-valued functions."""
 
 
 def engine_spec(name: str) -> EngineSpec:

@@ -234,7 +234,10 @@ def solve_pddl(
     replay (there is no scenario); every plan is checked by UP's validator (times snapped to exact
     fractions when the engine printed rounded decimals). When the rewrite stored a ``?duration``,
     engines plan on ``pddl.planning_variant`` and each plan must also be valid on the exact rewrite,
-    with no overlapping equal instances; an engine's "unsolvable" on the variant becomes 'no-plan'.
+    with no overlapping equal instances; an engine's "unsolvable" on the variant becomes 'no-plan'. When
+    ``pddl.grounded`` holds a problem (a goal that needs few of the ground actions), the engines whose spec says
+    ``grounded`` plan on it, and each of their plans, mapped back to the lifted actions, must be valid on the
+    problem read.
     A classical (non-temporal) problem's plan comes back with step i at time i, duration 0, and its
     length as ``makespan``.
 
@@ -248,8 +251,16 @@ def solve_pddl(
     names = [engine_spec(n).name for n in options.engines if engine_spec(n).name not in IN_PROCESS]
 
     planned = pddl.planning_variant or parsed
+    grounded = pddl.grounded[0] if any(engine_spec(n).grounded for n in names) else None
+    problems = {n: grounded.problem if grounded and engine_spec(n).grounded else planned for n in names}
+
+    def lifted(name, plan):
+        return grounded.lifted_plan(plan) if problems[name] is not planned else plan
 
     def check(name, plan):
+        if problems[name] is parsed:  # validated on it already
+            return True, ""
+        plan = lifted(name, plan)
         overlaps = overlapping_instances(plan, pddl.captured_actions)
         if overlaps:
             return False, (
@@ -257,10 +268,11 @@ def solve_pddl(
             )
         exact = plan_of(parsed, plan_rows(plan))  # the same plan, on the exact rewrite
         ok, why = validate_plan(parsed, exact)
-        return ok, "" if ok else f"valid on the planning variant, not on the exact rewrite: {why}"
+        return ok, "" if ok else f"valid as planned, not on the problem read: {why}"
 
+    checked = pddl.captured_actions or grounded is not None
     candidates, reports = (
-        run_portfolio({n: planned for n in names}, options=options, check=check if pddl.captured_actions else None)
+        run_portfolio(problems, options=options, check=check if checked else None)
         if names
         else ([], [])
     )
@@ -285,7 +297,7 @@ def solve_pddl(
                         action=pddl.original_action(a.action.name),
                         parameters=tuple(str(p) for p in a.actual_parameters),
                     )
-                    for s, a, d in timed_actions(candidate.plan)
+                    for s, a, d in timed_actions(lifted(candidate.engine, candidate.plan))
                 ),
                 key=lambda x: x.start,
             )
