@@ -31,6 +31,7 @@ from pydrake.geometry.optimization import HPolyhedron, VPolytope
 from drake_mapp.exceptions import GeometryError
 from drake_mapp.geometry.cover.builder import RegionCover, roi_polyhedron
 from drake_mapp.geometry.free_space import FreeSpace
+from drake_mapp.geometry.polytopes import StackedFaces
 from drake_mapp.scenario import Scenario
 from drake_mapp.status import GraphStatus
 
@@ -116,12 +117,15 @@ def cover_remedy(cover: RegionCover) -> str:
             "coverage_target")
 
 
-def build_region_graph(scenario: Scenario, cover: RegionCover, *, free_space: FreeSpace | None = None
-                       ) -> RegionGraph:
+def build_region_graph(scenario: Scenario, cover: RegionCover, *, free_space: FreeSpace | None = None,
+                       previous: RegionGraph | None = None) -> RegionGraph:
     """Build the region graph of ``cover`` and check that it connects every region of interest.
 
     With ``free_space`` (the exact oracle, :mod:`drake_mapp.geometry.free_space`) the error says whether the
-    free space itself is disconnected (then the mission is impossible) or only the cover is to blame.
+    free space itself is disconnected (then the mission is impossible) or only the cover is to blame. The
+    overlaps and bounding boxes the cover found as it grew are used where it has them. ``previous`` (the graph
+    of an earlier state of the same cover, e.g. the adaptive stage's last round) gives the overlap centres of
+    the regions both share, recognised by their Chebyshev centres.
 
     Raises:
         GeometryError: a region of interest meets no region or has its free point in none, or two regions
@@ -130,21 +134,17 @@ def build_region_graph(scenario: Scenario, cover: RegionCover, *, free_space: Fr
     start = time.perf_counter()
     regions = cover.regions
     count = len(regions)
-    adjacency = np.zeros((count, count), dtype=bool)
+    centers = np.array([region.ChebyshevCenter() for region in regions]).reshape(count, scenario.dimension)
+    low, high = _boxes(cover)
+    adjacency = _overlaps(cover, low, high)
+    edges = tuple((int(i), int(j)) for i, j in zip(*np.nonzero(np.triu(adjacency, k=1)), strict=True))
+    known = {} if previous is None else _shared_transitions(previous, centers)
     transition_points: dict[tuple[int, int], np.ndarray] = {}
-    boxes = [VPolytope(region).vertices() for region in regions]
-    low = np.array([b.min(axis=1) for b in boxes]).reshape(count, scenario.dimension)
-    high = np.array([b.max(axis=1) for b in boxes]).reshape(count, scenario.dimension)
-    # bounding boxes apart: no overlap (cheaper than Drake's LP); only the other pairs are solved
-    boxes_meet = np.all((low[:, None, :] <= high[None, :, :] + 1e-9) & (low[None, :, :] <= high[:, None, :] + 1e-9),
-                        axis=2)
-    for i, j in zip(*np.nonzero(np.triu(boxes_meet, k=1)), strict=True):
-        i, j = int(i), int(j)
-        if regions[i].IntersectsWith(regions[j]):
-            adjacency[i, j] = adjacency[j, i] = True
+    for i, j in edges:
+        centre = known.get((i, j))
+        if centre is None:
             centre = regions[i].Intersection(regions[j]).ChebyshevCenter()
-            transition_points[(i, j)] = transition_points[(j, i)] = centre
-    edges = tuple((i, j) for i, j in itertools.combinations(range(count), 2) if adjacency[i, j])
+        transition_points[(i, j)] = transition_points[(j, i)] = centre
 
     roi_region: dict[str, int] = {}
     roi_regions: dict[str, tuple[int, ...]] = {}
@@ -180,9 +180,48 @@ def build_region_graph(scenario: Scenario, cover: RegionCover, *, free_space: Fr
         transition_points=transition_points,
         hops=hops,
         next_region=next_region,
-        centers=np.array([region.ChebyshevCenter() for region in regions]).reshape(count, scenario.dimension),
+        centers=centers,
         build_time_s=time.perf_counter() - start,
     )
+
+
+def _boxes(cover: RegionCover) -> tuple[np.ndarray, np.ndarray]:
+    """Each region's axis-aligned bounding box: the cover's, else from the regions' vertices."""
+    count = len(cover.regions)
+    if cover.box_low is not None and len(cover.box_low) == count:
+        return cover.box_low, cover.box_high
+    boxes = [VPolytope(region).vertices() for region in cover.regions]
+    dimension = cover.dimension
+    return (np.array([b.min(axis=1) for b in boxes]).reshape(count, dimension),
+            np.array([b.max(axis=1) for b in boxes]).reshape(count, dimension))
+
+
+def _overlaps(cover: RegionCover, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """The (n, n) symmetric adjacency of the regions: the overlaps the cover found, else by Drake's
+    ``IntersectsWith`` on the pairs whose bounding boxes meet (boxes apart: no overlap, without the LP)."""
+    regions, count = cover.regions, len(cover.regions)
+    adjacency = np.zeros((count, count), dtype=bool)
+    if len(cover.overlaps) == count:
+        for i, touching in enumerate(cover.overlaps):
+            adjacency[i, list(touching)] = True
+        return adjacency | adjacency.T
+    boxes_meet = np.all((low[:, None, :] <= high[None, :, :] + 1e-9) & (low[None, :, :] <= high[:, None, :] + 1e-9),
+                        axis=2)
+    for i, j in zip(*np.nonzero(np.triu(boxes_meet, k=1)), strict=True):
+        if regions[i].IntersectsWith(regions[j]):
+            adjacency[i, j] = adjacency[j, i] = True
+    return adjacency
+
+
+def _shared_transitions(previous: RegionGraph, centers: np.ndarray) -> dict[tuple[int, int], np.ndarray]:
+    """The overlap centres of ``previous`` between the regions it shares with this graph: the leading regions
+    whose Chebyshev centres are the same (a cover grows by adding regions at the end)."""
+    shared = 0
+    for old, new in zip(previous.centers, centers, strict=False):
+        if not np.array_equal(old, new):
+            break
+        shared += 1
+    return {(i, j): point for (i, j), point in previous.transition_points.items() if i < shared and j < shared}
 
 
 def _check_connected(scenario, cover, hops, roi_region, roi_point_regions, free_space) -> None:
@@ -253,17 +292,32 @@ def hop_count_region_path(graph: RegionGraph, origin: str, destination: str, *,
 
 
 _TABLES: list = []
-"""The last region graph :func:`_search_tables` saw, and its tables (one entry)."""
+"""The last region graph :class:`_SearchTables` were made for, and the tables (one entry)."""
 
 
-def _search_tables(graph: RegionGraph) -> tuple[list[tuple[int, ...]], dict[tuple[int, int], tuple[float, ...]]]:
-    """Per region its neighbours, and per edge its overlap centre as a tuple: the same for every pair of
-    regions of interest, so kept for the last (frozen) graph."""
-    if not (_TABLES and _TABLES[0] is graph):
-        neighbours = [graph.neighbours(i) for i in range(graph.region_count)]
-        centres = {edge: tuple(point.tolist()) for edge, point in graph.transition_points.items()}
-        _TABLES[:] = [graph, (neighbours, centres)]
-    return _TABLES[1]
+class _SearchTables:
+    """Per region its neighbours, per edge its overlap centre as a tuple, and per destination every edge's
+    straight-line distance to it: the same for every pair of regions of interest of one (frozen) graph."""
+
+    def __init__(self, graph: RegionGraph):
+        self.graph = graph
+        self.neighbours = [graph.neighbours(i) for i in range(graph.region_count)]
+        self.centres = {edge: tuple(point.tolist()) for edge, point in graph.transition_points.items()}
+        self._to_target: dict[str, dict[tuple[int, int], float]] = {}
+
+    @classmethod
+    def of(cls, graph: RegionGraph) -> _SearchTables:
+        """The tables of ``graph``, kept for the last graph seen."""
+        if not (_TABLES and _TABLES[0] is graph):
+            _TABLES[:] = [graph, cls(graph)]
+        return _TABLES[1]
+
+    def to_target(self, destination: str) -> dict[tuple[int, int], float]:
+        """Per edge, the distance from its overlap centre to the free point of ``destination``."""
+        if destination not in self._to_target:
+            target = tuple(self.graph.roi_points[destination].tolist())
+            self._to_target[destination] = {edge: math.dist(point, target) for edge, point in self.centres.items()}
+        return self._to_target[destination]
 
 
 def _estimated_paths(graph: RegionGraph, origin: str, destination: str, endpoints: str,
@@ -277,8 +331,8 @@ def _estimated_paths(graph: RegionGraph, origin: str, destination: str, endpoint
     target = tuple(graph.roi_points[destination].tolist())
     source = tuple(graph.roi_points[origin].tolist())
     goals = set(endpoint_regions(graph, destination, endpoints))
-    neighbours, centres = _search_tables(graph)
-    to_target = {edge: math.dist(point, target) for edge, point in centres.items()}
+    tables = _SearchTables.of(graph)
+    neighbours, centres, to_target = tables.neighbours, tables.centres, tables.to_target(destination)
     tie = itertools.count()
     # entries: (priority, tie, cost so far, path, point, complete)
     queue = [(math.dist(source, target), next(tie), 0.0, (s,), source, False)
@@ -309,6 +363,42 @@ def _estimated_paths(graph: RegionGraph, origin: str, destination: str, endpoint
                                    False))
 
 
+def _faces_of(regions) -> StackedFaces:
+    """The stacked faces of ``regions``, kept for the last tuple of regions (a cover's, the same for every pair)."""
+    if not isinstance(regions, tuple):
+        return StackedFaces(regions, regions[0].ambient_dimension())
+    if not (_FACES and _FACES[0] is regions):
+        _FACES[:] = [regions, StackedFaces(regions, regions[0].ambient_dimension())]
+    return _FACES[1]
+
+
+_FACES: list = []
+"""The last tuple of regions :func:`_faces_of` saw, and its stacked faces (one entry)."""
+
+
+def _inside_along(regions, polyline: np.ndarray, spacing: float) -> tuple[int, np.ndarray]:
+    """The check points along ``polyline`` (``spacing`` apart per piece, the corners included, the last point
+    once) and, per point and region, whether the point is in the region (``A x <= b + 1e-9``): (point count,
+    inside). Each piece is tested only against the regions that can meet it (:class:`StackedFaces`)."""
+    faces = _faces_of(regions)
+    blocks = []
+    for start, end in itertools.pairwise(polyline):
+        steps = max(1, int(np.ceil(np.linalg.norm(end - start) / spacing)))
+        t = np.linspace(0.0, 1.0, steps + 1)[:-1, None]
+        blocks.append((start, end, (1 - t) * start + t * end))
+    last_start, last_end, last_points = blocks[-1]
+    blocks[-1] = (last_start, last_end, np.vstack([last_points, polyline[-1:]]))
+    count = sum(len(points) for _, _, points in blocks)
+    inside = np.zeros((count, len(regions)), dtype=bool)
+    first = 0
+    for start, end, points in blocks:
+        for r in faces.meeting_segment(start, end):
+            region = regions[r]
+            inside[first:first + len(points), r] = np.all(points @ region.A().T <= region.b() + 1e-9, axis=1)
+        first += len(points)
+    return count, inside
+
+
 def region_path_along(graph: RegionGraph, regions, polyline: np.ndarray, origin: str, destination: str, *,
                       endpoints: str = "free", spacing: float = 0.1) -> tuple[int, ...] | None:
     """The fewest regions a polyline (e.g. the shortest free path between two regions of interest) can be
@@ -323,35 +413,31 @@ def region_path_along(graph: RegionGraph, regions, polyline: np.ndarray, origin:
     if len(polyline) < 2 or not regions:
         return None
     spacing = max(spacing, float(np.linalg.norm(np.diff(polyline, axis=0), axis=1).sum()) / _ALONG_POINTS)
-    pieces = []
-    for start, end in itertools.pairwise(polyline):
-        steps = max(1, int(np.ceil(np.linalg.norm(end - start) / spacing)))
-        t = np.linspace(0.0, 1.0, steps + 1)[:-1, None]
-        pieces.append((1 - t) * start + t * end)
-    points = np.vstack([*pieces, polyline[-1:]])
-    inside = np.column_stack([np.all(points @ region.A().T <= region.b() + 1e-9, axis=1) for region in regions])
-    # reach[k, r]: the last check point of the run of points in region r that starts at point k
-    count = len(points)
-    reach = np.full(inside.shape, -1)
-    reach[-1] = np.where(inside[-1], count - 1, -1)
-    for k in range(count - 2, -1, -1):
-        reach[k] = np.where(inside[k], np.where(inside[k + 1], reach[k + 1], k), -1)
-    starts = endpoint_regions(graph, origin, endpoints)
+    count, inside = _inside_along(regions, polyline, spacing)
+    # reach[k, r]: the last check point of the run of points in region r that starts at point k (-1: k not in r),
+    # that is the first point from k on outside r, less one
+    outside_from = np.minimum.accumulate(np.where(inside, count, np.arange(count)[:, None])[::-1], axis=0)[::-1]
+    reach = np.where(inside, outside_from - 1, -1)
+    starts = np.asarray(endpoint_regions(graph, origin, endpoints), dtype=int)
     goals = set(endpoint_regions(graph, destination, endpoints))
     path: list[int] = []
     position = 0
-    allowed = list(starts)
     while True:
-        best = max(allowed, key=lambda r: (reach[position, r], -r), default=None)
-        if best is None or reach[position, best] <= position and position < count - 1:
+        # the region reaching farthest from here (the lowest index on a tie): first among the starts, then any
+        if path:
+            best = int(np.argmax(reach[position]))
+        elif len(starts):
+            best = int(starts[np.lexsort((starts, -reach[position, starts]))[0]])
+        else:
+            return None
+        if reach[position, best] <= position and position < count - 1:
             return None
         if path and not graph.adjacency[path[-1], best]:
             return None
-        path.append(int(best))
+        path.append(best)
         position = int(reach[position, best])
         if position >= count - 1:
             break
-        allowed = range(len(regions))
     if path[-1] not in goals:
         return None
     return tuple(path)

@@ -215,6 +215,41 @@ def solve_linear_path(regions: Sequence[HPolyhedron], start: np.ndarray | HPolyh
                             PathStatus.OPTIMAL, name, elapsed)
 
 
+class SolvedPrograms:
+    """The linear programs solved for one cover as it grows (the adaptive stage's rounds), so that none is solved
+    twice: a round only adds regions to the cover, so a region index names the same region in every round, and
+    a program is fixed by its region path, its endpoints and the options. Reset when given a cover that does
+    not extend the last one (other regions, or other free points)."""
+
+    def __init__(self):
+        self._regions: tuple[HPolyhedron, ...] = ()
+        self._points: dict[str, np.ndarray] = {}
+        self._found: dict[tuple, WaypointSolution | SolverFailure] = {}
+
+    def attach(self, cover: RegionCover) -> None:
+        """Keep the solutions if ``cover`` extends the cover they were solved on, else forget them."""
+        old, new = self._regions, cover.regions
+        extends = len(new) >= len(old) and all(a is b for a, b in zip(old, new, strict=False))
+        same_points = self._points.keys() == cover.roi_points.keys() and all(
+            np.array_equal(point, cover.roi_points[name]) for name, point in self._points.items())
+        if not (extends and same_points):
+            self._found.clear()
+        self._regions, self._points = new, dict(cover.roi_points)
+
+    def solve(self, key: tuple, solve) -> WaypointSolution:
+        """The solution of the program named by ``key``, from ``solve()`` the first time (a SolverFailure is
+        kept and raised again too)."""
+        if key not in self._found:
+            try:
+                self._found[key] = solve()
+            except SolverFailure as failure:
+                self._found[key] = failure
+        found = self._found[key]
+        if isinstance(found, SolverFailure):
+            raise found
+        return found
+
+
 def _endpoint(scenario: Scenario, cover: RegionCover, roi: str, mode: str) -> np.ndarray | HPolyhedron:
     return cover.roi_points[roi] if mode == "fixed" else roi_polyhedron(scenario.region_of_interest(roi))
 
@@ -234,11 +269,13 @@ def shortest_free_polylines(scenario: Scenario, cover: RegionCover, *,
 
 def linear_path(scenario: Scenario, cover: RegionCover, graph: RegionGraph, origin: str, destination: str, *,
                 options: LinearPathOptions | None = None,
-                guide: np.ndarray | Sequence[np.ndarray] | None = None) -> LinearPath:
+                guide: np.ndarray | Sequence[np.ndarray] | None = None,
+                solved: SolvedPrograms | None = None) -> LinearPath:
     """The shortest linear path from ``origin`` to ``destination`` (see the module docstring).
 
     ``guide`` (a free polyline from origin to destination, e.g. from :func:`shortest_free_polylines`, or a
-    list of them) adds the regions along each as a candidate region path for 'length_aware'.
+    list of them) adds the regions along each as a candidate region path for 'length_aware'. ``solved``
+    (attached to ``cover``) keeps the programs solved for earlier rounds of a growing cover.
     """
     options = options or LinearPathOptions()
     for name in (origin, destination):
@@ -263,9 +300,13 @@ def linear_path(scenario: Scenario, cover: RegionCover, graph: RegionGraph, orig
     hop_solution: WaypointSolution | None = None
     total_time = 0.0
     for index, region_path in enumerate(candidates):
+        def solve(region_path=region_path):
+            return solve_linear_path([cover.regions[i] for i in region_path], start, goal,
+                                     objective=options.objective, solver=options.solver)
+
+        key = (tuple(region_path), origin, destination, options.endpoints, options.objective, options.solver)
         try:
-            solution = solve_linear_path([cover.regions[i] for i in region_path], start, goal,
-                                         objective=options.objective, solver=options.solver)
+            solution = solve() if solved is None else solved.solve(key, solve)
         except SolverFailure:
             if index == 0:  # the hop-count path must work: its regions overlap by construction
                 raise
@@ -284,12 +325,13 @@ def linear_path(scenario: Scenario, cover: RegionCover, graph: RegionGraph, orig
 
 def build_distance_table(scenario: Scenario, cover: RegionCover, graph: RegionGraph, *,
                          options: LinearPathOptions | None = None,
-                         guides: Mapping[tuple[str, str], np.ndarray | Sequence[np.ndarray]] | None = None
-                         ) -> DistanceTable:
+                         guides: Mapping[tuple[str, str], np.ndarray | Sequence[np.ndarray]] | None = None,
+                         solved: SolvedPrograms | None = None) -> DistanceTable:
     """Linear paths between every ordered pair of distinct regions of interest.
 
     ``guides`` (per ordered pair, free polylines between the free points, e.g. the exact oracle's) replaces
-    :func:`shortest_free_polylines` for 'length_aware' with ``visibility_guided``.
+    :func:`shortest_free_polylines` for 'length_aware' with ``visibility_guided``. ``solved`` keeps the
+    programs solved for an earlier version of ``cover`` (the adaptive stage's rounds), so none is solved twice.
 
     Raises:
         GeometryError: a region of interest is unknown to the graph.
@@ -301,10 +343,12 @@ def build_distance_table(scenario: Scenario, cover: RegionCover, graph: RegionGr
         guides = {}
     elif guides is None:
         guides = shortest_free_polylines(scenario, cover, clearance=options.guide_clearance)
+    if solved is not None:
+        solved.attach(cover)
     paths: dict[tuple[str, str], LinearPath] = {}
     for origin, destination in itertools.combinations(scenario.roi_names, 2):
         path = linear_path(scenario, cover, graph, origin, destination, options=options,
-                           guide=guides.get((origin, destination)))
+                           guide=guides.get((origin, destination)), solved=solved)
         paths[(origin, destination)] = path
         paths[(destination, origin)] = path.reversed()
     return DistanceTable(paths=paths, build_time_s=time.perf_counter() - began, options=options)

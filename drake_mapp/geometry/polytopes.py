@@ -6,6 +6,8 @@ Takes scenario parts and numpy arrays; gives Drake sets, masks and points. No st
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from pydrake.geometry.optimization import HPolyhedron, VPolytope
 
@@ -52,6 +54,35 @@ def points_in_any(polyhedra: list[HPolyhedron], lows: np.ndarray, highs: np.ndar
         near = np.flatnonzero(np.all((points >= low - 1e-6) & (points <= high + 1e-6), axis=1))
         inside[near] |= points_in(polyhedron, points[near], tolerance)
     return inside
+
+
+class StackedFaces:
+    """The faces of many polyhedra in one array, to find which of them a segment can meet without testing
+    each: ``A`` (rows of every polyhedron in turn), ``b``, ``firsts`` (where each polyhedron's rows start)."""
+
+    def __init__(self, polyhedra: Sequence[HPolyhedron], dimension: int):
+        self.count = len(polyhedra)
+        rows = [polyhedron.A() for polyhedron in polyhedra]
+        self.A = np.vstack(rows) if rows else np.zeros((0, dimension))
+        self.b = np.concatenate([polyhedron.b() for polyhedron in polyhedra]) if rows else np.zeros(0)
+        self.firsts = np.cumsum([0] + [len(r) for r in rows[:-1]]).astype(int)
+
+    def meeting_segment(self, start: np.ndarray, end: np.ndarray, slack: float = 1e-6) -> np.ndarray:
+        """Indices of the polyhedra that, grown by ``slack`` (``A x <= b + slack``), meet the segment
+        start -> end: on x(t) = start + t (end - start) each face holds on an interval of t, and a polyhedron
+        meets the segment where the intersection of its faces' intervals meets [0, 1]. Every polyhedron holding
+        a point of the segment to a tolerance below ``slack`` is among them."""
+        if self.count == 0:
+            return np.zeros(0, dtype=int)
+        offset = self.A @ start - self.b - slack  # face value at t = 0, less the slack: the face holds where <= 0
+        rate = self.A @ (end - start)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            crossing = -offset / rate
+        low = np.where(rate < 0, crossing, np.where((rate == 0) & (offset > 0), np.inf, -np.inf))
+        high = np.where(rate > 0, crossing, np.inf)
+        lowest = np.maximum(np.maximum.reduceat(low, self.firsts), 0.0)
+        highest = np.minimum(np.minimum.reduceat(high, self.firsts), 1.0)
+        return np.flatnonzero(lowest <= highest)
 
 
 def signed_distance_bound(polyhedra: list[HPolyhedron], points: np.ndarray) -> np.ndarray:

@@ -32,7 +32,7 @@ from drake_mapp.geometry.cover.builder import CoverBuilder, RegionCover, RegionC
 from drake_mapp.geometry.cover.options import check_options
 from drake_mapp.geometry.free_space import FreeSpace, free_space_oracle, given_obstacles
 from drake_mapp.geometry.graph import RegionGraph, build_region_graph
-from drake_mapp.geometry.linear import DistanceTable, LinearPathOptions, build_distance_table
+from drake_mapp.geometry.linear import DistanceTable, LinearPathOptions, SolvedPrograms, build_distance_table
 from drake_mapp.geometry.visibility import visibility_paths
 from drake_mapp.progress import Progress, StageTimer
 from drake_mapp.scenario import Scenario
@@ -121,8 +121,9 @@ def build_geometry(scenario: Scenario, *, options: GeometryOptions | None = None
     cover = timed("free space (IRIS)", builder.build)
     graph = timed("region graph", lambda: build_region_graph(scenario, cover, free_space=free_space))
     guides: dict[tuple[str, str], list[np.ndarray]] = {pair: [path] for pair, path in free_space.guides.items()}
+    solved = SolvedPrograms()  # the rounds only add regions: a program solved in one round is not solved again
     distances = timed("linear paths", lambda: build_distance_table(
-        scenario, cover, graph, options=options.linear, guides=guides or None))
+        scenario, cover, graph, options=options.linear, guides=guides or None, solved=solved))
     ratios = _ratios(distances, free_space)
     rounds = 0
     limit = 1.0 + options.path_tolerance + 1e-9
@@ -144,12 +145,13 @@ def build_geometry(scenario: Scenario, *, options: GeometryOptions | None = None
         if not added:
             continue
         cover = builder.result()
-        graph = timed("region graph", lambda c=cover: build_region_graph(scenario, c, free_space=free_space))
+        graph = timed("region graph", lambda c=cover, g=graph: build_region_graph(scenario, c, free_space=free_space,
+                                                                                previous=g))
         for a, b in over:
             for pair in ((a, b), (b, a)):
                 guides.setdefault(pair, []).append(paths.path(names.index(pair[0]), names.index(pair[1])))
         distances = timed("linear paths", lambda c=cover, g=graph: build_distance_table(
-            scenario, c, g, options=options.linear, guides=guides))
+            scenario, c, g, options=options.linear, guides=guides, solved=solved))
         ratios = _ratios(distances, free_space)
     worst = max(ratios.values(), default=1.0)
     if worst <= limit:

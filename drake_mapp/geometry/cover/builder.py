@@ -102,6 +102,13 @@ class RegionCover:
     """The cap the cover was built with (None: none)."""
     cap_reached: bool = False
     """Whether the cap stopped a phase before its goal."""
+    overlaps: tuple[frozenset[int], ...] = ()
+    """Per region, the regions it overlaps (``HPolyhedron.IntersectsWith``), as found while the cover grew (empty:
+    not known, e.g. a cover read from a file; the region graph then finds them)."""
+    box_low: np.ndarray | None = None
+    box_high: np.ndarray | None = None
+    """Shape (regions, d): each region's axis-aligned bounding box, as found while the cover grew (None: not
+    known)."""
 
     def __post_init__(self):
         object.__setattr__(self, "status", CoverStatus(self.status))
@@ -188,6 +195,9 @@ class CoverBuilder:
             seed_kinds=tuple(state.kinds),
             max_regions=state.options.max_regions,
             cap_reached=state.cap_reached,
+            overlaps=tuple(frozenset(touching) for touching in state.neighbours),
+            box_low=None if state.box_low is None else state.box_low.copy(),
+            box_high=None if state.box_high is None else state.box_high.copy(),
         )
 
 

@@ -175,7 +175,9 @@ class CoverState:
     kinds: list[str] = field(default_factory=list)
     neighbours: list[set[int]] = field(default_factory=list)
     """Per region, the regions it overlaps."""
-    boxes: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+    box_low: np.ndarray | None = None
+    box_high: np.ndarray | None = None
+    """Shape (regions, d): each region's axis-aligned bounding box (from its vertices)."""
     roi_points: dict[str, np.ndarray] = field(default_factory=dict)
     roi_anchor: dict[str, int] = field(default_factory=dict)
     """Per region of interest, the index of its region."""
@@ -221,9 +223,12 @@ class CoverState:
         samples' clearance from it."""
         index = len(self.regions)
         low, high = _bounding_box(region)
-        maybe = [i for i, (lo, hi) in enumerate(self.boxes) if np.all(lo <= high + 1e-9) and np.all(hi >= low - 1e-9)]
-        touching = {i for i in maybe if region.IntersectsWith(self.regions[i])}
-        self.boxes.append((low, high))
+        if self.box_low is None:
+            self.box_low, self.box_high = np.zeros((0, len(low))), np.zeros((0, len(low)))
+        # bounding boxes apart: no overlap (cheaper than Drake's LP); only the other regions are solved
+        maybe = np.flatnonzero(np.all((self.box_low <= high + 1e-9) & (self.box_high >= low - 1e-9), axis=1))
+        touching = {int(i) for i in maybe if region.IntersectsWith(self.regions[i])}
+        self.box_low, self.box_high = np.vstack([self.box_low, low]), np.vstack([self.box_high, high])
         for i in touching:
             self.neighbours[i].add(index)
         self.neighbours.append(touching)
