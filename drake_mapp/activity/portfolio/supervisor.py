@@ -24,6 +24,7 @@ from pathlib import Path
 
 from drake_mapp.activity.airspace import Airspace, FlightExclusion
 from drake_mapp.activity.capacity import serialise_places
+from drake_mapp.activity.diagnosis import diagnose_mission
 from drake_mapp.activity.engines.checks import overlapping_instances
 from drake_mapp.activity.engines.registry import (
     GRACE_S,
@@ -39,6 +40,7 @@ from drake_mapp.activity.engines.registry import (
     timed_actions,
     validate_plan,
 )
+from drake_mapp.activity.model.options import MissionModelOptions
 from drake_mapp.activity.model.problem import Lengths, MissionModel, build_mission_model
 from drake_mapp.activity.pddl.reader import PddlInput, read_pddl
 from drake_mapp.activity.portfolio.in_process import FLEET_FIRST, Mission, run_in_process
@@ -152,9 +154,10 @@ def plan_activities(
 ) -> ActivityPlan:
     """Plan a scenario's mission with the portfolio.
 
-    Each engine gets the model variant it can read (``ENGINES[name].model``); every returned plan has
-    passed UP's validator and the independent replay. The 'reference' engine (exact) runs first, in
-    this process, for at most half the budget; when it proves the optimum and ``stop_when_optimal`` is
+    Each engine gets the model variant it can read (``ENGINES[name].model``), built when an engine first
+    needs it and shared by the engines reading the same variant; every returned plan has passed UP's validator
+    and the independent replay. The 'reference' engine (exact) runs first, in this process, for at most half the
+    budget; when it proves the optimum and ``stop_when_optimal`` is
     set, the UP engines are not started. ``airspace`` (:class:`~drake_mapp.activity.airspace.Airspace`:
     flights two vehicles may not fly at some relative times) reaches the in-process engines only (the exact
     search and the fleet optimiser schedule around it); the UP engines' plans ignore it.
@@ -165,28 +168,34 @@ def plan_activities(
     options = options or PortfolioOptions()
     started = time.monotonic()
     names = [engine_spec(name).name for name in options.engines]
-    models: dict[str, MissionModel] = {}
-    for index, name in enumerate(names):
-        models[name] = build_mission_model(
-            scenario, lengths, energies=energies, options=engine_spec(name).model, diagnose=index == 0
-        )
+    diagnose_mission(scenario, lengths, energies=energies)
+    built: dict[MissionModelOptions, MissionModel] = {}
+
+    def model_of(name: str) -> MissionModel:
+        """The model variant engine ``name`` reads, built when an engine first needs it (engines that are not
+        run need none), once per variant (engines reading the same variant share it)."""
+        variant = engine_spec(name).model
+        if variant not in built:
+            built[variant] = build_mission_model(scenario, lengths, energies=energies, options=variant,
+                                                 diagnose=False)
+        return built[variant]
 
     def check(name, plan):
-        result = replay(scenario, models[name].schedule_from_plan(plan), lengths, energies=energies)
+        result = replay(scenario, model_of(name).schedule_from_plan(plan), lengths, energies=energies)
         return result.ok, "; ".join(result.violations[:3])
 
     candidates, reports = [], {}
     mission = Mission(scenario=scenario, lengths=lengths, energies=energies, airspace=airspace)
-    for name in [n for n in IN_PROCESS if n in models]:
+    for name in [n for n in IN_PROCESS if n in names]:
         if any(r.status in _PROOFS for r in reports.values()):
             reports[name] = EngineReport(name, EngineStatus.NOT_RUN, 0.0,
                                          message="an exact engine already proved the answer")
             continue
-        if name == "reference" and len(scenario.vehicles) > 1 and "fleet" in models:
+        if name == "reference" and len(scenario.vehicles) > 1 and "fleet" in names:
             reports[name] = EngineReport(name, EngineStatus.NOT_RUN, 0.0, message=FLEET_FIRST)
             continue
         left = options.time_budget_s - (time.monotonic() - started)
-        candidate, reports[name] = run_in_process(name, mission, models[name], time_limit_s=left / 2, check=check)
+        candidate, reports[name] = run_in_process(name, mission, model_of(name), time_limit_s=left / 2, check=check)
         candidates += [candidate] if candidate else []
     engines = [n for n in names if n not in IN_PROCESS]
     proved = any(r.status in _PROOFS for r in reports.values())
@@ -200,7 +209,7 @@ def plan_activities(
     elif engines:
         left = max(0.1, options.time_budget_s - (time.monotonic() - started))
         found, ran = run_portfolio(
-            {n: models[n].problem for n in engines},
+            {n: model_of(n).problem for n in engines},
             options=dataclasses.replace(options, time_budget_s=left),
             check=check,
         )
@@ -208,7 +217,7 @@ def plan_activities(
         reports.update({r.engine: r for r in ran})
 
     def schedule_of(candidate):
-        return models[candidate.engine].schedule_from_plan(candidate.plan)
+        return model_of(candidate.engine).schedule_from_plan(candidate.plan)
 
     def rank(candidate):  # a UP engine's plan, compared once it waits for the exclusions (as it will, post hoc)
         return serialise_places(scenario, schedule_of(candidate), airspace=airspace).makespan
