@@ -71,6 +71,9 @@ class SmoothPath:
     gap: float = float("nan")
     message: str = ""
     _trajectory: CompositeTrajectory | None = field(default=None, repr=False, compare=False)
+    _measured: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    """Measures of the curve computed once (:func:`~drake_mapp.trajectory.metrics.segment_lengths`); a path made
+    from this one by ``dataclasses.replace`` (another timing, other segments) starts without them."""
 
     def __post_init__(self):
         object.__setattr__(self, "status", PathStatus(self.status))

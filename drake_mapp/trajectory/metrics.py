@@ -30,6 +30,8 @@ from drake_mapp.trajectory.common import SmoothPath
 
 _COARSE_STEP = 64
 """Every this many samples are measured first by :func:`scenario_clearance` (the rest only where needed)."""
+_RUN = 256
+""":func:`minimum_clearance` measures the samples of a path in runs of this many."""
 DEFAULT_SPACING = 0.01
 """Dense sampling: at most this distance (map units) between consecutive samples of the curve."""
 
@@ -140,16 +142,24 @@ def path_length(path: SmoothPath, *, nodes: int = 32) -> float:
 
 
 def segment_lengths(path: SmoothPath, *, nodes: int = 32) -> np.ndarray:
-    """Arc length of each piece of the Drake trajectory (Gauss-Legendre of the speed on each half)."""
+    """Arc length of each piece of the Drake trajectory (Gauss-Legendre of the speed on each half), measured once
+    per path (the planner, the flight limits and the checks all ask)."""
+    key = ("segment_lengths", nodes)
+    if key not in path._measured:
+        path._measured[key] = _segment_lengths(path, nodes)
+    return path._measured[key].copy()
+
+
+def _segment_lengths(path: SmoothPath, nodes: int) -> np.ndarray:
     x, w = np.polynomial.legendre.leggauss(nodes)
     pieces = _pieces(path)
     lengths = np.zeros(len(pieces))
     for i, piece in enumerate(pieces):
         t0, duration = piece.start_time(), piece.end_time() - piece.start_time()
-        for low in (0.0, 0.5):
-            t = t0 + (low + (x + 1) / 4) * duration
-            speed = np.linalg.norm(_derivative_values(piece, 1, t), axis=1)
-            lengths[i] += float(np.sum(w / 4 * duration * speed))
+        halves = [t0 + (low + (x + 1) / 4) * duration for low in (0.0, 0.5)]
+        velocity = _derivative_values(piece, 1, np.concatenate(halves))  # one derivative, both halves
+        for half in (velocity[:nodes], velocity[nodes:]):
+            lengths[i] += float(np.sum(w / 4 * duration * np.linalg.norm(half, axis=1)))
     return lengths
 
 
@@ -239,18 +249,26 @@ def scenario_clearance(points: np.ndarray, scenario: Scenario) -> float:
 
 def minimum_clearance(points: np.ndarray, polygons: Sequence[np.ndarray]) -> float:
     """The minimum over points and polygons of :func:`signed_distance_to_polygons`, exactly, measuring only
-    the polygons that can hold the minimum: the gap between a polygon's bounding box and the points' box is a
-    lower bound on its distance to every point, so polygons whose gap exceeds the best distance found (among
-    the nearest by that gap) are skipped."""
-    low, high = points.min(axis=0), points.max(axis=0)
-    lows = np.array([np.asarray(p, dtype=float).min(axis=0) for p in polygons])
-    highs = np.array([np.asarray(p, dtype=float).max(axis=0) for p in polygons])
-    gap = np.linalg.norm(np.maximum(np.maximum(lows - high, low - highs), 0.0), axis=1)
-    order = np.argsort(gap, kind="stable")
-    best = float(signed_distance_to_polygons(points, [polygons[i] for i in order[:8]]).min())
-    rest = [polygons[i] for i in order[8:] if gap[i] <= best]
-    if rest:
-        best = min(best, float(signed_distance_to_polygons(points, rest).min()))
+    the polygons that can hold the minimum. The points are taken in runs of :data:`_RUN` consecutive samples
+    (a path's samples: each run spans a short stretch); the gap between a polygon's bounding box and a run's
+    is a lower bound on its distance to every point of the run, so per run the polygons are measured nearest
+    first by that gap, until the gap exceeds the least distance found (or, that being negative, is above 0: no
+    point of the run lies in the polygon's box)."""
+    points = np.asarray(points, dtype=float)
+    shapes = [np.asarray(p, dtype=float) for p in polygons]
+    if not shapes:
+        return float("inf")
+    lows = np.array([shape.min(axis=0) for shape in shapes])
+    highs = np.array([shape.max(axis=0) for shape in shapes])
+    best = float("inf")
+    for first in range(0, len(points), _RUN):
+        run = points[first:first + _RUN]
+        low, high = run.min(axis=0), run.max(axis=0)
+        gap = np.linalg.norm(np.maximum(np.maximum(lows - high, low - highs), 0.0), axis=1)
+        for index in np.argsort(gap, kind="stable"):
+            if gap[index] > max(best, 0.0):
+                break
+            best = min(best, float(signed_distance_to_polygons(run, [shapes[index]]).min()))
     return best
 
 

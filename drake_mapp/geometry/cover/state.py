@@ -181,6 +181,13 @@ class CoverState:
     roi_points: dict[str, np.ndarray] = field(default_factory=dict)
     roi_anchor: dict[str, int] = field(default_factory=dict)
     """Per region of interest, the index of its region."""
+    by_x: np.ndarray | None = None
+    """The free samples' indices in order of their first coordinate, to find those near a box quickly."""
+
+    def __post_init__(self):
+        if self.by_x is None:
+            self.by_x = np.argsort(self.free[:, 0], kind="stable") if len(self.free) else np.zeros(0, dtype=int)
+        self._xs = self.free[self.by_x, 0]
 
     @classmethod
     def start(cls, scenario: Scenario, options: RegionCoverOptions,
@@ -238,15 +245,26 @@ class CoverState:
         if len(self.regions) % 25 == 0:
             _LOG.info("IRIS cover: %d regions (%s)", len(self.regions), kind)
         # only the samples in the region's bounding box (a little grown: points_in has a tolerance) can be in it
-        in_box = np.flatnonzero(np.all((self.free >= low - 1e-6) & (self.free <= high + 1e-6), axis=1))
+        slab = self.near_box(low, high, 1e-6)
+        in_box = slab[np.all((self.free[slab] >= low - 1e-6) & (self.free[slab] <= high + 1e-6), axis=1)]
         self.covered[in_box] |= points_in(region, self.free[in_box])
         if len(self.obstacles) <= self.options.cull_above:
             self.clearance = np.minimum(self.clearance, signed_distance_bound([region], self.free))
-        else:  # large maps: only the samples the region can come closer to (the box distance is a bound too)
-            box = np.linalg.norm(np.maximum(np.maximum(low - self.free, self.free - high), 0.0), axis=1)
-            near = np.flatnonzero(box < self.clearance)
-            bound = np.maximum(signed_distance_bound([region], self.free[near]), box[near])
+        elif len(self.free):  # large maps: only the samples the region can come closer to (the box distance is a
+            # bound too), none farther from the box than the largest clearance
+            slab = self.near_box(low, high, float(self.clearance.max()))
+            box = np.linalg.norm(np.maximum(np.maximum(low - self.free[slab], self.free[slab] - high), 0.0), axis=1)
+            closer = box < self.clearance[slab]
+            near = slab[closer]
+            bound = np.maximum(signed_distance_bound([region], self.free[near]), box[closer])
             self.clearance[near] = np.minimum(self.clearance[near], bound)
+
+    def near_box(self, low: np.ndarray, high: np.ndarray, margin: float) -> np.ndarray:
+        """The free samples whose first coordinate lies within ``margin`` of the box's (a superset of those
+        within ``margin`` of the box)."""
+        first = np.searchsorted(self._xs, low[0] - margin, side="left")
+        last = np.searchsorted(self._xs, high[0] + margin, side="right")
+        return self.by_x[first:last]
 
 
 def _bounding_box(region: HPolyhedron) -> tuple[np.ndarray, np.ndarray]:
