@@ -304,6 +304,7 @@ class _SearchTables:
         self.neighbours = [graph.neighbours(i) for i in range(graph.region_count)]
         self.centres = {edge: tuple(point.tolist()) for edge, point in graph.transition_points.items()}
         self._to_target: dict[str, dict[tuple[int, int], float]] = {}
+        self._steps: dict[tuple[int, int], list[tuple[int, float]]] = {}
 
     @classmethod
     def of(cls, graph: RegionGraph) -> _SearchTables:
@@ -319,6 +320,14 @@ class _SearchTables:
             self._to_target[destination] = {edge: math.dist(point, target) for edge, point in self.centres.items()}
         return self._to_target[destination]
 
+    def steps(self, edge: tuple[int, int]) -> list[tuple[int, float]]:
+        """From the overlap centre of ``edge`` (i, j) on: per neighbour k of j, the straight line to the centre
+        of (j, k)."""
+        if edge not in self._steps:
+            point, last = self.centres[edge], edge[1]
+            self._steps[edge] = [(k, math.dist(point, self.centres[(last, k)])) for k in self.neighbours[last]]
+        return self._steps[edge]
+
 
 def _estimated_paths(graph: RegionGraph, origin: str, destination: str, endpoints: str,
                      expansion_limit: int, per_state_limit: int) -> Iterator[tuple[float, tuple[int, ...]]]:
@@ -326,7 +335,8 @@ def _estimated_paths(graph: RegionGraph, origin: str, destination: str, endpoint
 
     A* over partial paths: priority = length so far + straight line to the target (a lower bound), so
     complete paths come out in order of estimated length. The estimate ahead depends only on the last two
-    regions of a partial path, so each such state is expanded at most ``per_state_limit`` times.
+    regions of a partial path, so each such state is expanded at most ``per_state_limit`` times (a partial
+    path into a state expanded that often already is not queued).
     """
     target = tuple(graph.roi_points[destination].tolist())
     source = tuple(graph.roi_points[origin].tolist())
@@ -347,18 +357,21 @@ def _estimated_paths(graph: RegionGraph, origin: str, destination: str, endpoint
             yield cost, path
             continue
         state = path[-2:]
-        expansions[state] = expansions.get(state, 0) + 1
-        if expansions[state] > per_state_limit:
+        expanded = expansions.get(state, 0) + 1
+        expansions[state] = expanded
+        if expanded > per_state_limit:
             continue
         last = path[-1]
         if last in goals:
             total = cost + math.dist(point, target)
             heapq.heappush(queue, (total, next(tie), total, path, point, True))
-        for neighbour in neighbours[last]:
-            if neighbour in path:
-                continue
+        steps = (tables.steps(state) if len(state) == 2
+                 else [(k, math.dist(point, centres[(last, k)])) for k in neighbours[last]])
+        for neighbour, length in steps:
             edge = (last, neighbour)
-            step = cost + math.dist(point, centres[edge])
+            if neighbour in path or expansions.get(edge, 0) >= per_state_limit:
+                continue
+            step = cost + length
             heapq.heappush(queue, (step + to_target[edge], next(tie), step, path + (neighbour,), centres[edge],
                                    False))
 
@@ -376,10 +389,11 @@ _FACES: list = []
 """The last tuple of regions :func:`_faces_of` saw, and its stacked faces (one entry)."""
 
 
-def _inside_along(regions, polyline: np.ndarray, spacing: float) -> tuple[int, np.ndarray]:
+def _inside_along(regions, polyline: np.ndarray, spacing: float) -> tuple[int, np.ndarray, np.ndarray]:
     """The check points along ``polyline`` (``spacing`` apart per piece, the corners included, the last point
-    once) and, per point and region, whether the point is in the region (``A x <= b + 1e-9``): (point count,
-    inside). Each piece is tested only against the regions that can meet it (:class:`StackedFaces`)."""
+    once) and whether each is in each region (``A x <= b + 1e-9``) that meets the polyline: (point count, those
+    regions' indices in increasing order, inside per point and such region). Each piece is tested only against
+    the regions that can meet it (:class:`StackedFaces`); the other regions hold no check point."""
     faces = _faces_of(regions)
     blocks = []
     for start, end in itertools.pairwise(polyline):
@@ -388,15 +402,18 @@ def _inside_along(regions, polyline: np.ndarray, spacing: float) -> tuple[int, n
         blocks.append((start, end, (1 - t) * start + t * end))
     last_start, last_end, last_points = blocks[-1]
     blocks[-1] = (last_start, last_end, np.vstack([last_points, polyline[-1:]]))
+    meeting = [faces.meeting_segment(start, end) for start, end, _ in blocks]
+    columns = np.unique(np.concatenate(meeting)).astype(int)
     count = sum(len(points) for _, _, points in blocks)
-    inside = np.zeros((count, len(regions)), dtype=bool)
+    inside = np.zeros((count, len(columns)), dtype=bool)
     first = 0
-    for start, end, points in blocks:
-        for r in faces.meeting_segment(start, end):
+    for (_, _, points), near in zip(blocks, meeting, strict=True):
+        for r in near:
             region = regions[r]
-            inside[first:first + len(points), r] = np.all(points @ region.A().T <= region.b() + 1e-9, axis=1)
+            inside[first:first + len(points), np.searchsorted(columns, r)] = np.all(
+                points @ region.A().T <= region.b() + 1e-9, axis=1)
         first += len(points)
-    return count, inside
+    return count, columns, inside
 
 
 def region_path_along(graph: RegionGraph, regions, polyline: np.ndarray, origin: str, destination: str, *,
@@ -413,12 +430,15 @@ def region_path_along(graph: RegionGraph, regions, polyline: np.ndarray, origin:
     if len(polyline) < 2 or not regions:
         return None
     spacing = max(spacing, float(np.linalg.norm(np.diff(polyline, axis=0), axis=1).sum()) / _ALONG_POINTS)
-    count, inside = _inside_along(regions, polyline, spacing)
-    # reach[k, r]: the last check point of the run of points in region r that starts at point k (-1: k not in r),
-    # that is the first point from k on outside r, less one
+    count, columns, inside = _inside_along(regions, polyline, spacing)
+    if not len(columns):
+        return None
+    # reach[k, c]: the last check point of the run of points in region columns[c] that starts at point k (-1: k
+    # not in it), that is the first point from k on outside it, less one
     outside_from = np.minimum.accumulate(np.where(inside, count, np.arange(count)[:, None])[::-1], axis=0)[::-1]
     reach = np.where(inside, outside_from - 1, -1)
     starts = np.asarray(endpoint_regions(graph, origin, endpoints), dtype=int)
+    starts = np.searchsorted(columns, starts[np.isin(starts, columns)])  # the starts that meet the polyline
     goals = set(endpoint_regions(graph, destination, endpoints))
     path: list[int] = []
     position = 0
@@ -432,9 +452,9 @@ def region_path_along(graph: RegionGraph, regions, polyline: np.ndarray, origin:
             return None
         if reach[position, best] <= position and position < count - 1:
             return None
-        if path and not graph.adjacency[path[-1], best]:
+        if path and not graph.adjacency[path[-1], columns[best]]:
             return None
-        path.append(best)
+        path.append(int(columns[best]))
         position = int(reach[position, best])
         if position >= count - 1:
             break
