@@ -236,6 +236,10 @@ class SolvedPrograms:
             self._found.clear()
         self._regions, self._points = new, dict(cover.roi_points)
 
+    def __len__(self) -> int:
+        """How many programs are kept."""
+        return len(self._found)
+
     def solve(self, key: tuple, solve) -> WaypointSolution:
         """The solution of the program named by ``key``, from ``solve()`` the first time (a SolverFailure is
         kept and raised again too)."""
