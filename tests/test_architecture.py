@@ -66,7 +66,6 @@ NOT_YET_MIRRORED: dict[str, str] = {
     "drake_mapp/activity/fleet/oracle.py": "s20 rewrites activity/fleet; tested in fleet/test_bound.py",
     "drake_mapp/activity/pddl/sexpr.py": "s21 rewrites activity/pddl; tested in pddl/test_reader.py",
     "drake_mapp/activity/portfolio/in_process.py": "s17a splits the portfolio; engines/test_registry.py",
-    "drake_mapp/activity/portfolio/supervisor.py": "s17a splits the portfolio; engines/test_registry.py",
     "drake_mapp/mission/loop.py": "s17a rewrites the loop as a class; mission/test_plan.py",
     "drake_mapp/mission/paths.py": "s19a reworks the smooth paths; mission/test_plan.py",
     "drake_mapp/activity/pddl/names.py": "s21, merged this session; pddl/test_names_and_types.py",

@@ -13,10 +13,7 @@ _EXPORTS = {
         "cached_region_cover", "load_region_cover", "region_cover_key", "save_region_cover",
     ),
     "drake_mapp.geometry.free_space": ("FreeSpace", "free_space_oracle"),
-    "drake_mapp.geometry.graph": (
-        "RegionGraph", "build_region_graph", "candidate_region_paths", "floyd_warshall", "hop_count_region_path",
-        "region_path_between",
-    ),
+    "drake_mapp.geometry.graph": ("RegionGraph", "build_region_graph", "floyd_warshall"),
     "drake_mapp.geometry.inflation": ("inflate_obstacle", "inflate_scenario"),
     "drake_mapp.geometry.linear": (
         "DistanceTable", "LinearPath", "LinearPathOptions", "WaypointSolution", "build_distance_table",
@@ -25,6 +22,7 @@ _EXPORTS = {
     "drake_mapp.geometry.polytopes": (
         "bounds_polyhedron", "free_point_in_roi", "obstacle_polyhedra", "roi_polyhedron",
     ),
+    "drake_mapp.geometry.region_paths": ("candidate_region_paths", "hop_count_region_path", "region_path_between"),
     "drake_mapp.geometry.stage": ("Geometry", "GeometryOptions", "build_geometry"),
 }
 

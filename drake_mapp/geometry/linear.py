@@ -15,10 +15,10 @@ the true length (sum of segment norms, an SOCP; default) or ``'squared'``, the p
 segment lengths (a QP).
 
 Region paths: ``'hop_count'`` is the paper's fewest-regions path; ``'length_aware'`` (default) solves the
-hop-count path and a few more candidates from :func:`~drake_mapp.geometry.graph.candidate_region_paths`
+hop-count path and a few more candidates from :func:`~drake_mapp.geometry.region_paths.candidate_region_paths`
 and keeps the shortest polyline, so it is never longer than the paper's choice; in 2D it also tries the
 regions along the exact shortest free path between the two free points (:func:`shortest_free_polylines`,
-:func:`~drake_mapp.geometry.graph.region_path_along`), which the cover's shortcut regions make available.
+:func:`~drake_mapp.geometry.region_paths.region_path_along`), which the cover's shortcut regions make available.
 The problem is symmetric, so each unordered pair is solved once and reversed.
 """
 
@@ -35,12 +35,8 @@ from pydrake.solvers import MathematicalProgram
 
 from drake_mapp.exceptions import GeometryError, OptionsError, SolverFailure
 from drake_mapp.geometry.cover.builder import RegionCover, roi_polyhedron
-from drake_mapp.geometry.graph import (
-    RegionGraph,
-    candidate_region_paths,
-    hop_count_region_path,
-    region_path_along,
-)
+from drake_mapp.geometry.graph import RegionGraph
+from drake_mapp.geometry.region_paths import candidate_region_paths, hop_count_region_path, region_path_along
 from drake_mapp.geometry.visibility import visibility_paths
 from drake_mapp.scenario import Scenario
 from drake_mapp.solvers import check_solver_name, make_solver

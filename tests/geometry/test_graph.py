@@ -12,14 +12,14 @@ import pytest
 
 from drake_mapp.exceptions import GeometryError
 from drake_mapp.geometry.cover.builder import build_region_cover, roi_polyhedron
-from drake_mapp.geometry.graph import (
-    build_region_graph,
+from drake_mapp.geometry.graph import build_region_graph
+from drake_mapp.geometry.linear import shortest_free_polylines
+from drake_mapp.geometry.region_paths import (
     candidate_region_paths,
     endpoint_regions,
     hop_count_region_path,
     region_path_along,
 )
-from drake_mapp.geometry.linear import shortest_free_polylines
 from drake_mapp.scenario.examples import example_path
 from drake_mapp.testing.builders import two_rooms
 
