@@ -7,7 +7,7 @@ Takes nothing (or a scenario, :meth:`RegionCoverOptions.from_scenario`); gives t
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 from pydrake.geometry.optimization import IrisOptions
 
@@ -66,6 +66,10 @@ class RegionCoverOptions:
     cull_reach: float = 2.0
     """The box around a seed reaches this many times the distance to the ``cull_neighbours``-th nearest
     obstacle."""
+    workers: int = field(default=2, repr=False, compare=False)
+    """Processes growing the shortcut regions: with 2 a forked helper grows the region the phase will most likely
+    take next while this process grows the one it takes (Linux, two cores; the 200-obstacle world's shortcut phase
+    in about 0.55 of the time); the cover is the same with 1 (so it is not part of the cover's cache key)."""
     safety_margin: float = 1e-5
     """Every face of a region is pulled in by this distance (never past its seed): IRIS places its
     hyperplanes through obstacle points only to solver tolerance (about 1e-6), this leaves none inside."""
@@ -100,6 +104,8 @@ def check_options(options: RegionCoverOptions, dimension: int) -> None:
         raise OptionsError(f"coverage_target = {options.coverage_target}: must be a fraction in (0, 1]")
     if options.seed_candidates < 1:
         raise OptionsError(f"seed_candidates = {options.seed_candidates}: must be at least 1")
+    if options.workers < 1:
+        raise OptionsError(f"workers = {options.workers}: must be at least 1")
     if options.max_regions is not None and options.max_regions < 1:
         raise OptionsError(f"max_regions = {options.max_regions}: must be at least 1")
     for seed in options.extra_seeds:

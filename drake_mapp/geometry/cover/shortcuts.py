@@ -14,6 +14,7 @@ import numpy as np
 from pydrake.geometry.optimization import HPolyhedron, Hyperellipsoid
 
 from drake_mapp.exceptions import GeometryError
+from drake_mapp.geometry.cover.speculation import run_regions
 from drake_mapp.geometry.cover.state import CoverState
 from drake_mapp.geometry.polytopes import points_in, pulled_in, signed_distance_bound
 from drake_mapp.geometry.visibility import visibility_paths
@@ -102,7 +103,9 @@ def seed_along(state: CoverState, polylines: Sequence[np.ndarray]) -> int:
     consecutive check points share a region), or the cap. Returns how many regions were added.
 
     Each new region is grown along the longest run of consecutive breaks in the chain (from a thin
-    ellipse on it, see :func:`grow_along`), so it usually closes the whole run.
+    ellipse on it, see :func:`grow_along`), so it usually closes the whole run. With ``workers >= 2`` a forked
+    helper grows the next runs' regions ahead of time (:mod:`~drake_mapp.geometry.cover.speculation`): the same
+    regions, on two cores.
     """
     points, joined = check_points(state, polylines)
     added = 0
@@ -114,22 +117,34 @@ def seed_along(state: CoverState, polylines: Sequence[np.ndarray]) -> int:
         inside = points_in(region, points)
         shared[:-1] |= inside[:-1] & inside[1:]
     clearance = signed_distance_bound(state.obstacles, points) if state.obstacles else np.ones(len(points))
-    tried: set[tuple[int, int]] = set()
-    while True:
-        broken = np.concatenate([[False], joined & ~shared, [False]]).astype(np.int8)
-        steps = np.diff(broken)
-        runs = [(int(a), int(b)) for a, b in zip(np.flatnonzero(steps == 1), np.flatnonzero(steps == -1),
-                                                 strict=True) if (a, b) not in tried]
-        if not runs or not state.room():
-            return added
-        first, last = max(runs, key=lambda run: (run[1] - run[0], -run[0]))  # pairs first..last-1
-        tried.add((first, last))
+
+    def grow(run: tuple[int, int]) -> HPolyhedron:  # a function of the run alone (see speculation.py)
+        first, last = run
         room = float(np.clip(0.5 * clearance[first:last + 1].min(), 1e-4, 0.05))
-        try:
-            region = grow_along(state, points[first], points[last], room)
-        except GeometryError:
-            continue
-        state.add(region, 0.5 * (points[first] + points[last]), "shortcut")
-        added += 1
-        inside = points_in(region, points)
-        shared[:-1] |= inside[:-1] & inside[1:]
+        return grow_along(state, points[first], points[last], room)
+
+    tried: set[tuple[int, int]] = set()
+    with run_regions(grow, len(_open_runs(joined, shared, tried)), state.options.workers) as regions:
+        while True:
+            runs = _open_runs(joined, shared, tried)
+            if not runs or not state.room():
+                return added
+            first, last = runs[0]  # pairs first..last-1
+            tried.add((first, last))
+            region = regions.region((first, last), runs)
+            if region is None:  # IRIS failed along it
+                continue
+            state.add(region, 0.5 * (points[first] + points[last]), "shortcut")
+            added += 1
+            inside = points_in(region, points)
+            shared[:-1] |= inside[:-1] & inside[1:]
+
+
+def _open_runs(joined: np.ndarray, shared: np.ndarray, tried: set[tuple[int, int]]) -> list[tuple[int, int]]:
+    """The runs of consecutive breaks in the chain (pairs of check points sharing no region) not tried yet, the
+    longest first (the earliest on a tie)."""
+    broken = np.concatenate([[False], joined & ~shared, [False]]).astype(np.int8)
+    steps = np.diff(broken)
+    runs = [(int(a), int(b)) for a, b in zip(np.flatnonzero(steps == 1), np.flatnonzero(steps == -1), strict=True)
+            if (a, b) not in tried]
+    return sorted(runs, key=lambda run: (-(run[1] - run[0]), run[0]))

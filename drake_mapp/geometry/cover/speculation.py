@@ -1,0 +1,168 @@
+"""The shortcut phase's IRIS calls on two cores: while this process grows the region the phase asks for, a forked
+helper grows the one it will most likely ask for next, so the cover is the same as when grown one region at a time.
+
+Takes the cover's :class:`~drake_mapp.geometry.cover.state.CoverState`, the check points along the polylines and
+their clearance; gives :class:`RunRegions`, which answers "the region grown along the run of check points
+``first..last``" (or None when IRIS failed there), from the helper when it has it.
+
+Why the same cover: a region grown along a run depends only on the run's two end points and their clearance from
+the obstacles (:func:`~drake_mapp.geometry.cover.shortcuts.grow_along`: Drake's ``Iris`` is deterministic), never
+on the regions grown so far; those only decide which run the phase takes next. So a region grown ahead of time for
+a run is the region the phase would grow for it, and the phase takes it only when it chooses that run. The helper
+is told the best of the remaining runs that nobody has grown yet (on the 200-obstacle world 9 of 160 regions grown
+ahead were never taken). A helper that cannot start, or stops, costs only time: the rest is grown here.
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing
+import os
+import sys
+from collections.abc import Callable, Sequence
+
+from pydrake.geometry.optimization import HPolyhedron
+
+from drake_mapp.exceptions import GeometryError
+
+__all__ = ["RunRegions", "helper_wanted", "run_regions"]
+
+_LOG = logging.getLogger(__name__)
+
+Run = tuple[int, int]
+"""A run of check points first..last."""
+
+MIN_RUNS = 8
+"""Fewer runs to close than this: no helper (starting one costs about what a region does)."""
+
+
+def helper_wanted(workers: int, runs: int) -> bool:
+    """Whether a helper process is worth starting: two workers asked for, enough runs, a second core, and a
+    platform whose processes fork (Linux)."""
+    return workers >= 2 and runs >= MIN_RUNS and (os.cpu_count() or 1) >= 2 and sys.platform.startswith("linux")
+
+
+def _helper(grow: Callable[[Run], HPolyhedron], requests, answers) -> None:
+    """The forked helper: grow the region of every run asked for, until asked for None."""
+    while (run := requests.recv()) is not None:
+        try:
+            region = grow(run)
+            answers.send((run, region.A(), region.b(), ""))
+        except GeometryError as error:
+            answers.send((run, None, None, str(error)))
+
+
+class RunRegions:
+    """The regions grown along runs: here, or ahead of time in a forked helper (``workers >= 2``).
+
+    ``grow(run)`` grows the region of a run (it raises GeometryError when IRIS fails there); it must depend on the
+    run alone. Use as a context manager, so the helper is stopped.
+    """
+
+    def __init__(self, grow: Callable[[Run], HPolyhedron], *, helper: bool):
+        self.grow = grow
+        self.found: dict[Run, HPolyhedron | None] = {}
+        self.asked: Run | None = None
+        """The run the helper is growing (None: it is idle, or there is none)."""
+        self.process = self.requests = self.answers = None
+        if helper:
+            self._start()
+
+    def _start(self) -> None:
+        try:
+            context = multiprocessing.get_context("fork")
+            requests_out, self.requests = context.Pipe(duplex=False)
+            self.answers, answers_in = context.Pipe(duplex=False)
+            self.process = context.Process(target=_helper, args=(self.grow, requests_out, answers_in), daemon=True)
+            self.process.start()
+            requests_out.close()
+            answers_in.close()
+        except (OSError, ValueError, AssertionError) as error:  # no fork here, or a daemon cannot have children
+            _LOG.debug("IRIS cover: no helper process (%s); every region grown here", error)
+            self.process = None
+
+    def __enter__(self) -> RunRegions:
+        return self
+
+    def __exit__(self, *_) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Stop the helper (it finishes the region it is growing, which is dropped)."""
+        if self.process is None:
+            return
+        try:
+            self.requests.send(None)
+        except OSError:
+            pass
+        self.process.join(timeout=30)
+        if self.process.is_alive():
+            self.process.kill()
+            self.process.join()
+        self.process = None
+
+    def region(self, run: Run, ranked: Sequence[Run]) -> HPolyhedron | None:
+        """The region grown along ``run`` (None: IRIS failed there), the phase's choice among ``ranked`` (the
+        runs still open, best first): the helper's if it grew it, else grown here, while the helper grows the
+        best run after it that nobody has grown."""
+        self._receive(block=False)
+        here = run if run not in self.found and run != self.asked else None
+        if here is None and run not in self.found:  # the helper is growing it: grow the next one meanwhile
+            here = self._next(ranked, besides=run)
+        self._ask(ranked, besides=here)
+        if here is not None:
+            self.found[here] = self._grow_here(here)
+        while run not in self.found:
+            if not self._receive(block=True):  # the helper stopped: grow it here
+                self.found[run] = self._grow_here(run)
+        return self.found[run]
+
+    def _grow_here(self, run: Run) -> HPolyhedron | None:
+        try:
+            return self.grow(run)
+        except GeometryError:
+            return None
+
+    def _next(self, ranked: Sequence[Run], besides: Run | None) -> Run | None:
+        """The best run nobody has grown or is growing, other than ``besides``."""
+        return next((r for r in ranked if r not in self.found and r != self.asked and r != besides), None)
+
+    def _ask(self, ranked: Sequence[Run], besides: Run | None) -> None:
+        """Give an idle helper the best run nobody has grown or is growing."""
+        if self.process is None or self.asked is not None:
+            return
+        run = self._next(ranked, besides)
+        if run is None:
+            return
+        try:
+            self.requests.send(run)
+            self.asked = run
+        except OSError:
+            self._lost()
+
+    def _receive(self, *, block: bool) -> bool:
+        """Take the helper's answer if there is one (``block``: wait for it). False: no helper to wait for."""
+        if self.process is None or self.asked is None:
+            return False
+        try:
+            if not block and not self.answers.poll():
+                return True
+            run, A, b, _ = self.answers.recv()
+        except (EOFError, OSError):
+            self._lost()
+            return False
+        self.found[run] = None if A is None else HPolyhedron(A, b)
+        self.asked = None
+        return True
+
+    def _lost(self) -> None:
+        _LOG.debug("IRIS cover: the helper process stopped; the other regions are grown here")
+        if self.process is not None:
+            self.process.kill()
+            self.process.join()
+        self.process, self.asked = None, None
+
+
+def run_regions(grow: Callable[[Run], HPolyhedron], runs: int, workers: int) -> RunRegions:
+    """The :class:`RunRegions` of a phase with ``runs`` runs to close, with a helper if it is worth one."""
+    return RunRegions(grow, helper=helper_wanted(workers, runs))
