@@ -50,8 +50,13 @@ def points_in_any(polyhedra: list[HPolyhedron], lows: np.ndarray, highs: np.ndar
     as testing every point against every polyhedron, at the cost of the points near each."""
     points = np.asarray(points, dtype=float)
     inside = np.zeros(len(points), dtype=bool)
+    if not len(points):
+        return inside
+    by_x = np.argsort(points[:, 0], kind="stable")  # the points in a box's x-range are a slice of this order
+    xs = points[by_x, 0]
     for polyhedron, low, high in zip(polyhedra, lows, highs, strict=True):
-        near = np.flatnonzero(np.all((points >= low - 1e-6) & (points <= high + 1e-6), axis=1))
+        slab = by_x[np.searchsorted(xs, low[0] - 1e-6, side="left"):np.searchsorted(xs, high[0] + 1e-6, side="right")]
+        near = slab[np.all((points[slab] >= low - 1e-6) & (points[slab] <= high + 1e-6), axis=1)]
         inside[near] |= points_in(polyhedron, points[near], tolerance)
     return inside
 

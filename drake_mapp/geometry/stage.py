@@ -114,10 +114,12 @@ def build_geometry(scenario: Scenario, *, options: GeometryOptions | None = None
     check_options(cover_options, scenario.dimension)
     timed = StageTimer(progress)
     times = timed.times
+    points = None
     if free_space is None:
         free_space = timed("exact free space", lambda: free_space_oracle(
             scenario, guide_clearance=cover_options.shortcut_clearance, roi_samples=cover_options.roi_samples))
-    builder = CoverBuilder(scenario, cover_options, free_space.guides if free_space.guides else None)
+        points = free_space.points  # found as the cover finds them (free_point_in_roi, the same samples, obstacles)
+    builder = CoverBuilder(scenario, cover_options, free_space.guides if free_space.guides else None, points=points)
     cover = timed("free space (IRIS)", builder.build)
     graph = timed("region graph", lambda: build_region_graph(scenario, cover, free_space=free_space))
     guides: dict[tuple[str, str], list[np.ndarray]] = {pair: [path] for pair, path in free_space.guides.items()}

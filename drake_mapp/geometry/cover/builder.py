@@ -124,7 +124,9 @@ class RegionCover:
 def seed_rois(state: CoverState) -> None:
     """One region per region of interest, grown from its free point (the region's anchor)."""
     for roi in state.scenario.regions_of_interest:
-        point = free_point_in_roi(roi, state.obstacles, samples=state.options.roi_samples)
+        point = state.known_points.get(roi.name)
+        if point is None:
+            point = free_point_in_roi(roi, state.obstacles, samples=state.options.roi_samples)
         state.roi_points[roi.name] = point
         state.roi_anchor[roi.name] = len(state.regions)
         state.add(state.call.grow(point, f"region of interest {roi.name!r}"), point, f"roi:{roi.name}")
@@ -152,11 +154,13 @@ class CoverBuilder:
     :meth:`seed_along` grows more regions later (the adaptive geometry stage).
 
     ``guides`` (per pair of regions of interest, a free polyline between their free points, e.g. from
-    :mod:`drake_mapp.geometry.free_space`) replaces the shortcut phase's own visibility graph."""
+    :mod:`drake_mapp.geometry.free_space`) replaces the shortcut phase's own visibility graph; ``points`` (per region
+    of interest, its free point found the cover's way, e.g. the free space's) saves finding them again."""
 
     def __init__(self, scenario: Scenario, options: RegionCoverOptions,
-                 guides: Mapping[tuple[str, str], np.ndarray] | None = None):
-        self.state = CoverState.start(scenario, options, guides)
+                 guides: Mapping[tuple[str, str], np.ndarray] | None = None,
+                 points: Mapping[str, np.ndarray] | None = None):
+        self.state = CoverState.start(scenario, options, guides, points)
 
     @property
     def cap_reached(self) -> bool:

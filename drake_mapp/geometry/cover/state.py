@@ -157,6 +157,8 @@ class CoverState:
     """Per pair of regions of interest, a free polyline between their free points (None: the shortcut phase
     computes its own visibility graph)."""
     call: IrisCall
+    known_points: Mapping[str, np.ndarray]
+    """Free points of regions of interest found already (the exact free space finds them the same way)."""
     free: np.ndarray
     """The obstacle-free coverage samples: one uniform point per grid cell (stratified) over the bounds."""
     free_area: float
@@ -191,8 +193,11 @@ class CoverState:
 
     @classmethod
     def start(cls, scenario: Scenario, options: RegionCoverOptions,
-              guides: Mapping[tuple[str, str], np.ndarray] | None = None) -> CoverState:
-        """A cover without regions: the coverage samples drawn, the obstacles ready for IRIS."""
+              guides: Mapping[tuple[str, str], np.ndarray] | None = None,
+              points: Mapping[str, np.ndarray] | None = None) -> CoverState:
+        """A cover without regions: the coverage samples drawn, the obstacles ready for IRIS (``points``: free
+        points of regions of interest already found by :func:`~drake_mapp.geometry.polytopes.free_point_in_roi`
+        with ``options.roi_samples``)."""
         call = IrisCall.of(scenario, options)
         rng = np.random.default_rng(options.random_seed)
         centres, cell = grid(scenario.bounds_min, scenario.bounds_max, options.coverage_samples)
@@ -201,7 +206,8 @@ class CoverState:
         free = samples[~in_obstacle]
         min_gain = (options.min_coverage_gain if options.min_coverage_gain is not None
                     else 0.0 if options.max_regions is not None else 0.005)
-        return cls(scenario=scenario, options=options, guides=guides, call=call, free=free,
+        return cls(scenario=scenario, options=options, guides=guides, call=call, known_points=dict(points or {}),
+                   free=free,
                    free_area=float(np.prod(scenario.bounds_max - scenario.bounds_min)) * len(free) / len(samples),
                    covered=np.zeros(len(free), dtype=bool),
                    clearance=(signed_distance_bound(call.obstacles, free) if call.obstacles
