@@ -16,7 +16,7 @@ from pydrake.geometry.optimization import HPolyhedron, Hyperellipsoid
 from drake_mapp.exceptions import GeometryError
 from drake_mapp.geometry.cover.speculation import run_regions
 from drake_mapp.geometry.cover.state import CoverState
-from drake_mapp.geometry.polytopes import points_in, pulled_in, signed_distance_bound
+from drake_mapp.geometry.polytopes import points_in, signed_distance_bound
 from drake_mapp.geometry.visibility import visibility_paths
 
 _ELLIPSE_ASPECT = 100.0
@@ -83,8 +83,6 @@ def grow_along(state: CoverState, start: np.ndarray, end: np.ndarray, room: floa
         except RuntimeError as error:
             raise GeometryError(f"IRIS failed to grow a region along {start.tolist()} -> {end.tolist()}: "
                                 f"{error}") from None
-        region = pulled_in(region, centre, state.options.safety_margin,
-                           state.call.near_vertices(centre, half, direction))
         if points_in(region, np.vstack([start, end])).all():
             break
     return region
@@ -113,9 +111,20 @@ def seed_along(state: CoverState, polylines: Sequence[np.ndarray]) -> int:
         return added
     # whether check points k and k + 1 share a region, kept up to date region by region
     shared = np.zeros(len(points), dtype=bool)
-    for region in state.regions:
-        inside = points_in(region, points)
+    by_x = np.argsort(points[:, 0], kind="stable")
+    xs = points[by_x, 0]
+
+    def share(index: int) -> None:
+        """Mark the pairs of check points that region ``index`` holds both of (only those near its box can)."""
+        low, high = state.box_low[index] - 1e-6, state.box_high[index] + 1e-6
+        slab = by_x[np.searchsorted(xs, low[0], side="left"):np.searchsorted(xs, high[0], side="right")]
+        near = slab[np.all((points[slab] >= low) & (points[slab] <= high), axis=1)]
+        inside = np.zeros(len(points), dtype=bool)
+        inside[near] = points_in(state.regions[index], points[near])
         shared[:-1] |= inside[:-1] & inside[1:]
+
+    for index in range(len(state.regions)):
+        share(index)
     clearance = signed_distance_bound(state.obstacles, points) if state.obstacles else np.ones(len(points))
 
     def grow(run: tuple[int, int]) -> HPolyhedron:  # a function of the run alone (see speculation.py)
@@ -136,8 +145,7 @@ def seed_along(state: CoverState, polylines: Sequence[np.ndarray]) -> int:
                 continue
             state.add(region, 0.5 * (points[first] + points[last]), "shortcut")
             added += 1
-            inside = points_in(region, points)
-            shared[:-1] |= inside[:-1] & inside[1:]
+            share(len(state.regions) - 1)
 
 
 def _open_runs(joined: np.ndarray, shared: np.ndarray, tried: set[tuple[int, int]]) -> list[tuple[int, int]]:

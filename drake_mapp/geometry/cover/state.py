@@ -120,31 +120,28 @@ class IrisCall:
     def iris(self, seed: np.ndarray, iris_options: IrisOptions, reach: float = 0.0,
              direction: np.ndarray | None = None) -> HPolyhedron:
         """IRIS at ``seed`` among the obstacles that matter (HPolyhedron first, VPolytope when Clarabel
-        fails on one of its sub-problems, seen on random maps); RuntimeError if both fail."""
+        fails on one of its sub-problems, seen on random maps), its faces pulled in by the safety margin (and
+        past the obstacles it saw, :func:`~drake_mapp.geometry.polytopes.pulled_in`); RuntimeError if both fail."""
         near, domain = self.local(seed, reach, direction)
         error = None
         for obstacles in (self.obstacles, self.vertex_obstacles):
             chosen = obstacles if near is None else [obstacles[i] for i in near]
             try:
-                return Iris(chosen, seed, domain, iris_options).ReduceInequalities()
+                region = Iris(chosen, seed, domain, iris_options).ReduceInequalities()
+                break
             except RuntimeError as failure:
                 error = failure
-        raise RuntimeError(str(error))
+        else:
+            raise RuntimeError(str(error))
+        seen = self.obstacle_vertices if near is None else [self.obstacle_vertices[i] for i in near]
+        return pulled_in(region, seed, self.options.safety_margin, seen)
 
     def grow(self, seed: np.ndarray, what: str) -> HPolyhedron:
-        """The region grown at ``seed``, its faces pulled in by the safety margin; GeometryError naming
-        ``what`` the seed is if IRIS fails."""
+        """The region grown at ``seed`` (:meth:`iris`); GeometryError naming ``what`` the seed is if IRIS fails."""
         try:
-            region = self.iris(seed, self.iris_options)
+            return self.iris(seed, self.iris_options)
         except RuntimeError as error:
             raise GeometryError(f"IRIS failed to grow a region from {what} at {seed.tolist()}: {error}") from None
-        return pulled_in(region, seed, self.options.safety_margin, self.near_vertices(seed))
-
-    def near_vertices(self, seed: np.ndarray, reach: float = 0.0,
-                      direction: np.ndarray | None = None) -> list[np.ndarray]:
-        """The vertices of the obstacles IRIS saw at ``seed``."""
-        near, _ = self.local(seed, reach, direction)
-        return self.obstacle_vertices if near is None else [self.obstacle_vertices[i] for i in near]
 
 
 @dataclass(eq=False)
