@@ -50,15 +50,34 @@ def points_in_any(polyhedra: list[HPolyhedron], lows: np.ndarray, highs: np.ndar
     as testing every point against every polyhedron, at the cost of the points near each."""
     points = np.asarray(points, dtype=float)
     inside = np.zeros(len(points), dtype=bool)
-    if not len(points):
-        return inside
-    by_x = np.argsort(points[:, 0], kind="stable")  # the points in a box's x-range are a slice of this order
-    xs = points[by_x, 0]
+    sorted_points = SortedPoints(points)
     for polyhedron, low, high in zip(polyhedra, lows, highs, strict=True):
-        slab = by_x[np.searchsorted(xs, low[0] - 1e-6, side="left"):np.searchsorted(xs, high[0] + 1e-6, side="right")]
-        near = slab[np.all((points[slab] >= low - 1e-6) & (points[slab] <= high + 1e-6), axis=1)]
+        near = sorted_points.in_box(low, high, 1e-6)
         inside[near] |= points_in(polyhedron, points[near], tolerance)
     return inside
+
+
+class SortedPoints:
+    """Points in order of their first coordinate, to find those near a box without testing them all: the points
+    in a box's range of first coordinates are a slice of that order."""
+
+    def __init__(self, points: np.ndarray):
+        self.points = np.asarray(points, dtype=float)
+        self.order = (np.argsort(self.points[:, 0], kind="stable") if len(self.points)
+                      else np.zeros(0, dtype=int))
+        self._first = self.points[self.order, 0] if len(self.points) else np.zeros(0)
+
+    def near_box(self, low: np.ndarray, high: np.ndarray, margin: float) -> np.ndarray:
+        """The indices of the points whose first coordinate is within ``margin`` of the box's range (every point
+        within ``margin`` of the box among them)."""
+        first = np.searchsorted(self._first, low[0] - margin, side="left")
+        last = np.searchsorted(self._first, high[0] + margin, side="right")
+        return self.order[first:last]
+
+    def in_box(self, low: np.ndarray, high: np.ndarray, margin: float) -> np.ndarray:
+        """The indices of the points in the box grown by ``margin``."""
+        near = self.near_box(low, high, margin)
+        return near[np.all((self.points[near] >= low - margin) & (self.points[near] <= high + margin), axis=1)]
 
 
 class StackedFaces:

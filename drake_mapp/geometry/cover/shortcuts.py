@@ -16,7 +16,7 @@ from pydrake.geometry.optimization import HPolyhedron, Hyperellipsoid
 from drake_mapp.exceptions import GeometryError
 from drake_mapp.geometry.cover.speculation import run_regions
 from drake_mapp.geometry.cover.state import CoverState
-from drake_mapp.geometry.polytopes import points_in, signed_distance_bound
+from drake_mapp.geometry.polytopes import SortedPoints, points_in, signed_distance_bound
 from drake_mapp.geometry.visibility import visibility_paths
 
 _ELLIPSE_ASPECT = 100.0
@@ -111,14 +111,11 @@ def seed_along(state: CoverState, polylines: Sequence[np.ndarray]) -> int:
         return added
     # whether check points k and k + 1 share a region, kept up to date region by region
     shared = np.zeros(len(points), dtype=bool)
-    by_x = np.argsort(points[:, 0], kind="stable")
-    xs = points[by_x, 0]
+    sorted_points = SortedPoints(points)
 
     def share(index: int) -> None:
         """Mark the pairs of check points that region ``index`` holds both of (only those near its box can)."""
-        low, high = state.box_low[index] - 1e-6, state.box_high[index] + 1e-6
-        slab = by_x[np.searchsorted(xs, low[0], side="left"):np.searchsorted(xs, high[0], side="right")]
-        near = slab[np.all((points[slab] >= low) & (points[slab] <= high), axis=1)]
+        near = sorted_points.in_box(state.box_low[index], state.box_high[index], 1e-6)
         inside = np.zeros(len(points), dtype=bool)
         inside[near] = points_in(state.regions[index], points[near])
         shared[:-1] |= inside[:-1] & inside[1:]

@@ -21,6 +21,7 @@ from pydrake.geometry.optimization import HPolyhedron, Iris, IrisOptions, VPolyt
 from drake_mapp.exceptions import GeometryError
 from drake_mapp.geometry.cover.options import RegionCoverOptions, iris_options_of
 from drake_mapp.geometry.polytopes import (
+    SortedPoints,
     bounds_polyhedron,
     grid,
     obstacle_polyhedra,
@@ -180,13 +181,11 @@ class CoverState:
     roi_points: dict[str, np.ndarray] = field(default_factory=dict)
     roi_anchor: dict[str, int] = field(default_factory=dict)
     """Per region of interest, the index of its region."""
-    by_x: np.ndarray | None = None
-    """The free samples' indices in order of their first coordinate, to find those near a box quickly."""
+    samples: SortedPoints = field(init=False, repr=False)
+    """The free samples sorted, to find those near a region's box."""
 
     def __post_init__(self):
-        if self.by_x is None:
-            self.by_x = np.argsort(self.free[:, 0], kind="stable") if len(self.free) else np.zeros(0, dtype=int)
-        self._xs = self.free[self.by_x, 0]
+        self.samples = SortedPoints(self.free)
 
     @classmethod
     def start(cls, scenario: Scenario, options: RegionCoverOptions,
@@ -248,26 +247,18 @@ class CoverState:
         if len(self.regions) % 25 == 0:
             _LOG.info("IRIS cover: %d regions (%s)", len(self.regions), kind)
         # only the samples in the region's bounding box (a little grown: points_in has a tolerance) can be in it
-        slab = self.near_box(low, high, 1e-6)
-        in_box = slab[np.all((self.free[slab] >= low - 1e-6) & (self.free[slab] <= high + 1e-6), axis=1)]
+        in_box = self.samples.in_box(low, high, 1e-6)
         self.covered[in_box] |= points_in(region, self.free[in_box])
         if len(self.obstacles) <= self.options.cull_above:
             self.clearance = np.minimum(self.clearance, signed_distance_bound([region], self.free))
         elif len(self.free):  # large maps: only the samples the region can come closer to (the box distance is a
             # bound too), none farther from the box than the largest clearance
-            slab = self.near_box(low, high, float(self.clearance.max()))
+            slab = self.samples.near_box(low, high, float(self.clearance.max()))
             box = np.linalg.norm(np.maximum(np.maximum(low - self.free[slab], self.free[slab] - high), 0.0), axis=1)
             closer = box < self.clearance[slab]
             near = slab[closer]
             bound = np.maximum(signed_distance_bound([region], self.free[near]), box[closer])
             self.clearance[near] = np.minimum(self.clearance[near], bound)
-
-    def near_box(self, low: np.ndarray, high: np.ndarray, margin: float) -> np.ndarray:
-        """The free samples whose first coordinate lies within ``margin`` of the box's (a superset of those
-        within ``margin`` of the box)."""
-        first = np.searchsorted(self._xs, low[0] - margin, side="left")
-        last = np.searchsorted(self._xs, high[0] + margin, side="right")
-        return self.by_x[first:last]
 
 
 def _bounding_box(region: HPolyhedron) -> tuple[np.ndarray, np.ndarray]:

@@ -24,9 +24,11 @@ def test_covered_and_clearance_are_those_of_every_sample_tested(rounds):
                                                                      box[closer]))
     assert np.array_equal(state.covered, covered)
     assert np.array_equal(state.clearance, clearance)
-    # near_box is a superset of the samples within the margin of a box
+    # near_box holds every sample within the margin of a box, in_box exactly those in the grown box
     low, high = state.box_low[5], state.box_high[5]
     for margin in (1e-6, 0.5, 3.0):
-        near = set(state.near_box(low, high, margin).tolist())
+        near = set(state.samples.near_box(low, high, margin).tolist())
         gap = np.linalg.norm(np.maximum(np.maximum(low - free, free - high), 0.0), axis=1)
         assert set(np.flatnonzero(gap <= margin).tolist()) <= near
+        grown = np.all((free >= low - margin) & (free <= high + margin), axis=1)
+        assert sorted(state.samples.in_box(low, high, margin).tolist()) == np.flatnonzero(grown).tolist()
