@@ -67,7 +67,6 @@ NOT_YET_MIRRORED: dict[str, str] = {
     "drake_mapp/activity/pddl/sexpr.py": "s21 rewrites activity/pddl; tested in pddl/test_reader.py",
     "drake_mapp/activity/portfolio/in_process.py": "s17a splits the portfolio; engines/test_registry.py",
     "drake_mapp/mission/loop.py": "s17a rewrites the loop as a class; mission/test_plan.py",
-    "drake_mapp/mission/paths.py": "s19a reworks the smooth paths; mission/test_plan.py",
     "drake_mapp/activity/pddl/names.py": "s21, merged this session; pddl/test_names_and_types.py",
     "drake_mapp/activity/pddl/types.py": "s21, merged this session; pddl/test_names_and_types.py",
     "drake_mapp/report/georef.py": "s18b, merged this session; report/test_geojson.py, report/test_qgc.py",

@@ -28,7 +28,7 @@ from drake_mapp.flight.separation import SeparationResult, separate_flights
 from drake_mapp.geometry.graph import cover_remedy
 from drake_mapp.mission.flown import as_flown, timed_trajectories, with_reserve
 from drake_mapp.mission.options import MissionOptions
-from drake_mapp.mission.paths import check_path, flown_path, path_faults, solve_smooth_path, with_limits
+from drake_mapp.mission.paths import check_path, flown_back, flown_path, path_faults, solve_smooth_path, with_limits
 from drake_mapp.mission.results import Iteration, MissionPlan
 from drake_mapp.mission.rounds import Kept, LoopGeometry, Pair, RoundOutcome, Separated
 from drake_mapp.mission.separation_rounds import (
@@ -148,16 +148,16 @@ class ConsistencyLoop:
                                 f"({self.geometry.note}): {error.reason}; the cover is to blame: {remedy}") from None
 
     def fly(self, pair: Pair) -> bool:
-        """Solve the smooth path of ``pair`` once (cached) and slow it to the vehicles' limits; False if it has
-        none or was refused."""
+        """Solve the smooth path of ``pair`` once (cached; or :func:`~drake_mapp.mission.paths.flown_back`) and slow
+        it to the vehicles' limits; False if it has none or was refused."""
         if pair in self.refused:
             return False
         if pair in self.smooth:
             return True
         options, stage = self.options, self.stage
-        path = stage("smooth paths", lambda: solve_smooth_path(self.distances.paths[pair], self.cover,
-                                                               method=options.method, options=options,
-                                                               min_turning_radius=self.radius), report=False)
+        path = flown_back(self.smooth, pair, options) or stage("smooth paths", lambda: solve_smooth_path(
+            self.distances.paths[pair], self.cover, method=options.method, options=options,
+            min_turning_radius=self.radius), report=False)
         if options.method == "misocp":  # seconds to minutes a path: a line each, so long work shows
             stage.report(f"  path {pair[0]}->{pair[1]}: {path.status}", path.solve_time_s)
         if not path.ok:

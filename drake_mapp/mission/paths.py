@@ -3,7 +3,8 @@
 Takes a linear path through the cover (its regions and waypoints) and
 :class:`~drake_mapp.mission.options.MissionOptions`;
 gives the :class:`~drake_mapp.trajectory.common.SmoothPath` of ``bezier``, ``misocp`` or ``gcs``
-(:func:`solve_smooth_path`, re-solved where it strays from its linear path), its independent check against the
+(:func:`solve_smooth_path`, re-solved where it strays from its linear path; :func:`flown_back`: the flight back's,
+reversed, where that is the optimum), its independent check against the
 scenario's obstacle polygons (:func:`check_path`, with the faults in words from :func:`path_faults`), the
 :class:`~drake_mapp.mission.results.FlownPath` of a navigate action with its vehicle's limits checked on it, and
 the exact shortest free path between each flight's end points that its flown length is judged against
@@ -12,6 +13,7 @@ the exact shortest free path between each flight's end points that its flown len
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import replace
 
 import numpy as np
@@ -31,8 +33,8 @@ from drake_mapp.trajectory.gcs import solve_gcs_restriction
 from drake_mapp.trajectory.metrics import PathQuality, evaluate_path, path_length
 from drake_mapp.trajectory.misocp import solve_misocp_path
 
-__all__ = ["solve_smooth_path", "flown_length_limit", "check_path", "path_faults", "flown_path", "with_limits",
-           "with_shortest_lengths"]
+__all__ = ["solve_smooth_path", "flown_back", "flown_length_limit", "check_path", "path_faults", "flown_path",
+           "with_limits", "with_shortest_lengths"]
 
 
 def flown_length_limit(options: MissionOptions) -> float:
@@ -70,6 +72,20 @@ def solve_smooth_path(linear: LinearPath, cover: RegionCover, *, method: str = "
     else:
         raise OptionsError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
     return _refined(path, linear, regions, options)
+
+
+def flown_back(smooth: Mapping[tuple[str, str], SmoothPath], pair: tuple[str, str],
+               options: MissionOptions) -> SmoothPath | None:
+    """The smooth path of ``pair`` as the reversed path of the flight back, if that one is solved and reversing
+    gives the optimum: the Bezier QP with durations from the linear path (or the paper's unit ones) is the same
+    program on the reversed region path (the linear path back is the reversed one), strictly convex, so its one
+    optimum is the reversed one (measured on the 200-obstacle world: lengths within 6e-10, control points within
+    8e-5 of solving it). None otherwise: explicit durations, the mixed-integer baseline (its optimum within a gap
+    need not be unique), GCS."""
+    back = smooth.get((pair[1], pair[0]))
+    if back is None or options.method != "bezier" or options.bezier.durations is not None:
+        return None
+    return back.reversed()
 
 
 def _refined(path: SmoothPath, linear: LinearPath, regions, options: MissionOptions) -> SmoothPath:

@@ -97,6 +97,13 @@ class SmoothPath:
             object.__setattr__(self, "_trajectory", segments_to_trajectory(self.segments))
         return self._trajectory
 
+    def reversed(self) -> SmoothPath:
+        """The same curve flown the other way: the segments in reverse order, each one's control points reversed
+        (a Bezier curve's reversal), the durations kept; the method, status, solver and cost are this path's."""
+        segments = tuple(BezierSegment(s.duration_s, s.control_points[::-1].copy()) for s in self.segments[::-1])
+        return replace(self, segments=segments, region_path=self.region_path[::-1], _trajectory=None,
+                       message=f"{self.message}; reversed" if self.message else "reversed")
+
     def retimed(self, total_duration_s: float) -> SmoothPath:
         """The same curve traversed in ``total_duration_s`` seconds (every duration scaled alike)."""
         if not self.ok:
