@@ -157,10 +157,10 @@ def plan_activities(
     Each engine gets the model variant it can read (``ENGINES[name].model``), built when an engine first
     needs it and shared by the engines reading the same variant; every returned plan has passed UP's validator
     and the independent replay. The 'reference' engine (exact) runs first, in this process, for at most half the
-    budget; when it proves the optimum and ``stop_when_optimal`` is
-    set, the UP engines are not started. ``airspace`` (:class:`~drake_mapp.activity.airspace.Airspace`:
-    flights two vehicles may not fly at some relative times) reaches the in-process engines only (the exact
-    search and the fleet optimiser schedule around it); the UP engines' plans ignore it.
+    budget; when it proves the optimum and ``stop_when_optimal`` is set, the UP engines are not started.
+    ``airspace`` (:class:`~drake_mapp.activity.airspace.Airspace`: flights two vehicles may not fly at some
+    relative times) reaches the in-process engines only (the exact search and the fleet optimiser schedule around
+    it); the UP engines' plans ignore it.
 
     Raises:
         InfeasibleMission: the data shows the mission cannot be done (before any engine runs).
