@@ -9,8 +9,8 @@ Why the same cover: a region grown along a run depends only on the run's two end
 the obstacles (:func:`~drake_mapp.geometry.cover.shortcuts.grow_along`: Drake's ``Iris`` is deterministic), never
 on the regions grown so far; those only decide which run the phase takes next. So a region grown ahead of time for
 a run is the region the phase would grow for it, and the phase takes it only when it chooses that run. The helper
-is told the best of the remaining runs that nobody has grown yet (on the 200-obstacle world 9 of 160 regions grown
-ahead were never taken). A helper that cannot start, or stops, costs only time: the rest is grown here.
+is told the best of the remaining runs that nobody has grown yet (on the 200-obstacle world 9 of the 160 regions grown,
+79 of them ahead, were never taken). A helper that cannot start, or stops, costs only time: the rest is grown here.
 """
 
 from __future__ import annotations
