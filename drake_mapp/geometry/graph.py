@@ -1,4 +1,4 @@
-"""Region graph: which IRIS regions overlap, and region paths between regions of interest.
+"""Region graph: which IRIS regions overlap, and where.
 
 Takes a :class:`~drake_mapp.scenario.Scenario` and its :class:`~drake_mapp.geometry.cover.builder.RegionCover`
 and gives back a frozen :class:`RegionGraph`: the symmetric adjacency of the regions (by
@@ -10,19 +10,13 @@ paper's Floyd-Warshall, and which regions each region of interest may use:
 * ``roi_regions[name]``: every region that intersects it;
 * ``roi_point_regions[name]``: every region that contains its free point ``cover.roi_points[name]``.
 
-Region paths (tuples of region indices) come from two functions: :func:`hop_count_region_path`, the
-paper's path through the fewest regions, and :func:`candidate_region_paths`, the few paths whose
-estimated length (through the overlaps' centres) is shortest, to be judged by their real linear-path
-length in :mod:`drake_mapp.geometry.linear`.
+Region paths through it (the paper's fewest-regions path, the candidates by estimated length, the regions along
+a polyline) are in :mod:`drake_mapp.geometry.region_paths`.
 """
 
 from __future__ import annotations
 
-import heapq
-import itertools
-import math
 import time
-from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,12 +28,8 @@ from drake_mapp.geometry.free_space import FreeSpace
 from drake_mapp.scenario import Scenario
 from drake_mapp.status import GraphStatus
 
-ENDPOINT_MODES = ("fixed", "free")
 _CONTAINS_TOLERANCE = 1e-7
 
-
-_ALONG_POINTS = 1_000
-"""At most about this many check points along a polyline in :func:`region_path_along`."""
 
 @dataclass(frozen=True)
 class RegionGraph:
@@ -116,12 +106,15 @@ def cover_remedy(cover: RegionCover) -> str:
             "coverage_target")
 
 
-def build_region_graph(scenario: Scenario, cover: RegionCover, *, free_space: FreeSpace | None = None
-                       ) -> RegionGraph:
+def build_region_graph(scenario: Scenario, cover: RegionCover, *, free_space: FreeSpace | None = None,
+                       previous: RegionGraph | None = None) -> RegionGraph:
     """Build the region graph of ``cover`` and check that it connects every region of interest.
 
     With ``free_space`` (the exact oracle, :mod:`drake_mapp.geometry.free_space`) the error says whether the
-    free space itself is disconnected (then the mission is impossible) or only the cover is to blame.
+    free space itself is disconnected (then the mission is impossible) or only the cover is to blame. The
+    overlaps and bounding boxes the cover found as it grew are used where it has them. ``previous`` (the graph
+    of an earlier state of the same cover, e.g. the adaptive stage's last round) gives the overlap centres of
+    the regions both share, recognised by their Chebyshev centres.
 
     Raises:
         GeometryError: a region of interest meets no region or has its free point in none, or two regions
@@ -130,21 +123,17 @@ def build_region_graph(scenario: Scenario, cover: RegionCover, *, free_space: Fr
     start = time.perf_counter()
     regions = cover.regions
     count = len(regions)
-    adjacency = np.zeros((count, count), dtype=bool)
+    centers = np.array([region.ChebyshevCenter() for region in regions]).reshape(count, scenario.dimension)
+    low, high = _boxes(cover)
+    adjacency = _overlaps(cover, low, high)
+    edges = tuple((int(i), int(j)) for i, j in zip(*np.nonzero(np.triu(adjacency, k=1)), strict=True))
+    known = {} if previous is None else _shared_transitions(previous, centers)
     transition_points: dict[tuple[int, int], np.ndarray] = {}
-    boxes = [VPolytope(region).vertices() for region in regions]
-    low = np.array([b.min(axis=1) for b in boxes]).reshape(count, scenario.dimension)
-    high = np.array([b.max(axis=1) for b in boxes]).reshape(count, scenario.dimension)
-    # bounding boxes apart: no overlap (cheaper than Drake's LP); only the other pairs are solved
-    boxes_meet = np.all((low[:, None, :] <= high[None, :, :] + 1e-9) & (low[None, :, :] <= high[:, None, :] + 1e-9),
-                        axis=2)
-    for i, j in zip(*np.nonzero(np.triu(boxes_meet, k=1)), strict=True):
-        i, j = int(i), int(j)
-        if regions[i].IntersectsWith(regions[j]):
-            adjacency[i, j] = adjacency[j, i] = True
+    for i, j in edges:
+        centre = known.get((i, j))
+        if centre is None:
             centre = regions[i].Intersection(regions[j]).ChebyshevCenter()
-            transition_points[(i, j)] = transition_points[(j, i)] = centre
-    edges = tuple((i, j) for i, j in itertools.combinations(range(count), 2) if adjacency[i, j])
+        transition_points[(i, j)] = transition_points[(j, i)] = centre
 
     roi_region: dict[str, int] = {}
     roi_regions: dict[str, tuple[int, ...]] = {}
@@ -180,9 +169,48 @@ def build_region_graph(scenario: Scenario, cover: RegionCover, *, free_space: Fr
         transition_points=transition_points,
         hops=hops,
         next_region=next_region,
-        centers=np.array([region.ChebyshevCenter() for region in regions]).reshape(count, scenario.dimension),
+        centers=centers,
         build_time_s=time.perf_counter() - start,
     )
+
+
+def _boxes(cover: RegionCover) -> tuple[np.ndarray, np.ndarray]:
+    """Each region's axis-aligned bounding box: the cover's, else from the regions' vertices."""
+    count = len(cover.regions)
+    if cover.box_low is not None and len(cover.box_low) == count:
+        return cover.box_low, cover.box_high
+    boxes = [VPolytope(region).vertices() for region in cover.regions]
+    dimension = cover.dimension
+    return (np.array([b.min(axis=1) for b in boxes]).reshape(count, dimension),
+            np.array([b.max(axis=1) for b in boxes]).reshape(count, dimension))
+
+
+def _overlaps(cover: RegionCover, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """The (n, n) symmetric adjacency of the regions: the overlaps the cover found, else by Drake's
+    ``IntersectsWith`` on the pairs whose bounding boxes meet (boxes apart: no overlap, without the LP)."""
+    regions, count = cover.regions, len(cover.regions)
+    adjacency = np.zeros((count, count), dtype=bool)
+    if len(cover.overlaps) == count:
+        for i, touching in enumerate(cover.overlaps):
+            adjacency[i, list(touching)] = True
+        return adjacency | adjacency.T
+    boxes_meet = np.all((low[:, None, :] <= high[None, :, :] + 1e-9) & (low[None, :, :] <= high[:, None, :] + 1e-9),
+                        axis=2)
+    for i, j in zip(*np.nonzero(np.triu(boxes_meet, k=1)), strict=True):
+        if regions[i].IntersectsWith(regions[j]):
+            adjacency[i, j] = adjacency[j, i] = True
+    return adjacency
+
+
+def _shared_transitions(previous: RegionGraph, centers: np.ndarray) -> dict[tuple[int, int], np.ndarray]:
+    """The overlap centres of ``previous`` between the regions it shares with this graph: the leading regions
+    whose Chebyshev centres are the same (a cover grows by adding regions at the end)."""
+    shared = 0
+    for old, new in zip(previous.centers, centers, strict=False):
+        if not np.array_equal(old, new):
+            break
+        shared += 1
+    return {(i, j): point for (i, j), point in previous.transition_points.items() if i < shared and j < shared}
 
 
 def _check_connected(scenario, cover, hops, roi_region, roi_point_regions, free_space) -> None:
@@ -212,163 +240,3 @@ def _check_connected(scenario, cover, hops, roi_region, roi_point_regions, free_
                      f"({free_space.describe(first, blamed[0])}), but the cover of {len(cover)} regions does "
                      f"not: {cover_remedy(cover)}")
     raise GeometryError("; ".join(parts))
-
-
-def region_path_between(graph: RegionGraph, start: int, goal: int) -> tuple[int, ...]:
-    """The fewest-steps region path from region ``start`` to region ``goal`` (Floyd-Warshall)."""
-    if not np.isfinite(graph.hops[start, goal]):
-        raise GeometryError(f"region {goal} cannot be reached from region {start}")
-    path = [start]
-    while path[-1] != goal:
-        path.append(int(graph.next_region[path[-1], goal]))
-    return tuple(path)
-
-
-def endpoint_regions(graph: RegionGraph, roi: str, endpoints: str) -> tuple[int, ...]:
-    """The regions a path may start or end in at ``roi``: those holding its free point ('fixed'),
-    or every region meeting it ('free')."""
-    if endpoints not in ENDPOINT_MODES:
-        raise ValueError(f"endpoints = {endpoints!r}: must be one of {ENDPOINT_MODES}")
-    return graph.roi_point_regions[roi] if endpoints == "fixed" else graph.roi_regions[roi]
-
-
-def hop_count_region_path(graph: RegionGraph, origin: str, destination: str, *,
-                          endpoints: str = "free") -> tuple[int, ...]:
-    """The paper's region path: fewest regions from ``roi_region[origin]`` to ``roi_region[destination]``.
-
-    With ``endpoints='fixed'`` the path must start and end in regions holding the free points; the
-    paper's region is used where it holds the point, otherwise the holding region with fewest steps.
-    """
-    if endpoints == "free":
-        return region_path_between(graph, graph.roi_region[origin], graph.roi_region[destination])
-    starts = endpoint_regions(graph, origin, endpoints)
-    goals = endpoint_regions(graph, destination, endpoints)
-
-    def rank(pair):
-        s, g = pair
-        return (graph.hops[s, g], s != graph.roi_region[origin], g != graph.roi_region[destination], s, g)
-
-    start, goal = min(itertools.product(starts, goals), key=rank)
-    return region_path_between(graph, start, goal)
-
-
-_TABLES: list = []
-"""The last region graph :func:`_search_tables` saw, and its tables (one entry)."""
-
-
-def _search_tables(graph: RegionGraph) -> tuple[list[tuple[int, ...]], dict[tuple[int, int], tuple[float, ...]]]:
-    """Per region its neighbours, and per edge its overlap centre as a tuple: the same for every pair of
-    regions of interest, so kept for the last (frozen) graph."""
-    if not (_TABLES and _TABLES[0] is graph):
-        neighbours = [graph.neighbours(i) for i in range(graph.region_count)]
-        centres = {edge: tuple(point.tolist()) for edge, point in graph.transition_points.items()}
-        _TABLES[:] = [graph, (neighbours, centres)]
-    return _TABLES[1]
-
-
-def _estimated_paths(graph: RegionGraph, origin: str, destination: str, endpoints: str,
-                     expansion_limit: int, per_state_limit: int) -> Iterator[tuple[float, tuple[int, ...]]]:
-    """Loop-free region paths in order of estimated length (straight lines through overlap centres).
-
-    A* over partial paths: priority = length so far + straight line to the target (a lower bound), so
-    complete paths come out in order of estimated length. The estimate ahead depends only on the last two
-    regions of a partial path, so each such state is expanded at most ``per_state_limit`` times.
-    """
-    target = tuple(graph.roi_points[destination].tolist())
-    source = tuple(graph.roi_points[origin].tolist())
-    goals = set(endpoint_regions(graph, destination, endpoints))
-    neighbours, centres = _search_tables(graph)
-    to_target = {edge: math.dist(point, target) for edge, point in centres.items()}
-    tie = itertools.count()
-    # entries: (priority, tie, cost so far, path, point, complete)
-    queue = [(math.dist(source, target), next(tie), 0.0, (s,), source, False)
-             for s in endpoint_regions(graph, origin, endpoints)]
-    heapq.heapify(queue)
-    expansions: dict[tuple[int, ...], int] = {}
-    for _ in range(expansion_limit):
-        if not queue:
-            return
-        _, _, cost, path, point, complete = heapq.heappop(queue)
-        if complete:
-            yield cost, path
-            continue
-        state = path[-2:]
-        expansions[state] = expansions.get(state, 0) + 1
-        if expansions[state] > per_state_limit:
-            continue
-        last = path[-1]
-        if last in goals:
-            total = cost + math.dist(point, target)
-            heapq.heappush(queue, (total, next(tie), total, path, point, True))
-        for neighbour in neighbours[last]:
-            if neighbour in path:
-                continue
-            edge = (last, neighbour)
-            step = cost + math.dist(point, centres[edge])
-            heapq.heappush(queue, (step + to_target[edge], next(tie), step, path + (neighbour,), centres[edge],
-                                   False))
-
-
-def region_path_along(graph: RegionGraph, regions, polyline: np.ndarray, origin: str, destination: str, *,
-                      endpoints: str = "free", spacing: float = 0.1) -> tuple[int, ...] | None:
-    """The fewest regions a polyline (e.g. the shortest free path between two regions of interest) can be
-    split into, one region per stretch, or None if some stretch lies in no region.
-
-    The polyline is checked at points ``spacing`` apart, or at most :data:`_ALONG_POINTS` points on a long one
-    (a map in metres; the corners included); consecutive stretches share a check point, so their regions
-    overlap and the linear path through the result is no longer than the polyline. Greedy: each region is
-    kept as far along as it reaches (optimal for this interval cover).
-    """
-    polyline = np.asarray(polyline, dtype=float)
-    if len(polyline) < 2 or not regions:
-        return None
-    spacing = max(spacing, float(np.linalg.norm(np.diff(polyline, axis=0), axis=1).sum()) / _ALONG_POINTS)
-    pieces = []
-    for start, end in itertools.pairwise(polyline):
-        steps = max(1, int(np.ceil(np.linalg.norm(end - start) / spacing)))
-        t = np.linspace(0.0, 1.0, steps + 1)[:-1, None]
-        pieces.append((1 - t) * start + t * end)
-    points = np.vstack([*pieces, polyline[-1:]])
-    inside = np.column_stack([np.all(points @ region.A().T <= region.b() + 1e-9, axis=1) for region in regions])
-    # reach[k, r]: the last check point of the run of points in region r that starts at point k
-    count = len(points)
-    reach = np.full(inside.shape, -1)
-    reach[-1] = np.where(inside[-1], count - 1, -1)
-    for k in range(count - 2, -1, -1):
-        reach[k] = np.where(inside[k], np.where(inside[k + 1], reach[k + 1], k), -1)
-    starts = endpoint_regions(graph, origin, endpoints)
-    goals = set(endpoint_regions(graph, destination, endpoints))
-    path: list[int] = []
-    position = 0
-    allowed = list(starts)
-    while True:
-        best = max(allowed, key=lambda r: (reach[position, r], -r), default=None)
-        if best is None or reach[position, best] <= position and position < count - 1:
-            return None
-        if path and not graph.adjacency[path[-1], best]:
-            return None
-        path.append(int(best))
-        position = int(reach[position, best])
-        if position >= count - 1:
-            break
-        allowed = range(len(regions))
-    if path[-1] not in goals:
-        return None
-    return tuple(path)
-
-
-def candidate_region_paths(graph: RegionGraph, origin: str, destination: str, *, endpoints: str = "free",
-                           count: int = 5, expansion_limit: int = 20_000) -> tuple[tuple[int, ...], ...]:
-    """Up to ``count`` loop-free region paths with the shortest estimated lengths, plus the hop-count path.
-
-    The estimate runs straight from the origin's free point through the Chebyshev centres of the overlaps
-    to the destination's free point; the caller judges the candidates by their real linear-path length.
-    The hop-count path is always included (first), so the best candidate is never longer than it.
-    """
-    candidates = [hop_count_region_path(graph, origin, destination, endpoints=endpoints)]
-    for _, path in _estimated_paths(graph, origin, destination, endpoints, expansion_limit, count):
-        if len(candidates) > count:
-            break
-        if path not in candidates:
-            candidates.append(path)
-    return tuple(candidates)

@@ -102,6 +102,13 @@ class RegionCover:
     """The cap the cover was built with (None: none)."""
     cap_reached: bool = False
     """Whether the cap stopped a phase before its goal."""
+    overlaps: tuple[frozenset[int], ...] = ()
+    """Per region, the regions it overlaps (``HPolyhedron.IntersectsWith``), as found while the cover grew (empty:
+    not known, e.g. a cover read from a file; the region graph then finds them)."""
+    box_low: np.ndarray | None = None
+    box_high: np.ndarray | None = None
+    """Shape (regions, d): each region's axis-aligned bounding box, as found while the cover grew (None: not
+    known)."""
 
     def __post_init__(self):
         object.__setattr__(self, "status", CoverStatus(self.status))
@@ -117,7 +124,9 @@ class RegionCover:
 def seed_rois(state: CoverState) -> None:
     """One region per region of interest, grown from its free point (the region's anchor)."""
     for roi in state.scenario.regions_of_interest:
-        point = free_point_in_roi(roi, state.obstacles, samples=state.options.roi_samples)
+        point = state.known_points.get(roi.name)
+        if point is None:
+            point = free_point_in_roi(roi, state.obstacles, samples=state.options.roi_samples)
         state.roi_points[roi.name] = point
         state.roi_anchor[roi.name] = len(state.regions)
         state.add(state.call.grow(point, f"region of interest {roi.name!r}"), point, f"roi:{roi.name}")
@@ -145,11 +154,13 @@ class CoverBuilder:
     :meth:`seed_along` grows more regions later (the adaptive geometry stage).
 
     ``guides`` (per pair of regions of interest, a free polyline between their free points, e.g. from
-    :mod:`drake_mapp.geometry.free_space`) replaces the shortcut phase's own visibility graph."""
+    :mod:`drake_mapp.geometry.free_space`) replaces the shortcut phase's own visibility graph; ``points`` (per region
+    of interest, its free point found the cover's way, e.g. the free space's) saves finding them again."""
 
     def __init__(self, scenario: Scenario, options: RegionCoverOptions,
-                 guides: Mapping[tuple[str, str], np.ndarray] | None = None):
-        self.state = CoverState.start(scenario, options, guides)
+                 guides: Mapping[tuple[str, str], np.ndarray] | None = None,
+                 points: Mapping[str, np.ndarray] | None = None):
+        self.state = CoverState.start(scenario, options, guides, points)
 
     @property
     def cap_reached(self) -> bool:
@@ -188,6 +199,9 @@ class CoverBuilder:
             seed_kinds=tuple(state.kinds),
             max_regions=state.options.max_regions,
             cap_reached=state.cap_reached,
+            overlaps=tuple(frozenset(touching) for touching in state.neighbours),
+            box_low=None if state.box_low is None else state.box_low.copy(),
+            box_high=None if state.box_high is None else state.box_high.copy(),
         )
 
 

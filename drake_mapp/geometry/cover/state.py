@@ -21,6 +21,7 @@ from pydrake.geometry.optimization import HPolyhedron, Iris, IrisOptions, VPolyt
 from drake_mapp.exceptions import GeometryError
 from drake_mapp.geometry.cover.options import RegionCoverOptions, iris_options_of
 from drake_mapp.geometry.polytopes import (
+    SortedPoints,
     bounds_polyhedron,
     grid,
     obstacle_polyhedra,
@@ -120,31 +121,28 @@ class IrisCall:
     def iris(self, seed: np.ndarray, iris_options: IrisOptions, reach: float = 0.0,
              direction: np.ndarray | None = None) -> HPolyhedron:
         """IRIS at ``seed`` among the obstacles that matter (HPolyhedron first, VPolytope when Clarabel
-        fails on one of its sub-problems, seen on random maps); RuntimeError if both fail."""
+        fails on one of its sub-problems, seen on random maps), its faces pulled in by the safety margin (and
+        past the obstacles it saw, :func:`~drake_mapp.geometry.polytopes.pulled_in`); RuntimeError if both fail."""
         near, domain = self.local(seed, reach, direction)
         error = None
         for obstacles in (self.obstacles, self.vertex_obstacles):
             chosen = obstacles if near is None else [obstacles[i] for i in near]
             try:
-                return Iris(chosen, seed, domain, iris_options).ReduceInequalities()
+                region = Iris(chosen, seed, domain, iris_options).ReduceInequalities()
+                break
             except RuntimeError as failure:
                 error = failure
-        raise RuntimeError(str(error))
+        else:
+            raise RuntimeError(str(error))
+        seen = self.obstacle_vertices if near is None else [self.obstacle_vertices[i] for i in near]
+        return pulled_in(region, seed, self.options.safety_margin, seen)
 
     def grow(self, seed: np.ndarray, what: str) -> HPolyhedron:
-        """The region grown at ``seed``, its faces pulled in by the safety margin; GeometryError naming
-        ``what`` the seed is if IRIS fails."""
+        """The region grown at ``seed`` (:meth:`iris`); GeometryError naming ``what`` the seed is if IRIS fails."""
         try:
-            region = self.iris(seed, self.iris_options)
+            return self.iris(seed, self.iris_options)
         except RuntimeError as error:
             raise GeometryError(f"IRIS failed to grow a region from {what} at {seed.tolist()}: {error}") from None
-        return pulled_in(region, seed, self.options.safety_margin, self.near_vertices(seed))
-
-    def near_vertices(self, seed: np.ndarray, reach: float = 0.0,
-                      direction: np.ndarray | None = None) -> list[np.ndarray]:
-        """The vertices of the obstacles IRIS saw at ``seed``."""
-        near, _ = self.local(seed, reach, direction)
-        return self.obstacle_vertices if near is None else [self.obstacle_vertices[i] for i in near]
 
 
 @dataclass(eq=False)
@@ -157,6 +155,8 @@ class CoverState:
     """Per pair of regions of interest, a free polyline between their free points (None: the shortcut phase
     computes its own visibility graph)."""
     call: IrisCall
+    known_points: Mapping[str, np.ndarray]
+    """Free points of regions of interest found already (the exact free space finds them the same way)."""
     free: np.ndarray
     """The obstacle-free coverage samples: one uniform point per grid cell (stratified) over the bounds."""
     free_area: float
@@ -175,15 +175,25 @@ class CoverState:
     kinds: list[str] = field(default_factory=list)
     neighbours: list[set[int]] = field(default_factory=list)
     """Per region, the regions it overlaps."""
-    boxes: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+    box_low: np.ndarray | None = None
+    box_high: np.ndarray | None = None
+    """Shape (regions, d): each region's axis-aligned bounding box (from its vertices)."""
     roi_points: dict[str, np.ndarray] = field(default_factory=dict)
     roi_anchor: dict[str, int] = field(default_factory=dict)
     """Per region of interest, the index of its region."""
+    samples: SortedPoints = field(init=False, repr=False)
+    """The free samples sorted, to find those near a region's box."""
+
+    def __post_init__(self):
+        self.samples = SortedPoints(self.free)
 
     @classmethod
     def start(cls, scenario: Scenario, options: RegionCoverOptions,
-              guides: Mapping[tuple[str, str], np.ndarray] | None = None) -> CoverState:
-        """A cover without regions: the coverage samples drawn, the obstacles ready for IRIS."""
+              guides: Mapping[tuple[str, str], np.ndarray] | None = None,
+              points: Mapping[str, np.ndarray] | None = None) -> CoverState:
+        """A cover without regions: the coverage samples drawn, the obstacles ready for IRIS (``points``: free
+        points of regions of interest already found by :func:`~drake_mapp.geometry.polytopes.free_point_in_roi`
+        with ``options.roi_samples``)."""
         call = IrisCall.of(scenario, options)
         rng = np.random.default_rng(options.random_seed)
         centres, cell = grid(scenario.bounds_min, scenario.bounds_max, options.coverage_samples)
@@ -192,7 +202,8 @@ class CoverState:
         free = samples[~in_obstacle]
         min_gain = (options.min_coverage_gain if options.min_coverage_gain is not None
                     else 0.0 if options.max_regions is not None else 0.005)
-        return cls(scenario=scenario, options=options, guides=guides, call=call, free=free,
+        return cls(scenario=scenario, options=options, guides=guides, call=call, known_points=dict(points or {}),
+                   free=free,
                    free_area=float(np.prod(scenario.bounds_max - scenario.bounds_min)) * len(free) / len(samples),
                    covered=np.zeros(len(free), dtype=bool),
                    clearance=(signed_distance_bound(call.obstacles, free) if call.obstacles
@@ -221,9 +232,12 @@ class CoverState:
         samples' clearance from it."""
         index = len(self.regions)
         low, high = _bounding_box(region)
-        maybe = [i for i, (lo, hi) in enumerate(self.boxes) if np.all(lo <= high + 1e-9) and np.all(hi >= low - 1e-9)]
-        touching = {i for i in maybe if region.IntersectsWith(self.regions[i])}
-        self.boxes.append((low, high))
+        if self.box_low is None:
+            self.box_low, self.box_high = np.zeros((0, len(low))), np.zeros((0, len(low)))
+        # bounding boxes apart: no overlap (cheaper than Drake's LP); only the other regions are solved
+        maybe = np.flatnonzero(np.all((self.box_low <= high + 1e-9) & (self.box_high >= low - 1e-9), axis=1))
+        touching = {int(i) for i in maybe if region.IntersectsWith(self.regions[i])}
+        self.box_low, self.box_high = np.vstack([self.box_low, low]), np.vstack([self.box_high, high])
         for i in touching:
             self.neighbours[i].add(index)
         self.neighbours.append(touching)
@@ -233,14 +247,17 @@ class CoverState:
         if len(self.regions) % 25 == 0:
             _LOG.info("IRIS cover: %d regions (%s)", len(self.regions), kind)
         # only the samples in the region's bounding box (a little grown: points_in has a tolerance) can be in it
-        in_box = np.flatnonzero(np.all((self.free >= low - 1e-6) & (self.free <= high + 1e-6), axis=1))
+        in_box = self.samples.in_box(low, high, 1e-6)
         self.covered[in_box] |= points_in(region, self.free[in_box])
         if len(self.obstacles) <= self.options.cull_above:
             self.clearance = np.minimum(self.clearance, signed_distance_bound([region], self.free))
-        else:  # large maps: only the samples the region can come closer to (the box distance is a bound too)
-            box = np.linalg.norm(np.maximum(np.maximum(low - self.free, self.free - high), 0.0), axis=1)
-            near = np.flatnonzero(box < self.clearance)
-            bound = np.maximum(signed_distance_bound([region], self.free[near]), box[near])
+        elif len(self.free):  # large maps: only the samples the region can come closer to (the box distance is a
+            # bound too), none farther from the box than the largest clearance
+            slab = self.samples.near_box(low, high, float(self.clearance.max()))
+            box = np.linalg.norm(np.maximum(np.maximum(low - self.free[slab], self.free[slab] - high), 0.0), axis=1)
+            closer = box < self.clearance[slab]
+            near = slab[closer]
+            bound = np.maximum(signed_distance_bound([region], self.free[near]), box[closer])
             self.clearance[near] = np.minimum(self.clearance[near], bound)
 
 
