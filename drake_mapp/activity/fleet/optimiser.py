@@ -63,6 +63,7 @@ from drake_mapp.activity.fleet.assembly import assemble
 from drake_mapp.activity.fleet.assignments import AssignmentSearch
 from drake_mapp.activity.fleet.bound import fleet_lower_bound
 from drake_mapp.activity.fleet.columns import best_partition, price_pairs
+from drake_mapp.activity.fleet.master import MasterBound
 from drake_mapp.activity.fleet.neighbourhood import RouteSearch
 from drake_mapp.activity.fleet.options import FleetOptions, FleetStats
 from drake_mapp.activity.fleet.oracle import VehicleOracle
@@ -104,6 +105,7 @@ def optimise_fleet(
             run.relax()
         run.first_assignment()
         run.route_search()
+        run.column_bound()
         run.decide()
     except DrakeMappError as error:
         run.stopped_early(str(error))
@@ -130,7 +132,7 @@ class _Run:
         self.value = self.free = self.first = self.least_free = math.inf
         self.parts: list | None = None
         self.lower, self.relaxed, self.floor = 0.0, 0.0, math.inf  # floor: least free value of assignments with turns
-        self.relaxation, self.tried, self.iterations, self.nodes = None, (), 0, 0
+        self.relaxation, self.tried, self.iterations, self.nodes, self.columned = None, (), 0, 0, 0.0
         self.heap: list = []
         self.too_slow: set[tuple] = set()  # sets whose exact search did not end in time for the route search
         self.counter = itertools.count()
@@ -238,6 +240,25 @@ class _Run:
         self.offer(masks, found.with_turns, found.value, parts)
         if math.isinf(self.first):
             self.first = found.with_turns
+
+    def column_bound(self) -> None:
+        """Big missions, makespan: the column generation bound (:mod:`~drake_mapp.activity.fleet.master`) from the
+        routes in hand, for its share of the time; each makespan it proves raises the bound at once."""
+        options = self.options
+        if not (self.big and self.search.makespan and options.column_share > 0 and self.masks is not None):
+            return
+        stop = time.monotonic() + options.column_share * self.budget
+        if self.deadline is not None:
+            stop = min(stop, self.deadline)
+        master = MasterBound(self.scenario, self.lengths, self.energies)
+        for v, (schedule, value) in enumerate(self._parts()):
+            master.add(v, route_of(schedule, self.scenario), value)
+
+        def proven(value: float) -> None:
+            self.relaxed = max(self.relaxed, value)
+            self.columned = max(self.columned, value)
+
+        master.run(self.relaxed, self.least_free, stop, on_bound=proven)
 
     def _with_turns(self, routes) -> float:
         """Routes' value once the vehicles take turns (makespan: the delay added to the slowest route)."""
@@ -356,7 +377,7 @@ class _Run:
             )
             proved = False
         stats = FleetStats(self.nodes, self.oracle.calls, proved, stopped, self.first, relaxation_bound=self.relaxed,
-                           thresholds=self.tried, route_iterations=self.iterations)
+                           thresholds=self.tried, route_iterations=self.iterations, column_bound=self.columned)
         spent = time.monotonic() - self.started
         if self.masks is None or math.isinf(value):
             status = "infeasible" if proved or stopped == "the search closed" else "unsolved"

@@ -60,10 +60,14 @@ class FleetOptions:
     improve_share: float = 0.05
     """With the threshold search: the share of the time limit (of 30 s without one) the moves and swaps may take."""
 
-    route_share: float = 0.8
+    route_share: float = 0.45
     """Share of the time limit (of 30 s without one) for the large neighbourhood search over routes
     (:mod:`~drake_mapp.activity.fleet.neighbourhood`) on missions of more than ``exact_load`` packages a vehicle;
     a tenth of it on smaller ones (whose optimum the threshold search or the tree then decides); 0: none."""
+    column_share: float = 0.4
+    """Makespan, on missions of more than ``exact_load`` packages a vehicle: share of the time limit (of 30 s
+    without one) for the column generation bound (:mod:`~drake_mapp.activity.fleet.master`), after the route
+    search; 0: none."""
     route_iterations: int | None = None
     """Cap on the route search's iterations (None: its share of the time; without a time limit, 50 a package)."""
     exact_load: int = 6
@@ -76,7 +80,7 @@ class FleetOptions:
     def __post_init__(self):
         if not self.pad_clearance_s >= 0:
             raise OptionsError(f"pad_clearance_s must be zero or more seconds, not {self.pad_clearance_s!r}")
-        for name in ("relaxation_share", "improve_share", "route_share"):
+        for name in ("relaxation_share", "improve_share", "route_share", "column_share"):
             if not 0 <= getattr(self, name) < 1:
                 raise OptionsError(f"{name} must be in [0, 1), not {getattr(self, name)!r}")
         if self.objective not in OBJECTIVES:
@@ -110,3 +114,5 @@ class FleetStats:
     """The makespans the threshold search tried, in order (:mod:`~drake_mapp.activity.fleet.thresholds`)."""
     route_iterations: int = 0
     """Iterations of the route search (:mod:`~drake_mapp.activity.fleet.neighbourhood`)."""
+    column_bound: float = 0.0
+    """The column generation's proven bound (:mod:`~drake_mapp.activity.fleet.master`; 0: not run or none)."""

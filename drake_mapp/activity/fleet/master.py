@@ -1,0 +1,192 @@
+"""The column generation bound on a fleet's makespan: routes within a makespan T, set covering, exact pricing.
+
+Takes a scenario, the path lengths (optionally the energy table), a proven lower bound and the value of a plan in
+hand, optionally real routes to start from (the route search's), and a deadline; gives back a
+:class:`ColumnBound`: a makespan T below which no fleet plan exists (proven), the makespans it tried and what
+each gave, and every column it generated (for a restricted master of plans).
+
+For a makespan T let the columns be the routes (:mod:`~drake_mapp.activity.fleet.pricing`: ng-routes in a
+relaxed model, so every real route of duration <= T is among them) of each vehicle kind k, of which the fleet
+has n_k. A plan of makespan <= T picks at most n_k routes of kind k covering every package, so the LP
+
+    theta(T) = min theta  s.t.  sum_r a_pr x_r >= 1 (each package p),  sum_{r of kind k} x_r <= n_k theta,  x >= 0
+
+is at most 1. For any prizes pi >= 0, with c_k the most prize a route of kind k within T collects (the pricing's
+bound), sum_p pi_p <= sum_r x_r a_r.pi <= sum_k n_k c_k theta, so theta(T) >= sum_p pi_p / sum_k n_k c_k
+(Farley's bound). The restricted master (HiGHS through :func:`scipy.optimize.linprog`) gives the prizes, the
+pricing searches give c_k and new columns; once Farley's bound passes 1, T is proven infeasible: every plan is
+longer than T. Once the restricted master itself reaches theta <= 1, the LP cannot prove T (it is 'open'). A
+bisection between the proven bound and the plan in hand finds the largest T the LP proves. Only a T whose
+every pricing search ended is claimed; the dropped relaxations (station capacity, pad clearance, flight
+exclusions) only lower the bound. The makespan objective only.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linprog
+from scipy.sparse import coo_array
+
+from drake_mapp.activity.fleet.pricing import Pricer
+from drake_mapp.activity.tables import Lengths, vehicle_kind
+from drake_mapp.scenario import Scenario
+from drake_mapp.status import BoundStatus
+
+_LOG = logging.getLogger(__name__)
+_UNCOVERED = 100.0
+"""The master's cost of leaving a package uncovered (its columns may not yet cover it): caps the prizes."""
+_PROOF = 1e-6
+"""Farley's bound must pass 1 by this much for a makespan to count as proven infeasible."""
+
+
+@dataclass(frozen=True)
+class Column:
+    """A route of one vehicle kind (its index in :attr:`MasterBound.kinds`): stops, relaxed duration, pickups."""
+
+    kind: int
+    stops: tuple[int, ...]
+    duration: float
+    elementary: bool
+
+    def counts(self) -> dict[int, int]:
+        found: dict[int, int] = {}
+        for stop in self.stops:
+            if not stop & 1:
+                found[stop >> 1] = found.get(stop >> 1, 0) + 1
+        return found
+
+
+@dataclass(frozen=True)
+class ColumnBound:
+    """What the column generation proved."""
+
+    status: BoundStatus
+    """'proven' (no plan's capacity-free makespan is at most ``value``), or 'unsolved' (nothing proven: 0)."""
+    value: float
+    tried: tuple[tuple[float, str], ...]
+    """The makespans tried, in order, each 'infeasible' (proven), 'open' (the LP is feasible there) or
+    'undecided' (time or labels ran out)."""
+    columns: tuple[Column, ...]
+    iterations: int
+    time_s: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "status", BoundStatus(self.status))
+
+
+class MasterBound:
+    """The columns and pricing searches of one scenario, kept across the makespans tried."""
+
+    def __init__(self, scenario: Scenario, lengths: Lengths, energies: Lengths | None = None, *,
+                 neighbours: int = 8, max_labels: int = 200_000, priced_energy: bool = False):
+        groups: dict[tuple, list[int]] = {}
+        for v, vehicle in enumerate(scenario.vehicles):
+            groups.setdefault(vehicle_kind(vehicle), []).append(v)
+        self.kinds = list(groups.values())  # the vehicles of each kind
+        self.kind_of = {v: k for k, members in enumerate(self.kinds) for v in members}
+        self.pricers = [Pricer(scenario, lengths, energies, scenario.vehicles[members[0]], neighbours=neighbours,
+                               priced_energy=priced_energy)
+                        for members in self.kinds]
+        self.count = len(scenario.packages)
+        self.max_labels = max_labels
+        self.pool: dict[tuple[int, tuple[int, ...]], Column] = {}
+        self.iterations = 0
+
+    def add(self, v: int, stops: Iterable[int], duration: float) -> None:
+        """A route of vehicle ``v`` taking ``duration`` (a real route's value is never below its relaxed one)."""
+        stops = tuple(stops)
+        key = (self.kind_of[v], stops)
+        if key not in self.pool or self.pool[key].duration > duration:
+            picked = [s >> 1 for s in stops if not s & 1]
+            self.pool[key] = Column(key[0], stops, duration, len(picked) == len(set(picked)))
+
+    def _master(self, columns: list[Column]):
+        """The restricted master's value, the packages' prizes and the kinds' prices."""
+        P, K, R = self.count, len(self.kinds), len(columns)
+        rows, cols, data = [], [], []
+        for r, column in enumerate(columns):
+            for p, times in column.counts().items():
+                rows.append(p)
+                cols.append(1 + r)
+                data.append(-float(times))
+            rows.append(P + column.kind)
+            cols.append(1 + r)
+            data.append(1.0)
+        for p in range(P):  # uncovered packages, at a price
+            rows.append(p)
+            cols.append(1 + R + p)
+            data.append(-1.0)
+        for k, members in enumerate(self.kinds):
+            rows.append(P + k)
+            cols.append(0)
+            data.append(-float(len(members)))
+        matrix = coo_array((data, (rows, cols)), shape=(P + K, 1 + R + P)).tocsr()
+        cost = np.concatenate([[1.0], np.zeros(R), np.full(P, _UNCOVERED)])
+        bound = np.concatenate([-np.ones(P), np.zeros(K)])
+        found = linprog(cost, A_ub=matrix, b_ub=bound, bounds=(0, None), method="highs")
+        if found.status != 0:
+            raise RuntimeError(f"the restricted master LP failed: {found.message}")
+        duals = -found.ineqlin.marginals
+        return found.fun, np.maximum(duals[:P], 0.0), duals[P:], found.x[1 + R:].sum()
+
+    def decide(self, horizon: float, stop: float | None) -> str:
+        """'infeasible' (proven: no plan within ``horizon``), 'open' (the LP is feasible) or 'undecided'."""
+        while stop is None or time.monotonic() < stop:
+            self.iterations += 1
+            columns = [c for c in self.pool.values() if c.duration <= horizon]
+            value, prizes, prices, uncovered = self._master(columns)
+            if value <= 1 + 1e-9 and uncovered < 1e-9:
+                return "open"
+            found, added, exact, labels = [], 0, True, 0
+            for k, pricer in enumerate(self.pricers):
+                priced = pricer.price(prizes, horizon, max_labels=self.max_labels, stop=stop)
+                exact &= priced.exact
+                labels += priced.labels
+                found.append(priced.bound)
+                for route in priced.routes:
+                    if route.prize > prices[k] + 1e-9 and (k, route.stops) not in self.pool:
+                        self.pool[k, route.stops] = Column(k, route.stops, route.duration, route.elementary)
+                        added += 1
+            capacity = sum(len(members) * c for members, c in zip(self.kinds, found, strict=True))
+            total = float(prizes.sum())
+            _LOG.debug("column generation at %.2f: master %.4f, Farley %.4f, %d labels, %d new columns", horizon,
+                       value, total / capacity if exact and capacity > 0 else math.nan, labels, added)
+            if exact:
+                if total > 0 and (capacity <= 0 or total / capacity > 1 + _PROOF):
+                    return "infeasible"
+            if not added:
+                return "open" if exact else "undecided"  # converged without passing 1 (or nothing new to try)
+        return "undecided"
+
+    def run(self, lower: float, upper: float, stop: float | None, *, tolerance: float = 0.002, step: float = 0.06,
+            on_bound: Callable[[float], None] | None = None) -> ColumnBound:
+        """The largest makespan the LP proves infeasible between ``lower`` (proven) and ``upper`` (a plan's
+        makespan), until they are within ``tolerance`` of each other or at ``stop`` (monotonic seconds).
+
+        Each makespan tried is halfway between them but at most ``step`` above the proven bound (a low one is
+        proven fast, so the bound rises steadily when time is short); each proven one is handed to ``on_bound``."""
+        started = time.monotonic()
+        proven, tried = 0.0, []
+        while upper - lower > tolerance * upper and (stop is None or time.monotonic() < stop):
+            horizon = min(0.5 * (lower + upper), lower * (1 + step)) if lower > 0 else 0.5 * upper
+            verdict = self.decide(horizon, stop)
+            tried.append((horizon, verdict))
+            if verdict == "infeasible":
+                lower = proven = horizon
+                _LOG.info("fleet: bound %.2f from column generation (%d columns) after %.1f s", horizon,
+                          len(self.pool), time.monotonic() - started)
+                if on_bound is not None:
+                    on_bound(horizon)
+            elif verdict == "open":
+                upper = horizon
+            else:
+                break
+        status = BoundStatus.PROVEN if proven > 0 else BoundStatus.UNSOLVED
+        return ColumnBound(status, proven, tuple(tried), tuple(self.pool.values()), self.iterations,
+                           time.monotonic() - started)

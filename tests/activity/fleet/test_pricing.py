@@ -1,0 +1,63 @@
+"""The pricing search (activity/fleet/pricing.py) against brute force on tiny missions: its bound is never below
+the most prize any real route within the horizon collects, and its elementary routes are real plans."""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+import random
+
+from drake_mapp.activity.fleet.pricing import Pricer
+from drake_mapp.activity.fleet.routes import RouteModel
+from drake_mapp.testing.brute_force import vehicle_optimum
+from drake_mapp.testing.builders import tiny_mission
+from drake_mapp.testing.oracles import schedule_faults
+
+
+def test_the_bound_is_never_below_the_best_real_route_and_its_routes_are_real():
+    checked = tight = 0
+    for seed in range(14):
+        rng = random.Random(seed)
+        scenario, lengths = tiny_mission(2000 + seed, vehicles=1, packages=3, stations=rng.choice([1, 2]))
+        vehicle = scenario.vehicles[0]
+        alone = {}  # every set of packages: the brute-force optimum of the vehicle delivering exactly them
+        for size in range(4):
+            for subset in itertools.combinations(range(3), size):
+                chosen = [scenario.packages[p] for p in subset]
+                alone[subset] = vehicle_optimum(scenario, vehicle, chosen, lengths, max_stops=2)
+        finite = [value for value in alone.values() if math.isfinite(value)]
+        if len(finite) < 2:
+            continue
+        pricer = Pricer(scenario, lengths, None, vehicle, neighbours=rng.choice([0, 2]))
+        model = RouteModel(scenario, lengths, epsilon=0.0)
+        for _ in range(3):
+            prizes = [rng.choice([0.0, rng.uniform(0.1, 3.0)]) for _ in range(3)]
+            horizon = rng.uniform(min(finite), max(finite) * 1.1)
+            truth = max(sum(prizes[p] for p in subset) for subset, value in alone.items() if value <= horizon)
+            priced = pricer.price(prizes, horizon)
+            assert priced.exact
+            assert priced.bound >= truth - 1e-9, (seed, prizes, horizon, priced.bound, truth)
+            checked += 1
+            tight += abs(priced.bound - truth) < 1e-9
+            for route in priced.routes:
+                assert route.duration <= horizon + 1e-9
+                picked = tuple(sorted({s >> 1 for s in route.stops}))
+                assert route.prize == sum(prizes[s >> 1] for s in route.stops if not s & 1)
+                if not route.elementary:
+                    continue
+                # a real plan of those packages: never faster than their brute-force optimum, and it replays
+                assert alone[picked] <= route.duration + 1e-6, (seed, route, alone[picked])
+                if math.isfinite(model.value(0, route.stops)):
+                    assert route.duration <= model.value(0, route.stops) + 1e-6
+                    part = dataclasses.replace(scenario, packages=tuple(scenario.packages[p] for p in picked))
+                    assert not schedule_faults(part, model.schedule(0, route.stops), lengths)
+    assert checked >= 20 and tight >= checked // 2  # the relaxation is mostly exact on tiny missions
+
+
+def test_a_horizon_shorter_than_flying_home_collects_nothing():
+    scenario, lengths = tiny_mission(2100, vehicles=1, packages=2, stations=1)
+    vehicle = scenario.vehicles[0]
+    home = 0.0 if vehicle.start == vehicle.finish else lengths[vehicle.start, vehicle.finish] / vehicle.speed
+    priced = Pricer(scenario, lengths, None, vehicle).price([1.0, 1.0], max(0.0, home - 1e-3))
+    assert priced.exact and priced.bound == 0 and not priced.routes
