@@ -84,7 +84,7 @@ class MasterBound:
     """The columns and pricing searches of one scenario, kept across the makespans tried."""
 
     def __init__(self, scenario: Scenario, lengths: Lengths, energies: Lengths | None = None, *,
-                 neighbours: int = 8, max_labels: int = 200_000, priced_energy: bool = False):
+                 neighbours: int = 0, max_labels: int = 200_000, keep: int = 20, priced_energy: bool = False):
         groups: dict[tuple, list[int]] = {}
         for v, vehicle in enumerate(scenario.vehicles):
             groups.setdefault(vehicle_kind(vehicle), []).append(v)
@@ -94,7 +94,7 @@ class MasterBound:
                                priced_energy=priced_energy)
                         for members in self.kinds]
         self.count = len(scenario.packages)
-        self.max_labels = max_labels
+        self.max_labels, self.keep = max_labels, keep  # labels a pricing search may make; routes it gives back
         self.pool: dict[tuple[int, tuple[int, ...]], Column] = {}
         self.iterations = 0
 
@@ -145,7 +145,7 @@ class MasterBound:
                 return "open"
             found, added, exact, labels = [], 0, True, 0
             for k, pricer in enumerate(self.pricers):
-                priced = pricer.price(prizes, horizon, max_labels=self.max_labels, stop=stop)
+                priced = pricer.price(prizes, horizon, max_labels=self.max_labels, keep=self.keep, stop=stop)
                 exact &= priced.exact
                 labels += priced.labels
                 found.append(priced.bound)

@@ -251,8 +251,17 @@ class _Run:
         if self.deadline is not None:
             stop = min(stop, self.deadline)
         master = MasterBound(self.scenario, self.lengths, self.energies)
-        for v, (schedule, value) in enumerate(self._parts()):
-            master.add(v, route_of(schedule, self.scenario), value)
+        for v, (schedule, _) in enumerate(self._parts()):  # each run of whole trips of the routes in hand
+            route = route_of(schedule, self.scenario)
+            ends, load = [0], 0
+            for index, stop in enumerate(route):
+                load += -1 if stop & 1 else 1
+                if load == 0:
+                    ends.append(index + 1)
+            for i, j in itertools.combinations(ends, 2):
+                value = self.routes.value(v, route[i:j])
+                if math.isfinite(value):
+                    master.add(v, route[i:j], value)
 
         def proven(value: float) -> None:
             self.relaxed = max(self.relaxed, value)

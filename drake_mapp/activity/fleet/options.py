@@ -60,11 +60,11 @@ class FleetOptions:
     improve_share: float = 0.05
     """With the threshold search: the share of the time limit (of 30 s without one) the moves and swaps may take."""
 
-    route_share: float = 0.45
+    route_share: float = 0.55
     """Share of the time limit (of 30 s without one) for the large neighbourhood search over routes
     (:mod:`~drake_mapp.activity.fleet.neighbourhood`) on missions of more than ``exact_load`` packages a vehicle;
     a tenth of it on smaller ones (whose optimum the threshold search or the tree then decides); 0: none."""
-    column_share: float = 0.4
+    column_share: float = 0.3
     """Makespan, on missions of more than ``exact_load`` packages a vehicle: share of the time limit (of 30 s
     without one) for the column generation bound (:mod:`~drake_mapp.activity.fleet.master`), after the route
     search; 0: none."""
