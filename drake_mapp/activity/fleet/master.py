@@ -47,12 +47,14 @@ _PROOF = 1e-6
 
 @dataclass(frozen=True)
 class Column:
-    """A route of one vehicle kind (its index in :attr:`MasterBound.kinds`): stops, relaxed duration, pickups."""
+    """A route of one vehicle kind (its index in :attr:`MasterBound.kinds`): stops, relaxed duration, pickups;
+    ``relaxed``: met by the grid DP (its duration is the grid's, not a route's of the search's model)."""
 
     kind: int
     stops: tuple[int, ...]
     duration: float
     elementary: bool
+    relaxed: bool = False
 
     def counts(self) -> dict[int, int]:
         found: dict[int, int] = {}
@@ -84,14 +86,13 @@ class MasterBound:
     """The columns and pricing searches of one scenario, kept across the makespans tried."""
 
     def __init__(self, scenario: Scenario, lengths: Lengths, energies: Lengths | None = None, *,
-                 neighbours: int = 0, max_labels: int = 200_000, keep: int = 20, priced_energy: bool = False):
+                 neighbours: int = 0, max_labels: int = 200_000, keep: int = 20):
         groups: dict[tuple, list[int]] = {}
         for v, vehicle in enumerate(scenario.vehicles):
             groups.setdefault(vehicle_kind(vehicle), []).append(v)
         self.kinds = list(groups.values())  # the vehicles of each kind
         self.kind_of = {v: k for k, members in enumerate(self.kinds) for v in members}
-        self.pricers = [Pricer(scenario, lengths, energies, scenario.vehicles[members[0]], neighbours=neighbours,
-                               priced_energy=priced_energy)
+        self.pricers = [Pricer(scenario, lengths, energies, scenario.vehicles[members[0]], neighbours=neighbours)
                         for members in self.kinds]
         self.count = len(scenario.packages)
         self.max_labels, self.keep = max_labels, keep  # labels a pricing search may make; routes it gives back
@@ -136,32 +137,42 @@ class MasterBound:
         return found.fun, np.maximum(duals[:P], 0.0), duals[P:], found.x[1 + R:].sum()
 
     def decide(self, horizon: float, stop: float | None) -> str:
-        """'infeasible' (proven: no plan within ``horizon``), 'open' (the LP is feasible) or 'undecided'."""
+        """'infeasible' (proven: no plan within ``horizon``), 'open' (the LP is feasible) or 'undecided'.
+
+        First priced by the grid DP alone (fast, a weaker relaxation), then, if its LP is feasible, by the
+        labelling search with the DP's columns left out (each c_k: the lesser of the two bounds)."""
+        verdict = self._generate(horizon, stop, relaxed=True)
+        return self._generate(horizon, stop, relaxed=False) if verdict == "open" else verdict
+
+    def _generate(self, horizon: float, stop: float | None, *, relaxed: bool) -> str:
         while stop is None or time.monotonic() < stop:
             self.iterations += 1
-            columns = [c for c in self.pool.values() if c.duration <= horizon]
+            columns = [c for c in self.pool.values() if c.duration <= horizon and (relaxed or not c.relaxed)]
             value, prizes, prices, uncovered = self._master(columns)
             if value <= 1 + 1e-9 and uncovered < 1e-9:
                 return "open"
-            found, added, exact, labels = [], 0, True, 0
+            found, added, labels = [], 0, 0
             for k, pricer in enumerate(self.pricers):
-                priced = pricer.price(prizes, horizon, max_labels=self.max_labels, keep=self.keep, stop=stop)
-                exact &= priced.exact
-                labels += priced.labels
-                found.append(priced.bound)
-                for route in priced.routes:
+                grid = pricer.relaxed(prizes, horizon)
+                bound, routes = grid.bound, grid.routes
+                if not relaxed and grid.bound > prices[k] + 1e-9:
+                    priced = pricer.price(prizes, horizon, max_labels=self.max_labels, keep=self.keep, stop=stop,
+                                          floor=float(prices[k]))
+                    bound, routes, labels = min(bound, priced.bound), priced.routes, labels + priced.labels
+                found.append(bound)
+                for route in routes:
                     if route.prize > prices[k] + 1e-9 and (k, route.stops) not in self.pool:
-                        self.pool[k, route.stops] = Column(k, route.stops, route.duration, route.elementary)
+                        self.pool[k, route.stops] = Column(k, route.stops, route.duration, route.elementary, relaxed)
                         added += 1
             capacity = sum(len(members) * c for members, c in zip(self.kinds, found, strict=True))
             total = float(prizes.sum())
-            _LOG.debug("column generation at %.2f: master %.4f, Farley %.4f, %d labels, %d new columns", horizon,
-                       value, total / capacity if exact and capacity > 0 else math.nan, labels, added)
-            if exact:
-                if total > 0 and (capacity <= 0 or total / capacity > 1 + _PROOF):
-                    return "infeasible"
-            if not added:
-                return "open" if exact else "undecided"  # converged without passing 1 (or nothing new to try)
+            farley = math.inf if capacity <= 0 < total else total / capacity
+            _LOG.debug("column generation at %.2f (%s): master %.4f, Farley %.4f, %d labels, %d new columns",
+                       horizon, "grid" if relaxed else "labels", value, farley, labels, added)
+            if farley > 1 + _PROOF:
+                return "infeasible"
+            if not added:  # converged without passing 1 (or the search stopped with nothing new)
+                return "open" if all(math.isfinite(c) for c in found) else "undecided"
         return "undecided"
 
     def run(self, lower: float, upper: float, stop: float | None, *, tolerance: float = 0.002, step: float = 0.06,
@@ -170,7 +181,8 @@ class MasterBound:
         makespan), until they are within ``tolerance`` of each other or at ``stop`` (monotonic seconds).
 
         Each makespan tried is halfway between them but at most ``step`` above the proven bound (a low one is
-        proven fast, so the bound rises steadily when time is short); each proven one is handed to ``on_bound``."""
+        proven fast, so the bound rises steadily when time is short; the step grows by half after each proof and
+        halves after each open makespan); each proven one is handed to ``on_bound``."""
         started = time.monotonic()
         proven, tried = 0.0, []
         while upper - lower > tolerance * upper and (stop is None or time.monotonic() < stop):
@@ -179,12 +191,13 @@ class MasterBound:
             tried.append((horizon, verdict))
             if verdict == "infeasible":
                 lower = proven = horizon
+                step = min(1.5 * step, 0.25)
                 _LOG.info("fleet: bound %.2f from column generation (%d columns) after %.1f s", horizon,
                           len(self.pool), time.monotonic() - started)
                 if on_bound is not None:
                     on_bound(horizon)
             elif verdict == "open":
-                upper = horizon
+                upper, step = horizon, 0.5 * step
             else:
                 break
         status = BoundStatus.PROVEN if proven > 0 else BoundStatus.UNSOLVED

@@ -254,8 +254,8 @@ class _Run:
         for v, (schedule, _) in enumerate(self._parts()):  # each run of whole trips of the routes in hand
             route = route_of(schedule, self.scenario)
             ends, load = [0], 0
-            for index, stop in enumerate(route):
-                load += -1 if stop & 1 else 1
+            for index, visit in enumerate(route):
+                load += -1 if visit & 1 else 1
                 if load == 0:
                     ends.append(index + 1)
             for i, j in itertools.combinations(ends, 2):

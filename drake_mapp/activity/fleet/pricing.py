@@ -38,6 +38,8 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 from drake_mapp.activity.tables import Lengths, cheapest_energy, vehicle_flights
 from drake_mapp.scenario import Scenario, Vehicle
 
@@ -60,11 +62,12 @@ class Pricing:
     """What one pricing search proved and met."""
 
     bound: float
-    """No route of the vehicle within the horizon collects more prize (valid only when ``exact``)."""
+    """No route of the vehicle within the horizon collects more prize (when the search stopped early: the
+    completion bound's, inf without one)."""
     routes: tuple[PricedRoute, ...]
     """The best routes met, most prize first (at most ``keep``; each within the horizon)."""
     exact: bool
-    """The search ended: ``bound`` is proven."""
+    """The search ended: ``bound`` is the most prize of an ng-route (and at least the floor)."""
     labels: int
 
 
@@ -72,7 +75,7 @@ class Pricer:
     """The pricing search for one vehicle (its kind's representative) of a scenario."""
 
     def __init__(self, scenario: Scenario, lengths: Lengths, energies: Lengths | None, vehicle: Vehicle, *,
-                 neighbours: int = 8, priced_energy: bool = False):
+                 neighbours: int = 8, step: float = 0.5):
         names = list(scenario.roi_names)
         self.index = {name: i for i, name in enumerate(names)}
         times, spent = vehicle_flights(vehicle, lengths, energies)
@@ -81,10 +84,7 @@ class Pricer:
         self.time = [[0.0 if a == b else chain_t[names[a], names[b]] for b in range(n)] for a in range(n)]
         self.energy = [[0.0 if a == b else chain_e[names[a], names[b]] for b in range(n)] for a in range(n)]
         self.vehicle = vehicle
-        self.priced_energy = priced_energy
-        if priced_energy:  # every unit of energy costs 1 / rate seconds, the initial charge given back at the end
-            self.time = [[t + e / vehicle.recharge_rate for t, e in zip(rt, re, strict=True)]
-                         for rt, re in zip(self.time, self.energy, strict=True)]
+        self.step = step  # seconds a step of the completion bound's grid
         self.start, self.finish = self.index[vehicle.start], self.index[vehicle.finish]
         self.stations = [self.index[r.name] for r in scenario.regions_of_interest if r.kind == "recharge"]
         self.station_set = set(self.stations)
@@ -131,21 +131,48 @@ class Pricer:
             return clock + shortfall / self.vehicle.recharge_rate + self.time[place][target], 0.0, headroom - shortfall
         return clock + self.time[place][target], energy - need, headroom
 
+    def reserve(self, place: int, onboard: int) -> float:
+        """A lower bound on the time the packages on board still take, even sharing flights with new ones: their
+        deliveries and their flights' share (the distance to each destination over the vehicle's capacity)."""
+        key = (place, -1 - onboard)
+        if key not in self._rest:
+            carried = [p for p in range(len(self.origin)) if onboard >> p & 1]
+            self._rest[key] = sum(self.service[1] + self.time[place][self.destination[p]] / self.vehicle.capacity
+                                  for p in carried)
+        return self._rest[key]
+
+    def relaxed(self, prizes: Sequence[float], horizon: float) -> Pricing:
+        """The completion bound alone (a grid DP, fast, weaker than :meth:`price`; see ``_Completion``) and its
+        route of the most prize, a relaxed one."""
+        self.free = self.vehicle.initial_energy >= self.per_second * horizon + _EPS
+        ahead = _Completion(self, prizes, [p for p, prize in enumerate(prizes) if prize > _EPS],
+                            horizon * (1 + 1e-12) + _EPS)
+        route = ahead.route()
+        return Pricing(ahead.bound, () if route is None else (route,), ahead.table is not None, 0)
+
     def price(self, prizes: Sequence[float], horizon: float, *, max_labels: int = 200_000, keep: int = 8,
-              stop: float | None = None) -> Pricing:
+              stop: float | None = None, floor: float = 0.0) -> Pricing:
         """The most prize a route within ``horizon`` seconds collects, and the best routes met (see the module);
-        past ``max_labels`` labels or the time ``stop`` (monotonic seconds) it gives up its bound (``exact=False``)."""
+        past ``max_labels`` labels or the time ``stop`` (monotonic seconds) it gives up its bound (``exact=False``).
+
+        ``floor``: routes of at most this prize are of no interest; labels that cannot pass it (nor the
+        ``keep``-th best route met) are cut, and the bound is then at least ``floor``. A label is cut by the
+        ratio bound: each further pickup of p takes at least its services and its carried distance over the
+        capacity (no flight carries more), so the time left times the best prize per such second bounds the rest."""
         vehicle, capacity = self.vehicle, self.vehicle.capacity
         battery = vehicle.energy_capacity
         worth = [p for p, prize in enumerate(prizes) if prize > _EPS]
         limit = horizon * (1 + 1e-12) + _EPS
+        work = sum(self.service)
+        rho = max((prizes[p] / (work + self.time[self.origin[p]][self.destination[p]] / capacity) for p in worth),
+                  default=0.0)
+        cut = floor
         # a battery that no route within the horizon can empty is left out (every label then has the same energy)
-        self.free = self.priced_energy or vehicle.initial_energy >= self.per_second * horizon + _EPS
+        self.free = vehicle.initial_energy >= self.per_second * horizon + _EPS
         stations, station_set, finish = self.stations, self.station_set, self.finish
-        given = 0.0
-        if self.priced_energy:
-            given = vehicle.initial_energy / vehicle.recharge_rate
-            limit, stations = limit + given, []
+        ahead = _Completion(self, prizes, worth, limit)
+        if ahead.bound <= floor + _EPS:  # nothing can pass the floor: no search needed
+            return Pricing(max(ahead.bound, floor), (), True, 0)
         fronts: dict[tuple[int, int], list] = {}
         heap: list = []
         counter = itertools.count()
@@ -158,6 +185,10 @@ class Pricer:
             if not onboard and place in station_set and battery - energy > headroom:
                 headroom = battery - energy  # nothing on board at a station: it may charge up to a full battery
             if clock + self.rest(place, onboard) > limit:
+                return
+            if prize + rho * (limit - clock - self.reserve(place, onboard)) <= cut + _EPS:
+                return  # it cannot pass the floor nor the routes kept
+            if prize + ahead(clock, energy, place, onboard) <= cut + _EPS:
                 return
             for o in fronts.get((place, onboard), ()):
                 if (o[0] <= clock + _EPS and o[1] >= prize - _EPS and o[2] >= energy - _EPS
@@ -172,9 +203,11 @@ class Pricer:
         while heap:
             popped += 1
             if created > max_labels or (stop is not None and popped & 255 == 0 and time.monotonic() > stop):
-                return Pricing(math.inf, self._routes(done, keep), False, created)
+                return Pricing(max(ahead.bound, floor), self._routes(done, keep), False, created)
             _, _, label = heapq.heappop(heap)
             clock, prize, energy, headroom, memory, place, onboard, trail = label
+            if prize + rho * (limit - clock - self.reserve(place, onboard)) <= cut + _EPS:
+                continue
             front = fronts.setdefault((place, onboard), [])
             if any(o[0] <= clock + _EPS and o[1] >= prize - _EPS and o[2] >= energy - _EPS
                    and o[2] + o[3] >= energy + headroom - _EPS and not o[4] & ~memory for o in front):
@@ -184,9 +217,10 @@ class Pricer:
                 ended = self.fly(label, finish)
                 if ended is not None and ended[0] <= limit:
                     best = max(best, prize)
-                    heapq.heappush(done, (prize, given - ended[0], next(counter), trail))
+                    heapq.heappush(done, (prize, -ended[0], next(counter), trail))
                     if len(done) > 4 * keep:  # room for one order of stops met more than once
                         heapq.heappop(done)
+                        cut = max(cut, done[0][0])
                 for s in stations:
                     if s != place:
                         flown = self.fly(label, s)
@@ -206,7 +240,7 @@ class Pricer:
                     if flown is not None:
                         push(flown[0] + self.service[0], prize + prizes[p], flown[1], flown[2],
                              (memory & self.memory[p]) | 1 << p, self.origin[p], onboard | 1 << p, (2 * p, trail))
-        return Pricing(best, self._routes(done, keep), True, created)
+        return Pricing(max(best, floor), self._routes(done, keep), True, created)
 
     def _routes(self, done, keep: int) -> tuple[PricedRoute, ...]:
         """The completed routes, most prize first, each order of stops once (at its shortest)."""
@@ -223,3 +257,120 @@ class Pricer:
             picked = [s >> 1 for s in stops if not s & 1]
             found.append(PricedRoute(stops, -negative_time, prize, len(picked) == len(set(picked))))
         return tuple(found[:keep])
+
+
+class _Completion:
+    """An upper bound on the prize a label can still collect: a DP over a grid of time steps.
+
+    Relaxed further than the search: packages may be picked up again, the battery is left out but every unit of
+    energy costs 1 / rate seconds (the charge in hand given back: the time a route still takes is at least its
+    flights' seconds plus their energy beyond what is on board, over the rate), stations are skipped (a detour
+    only costs), each move's seconds rounded down to the grid. States: empty at a place, or carrying one package
+    at a place; a move picks a package up, delivers the one on board, or picks one up and delivers one of the
+    two (so a full vehicle is never a state). ``table[state, k]``: the most prize from there within k steps,
+    back at the finish. A vehicle carrying more than two has no completion bound (nothing is cut).
+    """
+
+    def __init__(self, pricer: Pricer, prizes, worth, limit: float):
+        self.pricer, self.limit = pricer, limit
+        vehicle = pricer.vehicle
+        self.rate = math.inf if pricer.free else vehicle.recharge_rate
+        self.table, self.bound = None, math.inf
+        pick, drop = pricer.service
+        step = min(pricer.step, pick, drop)
+        if vehicle.capacity > 2 or step < 1e-3:
+            return
+        self.step = step
+        n, w = len(pricer.time), len(worth)
+        cost = np.array(pricer.time) + (0.0 if pricer.free else np.array(pricer.energy) / self.rate)
+        self.cost, self.local, self.n, self.w = cost, {p: i for i, p in enumerate(worth)}, n, w
+        self.worth = list(worth)
+        o = np.array([pricer.origin[p] for p in worth], dtype=int)
+        d = np.array([pricer.destination[p] for p in worth], dtype=int)
+        gain = np.array([prizes[p] for p in worth], dtype=float)
+        places, jobs = np.arange(n), np.arange(w)
+        x, j = np.meshgrid(places, jobs, indexing="ij")  # (place, package) pairs
+        one = n + x * w + j  # carrying j at x
+        code = np.array(worth, dtype=int) * 2  # a package's pickup stop; + 1: its delivery
+        none = np.full_like(x, -1)
+        moves = [  # (from, to, seconds, prize, first stop, second stop or -1) arrays
+            (x, n + o[j] * w + j, cost[x, o[j]] + pick, gain[j], code[j], none),  # empty at x: pick j up
+            (one, d[j], cost[x, d[j]] + drop, np.zeros_like(gain[j]), code[j] + 1, none),  # deliver j
+        ]
+        if vehicle.capacity == 2 and w > 1:
+            y, a, b = np.meshgrid(places, jobs, jobs, indexing="ij")  # carrying a at y, pick b up
+            other = a != b
+            y, a, b = y[other], a[other], b[other]
+            to_b = cost[y, o[b]] + pick
+            moves.append((n + y * w + a, n + d[a] * w + b, to_b + cost[o[b], d[a]] + drop, gain[b], code[b],
+                          code[a] + 1))  # deliver a
+            moves.append((n + y * w + a, n + d[b] * w + a, to_b + cost[o[b], d[b]] + drop, gain[b], code[b],
+                          code[b] + 1))  # deliver b
+        src, dst, seconds, prize, first, second = (np.concatenate([np.ravel(m[i]) for m in moves]) for i in range(6))
+        order = np.argsort(src, kind="stable")
+        src, dst, prize = src[order], dst[order], prize[order]
+        self.moves = (dst, prize, first[order], second[order])
+        back = np.floor(seconds[order] / step).astype(int)
+        states = n + n * w
+        cuts = np.searchsorted(src, np.arange(states))
+        span = limit + (0.0 if pricer.free else vehicle.initial_energy / self.rate)
+        steps = self.steps = int(span / step) + 1
+        table = np.full((states, steps), -np.inf)
+        home = np.floor(cost[:, pricer.finish] / step).astype(int)
+        for place in range(n):
+            table[place, home[place]:] = 0.0
+        for k in range(steps if src.size else 0):
+            before = k - back
+            value = np.where(before >= 0, prize + table[dst, np.maximum(before, 0)], -np.inf)
+            table[:, k] = np.maximum(table[:, k], np.maximum.reduceat(value, cuts))
+        self.table, self.cuts, self.back, self.home = table, cuts, back, home
+        self.given = 0.0 if pricer.free else vehicle.initial_energy / self.rate
+        self.bound = max(0.0, float(table[pricer.start, steps - 1]))
+
+    def route(self) -> PricedRoute | None:
+        """The relaxed route of the most prize, by following the table back from the start (its duration: the
+        grid's seconds, less the charge in hand's; it is within the horizon in the relaxed model only)."""
+        if self.table is None or not self.bound > 0:
+            return None
+        dst, prize, first, second = self.moves
+        table, state, k, stops, prized, used = self.table, self.pricer.start, self.steps - 1, [], 0.0, 0
+        ends = np.append(self.cuts[1:], len(dst))
+        while True:
+            here = table[state, k]
+            if state < self.n and here <= 1e-12 and k >= self.home[state]:
+                used += self.home[state]
+                break
+            span = slice(self.cuts[state], ends[state])
+            before = k - self.back[span]
+            fits = np.where(before >= 0, prize[span] + table[dst[span], np.maximum(before, 0)], -np.inf)
+            move = int(np.argmax(fits))
+            if not fits[move] >= here - 1e-9:
+                return None  # (rounding) nothing to follow
+            index = self.cuts[state] + move
+            stops += [int(first[index])] + ([int(second[index])] if second[index] >= 0 else [])
+            prized += float(prize[index])
+            used += int(self.back[index])
+            state, k = int(dst[index]), int(before[move])
+        picked = [stop >> 1 for stop in stops if not stop & 1]
+        return PricedRoute(tuple(stops), used * self.step - self.given, prized, len(picked) == len(set(picked)))
+
+    def __call__(self, clock: float, energy: float, place: int, onboard: int) -> float:
+        """The most prize still to collect from a label (an upper bound; -inf: it cannot end in time)."""
+        if self.table is None:
+            return math.inf
+        budget = self.limit - clock + (0.0 if math.isinf(self.rate) else energy / self.rate)
+        if not onboard:
+            return self._at(place, budget)
+        carried = [self.local[p] for p in range(len(self.pricer.origin)) if onboard >> p & 1]
+        if len(carried) == 1:
+            return self._at(self.n + place * self.w + carried[0], budget)
+        best = -math.inf  # full: deliver one of the two first
+        drop = self.pricer.service[1]
+        for a, b in (carried, carried[::-1]):
+            d = self.pricer.destination[self.worth[a]]
+            best = max(best, self._at(self.n + d * self.w + b, budget - self.cost[place, d] - drop))
+        return best
+
+    def _at(self, state: int, budget: float) -> float:
+        k = math.floor(budget / self.step)
+        return -math.inf if k < 0 else float(self.table[state, min(k, self.steps - 1)])

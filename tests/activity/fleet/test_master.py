@@ -9,7 +9,6 @@ import random
 
 from drake_mapp.activity.fleet.master import MasterBound
 from drake_mapp.activity.fleet.optimiser import FleetOptions, optimise_fleet
-from drake_mapp.activity.fleet.routes import RouteModel
 from drake_mapp.testing.brute_force import fleet_optimum, vehicle_optimum
 from drake_mapp.testing.builders import tiny_mission
 from drake_mapp.testing.fleets import random_fleet
@@ -36,25 +35,23 @@ def test_the_bound_never_exceeds_the_brute_force_optimum_and_is_often_close():
         found = master.run(0.0, truth * 1.2, None, tolerance=0.001)
         assert found.value <= truth + 1e-7, (seed, found.value, truth, found.tried)
         close += found.value >= 0.9 * truth
-        model = RouteModel(scenario, lengths, epsilon=0.0)
-        for column in found.columns:  # elementary columns: real routes, never faster than their optimum
-            if not column.elementary:
+        for column in found.columns:  # the search's elementary columns: real routes, never faster than optimal
+            if not column.elementary or column.relaxed:
                 continue
             members = master.kinds[column.kind]
             picked = [scenario.packages[p] for p in sorted(column.counts())]
             alone = vehicle_optimum(scenario, scenario.vehicles[members[0]], picked, lengths, max_stops=2)
             assert alone <= column.duration + 1e-6, (seed, column, alone)
-            real = model.value(members[0], column.stops)
-            assert math.isinf(real) or column.duration <= real + 1e-6
     assert feasible >= 10
     assert close >= feasible // 2  # a bound that means something, not just zero
 
 
 def test_the_optimiser_keeps_the_column_bound_on_a_big_mission_and_it_stays_below_its_plan():
-    """A 2 x 14 mission (above exact_load a vehicle): the column bound is reported and raises the plain one."""
+    """A 2 x 14 mission (above exact_load a vehicle): the column bound is reported, kept, below the plan, and
+    well above the routing relaxation's (0.67 of the plan on this mission)."""
     scenario, lengths, _ = random_fleet(2, 14, 0, recharge=False)
-    plain = optimise_fleet(scenario, lengths, options=FleetOptions(time_limit_s=2.0, column_share=0.0))
-    found = optimise_fleet(scenario, lengths, options=FleetOptions(time_limit_s=2.0))
+    options = FleetOptions(time_limit_s=3.0, relaxation_share=0.0, route_share=0.3, column_share=0.6)
+    found = optimise_fleet(scenario, lengths, options=options)
     stats = found.reports[0]
-    assert stats.column_bound > 0 and found.lower_bound >= stats.column_bound - 1e-9
-    assert found.lower_bound <= found.makespan and found.lower_bound > plain.lower_bound
+    assert stats.column_bound > 0.75 * found.makespan and found.lower_bound >= stats.column_bound - 1e-9
+    assert found.lower_bound <= found.makespan

@@ -38,6 +38,10 @@ def test_the_bound_is_never_below_the_best_real_route_and_its_routes_are_real():
             priced = pricer.price(prizes, horizon)
             assert priced.exact
             assert priced.bound >= truth - 1e-9, (seed, prizes, horizon, priced.bound, truth)
+            grid = pricer.relaxed(prizes, horizon)  # the completion bound alone: weaker, never below
+            assert grid.bound >= priced.bound - 1e-9, (seed, grid.bound, priced.bound)
+            for route in grid.routes:
+                assert route.duration <= horizon + 1e-9 and route.prize <= grid.bound + 1e-9
             checked += 1
             tight += abs(priced.bound - truth) < 1e-9
             for route in priced.routes:
