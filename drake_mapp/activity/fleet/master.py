@@ -136,13 +136,13 @@ class MasterBound:
         duals = -found.ineqlin.marginals
         return found.fun, np.maximum(duals[:P], 0.0), duals[P:], found.x[1 + R:].sum()
 
-    def decide(self, horizon: float, stop: float | None) -> str:
+    def decide(self, horizon: float, stop: float | None, *, labels: bool = True) -> str:
         """'infeasible' (proven: no plan within ``horizon``), 'open' (the LP is feasible) or 'undecided'.
 
-        First priced by the grid DP alone (fast, a weaker relaxation), then, if its LP is feasible, by the
-        labelling search with the DP's columns left out (each c_k: the lesser of the two bounds)."""
+        First priced by the grid DP alone (fast, a weaker relaxation), then (``labels``), if its LP is feasible,
+        by the labelling search with the DP's columns left out (each c_k: the lesser of the two bounds)."""
         verdict = self._generate(horizon, stop, relaxed=True)
-        return self._generate(horizon, stop, relaxed=False) if verdict == "open" else verdict
+        return self._generate(horizon, stop, relaxed=False) if verdict == "open" and labels else verdict
 
     def _generate(self, horizon: float, stop: float | None, *, relaxed: bool) -> str:
         while stop is None or time.monotonic() < stop:
@@ -180,26 +180,29 @@ class MasterBound:
         """The largest makespan the LP proves infeasible between ``lower`` (proven) and ``upper`` (a plan's
         makespan), until they are within ``tolerance`` of each other or at ``stop`` (monotonic seconds).
 
-        Each makespan tried is halfway between them but at most ``step`` above the proven bound (a low one is
-        proven fast, so the bound rises steadily when time is short; the step grows by half after each proof and
-        halves after each open makespan); each proven one is handed to ``on_bound``."""
+        Two bisections: priced by the grid DP alone (fast), then from the bound it proved with the labelling
+        search too. Each makespan tried is halfway between the proven bound and the least open one, but at most
+        ``step`` above the bound (a low one is proven fast, so the bound rises steadily when time is short; the
+        step grows by half after each proof and halves after each open makespan); each proof goes to ``on_bound``."""
         started = time.monotonic()
-        proven, tried = 0.0, []
-        while upper - lower > tolerance * upper and (stop is None or time.monotonic() < stop):
-            horizon = min(0.5 * (lower + upper), lower * (1 + step)) if lower > 0 else 0.5 * upper
-            verdict = self.decide(horizon, stop)
-            tried.append((horizon, verdict))
-            if verdict == "infeasible":
-                lower = proven = horizon
-                step = min(1.5 * step, 0.25)
-                _LOG.info("fleet: bound %.2f from column generation (%d columns) after %.1f s", horizon,
-                          len(self.pool), time.monotonic() - started)
-                if on_bound is not None:
-                    on_bound(horizon)
-            elif verdict == "open":
-                upper, step = horizon, 0.5 * step
-            else:
-                break
+        proven, tried, ceiling = 0.0, [], upper
+        for labels in (False, True):
+            upper, jump = ceiling, (step if not labels else step / 4)
+            while upper - lower > tolerance * upper and (stop is None or time.monotonic() < stop):
+                horizon = min(0.5 * (lower + upper), lower * (1 + jump)) if lower > 0 else 0.5 * upper
+                verdict = self.decide(horizon, stop, labels=labels)
+                tried.append((horizon, verdict))
+                if verdict == "infeasible":
+                    lower = proven = horizon
+                    jump = min(1.5 * jump, 0.25)
+                    _LOG.info("fleet: bound %.2f from column generation (%d columns) after %.1f s", horizon,
+                              len(self.pool), time.monotonic() - started)
+                    if on_bound is not None:
+                        on_bound(horizon)
+                elif verdict == "open":
+                    upper, jump = horizon, 0.5 * jump
+                else:
+                    break
         status = BoundStatus.PROVEN if proven > 0 else BoundStatus.UNSOLVED
         return ColumnBound(status, proven, tuple(tried), tuple(self.pool.values()), self.iterations,
                            time.monotonic() - started)
