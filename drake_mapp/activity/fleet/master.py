@@ -34,6 +34,7 @@ from scipy.optimize import linprog
 from scipy.sparse import coo_array
 
 from drake_mapp.activity.fleet.pricing import Pricer
+from drake_mapp.activity.fleet.routes import RouteModel
 from drake_mapp.activity.tables import Lengths, vehicle_kind
 from drake_mapp.scenario import Scenario
 from drake_mapp.status import BoundStatus
@@ -86,7 +87,7 @@ class MasterBound:
     """The columns and pricing searches of one scenario, kept across the makespans tried."""
 
     def __init__(self, scenario: Scenario, lengths: Lengths, energies: Lengths | None = None, *,
-                 neighbours: int = 0, max_labels: int = 200_000, keep: int = 20):
+                 neighbours: int = 8, max_labels: int = 200_000, keep: int = 20):
         groups: dict[tuple, list[int]] = {}
         for v, vehicle in enumerate(scenario.vehicles):
             groups.setdefault(vehicle_kind(vehicle), []).append(v)
@@ -96,13 +97,14 @@ class MasterBound:
                         for members in self.kinds]
         self.count = len(scenario.packages)
         self.max_labels, self.keep = max_labels, keep  # labels a pricing search may make; routes it gives back
-        self.pool: dict[tuple[int, tuple[int, ...]], Column] = {}
+        self.pool: dict[tuple[int, tuple[int, ...], bool], Column] = {}  # by kind, stops and whether relaxed
+        self.model = RouteModel(scenario, lengths, energies, epsilon=0.0)  # real durations of the grid's routes
         self.iterations = 0
 
     def add(self, v: int, stops: Iterable[int], duration: float) -> None:
         """A route of vehicle ``v`` taking ``duration`` (a real route's value is never below its relaxed one)."""
         stops = tuple(stops)
-        key = (self.kind_of[v], stops)
+        key = (self.kind_of[v], stops, False)
         if key not in self.pool or self.pool[key].duration > duration:
             picked = [s >> 1 for s in stops if not s & 1]
             self.pool[key] = Column(key[0], stops, duration, len(picked) == len(set(picked)))
@@ -134,6 +136,8 @@ class MasterBound:
         if found.status != 0:
             raise RuntimeError(f"the restricted master LP failed: {found.message}")
         duals = -found.ineqlin.marginals
+        weights = found.x[1:1 + R]
+        self.solution = [(column, weight) for column, weight in zip(columns, weights, strict=True) if weight > 1e-9]
         return found.fun, np.maximum(duals[:P], 0.0), duals[P:], found.x[1 + R:].sum()
 
     def decide(self, horizon: float, stop: float | None, *, labels: bool = True) -> str:
@@ -153,7 +157,7 @@ class MasterBound:
                 return "open"
             found, added, labels = [], 0, 0
             for k, pricer in enumerate(self.pricers):
-                grid = pricer.relaxed(prizes, horizon)
+                grid = pricer.relaxed(prizes, horizon, keep=10)
                 bound, routes = grid.bound, grid.routes
                 if not relaxed and grid.bound > prices[k] + 1e-9:
                     priced = pricer.price(prizes, horizon, max_labels=self.max_labels, keep=self.keep, stop=stop,
@@ -161,9 +165,12 @@ class MasterBound:
                     bound, routes, labels = min(bound, priced.bound), priced.routes, labels + priced.labels
                 found.append(bound)
                 for route in routes:
-                    if route.prize > prices[k] + 1e-9 and (k, route.stops) not in self.pool:
-                        self.pool[k, route.stops] = Column(k, route.stops, route.duration, route.elementary, relaxed)
+                    if route.prize > prices[k] + 1e-9 and (k, route.stops, relaxed) not in self.pool:
+                        self.pool[k, route.stops, relaxed] = Column(k, route.stops, route.duration, route.elementary,
+                                                                    relaxed)
                         added += 1
+                        if relaxed and route.elementary:  # timed by the route model: a real route for the labels
+                            self.add(self.kinds[k][0], route.stops, self.model.value(self.kinds[k][0], route.stops))
             capacity = sum(len(members) * c for members, c in zip(self.kinds, found, strict=True))
             total = float(prizes.sum())
             farley = math.inf if capacity <= 0 < total else total / capacity

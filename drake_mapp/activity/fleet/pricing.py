@@ -141,14 +141,13 @@ class Pricer:
                                   for p in carried)
         return self._rest[key]
 
-    def relaxed(self, prizes: Sequence[float], horizon: float) -> Pricing:
+    def relaxed(self, prizes: Sequence[float], horizon: float, *, keep: int = 8) -> Pricing:
         """The completion bound alone (a grid DP, fast, weaker than :meth:`price`; see ``_Completion``) and its
-        route of the most prize, a relaxed one."""
+        relaxed routes of the most prize (from its ``keep`` best first moves)."""
         self.free = self.vehicle.initial_energy >= self.per_second * horizon + _EPS
         ahead = _Completion(self, prizes, [p for p, prize in enumerate(prizes) if prize > _EPS],
                             horizon * (1 + 1e-12) + _EPS)
-        route = ahead.route()
-        return Pricing(ahead.bound, () if route is None else (route,), ahead.table is not None, 0)
+        return Pricing(ahead.bound, tuple(ahead.routes(keep)), ahead.table is not None, 0)
 
     def price(self, prizes: Sequence[float], horizon: float, *, max_labels: int = 200_000, keep: int = 8,
               stop: float | None = None, floor: float = 0.0) -> Pricing:
@@ -324,33 +323,49 @@ class _Completion:
             value = np.where(before >= 0, prize + table[dst, np.maximum(before, 0)], -np.inf)
             table[:, k] = np.maximum(table[:, k], np.maximum.reduceat(value, cuts))
         self.table, self.cuts, self.back, self.home = table, cuts, back, home
+        self.ends = np.append(cuts[1:], len(dst))
         self.given = 0.0 if pricer.free else vehicle.initial_energy / self.rate
         self.bound = max(0.0, float(table[pricer.start, steps - 1]))
 
-    def route(self) -> PricedRoute | None:
-        """The relaxed route of the most prize, by following the table back from the start (its duration: the
-        grid's seconds, less the charge in hand's; it is within the horizon in the relaxed model only)."""
+    def routes(self, count: int = 1) -> list[PricedRoute]:
+        """Relaxed routes of the most prize, by following the table back from the start, each from one of the
+        ``count`` best first moves (a duration: the grid's seconds, less the charge in hand's; within the
+        horizon in the relaxed model only)."""
         if self.table is None or not self.bound > 0:
-            return None
+            return []
+        start, k = self.pricer.start, self.steps - 1
+        fits = self._fits(start, k)
+        found = []
+        for move in np.argsort(-fits)[:count]:
+            if fits[move] > 1e-12:
+                route = self._follow(start, k, int(move))
+                if route is not None:
+                    found.append(route)
+        return found
+
+    def _fits(self, state: int, k: int):
+        dst, prize = self.moves[:2]
+        span = slice(self.cuts[state], self.ends[state])
+        before = k - self.back[span]
+        return np.where(before >= 0, prize[span] + self.table[dst[span], np.maximum(before, 0)], -np.inf)
+
+    def _follow(self, state: int, k: int, move: int) -> PricedRoute | None:
         dst, prize, first, second = self.moves
-        table, state, k, stops, prized, used = self.table, self.pricer.start, self.steps - 1, [], 0.0, 0
-        ends = np.append(self.cuts[1:], len(dst))
+        stops, prized, used = [], 0.0, 0
         while True:
-            here = table[state, k]
-            if state < self.n and here <= 1e-12 and k >= self.home[state]:
-                used += self.home[state]
-                break
-            span = slice(self.cuts[state], ends[state])
-            before = k - self.back[span]
-            fits = np.where(before >= 0, prize[span] + table[dst[span], np.maximum(before, 0)], -np.inf)
-            move = int(np.argmax(fits))
-            if not fits[move] >= here - 1e-9:
-                return None  # (rounding) nothing to follow
             index = self.cuts[state] + move
             stops += [int(first[index])] + ([int(second[index])] if second[index] >= 0 else [])
             prized += float(prize[index])
             used += int(self.back[index])
-            state, k = int(dst[index]), int(before[move])
+            state, k = int(dst[index]), k - int(self.back[index])
+            here = self.table[state, k]
+            if state < self.n and here <= 1e-12 and k >= self.home[state]:
+                used += int(self.home[state])
+                break
+            fits = self._fits(state, k)
+            move = int(np.argmax(fits))
+            if not fits[move] >= here - 1e-9:
+                return None  # (rounding) nothing to follow
         picked = [stop >> 1 for stop in stops if not stop & 1]
         return PricedRoute(tuple(stops), used * self.step - self.given, prized, len(picked) == len(set(picked)))
 
