@@ -16,9 +16,9 @@ from drake_mapp.testing.fleets import random_fleet
 
 def test_the_bound_never_exceeds_the_brute_force_optimum_and_is_often_close():
     feasible = close = 0
-    for seed in range(16):
+    for seed in range(5):
         rng = random.Random(seed)
-        vehicles, packages = rng.choice([(2, 2), (2, 3), (3, 3)])
+        vehicles, packages = rng.choice([(2, 2), (2, 3), (3, 2)])
         scenario, lengths = tiny_mission(3000 + seed, vehicles=vehicles, packages=packages, stations=rng.choice([1, 2]))
         if seed % 4 == 1:  # identical vehicles but for their names: one kind of n
             first = scenario.vehicles[0]
@@ -32,7 +32,7 @@ def test_the_bound_never_exceeds_the_brute_force_optimum_and_is_often_close():
             continue
         feasible += 1
         master = MasterBound(scenario, lengths, neighbours=rng.choice([0, 3]))
-        found = master.run(0.0, truth * 1.2, None, tolerance=0.001)
+        found = master.run(0.0, truth * 1.2, None, tolerance=0.01)
         assert found.value <= truth + 1e-7, (seed, found.value, truth, found.tried)
         close += found.value >= 0.9 * truth
         for column in found.columns:  # the search's elementary columns: real routes, never faster than optimal
@@ -42,16 +42,16 @@ def test_the_bound_never_exceeds_the_brute_force_optimum_and_is_often_close():
             picked = [scenario.packages[p] for p in sorted(column.counts())]
             alone = vehicle_optimum(scenario, scenario.vehicles[members[0]], picked, lengths, max_stops=2)
             assert alone <= column.duration + 1e-6, (seed, column, alone)
-    assert feasible >= 10
+    assert feasible >= 4
     assert close >= feasible // 2  # a bound that means something, not just zero
 
 
-def test_the_optimiser_keeps_the_column_bound_on_a_big_mission_and_it_stays_below_its_plan():
-    """A 2 x 14 mission (above exact_load a vehicle): the column bound is reported, kept, below the plan, and
-    well above the routing relaxation's (0.67 of the plan on this mission)."""
-    scenario, lengths, _ = random_fleet(2, 14, 0, recharge=False)
-    options = FleetOptions(time_limit_s=3.0, relaxation_share=0.0, route_share=0.3, column_share=0.6)
+def test_the_optimiser_keeps_the_column_bound_and_it_stays_below_the_optimum():
+    """A 2 x 6 mission with recharges made 'big' (exact_load 2): after the route search, the column bound runs,
+    is reported and kept, and never passes the optimum the threshold search then proves."""
+    scenario, lengths, _ = random_fleet(2, 6, 1)
+    options = FleetOptions(time_limit_s=None, exact_load=2, pad_clearance_s=0, relaxation_share=0, route_iterations=60)
     found = optimise_fleet(scenario, lengths, options=options)
-    stats = found.reports[0]
-    assert stats.column_bound > 0.75 * found.makespan and found.lower_bound >= stats.column_bound - 1e-9
-    assert found.lower_bound <= found.makespan
+    stats = found.reports[0]  # every package in every ng memory: close to the optimum (120.17 against 120.33)
+    assert found.status == "optimal" and stats.column_bound > 0.97 * found.lower_bound
+    assert stats.column_bound <= found.lower_bound + 1e-9

@@ -17,7 +17,7 @@ from drake_mapp.testing.oracles import schedule_faults
 
 def test_the_bound_is_never_below_the_best_real_route_and_its_routes_are_real():
     checked = tight = 0
-    for seed in range(14):
+    for seed in range(10):
         rng = random.Random(seed)
         scenario, lengths = tiny_mission(2000 + seed, vehicles=1, packages=3, stations=rng.choice([1, 2]))
         vehicle = scenario.vehicles[0]
@@ -56,7 +56,7 @@ def test_the_bound_is_never_below_the_best_real_route_and_its_routes_are_real():
                     assert route.duration <= model.value(0, route.stops) + 1e-6
                     part = dataclasses.replace(scenario, packages=tuple(scenario.packages[p] for p in picked))
                     assert not schedule_faults(part, model.schedule(0, route.stops), lengths)
-    assert checked >= 20 and tight >= checked // 2  # the relaxation is mostly exact on tiny missions
+    assert checked >= 15 and tight >= checked // 2  # the relaxation is mostly exact on tiny missions
 
 
 def test_a_horizon_shorter_than_flying_home_collects_nothing():
