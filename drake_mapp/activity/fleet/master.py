@@ -23,6 +23,7 @@ exclusions) only lower the bound. The makespan objective only.
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 import time
@@ -108,6 +109,19 @@ class MasterBound:
         if key not in self.pool or self.pool[key].duration > duration:
             picked = [s >> 1 for s in stops if not s & 1]
             self.pool[key] = Column(key[0], stops, duration, len(picked) == len(set(picked)))
+
+    def add_trips(self, v: int, route: tuple[int, ...]) -> None:
+        """Every run of whole trips (from empty to empty) of a real route of vehicle ``v``, timed by the route
+        model: short columns, so the master covers every package from the first makespan tried."""
+        ends, load = [0], 0
+        for index, stop in enumerate(route):
+            load += -1 if stop & 1 else 1
+            if load == 0:
+                ends.append(index + 1)
+        for i, j in itertools.combinations(ends, 2):
+            value = self.model.value(v, route[i:j])
+            if math.isfinite(value):
+                self.add(v, route[i:j], value)
 
     def _master(self, columns: list[Column]):
         """The restricted master's value, the packages' prizes and the kinds' prices."""

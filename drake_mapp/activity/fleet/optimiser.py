@@ -25,6 +25,10 @@ stays a plan, flights unchanged). The methods (chosen by measuring, ``benchmarks
   large neighbourhood search (remove a few packages, put them back by cheapest or regret insertion) for
   ``route_share`` of the time; on smaller missions a short one gives the exact phases a better plan in hand.
   Its plan is the upper end the threshold search rises to, which then raises the bound for the time left.
+- **Big missions, makespan: the column generation bound** (:mod:`~drake_mapp.activity.fleet.master`, priced by
+  :mod:`~drake_mapp.activity.fleet.pricing`), for ``column_share`` of the time after the route search: a
+  makespan T is proven too short when Farley's bound of the set-covering LP over the routes within T passes 1
+  (no fleet plan fits in T); a bisection between the bound and the plan in hand raises the bound as it goes.
 - **Energy (and makespan with** ``threshold_search=False``**): branch and bound over assignments.** The bound
   of a partial assignment is the vehicles' values so far and, for every package still unassigned, the least
   any vehicle's value would become with it added (makespan: the largest of these; energy: the largest least
@@ -42,7 +46,8 @@ whose turns cost less, and the branch and bound then goes on for the time left (
 The capacity-free optimum is still a valid lower bound; when taking turns delays the end, the plan is 'solved'
 with the gap that delay leaves, not 'optimal'. A vehicle landing on a place as another takes off from it waits on
 the ground before that flight (``pad_clearance_s``, 1 s). The phases share one state (``_Run``): the relaxation,
-the first assignment, the route search, then the threshold search or the tree; the plan in hand only ever
+the first assignment, the route search, the column bound, then the threshold search or the tree; the plan in hand
+only ever
 improves, and the last step (:mod:`~drake_mapp.activity.fleet.assembly`) re-times each vehicle's part without
 flights to places where nothing happens.
 """
@@ -251,17 +256,8 @@ class _Run:
         if self.deadline is not None:
             stop = min(stop, self.deadline)
         master = MasterBound(self.scenario, self.lengths, self.energies)
-        for v, (schedule, _) in enumerate(self._parts()):  # each run of whole trips of the routes in hand
-            route = route_of(schedule, self.scenario)
-            ends, load = [0], 0
-            for index, visit in enumerate(route):
-                load += -1 if visit & 1 else 1
-                if load == 0:
-                    ends.append(index + 1)
-            for i, j in itertools.combinations(ends, 2):
-                value = self.routes.value(v, route[i:j])
-                if math.isfinite(value):
-                    master.add(v, route[i:j], value)
+        for v, (schedule, _) in enumerate(self._parts()):
+            master.add_trips(v, route_of(schedule, self.scenario))
 
         def proven(value: float) -> None:
             self.relaxed = max(self.relaxed, value)
