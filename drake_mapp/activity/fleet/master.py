@@ -88,7 +88,8 @@ class MasterBound:
     """The columns and pricing searches of one scenario, kept across the makespans tried."""
 
     def __init__(self, scenario: Scenario, lengths: Lengths, energies: Lengths | None = None, *,
-                 neighbours: int = 8, max_labels: int = 200_000, keep: int = 20):
+                 routes: Iterable[tuple[int, ...]] = (), neighbours: int = 8, max_labels: int = 200_000,
+                 keep: int = 20):
         groups: dict[tuple, list[int]] = {}
         for v, vehicle in enumerate(scenario.vehicles):
             groups.setdefault(vehicle_kind(vehicle), []).append(v)
@@ -100,6 +101,8 @@ class MasterBound:
         self.max_labels, self.keep = max_labels, keep  # labels a pricing search may make; routes it gives back
         self.pool: dict[tuple[int, tuple[int, ...], bool], Column] = {}  # by kind, stops and whether relaxed
         self.model = RouteModel(scenario, lengths, energies, epsilon=0.0)  # real durations of the grid's routes
+        for v, route in enumerate(routes):  # real routes to start from, one per vehicle (each run of their trips)
+            self.add_trips(v, route)
         self.iterations = 0
 
     def add(self, v: int, stops: Iterable[int], duration: float) -> None:

@@ -25,10 +25,9 @@ stays a plan, flights unchanged). The methods (chosen by measuring, ``benchmarks
   large neighbourhood search (remove a few packages, put them back by cheapest or regret insertion) for
   ``route_share`` of the time; on smaller missions a short one gives the exact phases a better plan in hand.
   Its plan is the upper end the threshold search rises to, which then raises the bound for the time left.
-- **Big missions, makespan: the column generation bound** (:mod:`~drake_mapp.activity.fleet.master`, priced by
-  :mod:`~drake_mapp.activity.fleet.pricing`), for ``column_share`` of the time after the route search: a
-  makespan T is proven too short when Farley's bound of the set-covering LP over the routes within T passes 1
-  (no fleet plan fits in T); a bisection between the bound and the plan in hand raises the bound as it goes.
+- **Big missions, makespan: the column generation bound** (:mod:`~drake_mapp.activity.fleet.master`), for
+  ``column_share`` of the time after the route search: a makespan T is too short when Farley's bound of the
+  set-covering LP over the routes within T passes 1; a bisection raises the bound from there.
 - **Energy (and makespan with** ``threshold_search=False``**): branch and bound over assignments.** The bound
   of a partial assignment is the vehicles' values so far and, for every package still unassigned, the least
   any vehicle's value would become with it added (makespan: the largest of these; energy: the largest least
@@ -47,9 +46,8 @@ The capacity-free optimum is still a valid lower bound; when taking turns delays
 with the gap that delay leaves, not 'optimal'. A vehicle landing on a place as another takes off from it waits on
 the ground before that flight (``pad_clearance_s``, 1 s). The phases share one state (``_Run``): the relaxation,
 the first assignment, the route search, the column bound, then the threshold search or the tree; the plan in hand
-only ever
-improves, and the last step (:mod:`~drake_mapp.activity.fleet.assembly`) re-times each vehicle's part without
-flights to places where nothing happens.
+only ever improves, and the last step (:mod:`~drake_mapp.activity.fleet.assembly`) re-times each vehicle's part
+without flights to places where nothing happens.
 """
 
 from __future__ import annotations
@@ -153,7 +151,6 @@ class _Run:
                       time.monotonic() - self.started)
 
     # --- the phases --------------------------------------------------------------------------------------------
-
     def relax(self) -> None:
         """The hardest packages first; the routing relaxation's bound (with the threshold search: pooled, briefly)."""
         oracle, options = self.oracle, self.options
@@ -247,23 +244,15 @@ class _Run:
             self.first = found.with_turns
 
     def column_bound(self) -> None:
-        """Big missions, makespan: the column generation bound (:mod:`~drake_mapp.activity.fleet.master`) from the
-        routes in hand, for its share of the time; each makespan it proves raises the bound at once."""
-        options = self.options
-        if not (self.big and self.search.makespan and options.column_share > 0 and self.masks is not None):
+        """Big missions, makespan: the column bound (:mod:`~drake_mapp.activity.fleet.master`) for its share."""
+        share = self.options.column_share
+        if not (self.big and self.search.makespan and share > 0 and self.masks is not None):
             return
-        stop = time.monotonic() + options.column_share * self.budget
-        if self.deadline is not None:
-            stop = min(stop, self.deadline)
-        master = MasterBound(self.scenario, self.lengths, self.energies)
-        for v, (schedule, _) in enumerate(self._parts()):
-            master.add_trips(v, route_of(schedule, self.scenario))
-
-        def proven(value: float) -> None:
-            self.relaxed = max(self.relaxed, value)
-            self.columned = max(self.columned, value)
-
-        master.run(self.relaxed, self.least_free, stop, on_bound=proven)
+        stop = min(time.monotonic() + share * self.budget, self.deadline or math.inf)
+        master = MasterBound(self.scenario, self.lengths, self.energies,
+                             routes=[route_of(schedule, self.scenario) for schedule, _ in self._parts()])
+        self.columned = master.run(self.relaxed, self.least_free, stop).value  # each T logged as it is proven
+        self.relaxed = max(self.relaxed, self.columned)
 
     def _with_turns(self, routes) -> float:
         """Routes' value once the vehicles take turns (makespan: the delay added to the slowest route)."""
