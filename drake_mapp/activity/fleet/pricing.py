@@ -101,6 +101,7 @@ class Pricer:
         self._rest: dict[tuple[int, int], float] = {}
         rates = [spent[k] / times[k] for k in times if times[k] > 0]
         self.per_second = max(rates, default=0.0)  # the most energy a second of flight takes
+        self.free = False  # set per horizon: no route within it can empty the battery (energy is then left out)
 
     def rest(self, place: int, onboard: int) -> float:
         """The least time to deliver what is on board and reach the finish (no recharge: a lower bound)."""
@@ -131,16 +132,6 @@ class Pricer:
             return clock + shortfall / self.vehicle.recharge_rate + self.time[place][target], 0.0, headroom - shortfall
         return clock + self.time[place][target], energy - need, headroom
 
-    def reserve(self, place: int, onboard: int) -> float:
-        """A lower bound on the time the packages on board still take, even sharing flights with new ones: their
-        deliveries and their flights' share (the distance to each destination over the vehicle's capacity)."""
-        key = (place, -1 - onboard)
-        if key not in self._rest:
-            carried = [p for p in range(len(self.origin)) if onboard >> p & 1]
-            self._rest[key] = sum(self.service[1] + self.time[place][self.destination[p]] / self.vehicle.capacity
-                                  for p in carried)
-        return self._rest[key]
-
     def relaxed(self, prizes: Sequence[float], horizon: float, *, keep: int = 8) -> Pricing:
         """The completion bound alone (a grid DP, fast, weaker than :meth:`price`; see ``_Completion``) and its
         relaxed routes of the most prize (from its ``keep`` best first moves)."""
@@ -155,16 +146,12 @@ class Pricer:
         past ``max_labels`` labels or the time ``stop`` (monotonic seconds) it gives up its bound (``exact=False``).
 
         ``floor``: routes of at most this prize are of no interest; labels that cannot pass it (nor the
-        ``keep``-th best route met) are cut, and the bound is then at least ``floor``. A label is cut by the
-        ratio bound: each further pickup of p takes at least its services and its carried distance over the
-        capacity (no flight carries more), so the time left times the best prize per such second bounds the rest."""
+        ``keep``-th best route met) by the completion bound (``_Completion``) are cut, and the bound is then at
+        least ``floor``."""
         vehicle, capacity = self.vehicle, self.vehicle.capacity
         battery = vehicle.energy_capacity
         worth = [p for p, prize in enumerate(prizes) if prize > _EPS]
         limit = horizon * (1 + 1e-12) + _EPS
-        work = sum(self.service)
-        rho = max((prizes[p] / (work + self.time[self.origin[p]][self.destination[p]] / capacity) for p in worth),
-                  default=0.0)
         cut = floor
         # a battery that no route within the horizon can empty is left out (every label then has the same energy)
         self.free = vehicle.initial_energy >= self.per_second * horizon + _EPS
@@ -185,10 +172,8 @@ class Pricer:
                 headroom = battery - energy  # nothing on board at a station: it may charge up to a full battery
             if clock + self.rest(place, onboard) > limit:
                 return
-            if prize + rho * (limit - clock - self.reserve(place, onboard)) <= cut + _EPS:
-                return  # it cannot pass the floor nor the routes kept
             if prize + ahead(clock, energy, place, onboard) <= cut + _EPS:
-                return
+                return  # it cannot pass the floor nor the routes kept
             for o in fronts.get((place, onboard), ()):
                 if (o[0] <= clock + _EPS and o[1] >= prize - _EPS and o[2] >= energy - _EPS
                         and o[2] + o[3] >= energy + headroom - _EPS and not o[4] & ~memory):
@@ -205,8 +190,8 @@ class Pricer:
                 return Pricing(max(ahead.bound, floor), self._routes(done, keep), False, created)
             _, _, label = heapq.heappop(heap)
             clock, prize, energy, headroom, memory, place, onboard, trail = label
-            if prize + rho * (limit - clock - self.reserve(place, onboard)) <= cut + _EPS:
-                continue
+            if prize + ahead(clock, energy, place, onboard) <= cut + _EPS:
+                continue  # the cut rose since it was pushed
             front = fronts.setdefault((place, onboard), [])
             if any(o[0] <= clock + _EPS and o[1] >= prize - _EPS and o[2] >= energy - _EPS
                    and o[2] + o[3] >= energy + headroom - _EPS and not o[4] & ~memory for o in front):
