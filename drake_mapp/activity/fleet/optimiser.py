@@ -25,6 +25,9 @@ stays a plan, flights unchanged). The methods (chosen by measuring, ``benchmarks
   large neighbourhood search (remove a few packages, put them back by cheapest or regret insertion) for
   ``route_share`` of the time; on smaller missions a short one gives the exact phases a better plan in hand.
   Its plan is the upper end the threshold search rises to, which then raises the bound for the time left.
+- **Big missions, makespan: the column generation bound** (:mod:`~drake_mapp.activity.fleet.master`), for
+  ``column_share`` of the time after the route search: a makespan T is too short when Farley's bound of the
+  set-covering LP over the routes within T passes 1; a bisection raises the bound from there.
 - **Energy (and makespan with** ``threshold_search=False``**): branch and bound over assignments.** The bound
   of a partial assignment is the vehicles' values so far and, for every package still unassigned, the least
   any vehicle's value would become with it added (makespan: the largest of these; energy: the largest least
@@ -42,9 +45,9 @@ whose turns cost less, and the branch and bound then goes on for the time left (
 The capacity-free optimum is still a valid lower bound; when taking turns delays the end, the plan is 'solved'
 with the gap that delay leaves, not 'optimal'. A vehicle landing on a place as another takes off from it waits on
 the ground before that flight (``pad_clearance_s``, 1 s). The phases share one state (``_Run``): the relaxation,
-the first assignment, the route search, then the threshold search or the tree; the plan in hand only ever
-improves, and the last step (:mod:`~drake_mapp.activity.fleet.assembly`) re-times each vehicle's part without
-flights to places where nothing happens.
+the first assignment, the route search, the column bound, then the threshold search or the tree; the plan in hand
+only ever improves, and the last step (:mod:`~drake_mapp.activity.fleet.assembly`) re-times each vehicle's part
+without flights to places where nothing happens.
 """
 
 from __future__ import annotations
@@ -63,6 +66,7 @@ from drake_mapp.activity.fleet.assembly import assemble
 from drake_mapp.activity.fleet.assignments import AssignmentSearch
 from drake_mapp.activity.fleet.bound import fleet_lower_bound
 from drake_mapp.activity.fleet.columns import best_partition, price_pairs
+from drake_mapp.activity.fleet.master import MasterBound
 from drake_mapp.activity.fleet.neighbourhood import RouteSearch
 from drake_mapp.activity.fleet.options import FleetOptions, FleetStats
 from drake_mapp.activity.fleet.oracle import VehicleOracle
@@ -104,6 +108,7 @@ def optimise_fleet(
             run.relax()
         run.first_assignment()
         run.route_search()
+        run.column_bound()
         run.decide()
     except DrakeMappError as error:
         run.stopped_early(str(error))
@@ -130,7 +135,7 @@ class _Run:
         self.value = self.free = self.first = self.least_free = math.inf
         self.parts: list | None = None
         self.lower, self.relaxed, self.floor = 0.0, 0.0, math.inf  # floor: least free value of assignments with turns
-        self.relaxation, self.tried, self.iterations, self.nodes = None, (), 0, 0
+        self.relaxation, self.tried, self.iterations, self.nodes, self.columned = None, (), 0, 0, 0.0
         self.heap: list = []
         self.too_slow: set[tuple] = set()  # sets whose exact search did not end in time for the route search
         self.counter = itertools.count()
@@ -146,7 +151,6 @@ class _Run:
                       time.monotonic() - self.started)
 
     # --- the phases --------------------------------------------------------------------------------------------
-
     def relax(self) -> None:
         """The hardest packages first; the routing relaxation's bound (with the threshold search: pooled, briefly)."""
         oracle, options = self.oracle, self.options
@@ -238,6 +242,17 @@ class _Run:
         self.offer(masks, found.with_turns, found.value, parts)
         if math.isinf(self.first):
             self.first = found.with_turns
+
+    def column_bound(self) -> None:
+        """Big missions, makespan: the column bound (:mod:`~drake_mapp.activity.fleet.master`) for its share."""
+        share = self.options.column_share
+        if not (self.big and self.search.makespan and share > 0 and self.masks is not None):
+            return
+        stop = min(time.monotonic() + share * self.budget, self.deadline or math.inf)
+        master = MasterBound(self.scenario, self.lengths, self.energies,
+                             routes=[route_of(schedule, self.scenario) for schedule, _ in self._parts()])
+        self.columned = master.run(self.relaxed, self.least_free, stop).value  # each T logged as it is proven
+        self.relaxed = max(self.relaxed, self.columned)
 
     def _with_turns(self, routes) -> float:
         """Routes' value once the vehicles take turns (makespan: the delay added to the slowest route)."""
@@ -356,7 +371,7 @@ class _Run:
             )
             proved = False
         stats = FleetStats(self.nodes, self.oracle.calls, proved, stopped, self.first, relaxation_bound=self.relaxed,
-                           thresholds=self.tried, route_iterations=self.iterations)
+                           thresholds=self.tried, route_iterations=self.iterations, column_bound=self.columned)
         spent = time.monotonic() - self.started
         if self.masks is None or math.isinf(value):
             status = "infeasible" if proved or stopped == "the search closed" else "unsolved"

@@ -1,0 +1,376 @@
+"""Pricing for the column generation bound: the most prize one vehicle can collect within a makespan.
+
+Takes a scenario, the path lengths (optionally the energy table) and one vehicle (the representative of a
+vehicle kind); :meth:`Pricer.price` takes a prize per package (the duals of the set-covering master,
+:mod:`~drake_mapp.activity.fleet.master`) and a horizon T, and gives back a :class:`Pricing`: an upper bound on
+the prize of every route of that vehicle that ends within T (each package's prize counted once per pickup),
+and the best routes it met (stops ``2 p`` / ``2 p + 1`` as in :mod:`~drake_mapp.activity.fleet.routes`).
+
+The search is a labelling (a resource-constrained longest path) over the model the exact single-vehicle search
+solves (:mod:`~drake_mapp.activity.exact.search`): flights of length / speed, pickups and deliveries of the
+scenario's durations, at most ``capacity`` on board, recharge only at a station with nothing on board, at the
+recharge rate, up to the battery's capacity, with the same lazy recharge amounts (``headroom``: how much more
+the vehicle could have charged at its last station; a flight the battery cannot cover draws its shortfall from
+it, at shortfall / rate seconds). A label is (time, prize, energy, headroom, memory) at a place with a set of
+packages on board; it dominates another at the same place and load when it is no later, has no less prize, no
+less energy, no less energy + headroom and remembers no more. Three relaxations keep it a bound, never below the
+true best (so the master's bound stays valid):
+
+- between two stops the vehicle flies the cheapest chain of flights, its time and its energy each the least
+  over all chains (:func:`~drake_mapp.activity.tables.cheapest_energy`); with nothing on board it may stop at any
+  station in between, so every chain the real vehicle flies (through stations where it charges) is here too;
+- elementarity is relaxed to ng-routes: a package may be picked up again unless it is in the label's memory,
+  which after a pickup of p keeps what it held among p's ``neighbours`` nearest packages, and p (a real route
+  never picks a package up twice, so it is always among them);
+- station capacity, pad clearance and flight exclusions (they only add waits) are dropped.
+
+Packages of no prize are never picked up (dropping one from a route keeps it a route, no later, same prize),
+so the bound is exact for ng-routes when the search ends; past ``max_labels`` it stops and says so
+(``exact=False``: no bound is claimed).
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from drake_mapp.activity.tables import Lengths, cheapest_energy, vehicle_flights
+from drake_mapp.scenario import Scenario, Vehicle
+
+_EPS = 1e-9
+
+
+@dataclass(frozen=True)
+class PricedRoute:
+    """A route met by the pricing search: its stops, its time in the relaxed model (never above the real
+    route's), its prize and whether it picks every package up at most once."""
+
+    stops: tuple[int, ...]
+    duration: float
+    prize: float
+    elementary: bool
+
+
+@dataclass(frozen=True)
+class Pricing:
+    """What one pricing search proved and met."""
+
+    bound: float
+    """No route of the vehicle within the horizon collects more prize (when the search stopped early: the
+    completion bound's, inf without one)."""
+    routes: tuple[PricedRoute, ...]
+    """The best routes met, most prize first (at most ``keep``; each within the horizon)."""
+    exact: bool
+    """The search ended: ``bound`` is the most prize of an ng-route (and at least the floor)."""
+    labels: int
+
+
+class Pricer:
+    """The pricing search for one vehicle (its kind's representative) of a scenario."""
+
+    def __init__(self, scenario: Scenario, lengths: Lengths, energies: Lengths | None, vehicle: Vehicle, *,
+                 neighbours: int = 8, step: float = 0.5):
+        names = list(scenario.roi_names)
+        self.index = {name: i for i, name in enumerate(names)}
+        times, spent = vehicle_flights(vehicle, lengths, energies)
+        chain_t, chain_e = cheapest_energy(times, names), cheapest_energy(spent, names)
+        n = len(names)
+        self.time = [[0.0 if a == b else chain_t[names[a], names[b]] for b in range(n)] for a in range(n)]
+        self.energy = [[0.0 if a == b else chain_e[names[a], names[b]] for b in range(n)] for a in range(n)]
+        self.vehicle = vehicle
+        self.step = step  # seconds a step of the completion bound's grid
+        self.start, self.finish = self.index[vehicle.start], self.index[vehicle.finish]
+        self.stations = [self.index[r.name] for r in scenario.regions_of_interest if r.kind == "recharge"]
+        self.station_set = set(self.stations)
+        self.origin = [self.index[p.origin] for p in scenario.packages]
+        self.destination = [self.index[p.destination] for p in scenario.packages]
+        self.service = (scenario.actions.pickup, scenario.actions.deliver)
+        count = len(scenario.packages)
+        self.memory = []  # after a pickup of p the memory keeps only these packages (p's nearest, and p)
+        for p in range(count):
+            def apart(q, p=p):
+                return (self.time[self.origin[p]][self.origin[q]] + self.time[self.destination[p]][self.destination[q]])
+            nearest = sorted((q for q in range(count) if q != p), key=apart)[:neighbours]
+            self.memory.append(sum(1 << q for q in (p, *nearest)))
+        self._rest: dict[tuple[int, int], float] = {}
+        rates = [spent[k] / times[k] for k in times if times[k] > 0]
+        self.per_second = max(rates, default=0.0)  # the most energy a second of flight takes
+        self.free = False  # set per horizon: no route within it can empty the battery (energy is then left out)
+
+    def rest(self, place: int, onboard: int) -> float:
+        """The least time to deliver what is on board and reach the finish (no recharge: a lower bound)."""
+        key = (place, onboard)
+        if key not in self._rest:
+            carried = [p for p in range(len(self.origin)) if onboard >> p & 1]
+            best = math.inf
+            for order in itertools.permutations(carried):
+                here, clock = place, 0.0
+                for p in order:
+                    clock += self.time[here][self.destination[p]] + self.service[1]
+                    here = self.destination[p]
+                best = min(best, clock + self.time[here][self.finish])
+            self._rest[key] = best
+        return self._rest[key]
+
+    def fly(self, label, target: int):
+        """(time, energy, headroom) after flying from the label's place to ``target``; None if the battery
+        and its headroom cannot cover it."""
+        clock, _, energy, headroom, _, place = label[:6]
+        if self.free:
+            return clock + self.time[place][target], energy, headroom
+        need = self.energy[place][target]
+        shortfall = need - energy
+        if shortfall > 0:
+            if shortfall > headroom + _EPS:
+                return None
+            return clock + shortfall / self.vehicle.recharge_rate + self.time[place][target], 0.0, headroom - shortfall
+        return clock + self.time[place][target], energy - need, headroom
+
+    def relaxed(self, prizes: Sequence[float], horizon: float, *, keep: int = 8) -> Pricing:
+        """The completion bound alone (a grid DP, fast, weaker than :meth:`price`; see ``_Completion``) and its
+        relaxed routes of the most prize (from its ``keep`` best first moves)."""
+        self.free = self.vehicle.initial_energy >= self.per_second * horizon + _EPS
+        ahead = _Completion(self, prizes, [p for p, prize in enumerate(prizes) if prize > _EPS],
+                            horizon * (1 + 1e-12) + _EPS)
+        return Pricing(ahead.bound, tuple(ahead.routes(keep)), ahead.table is not None, 0)
+
+    def price(self, prizes: Sequence[float], horizon: float, *, max_labels: int = 200_000, keep: int = 8,
+              stop: float | None = None, floor: float = 0.0) -> Pricing:
+        """The most prize a route within ``horizon`` seconds collects, and the best routes met (see the module);
+        past ``max_labels`` labels or the time ``stop`` (monotonic seconds) it gives up its bound (``exact=False``).
+
+        ``floor``: routes of at most this prize are of no interest; labels that cannot pass it (nor the
+        ``keep``-th best route met) by the completion bound (``_Completion``) are cut, and the bound is then at
+        least ``floor``."""
+        vehicle, capacity = self.vehicle, self.vehicle.capacity
+        battery = vehicle.energy_capacity
+        worth = [p for p, prize in enumerate(prizes) if prize > _EPS]
+        limit = horizon * (1 + 1e-12) + _EPS
+        cut = floor
+        # a battery that no route within the horizon can empty is left out (every label then has the same energy)
+        self.free = vehicle.initial_energy >= self.per_second * horizon + _EPS
+        stations, station_set, finish = self.stations, self.station_set, self.finish
+        ahead = _Completion(self, prizes, worth, limit)
+        if ahead.bound <= floor + _EPS:  # nothing can pass the floor: no search needed
+            return Pricing(max(ahead.bound, floor), (), True, 0)
+        fronts: dict[tuple[int, int], list] = {}
+        heap: list = []
+        counter = itertools.count()
+        done: list[tuple[float, float, int, tuple]] = []  # (prize, -time, tie, stops as a linked list)
+        best = 0.0
+        created = 0
+
+        def push(clock, prize, energy, headroom, memory, place, onboard, trail):
+            nonlocal created
+            if not onboard and place in station_set and battery - energy > headroom:
+                headroom = battery - energy  # nothing on board at a station: it may charge up to a full battery
+            if clock + self.rest(place, onboard) > limit:
+                return
+            if prize + ahead(clock, energy, place, onboard) <= cut + _EPS:
+                return  # it cannot pass the floor nor the routes kept
+            for o in fronts.get((place, onboard), ()):
+                if (o[0] <= clock + _EPS and o[1] >= prize - _EPS and o[2] >= energy - _EPS
+                        and o[2] + o[3] >= energy + headroom - _EPS and not o[4] & ~memory):
+                    return
+            created += 1
+            heapq.heappush(heap, (clock, next(counter), (clock, prize, energy, headroom, memory, place, onboard,
+                                                         trail)))
+
+        push(0.0, 0.0, float(vehicle.initial_energy), 0.0, 0, self.start, 0, None)
+        popped = 0
+        while heap:
+            popped += 1
+            if created > max_labels or (stop is not None and popped & 255 == 0 and time.monotonic() > stop):
+                return Pricing(max(ahead.bound, floor), self._routes(done, keep), False, created)
+            _, _, label = heapq.heappop(heap)
+            clock, prize, energy, headroom, memory, place, onboard, trail = label
+            if prize + ahead(clock, energy, place, onboard) <= cut + _EPS:
+                continue  # the cut rose since it was pushed
+            front = fronts.setdefault((place, onboard), [])
+            if any(o[0] <= clock + _EPS and o[1] >= prize - _EPS and o[2] >= energy - _EPS
+                   and o[2] + o[3] >= energy + headroom - _EPS and not o[4] & ~memory for o in front):
+                continue
+            front.append(label)
+            if not onboard:
+                ended = self.fly(label, finish)
+                if ended is not None and ended[0] <= limit:
+                    best = max(best, prize)
+                    heapq.heappush(done, (prize, -ended[0], next(counter), trail))
+                    if len(done) > 4 * keep:  # room for one order of stops met more than once
+                        heapq.heappop(done)
+                        cut = max(cut, done[0][0])
+                for s in stations:
+                    if s != place:
+                        flown = self.fly(label, s)
+                        if flown is not None:
+                            push(flown[0], prize, flown[1], flown[2], memory, s, 0, trail)
+            for p in range(len(self.origin)) if onboard else ():  # deliveries
+                if onboard >> p & 1:
+                    flown = self.fly(label, self.destination[p])
+                    if flown is not None:
+                        push(flown[0] + self.service[1], prize, flown[1], flown[2], memory, self.destination[p],
+                             onboard & ~(1 << p), (2 * p + 1, trail))
+            if onboard.bit_count() < capacity:
+                for p in worth:  # pickups of packages with a prize, not on board, not remembered
+                    if (onboard | memory) >> p & 1:
+                        continue
+                    flown = self.fly(label, self.origin[p])
+                    if flown is not None:
+                        push(flown[0] + self.service[0], prize + prizes[p], flown[1], flown[2],
+                             (memory & self.memory[p]) | 1 << p, self.origin[p], onboard | 1 << p, (2 * p, trail))
+        return Pricing(max(best, floor), self._routes(done, keep), True, created)
+
+    def _routes(self, done, keep: int) -> tuple[PricedRoute, ...]:
+        """The completed routes, most prize first, each order of stops once (at its shortest)."""
+        found, seen = [], set()
+        for prize, negative_time, _, trail in sorted(done, reverse=True):
+            stops = []
+            while trail is not None:
+                stop, trail = trail
+                stops.append(stop)
+            stops = tuple(reversed(stops))
+            if stops in seen:
+                continue
+            seen.add(stops)
+            picked = [s >> 1 for s in stops if not s & 1]
+            found.append(PricedRoute(stops, -negative_time, prize, len(picked) == len(set(picked))))
+        return tuple(found[:keep])
+
+
+class _Completion:
+    """An upper bound on the prize a label can still collect: a DP over a grid of time steps.
+
+    Relaxed further than the search: packages may be picked up again, the battery is left out but every unit of
+    energy costs 1 / rate seconds (the charge in hand given back: the time a route still takes is at least its
+    flights' seconds plus their energy beyond what is on board, over the rate), stations are skipped (a detour
+    only costs), each move's seconds rounded down to the grid. States: empty at a place, or carrying one package
+    at a place; a move picks a package up, delivers the one on board, or picks one up and delivers one of the
+    two (so a full vehicle is never a state). ``table[state, k]``: the most prize from there within k steps,
+    back at the finish. A vehicle carrying more than two has no completion bound (nothing is cut).
+    """
+
+    def __init__(self, pricer: Pricer, prizes, worth, limit: float):
+        self.pricer, self.limit = pricer, limit
+        vehicle = pricer.vehicle
+        self.rate = math.inf if pricer.free else vehicle.recharge_rate
+        self.table, self.bound = None, math.inf
+        pick, drop = pricer.service
+        step = min(pricer.step, pick, drop)
+        if vehicle.capacity > 2 or step < 1e-3:
+            return
+        self.step = step
+        n, w = len(pricer.time), len(worth)
+        cost = np.array(pricer.time) + (0.0 if pricer.free else np.array(pricer.energy) / self.rate)
+        self.cost, self.local, self.n, self.w = cost, {p: i for i, p in enumerate(worth)}, n, w
+        self.worth = list(worth)
+        o = np.array([pricer.origin[p] for p in worth], dtype=int)
+        d = np.array([pricer.destination[p] for p in worth], dtype=int)
+        gain = np.array([prizes[p] for p in worth], dtype=float)
+        places, jobs = np.arange(n), np.arange(w)
+        x, j = np.meshgrid(places, jobs, indexing="ij")  # (place, package) pairs
+        one = n + x * w + j  # carrying j at x
+        code = np.array(worth, dtype=int) * 2  # a package's pickup stop; + 1: its delivery
+        none = np.full_like(x, -1)
+        moves = [  # (from, to, seconds, prize, first stop, second stop or -1) arrays
+            (x, n + o[j] * w + j, cost[x, o[j]] + pick, gain[j], code[j], none),  # empty at x: pick j up
+            (one, d[j], cost[x, d[j]] + drop, np.zeros_like(gain[j]), code[j] + 1, none),  # deliver j
+        ]
+        if vehicle.capacity == 2 and w > 1:
+            y, a, b = np.meshgrid(places, jobs, jobs, indexing="ij")  # carrying a at y, pick b up
+            other = a != b
+            y, a, b = y[other], a[other], b[other]
+            to_b = cost[y, o[b]] + pick
+            moves.append((n + y * w + a, n + d[a] * w + b, to_b + cost[o[b], d[a]] + drop, gain[b], code[b],
+                          code[a] + 1))  # deliver a
+            moves.append((n + y * w + a, n + d[b] * w + a, to_b + cost[o[b], d[b]] + drop, gain[b], code[b],
+                          code[b] + 1))  # deliver b
+        src, dst, seconds, prize, first, second = (np.concatenate([np.ravel(m[i]) for m in moves]) for i in range(6))
+        order = np.argsort(src, kind="stable")
+        src, dst, prize = src[order], dst[order], prize[order]
+        self.moves = (dst, prize, first[order], second[order])
+        back = np.floor(seconds[order] / step).astype(int)
+        states = n + n * w
+        cuts = np.searchsorted(src, np.arange(states))
+        span = limit + (0.0 if pricer.free else vehicle.initial_energy / self.rate)
+        steps = self.steps = int(span / step) + 1
+        table = np.full((states, steps), -np.inf)
+        home = np.floor(cost[:, pricer.finish] / step).astype(int)
+        for place in range(n):
+            table[place, home[place]:] = 0.0
+        for k in range(steps if src.size else 0):
+            before = k - back
+            value = np.where(before >= 0, prize + table[dst, np.maximum(before, 0)], -np.inf)
+            table[:, k] = np.maximum(table[:, k], np.maximum.reduceat(value, cuts))
+        self.table, self.cuts, self.back, self.home = table, cuts, back, home
+        self.ends = np.append(cuts[1:], len(dst))
+        self.given = 0.0 if pricer.free else vehicle.initial_energy / self.rate
+        self.bound = max(0.0, float(table[pricer.start, steps - 1]))
+
+    def routes(self, count: int = 1) -> list[PricedRoute]:
+        """Relaxed routes of the most prize, by following the table back from the start, each from one of the
+        ``count`` best first moves (a duration: the grid's seconds, less the charge in hand's; within the
+        horizon in the relaxed model only)."""
+        if self.table is None or not self.bound > 0:
+            return []
+        start, k = self.pricer.start, self.steps - 1
+        fits = self._fits(start, k)
+        found = []
+        for move in np.argsort(-fits)[:count]:
+            if fits[move] > 1e-12:
+                route = self._follow(start, k, int(move))
+                if route is not None:
+                    found.append(route)
+        return found
+
+    def _fits(self, state: int, k: int):
+        dst, prize = self.moves[:2]
+        span = slice(self.cuts[state], self.ends[state])
+        before = k - self.back[span]
+        return np.where(before >= 0, prize[span] + self.table[dst[span], np.maximum(before, 0)], -np.inf)
+
+    def _follow(self, state: int, k: int, move: int) -> PricedRoute | None:
+        dst, prize, first, second = self.moves
+        stops, prized, used = [], 0.0, 0
+        while True:
+            index = self.cuts[state] + move
+            stops += [int(first[index])] + ([int(second[index])] if second[index] >= 0 else [])
+            prized += float(prize[index])
+            used += int(self.back[index])
+            state, k = int(dst[index]), k - int(self.back[index])
+            here = self.table[state, k]
+            if state < self.n and here <= 1e-12 and k >= self.home[state]:
+                used += int(self.home[state])
+                break
+            fits = self._fits(state, k)
+            move = int(np.argmax(fits))
+            if not fits[move] >= here - 1e-9:
+                return None  # (rounding) nothing to follow
+        picked = [stop >> 1 for stop in stops if not stop & 1]
+        return PricedRoute(tuple(stops), used * self.step - self.given, prized, len(picked) == len(set(picked)))
+
+    def __call__(self, clock: float, energy: float, place: int, onboard: int) -> float:
+        """The most prize still to collect from a label (an upper bound; -inf: it cannot end in time)."""
+        if self.table is None:
+            return math.inf
+        budget = self.limit - clock + (0.0 if math.isinf(self.rate) else energy / self.rate)
+        if not onboard:
+            return self._at(place, budget)
+        carried = [self.local[p] for p in range(len(self.pricer.origin)) if onboard >> p & 1]
+        if len(carried) == 1:
+            return self._at(self.n + place * self.w + carried[0], budget)
+        best = -math.inf  # full: deliver one of the two first
+        drop = self.pricer.service[1]
+        for a, b in (carried, carried[::-1]):
+            d = self.pricer.destination[self.worth[a]]
+            best = max(best, self._at(self.n + d * self.w + b, budget - self.cost[place, d] - drop))
+        return best
+
+    def _at(self, state: int, budget: float) -> float:
+        k = math.floor(budget / self.step)
+        return -math.inf if k < 0 else float(self.table[state, min(k, self.steps - 1)])
