@@ -15,7 +15,7 @@ import os
 
 import pytest
 
-from drake_mapp.activity.engines.registry import PortfolioOptions
+from drake_mapp.activity.portfolio.options import PortfolioOptions
 from drake_mapp.exceptions import GeometryError, InfeasibleMission
 from drake_mapp.mission import MissionOptions, plan_mission
 from drake_mapp.scenario.examples import get_example

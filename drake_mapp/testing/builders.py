@@ -12,7 +12,7 @@ import random
 
 import numpy as np
 
-from drake_mapp.activity.engines.registry import PortfolioOptions
+from drake_mapp.activity.portfolio.options import PortfolioOptions
 from drake_mapp.scenario import Scenario, scenario_from_dict
 from drake_mapp.trajectory.common import hpolyhedron_box
 

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from pydrake.trajectories import BezierCurve, CompositeTrajectory
 
-from drake_mapp.activity.engines.registry import PortfolioOptions
+from drake_mapp.activity.portfolio.options import PortfolioOptions
 from drake_mapp.activity.schedule import ScheduledAction, replay
 from drake_mapp.exceptions import ScenarioError
 from drake_mapp.flight.separation import (

@@ -11,7 +11,7 @@ import pytest
 import shapely
 from pyproj import Transformer
 
-from drake_mapp.activity.engines.registry import PortfolioOptions
+from drake_mapp.activity.portfolio.options import PortfolioOptions
 from drake_mapp.activity.schedule import replay
 from drake_mapp.mission import MissionOptions, plan_mission
 from drake_mapp.scenario import scenario_from_dict

@@ -18,8 +18,8 @@ from pydrake.trajectories import BezierCurve, CompositeTrajectory
 
 from drake_mapp.activity.airspace import Airspace, FlightExclusion
 from drake_mapp.activity.capacity import serialise_places
-from drake_mapp.activity.engines.registry import PortfolioOptions
 from drake_mapp.activity.fleet.optimiser import FleetOptions, optimise_fleet
+from drake_mapp.activity.portfolio.options import PortfolioOptions
 from drake_mapp.activity.schedule import ScheduledAction, replay
 from drake_mapp.flight.separation import SeparationOptions, separate_flights
 from drake_mapp.flight.separation_check import sampled_separation

@@ -7,7 +7,7 @@ from dataclasses import replace
 
 import pytest
 
-from drake_mapp.activity.engines.registry import PortfolioOptions
+from drake_mapp.activity.portfolio.options import PortfolioOptions
 from drake_mapp.mission import MissionOptions, plan_mission
 from drake_mapp.scenario import scenario_from_dict
 from drake_mapp.scenario.geo import LocalFrame

@@ -72,16 +72,6 @@ def _load(spec: EngineSpec) -> None:
         module.register()
 
 
-def __getattr__(name: str):
-    """``PortfolioOptions`` and ``portfolio_options`` live in :mod:`drake_mapp.activity.portfolio.options`; the
-    names stay importable from here, where they were (a lazy alias: the engines do not import the portfolio)."""
-    if name in ("PortfolioOptions", "portfolio_options"):
-        from drake_mapp.activity.portfolio import options
-
-        return getattr(options, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
 @dataclass(frozen=True)
 class EngineReport:
     """What one engine did.

@@ -13,9 +13,10 @@ from unified_planning.engines import Engine
 from unified_planning.engines.mixins.oneshot_planner import OneshotPlannerMixin
 
 from drake_mapp.activity.engines import registry as engines
-from drake_mapp.activity.engines.registry import EngineSpec, PortfolioOptions
+from drake_mapp.activity.engines.registry import EngineSpec
 from drake_mapp.activity.exact.search import optimal_single_vehicle_plan
 from drake_mapp.activity.model.problem import MissionModelOptions, build_mission_model
+from drake_mapp.activity.portfolio.options import PortfolioOptions
 from drake_mapp.activity.portfolio.supervisor import plan_activities, solve_pddl
 from drake_mapp.exceptions import InfeasibleMission
 from drake_mapp.scenario import load_scenario, scenario_from_dict
@@ -186,19 +187,6 @@ def test_unknown_engine_names_are_refused():
     with pytest.raises(Exception, match="unknown planning engine"):
         engines.engine_spec("colin")
     assert engines.engine_spec("up-kairos").name == "kairos"
-
-
-def test_the_portfolio_is_built_one_way_and_refuses_empty_and_unknown_names():
-    assert engines.portfolio_options() == PortfolioOptions()
-    joined = engines.portfolio_options("reference+kairos", time_budget_s=3.0)
-    assert joined.engines == ("reference", "kairos") and joined.time_budget_s == 3.0
-    assert engines.portfolio_options(["tamer"]).engines == ("tamer",)
-    assert engines.portfolio_options(time_budget_s=2.5).engines == engines.DEFAULT_ENGINES
-    for bad in ("", [], "kairos+", ["kairos", " "], "colin", ["up-kairos", "colin"]):
-        with pytest.raises(ValueError, match="known: reference, fleet, kairos, tamer"):
-            engines.portfolio_options(bad)
-    with pytest.raises(ValueError, match="time_budget_s"):
-        engines.portfolio_options("kairos", time_budget_s=0.0)
 
 
 CLASSICAL_DOMAIN = """(define (domain hops)

@@ -11,11 +11,11 @@ import random
 import numpy as np
 import pytest
 
-from drake_mapp.activity.engines.registry import PortfolioOptions
 from drake_mapp.activity.exact import search as reference
 from drake_mapp.activity.exact.search import optimal_plan
 from drake_mapp.activity.fleet.optimiser import FleetOptions, optimise_fleet
 from drake_mapp.activity.model.problem import build_mission_model
+from drake_mapp.activity.portfolio.options import PortfolioOptions
 from drake_mapp.activity.portfolio.supervisor import plan_activities
 from drake_mapp.activity.schedule import replay
 from drake_mapp.scenario import scenario_from_dict

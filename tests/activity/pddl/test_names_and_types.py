@@ -19,10 +19,11 @@ import pytest
 from unified_planning.plans import ActionInstance, SequentialPlan, TimeTriggeredPlan
 
 from drake_mapp.activity.engines.checks import val_verdict
-from drake_mapp.activity.engines.registry import PortfolioOptions, engine_available, validate_plan
+from drake_mapp.activity.engines.registry import engine_available, validate_plan
 from drake_mapp.activity.pddl.reader import read_pddl
 from drake_mapp.activity.pddl.sexpr import parse_sexpr
 from drake_mapp.activity.pddl.types import TypeHierarchy
+from drake_mapp.activity.portfolio.options import PortfolioOptions
 from drake_mapp.activity.portfolio.supervisor import solve_pddl
 from drake_mapp.activity.schedule import ScheduledAction
 

@@ -17,8 +17,9 @@ import unified_planning.shortcuts as up_shortcuts
 from unified_planning.plans import ActionInstance, TimeTriggeredPlan
 
 from drake_mapp.activity.engines.checks import overlapping_instances
-from drake_mapp.activity.engines.registry import PortfolioOptions, engine_available, validate_plan
+from drake_mapp.activity.engines.registry import engine_available, validate_plan
 from drake_mapp.activity.pddl.reader import PddlInputError, format_sexpr, parse_sexpr, read_pddl, rewrite_pddl
+from drake_mapp.activity.portfolio.options import PortfolioOptions
 from drake_mapp.activity.portfolio.supervisor import solve_pddl
 
 DATA = Path(__file__).resolve().parents[2] / "data" / "pddl"

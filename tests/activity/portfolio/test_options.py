@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from drake_mapp.activity.engines import registry
+from drake_mapp.activity.engines.catalogue import DEFAULT_ENGINES
 from drake_mapp.activity.portfolio.options import PortfolioOptions, portfolio_options
 from drake_mapp.exceptions import OptionsError
 
@@ -24,9 +24,14 @@ def test_a_bad_value_is_an_options_error(overrides, named):
         PortfolioOptions(**overrides)
 
 
-def test_the_options_are_still_importable_from_the_engine_catalogue():
-    from drake_mapp.activity.engines.registry import PortfolioOptions as Aliased
-
-    assert Aliased is PortfolioOptions and registry.portfolio_options is portfolio_options
-    with pytest.raises(AttributeError):
-        registry.NoSuchName  # noqa: B018
+def test_the_portfolio_is_built_one_way_and_refuses_empty_and_unknown_names():
+    assert portfolio_options() == PortfolioOptions()
+    joined = portfolio_options("reference+kairos", time_budget_s=3.0)
+    assert joined.engines == ("reference", "kairos") and joined.time_budget_s == 3.0
+    assert portfolio_options(["tamer"]).engines == ("tamer",)
+    assert portfolio_options(time_budget_s=2.5).engines == DEFAULT_ENGINES
+    for bad in ("", [], "kairos+", ["kairos", " "], "colin", ["up-kairos", "colin"]):
+        with pytest.raises(ValueError, match="known: reference, fleet, kairos, tamer"):
+            portfolio_options(bad)
+    with pytest.raises(ValueError, match="time_budget_s"):
+        portfolio_options("kairos", time_budget_s=0.0)

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from drake_mapp.activity.engines.registry import PortfolioOptions
 from drake_mapp.activity.exact.search import optimal_single_vehicle_plan
 from drake_mapp.activity.model import problem
 from drake_mapp.activity.portfolio import supervisor
+from drake_mapp.activity.portfolio.options import PortfolioOptions
 from drake_mapp.exceptions import InfeasibleMission
 from drake_mapp.scenario import load_scenario
 from drake_mapp.scenario.examples import example_path
