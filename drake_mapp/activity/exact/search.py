@@ -98,112 +98,129 @@ def optimal_single_vehicle_plan(
         raise DrakeMappError("the exact reference search plans exactly one vehicle")
     if objective not in OBJECTIVES:
         raise ValueError(f"objective must be one of {OBJECTIVES}, not {objective!r}")
-    by_energy = objective == "energy"
-    started = time.monotonic()
-    vehicle = scenario.vehicles[0]
-    flight_time, flight_energy = vehicle_flights(vehicle, lengths, energies)
-    stations = {r.name for r in scenario.regions_of_interest if r.kind == "recharge"}
-    packages = scenario.packages
-    neighbours: dict[str, list[str]] = {}
-    for a, b in flight_time:
-        neighbours.setdefault(a, []).append(b)
-    names = list(scenario.roi_names)
-    chain_t, chain_e = cheapest_energy(flight_time, names), cheapest_energy(flight_energy, names)
-    useful = useful_targets(scenario, vehicle, flight_time, flight_energy, stations, chain_t, chain_e)
+    search = _Search(scenario, lengths, energies, by_energy=objective == "energy", max_labels=max_labels,
+                     time_limit_s=time_limit_s, cutoff=cutoff)
+    best = search.run()
+    elapsed = time.monotonic() - search.started
+    if best is None and cutoff is not None:
+        return ActivityPlan(status="unsolved", schedule=(), makespan=float("inf"), engine="reference",
+                            solve_time_s=elapsed, objective=objective, lower_bound=cutoff)
+    if best is None:
+        return _answer(scenario, None, float("inf"), lengths, energies, elapsed)
+    schedule = _schedule(best, search.vehicle, scenario, search.flight_time, search.flight_energy, search.stations,
+                         epsilon)
+    plan = _answer(scenario, schedule, max((a.end for a in schedule), default=0.0), lengths, energies, elapsed)
+    value = best.spent if search.by_energy else best.time
+    return dataclasses.replace(plan, objective=objective, objective_value=value, lower_bound=value, gap=0.0)
 
-    def settle(label: _Label) -> _Label:
+
+class _Search:
+    """One label-setting search: the vehicle's flights, its stations and useful targets, the estimate (all fixed),
+    and the frontier (the heap of labels to expand, the Pareto front at each place and state of the packages)."""
+
+    def __init__(self, scenario: Scenario, lengths: Lengths, energies: Lengths | None, *, by_energy: bool,
+                 max_labels: int, time_limit_s: float | None, cutoff: float | None):
+        self.started = time.monotonic()
+        self.scenario, self.by_energy = scenario, by_energy
+        self.max_labels, self.time_limit_s, self.cutoff = max_labels, time_limit_s, cutoff
+        self.vehicle = vehicle = scenario.vehicles[0]
+        self.flight_time, self.flight_energy = vehicle_flights(vehicle, lengths, energies)
+        self.stations = {r.name for r in scenario.regions_of_interest if r.kind == "recharge"}
+        self.neighbours: dict[str, list[str]] = {}
+        for a, b in self.flight_time:
+            self.neighbours.setdefault(a, []).append(b)
+        names = list(scenario.roi_names)
+        chain_t, chain_e = cheapest_energy(self.flight_time, names), cheapest_energy(self.flight_energy, names)
+        self.useful = useful_targets(scenario, vehicle, self.flight_time, self.flight_energy, self.stations,
+                                     chain_t, chain_e)
+        self.estimate = Estimate(scenario, vehicle, chain_e if by_energy else chain_t, by_energy)
+        self.fronts: dict[tuple[str, tuple[int, ...]], list[_Label]] = {}
+        self.counter = itertools.count()
+        self.created = 0
+        start = _Label(0.0, 0.0, vehicle.initial_energy, 0.0, vehicle.start, (0,) * len(scenario.packages), None,
+                       None)
+        start = self.settle(start)
+        self.heap = [((self.estimate(start), 0.0), next(self.counter), start)]
+
+    def run(self) -> _Label | None:
+        """Expand labels cheapest first until one has every package delivered at the finish (the optimum), or
+        none is left (None: no plan, or none within the cutoff)."""
+        goal = (2,) * len(self.scenario.packages)
+        finish = self.vehicle.finish
+        while self.heap:
+            _, _, label = heapq.heappop(self.heap)
+            front = self.fronts.setdefault((label.place, label.packages), [])
+            if _dominated(label, front, self.by_energy):
+                continue
+            front.append(label)
+            if label.packages == goal and label.place == finish:
+                return label
+            for successor in self.flights(label) + self.actions(label):
+                self.push(self.settle(successor))
+        return None
+
+    def settle(self, label: _Label) -> _Label:
         """At a station with nothing on board the vehicle may charge here: headroom to a full battery."""
-        if label.place in stations and 1 not in label.packages:
-            headroom = vehicle.energy_capacity - label.energy
+        if label.place in self.stations and 1 not in label.packages:
+            headroom = self.vehicle.energy_capacity - label.energy
             if headroom > label.headroom:
                 return dataclasses.replace(label, headroom=headroom)
         return label
 
-    start = settle(_Label(0.0, 0.0, vehicle.initial_energy, 0.0, vehicle.start, (0,) * len(packages), None, None))
-    fronts: dict[tuple[str, tuple[int, ...]], list[_Label]] = {}
-    counter = itertools.count()
-    estimate = Estimate(scenario, vehicle, chain_e if by_energy else chain_t, by_energy)
-    heap = [((estimate(start), 0.0), next(counter), start)]
-    goal = (2,) * len(packages)
-    created = 0
-    best = None
-    while heap:
-        _, _, label = heapq.heappop(heap)
-        key = (label.place, label.packages)
-        front = fronts.setdefault(key, [])
-        if _dominated(label, front, by_energy):
-            continue
-        front.append(label)
-        if label.packages == goal and label.place == vehicle.finish:
-            best = label
-            break
+    def flights(self, label: _Label) -> list[_Label]:
+        """The flights from a label's place that the battery can cover, drawing a shortfall from the headroom."""
+        vehicle, flight_energy, flight_time = self.vehicle, self.flight_energy, self.flight_time
+        targets = self.useful(label) if self.useful is not None else self.neighbours.get(label.place, ())
         successors = []
-        for target in useful(label) if useful is not None else neighbours.get(label.place, ()):
+        for target in targets:
             need = flight_energy[label.place, target]
             shortfall = max(0.0, need - label.energy)
             if shortfall > label.headroom + _EPS:
                 continue
             draw_time = shortfall / vehicle.recharge_rate if shortfall > 0 else 0.0
-            successors.append(
-                _Label(
-                    label.time + draw_time + flight_time[label.place, target],
-                    label.spent + need,
-                    label.energy + shortfall - need,
-                    label.headroom - shortfall,
-                    target,
-                    label.packages,
-                    ("navigate", label.place, target),
-                    label,
-                )
-            )
+            successors.append(_Label(label.time + draw_time + flight_time[label.place, target], label.spent + need,
+                                     label.energy + shortfall - need, label.headroom - shortfall, target,
+                                     label.packages, ("navigate", label.place, target), label))
+        return successors
+
+    def actions(self, label: _Label) -> list[_Label]:
+        """The pickups (room on board) and deliveries (on board) possible at a label's place."""
+        scenario = self.scenario
         on_board = label.packages.count(1)
-        for i, package in enumerate(packages):
+        successors = []
+        for i, package in enumerate(scenario.packages):
             state = label.packages[i]
-            if state == 0 and package.origin == label.place and on_board < vehicle.capacity:
+            if state == 0 and package.origin == label.place and on_board < self.vehicle.capacity:
                 action, duration = "pickup", scenario.actions.pickup
             elif state == 1 and package.destination == label.place:
                 action, duration = "deliver", scenario.actions.deliver
             else:
                 continue
             states = label.packages[:i] + (state + 1,) + label.packages[i + 1 :]
-            successors.append(
-                _Label(
-                    label.time + duration,
-                    label.spent,
-                    label.energy,
-                    label.headroom,
-                    label.place,
-                    states,
-                    (action, package.name, label.place),
-                    label,
-                )
-            )
-        for successor in successors:
-            successor = settle(successor)
-            if not _dominated(successor, fronts.get((successor.place, successor.packages), []), by_energy):
-                created += 1
-                if time_limit_s is not None and created % 1024 == 0 and time.monotonic() - started > time_limit_s:
-                    raise DrakeMappError(f"the exact search exceeded its {time_limit_s:g} s time limit")
-                if created > max_labels:
-                    raise DrakeMappError(f"the exact search exceeded {max_labels} labels; the mission is too big")
-                ahead = estimate(successor)
-                if by_energy:
-                    cost = (successor.spent + ahead, successor.time)
-                else:
-                    cost = (successor.time + ahead, successor.spent)
-                if cutoff is not None and cost[0] > cutoff + _EPS * max(1.0, abs(cutoff)):
-                    continue  # worth more than the cutoff whatever follows (the estimate never overestimates)
-                heapq.heappush(heap, (cost, next(counter), successor))
-    elapsed = time.monotonic() - started
-    if best is None and cutoff is not None:
-        return ActivityPlan(status="unsolved", schedule=(), makespan=float("inf"), engine="reference",
-                            solve_time_s=elapsed, objective=objective, lower_bound=cutoff)
-    if best is None:
-        return _answer(scenario, None, float("inf"), lengths, energies, elapsed)
-    schedule = _schedule(best, vehicle, scenario, flight_time, flight_energy, stations, epsilon)
-    plan = _answer(scenario, schedule, max((a.end for a in schedule), default=0.0), lengths, energies, elapsed)
-    value = best.spent if by_energy else best.time
-    return dataclasses.replace(plan, objective=objective, objective_value=value, lower_bound=value, gap=0.0)
+            successors.append(_Label(label.time + duration, label.spent, label.energy, label.headroom, label.place,
+                                     states, (action, package.name, label.place), label))
+        return successors
+
+    def push(self, successor: _Label) -> None:
+        """Queue a label no label at its place and state dominates, unless it is worth more than the cutoff
+        whatever follows (the estimate never overestimates); raises DrakeMappError past the label or time cap."""
+        if _dominated(successor, self.fronts.get((successor.place, successor.packages), []), self.by_energy):
+            return
+        self.created += 1
+        if (self.time_limit_s is not None and self.created % 1024 == 0
+                and time.monotonic() - self.started > self.time_limit_s):
+            raise DrakeMappError(f"the exact search exceeded its {self.time_limit_s:g} s time limit")
+        if self.created > self.max_labels:
+            raise DrakeMappError(f"the exact search exceeded {self.max_labels} labels; the mission is too big")
+        ahead = self.estimate(successor)
+        if self.by_energy:
+            cost = (successor.spent + ahead, successor.time)
+        else:
+            cost = (successor.time + ahead, successor.spent)
+        cutoff = self.cutoff
+        if cutoff is not None and cost[0] > cutoff + _EPS * max(1.0, abs(cutoff)):
+            return
+        heapq.heappush(self.heap, (cost, next(self.counter), successor))
 
 
 def _answer(scenario, schedule, makespan, lengths, energies, elapsed) -> ActivityPlan:
