@@ -35,7 +35,7 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 from pydrake.geometry.optimization import HPolyhedron
@@ -229,76 +229,22 @@ def solve_bezier_path(regions: Sequence[HPolyhedron], start: Endpoint, goal: End
         reference = linear_segment_lengths(regions, start, goal, waypoints).sum()
         speed_weight *= durations.sum() / reference if reference > 0 else 1.0
     solver = make_solver(options.solver)
-
-    offsets = np.concatenate([[0], np.cumsum([(n + 1) * dimension for n in degrees])])
-    size = int(offsets[-1])
-
-    # Cost: 0.5 x^T Q x with Q = 2 * blockdiag(M_i per coordinate); variable index = offset + k * d + c.
-    hessian = np.zeros((size, size))
-    for i, (n, duration) in enumerate(zip(degrees, durations, strict=True)):
-        block = (options.k_snap * squared_derivative_integral_matrix(n, 4, duration)
-                 + speed_weight * _speed_quadrature_matrix(n, options.quadrature_points) / duration)
-        if options.k_acceleration > 0:
-            block = block + options.k_acceleration * squared_derivative_integral_matrix(n, 2, duration)
-        for c in range(dimension):
-            index = slice(offsets[i] + c, offsets[i + 1], dimension)
-            hessian[index, index] = block
-
-    # Containment: A_r P_k <= b_r for every control point.
-    rows, upper = [], []
-    for i, (n, region) in enumerate(zip(degrees, regions, strict=True)):
-        a, b = region.A(), region.b()
-        faces = a.shape[0]
-        block = np.zeros((faces * (n + 1), size))
-        for k in range(n + 1):
-            column = offsets[i] + k * dimension
-            block[k * faces:(k + 1) * faces, column:column + dimension] = a
-        rows.append(block)
-        upper.append(np.tile(b, n + 1))
-    equality_rows, equality_values = [], []
-    for endpoint, column in ((start, offsets[0]), (goal, offsets[count] - dimension)):
-        pick = np.zeros((dimension, size))
-        pick[:, column:column + dimension] = np.eye(dimension)
-        if isinstance(endpoint, HPolyhedron):
-            rows.append(endpoint.A() @ pick)
-            upper.append(endpoint.b())
-        else:
-            equality_rows.append(pick)
-            equality_values.append(np.asarray(endpoint, dtype=float))
-    # Continuity in time: d^k x_{i-1}/dt^k (end) == d^k x_i/dt^k (start), one row per coordinate.
-    joins = max(count - 1, 0) * (options.continuity + 1)
-    continuity = np.zeros((joins * dimension, size))
-    row = 0
-    for i in range(1, count):
-        for order in range(options.continuity + 1):
-            left = end_derivative_rows(degrees[i - 1], order, durations[i - 1], at_end=True)
-            right = end_derivative_rows(degrees[i], order, durations[i], at_end=False)
-            for c in range(dimension):
-                continuity[row, offsets[i - 1] + c:offsets[i]:dimension] = left
-                continuity[row, offsets[i] + c:offsets[i + 1]:dimension] = -right
-                row += 1
-    equality_rows.append(continuity)
-    equality_values.append(np.zeros(joins * dimension))
-    for order in range(1, options.rest_at_ends + 1):  # at rest at both ends
-        for i, at_end in ((0, False), (count - 1, True)):
-            rest = np.zeros((dimension, size))
-            derivative = end_derivative_rows(degrees[i], order, durations[i], at_end=at_end)
-            for c in range(dimension):
-                rest[c, offsets[i] + c:offsets[i + 1]:dimension] = derivative
-            equality_rows.append(rest)
-            equality_values.append(np.zeros(dimension))
-
+    layout = _Layout(tuple(degrees), dimension)
     program = MathematicalProgram()
-    x = program.NewContinuousVariables(size, "p")
-    program.AddQuadraticCost(2.0 * hessian, np.zeros(size), x, is_convex=True)
+    x = program.NewContinuousVariables(layout.size, "p")
+    program.AddQuadraticCost(2.0 * _hessian(layout, durations, speed_weight, options), np.zeros(layout.size), x,
+                             is_convex=True)
+    rows, upper, equality_rows, equality_values = _containment(layout, regions, start, goal)
     inequality = np.vstack(rows)
     program.AddLinearConstraint(inequality, np.full(inequality.shape[0], -np.inf), np.concatenate(upper), x)
-    program.AddLinearEqualityConstraint(np.vstack(equality_rows), np.concatenate(equality_values), x)
+    zero = [_joins(layout, durations, options.continuity), *_rest(layout, durations, options.rest_at_ends)]
+    program.AddLinearEqualityConstraint(np.vstack(equality_rows + zero),
+                                        np.concatenate(equality_values + [np.zeros(len(z)) for z in zero]), x)
     if options.k_polygon_length > 0:  # k_P |P_{k+1} - P_k| for every edge of every control polygon
         step = np.hstack([-np.eye(dimension), np.eye(dimension)]) * options.k_polygon_length
         for i, n in enumerate(degrees):
             for k in range(n):
-                first = offsets[i] + k * dimension
+                first = layout.offsets[i] + k * dimension
                 program.AddL2NormCostUsingConicConstraint(step, np.zeros(dimension), x[first:first + 2 * dimension])
     solver_options = SolverOptions()
     for key, value in options.solver_options:
@@ -308,12 +254,102 @@ def solve_bezier_path(regions: Sequence[HPolyhedron], start: Endpoint, goal: End
     if not result.is_success():
         return failed_path(method, options.solver, elapsed, f"{result.get_solution_result()}", region_path)
     values = result.GetSolution(x)
+    offsets = layout.offsets
     segments = tuple(
         BezierSegment(float(duration), values[offsets[i]:offsets[i + 1]].reshape(n + 1, dimension))
         for i, (n, duration) in enumerate(zip(degrees, durations, strict=True))
     )
     return SmoothPath(method=method, status="optimal", segments=segments, solver=options.solver,
                       solve_time_s=elapsed, region_path=tuple(region_path), cost=float(result.get_optimal_cost()))
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """Where each control point's coordinates sit in the QP's variables: segment i's point k, coordinate c, is
+    variable ``offsets[i] + k * dimension + c``."""
+
+    degrees: tuple[int, ...]
+    dimension: int
+
+    @cached_property
+    def offsets(self) -> np.ndarray:
+        return np.cumsum([0, *((n + 1) * self.dimension for n in self.degrees)])
+
+    size = property(lambda self: int(self.offsets[-1]), doc="The number of variables.")
+
+    def coordinate(self, i: int, c: int) -> slice:  # segment i's control points' coordinate c
+        return slice(self.offsets[i] + c, self.offsets[i + 1], self.dimension)
+
+
+def _hessian(layout: _Layout, durations: np.ndarray, speed_weight: float, options: BezierOptions) -> np.ndarray:
+    """The cost as 0.5 x^T Q x with Q = 2 * blockdiag(M_i per coordinate): snap, squared speed, acceleration."""
+    hessian = np.zeros((layout.size, layout.size))
+    for i, (n, duration) in enumerate(zip(layout.degrees, durations, strict=True)):
+        block = (options.k_snap * squared_derivative_integral_matrix(n, 4, duration)
+                 + speed_weight * _speed_quadrature_matrix(n, options.quadrature_points) / duration)
+        if options.k_acceleration > 0:
+            block = block + options.k_acceleration * squared_derivative_integral_matrix(n, 2, duration)
+        for c in range(layout.dimension):
+            index = layout.coordinate(i, c)
+            hessian[index, index] = block
+    return hessian
+
+
+def _containment(layout: _Layout, regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpoint):
+    """A_r P_k <= b_r for every control point of segment i in its region; a fixed endpoint as equalities, a free
+    one inside its polyhedron. Gives (inequality rows, their bounds, equality rows, their values), as lists."""
+    dimension, offsets, size = layout.dimension, layout.offsets, layout.size
+    rows, upper = [], []
+    for i, (n, region) in enumerate(zip(layout.degrees, regions, strict=True)):
+        a, b = region.A(), region.b()
+        faces = a.shape[0]
+        block = np.zeros((faces * (n + 1), size))
+        for k in range(n + 1):
+            column = offsets[i] + k * dimension
+            block[k * faces:(k + 1) * faces, column:column + dimension] = a
+        rows.append(block)
+        upper.append(np.tile(b, n + 1))
+    equality_rows, equality_values = [], []
+    for endpoint, column in ((start, offsets[0]), (goal, offsets[-1] - dimension)):
+        pick = np.zeros((dimension, size))
+        pick[:, column:column + dimension] = np.eye(dimension)
+        if isinstance(endpoint, HPolyhedron):
+            rows.append(endpoint.A() @ pick)
+            upper.append(endpoint.b())
+        else:
+            equality_rows.append(pick)
+            equality_values.append(np.asarray(endpoint, dtype=float))
+    return rows, upper, equality_rows, equality_values
+
+
+def _joins(layout: _Layout, durations: np.ndarray, continuity: int) -> np.ndarray:
+    """Continuity in time, d^k x_{i-1}/dt^k (end) == d^k x_i/dt^k (start) for k <= continuity: one row per join,
+    order and coordinate (each == 0)."""
+    count, dimension, degrees = len(layout.degrees), layout.dimension, layout.degrees
+    rows = np.zeros((max(count - 1, 0) * (continuity + 1) * dimension, layout.size))
+    row = 0
+    for i in range(1, count):
+        for order in range(continuity + 1):
+            left = end_derivative_rows(degrees[i - 1], order, durations[i - 1], at_end=True)
+            right = end_derivative_rows(degrees[i], order, durations[i], at_end=False)
+            for c in range(dimension):
+                rows[row, layout.coordinate(i - 1, c)] = left
+                rows[row, layout.coordinate(i, c)] = -right
+                row += 1
+    return rows
+
+
+def _rest(layout: _Layout, durations: np.ndarray, rest_at_ends: int) -> list[np.ndarray]:
+    """At rest at both ends: derivatives 1..rest_at_ends zero at the start and the end (blocks of rows, == 0)."""
+    blocks, last = [], len(layout.degrees) - 1
+    for order in range(1, rest_at_ends + 1):
+        for i, at_end in ((0, False), (last, True)):
+            rest = np.zeros((layout.dimension, layout.size))
+            derivative = end_derivative_rows(layout.degrees[i], order, durations[i], at_end=at_end)
+            for c in range(layout.dimension):
+                rest[c, layout.coordinate(i, c)] = derivative
+            blocks.append(rest)
+    return blocks
 
 
 @dataclass(frozen=True)
