@@ -94,113 +94,141 @@ def _linear(model, variables, coefficients, constant=0.0):
 
 def to_scip(program: MathematicalProgram):
     """Translate ``program`` into a ``pyscipopt.Model``; returns (model, scip variables in Drake order)."""
-    from pyscipopt import Model
-
     known = sum(len(getattr(program, name)()) for name in _SUPPORTED_CONSTRAINTS)
     if known != len(program.GetAllConstraints()):
         raise SolverFailure("scip bridge", "scip", "the program has constraint types the bridge does not handle")
     if len(program.generic_costs()) or len(program.l2norm_costs()):
         raise SolverFailure("scip bridge", "scip", "the program has cost types the bridge does not handle")
-    model = Model()
-    model.hideOutput()
-    derived = []  # (scip variable, Drake indices, coefficients, constant, squared?) of every added variable
-    decision = program.decision_variables()
-    scip_vars = []
-    for i, variable in enumerate(decision):
-        if variable.get_type() == Variable.Type.BINARY:
-            scip_vars.append(model.addVar(name=f"x{i}", vtype="B"))
-        elif variable.get_type() == Variable.Type.CONTINUOUS:
-            scip_vars.append(model.addVar(name=f"x{i}", vtype="C", lb=None, ub=None))
-        else:
-            raise SolverFailure("scip bridge", "scip", f"variable type {variable.get_type()} is not supported")
+    bridge = _Bridge(program)
+    bridge.add_linear_constraints()
+    bridge.add_bounds()
+    bridge.add_cones()
+    bridge.set_objective()
+    bridge.model.data = bridge.derived  # how to compute the bridge's own variables from a Drake solution (warm starts)
+    return bridge.model, bridge.variables
 
-    def bound(binding):
-        return [scip_vars[k] for k in program.FindDecisionVariableIndices(binding.variables())]
 
-    for binding in program.linear_constraints() + program.linear_equality_constraints():
-        variables, evaluator = bound(binding), binding.evaluator()
-        a, lower, upper = evaluator.GetDenseA(), evaluator.lower_bound(), evaluator.upper_bound()
-        for row, lo, hi in zip(a, lower, upper, strict=True):
-            expression = _linear(model, variables, row)
-            if lo == hi:
-                model.addCons(expression == float(lo))
-                continue
+class _Bridge:
+    """One translation: the SCIP model, its variables in Drake's order, and the variables the bridge adds (each as
+    (scip variable, Drake indices, coefficients, constant, squared?), to compute them from a Drake solution)."""
+
+    def __init__(self, program: MathematicalProgram):
+        from pyscipopt import Model
+
+        self.program = program
+        self.model = model = Model()
+        model.hideOutput()
+        self.derived: list[tuple] = []
+        self.variables = []
+        for i, variable in enumerate(program.decision_variables()):
+            if variable.get_type() == Variable.Type.BINARY:
+                self.variables.append(model.addVar(name=f"x{i}", vtype="B"))
+            elif variable.get_type() == Variable.Type.CONTINUOUS:
+                self.variables.append(model.addVar(name=f"x{i}", vtype="C", lb=None, ub=None))
+            else:
+                raise SolverFailure("scip bridge", "scip", f"variable type {variable.get_type()} is not supported")
+
+    def _bound(self, binding):
+        """The binding's Drake indices and its SCIP variables."""
+        indices = self.program.FindDecisionVariableIndices(binding.variables())
+        return indices, [self.variables[k] for k in indices]
+
+    def add_linear_constraints(self) -> None:
+        """Each row of every linear (in)equality: one equality, or a constraint per finite side."""
+        model = self.model
+        for binding in self.program.linear_constraints() + self.program.linear_equality_constraints():
+            _, variables = self._bound(binding)
+            evaluator = binding.evaluator()
+            a, lower, upper = evaluator.GetDenseA(), evaluator.lower_bound(), evaluator.upper_bound()
+            for row, lo, hi in zip(a, lower, upper, strict=True):
+                expression = _linear(model, variables, row)
+                if lo == hi:
+                    model.addCons(expression == float(lo))
+                    continue
+                if np.isfinite(lo):
+                    model.addCons(expression >= float(lo))
+                if np.isfinite(hi):
+                    model.addCons(expression <= float(hi))
+
+    def add_bounds(self) -> None:
+        """The bounding boxes, intersected per variable, as the variables' own bounds."""
+        lower_bounds, upper_bounds = {}, {}
+        for binding in self.program.bounding_box_constraints():
+            evaluator = binding.evaluator()
+            indices, _ = self._bound(binding)
+            for k, lo, hi in zip(indices, evaluator.lower_bound(), evaluator.upper_bound(), strict=True):
+                lower_bounds[k] = max(lower_bounds.get(k, -np.inf), float(lo))
+                upper_bounds[k] = min(upper_bounds.get(k, np.inf), float(hi))
+        for k, lo in lower_bounds.items():
             if np.isfinite(lo):
-                model.addCons(expression >= float(lo))
+                self.model.chgVarLb(self.variables[k], lo)
+        for k, hi in upper_bounds.items():
             if np.isfinite(hi):
-                model.addCons(expression <= float(hi))
-    lower_bounds, upper_bounds = {}, {}
-    for binding in program.bounding_box_constraints():
-        evaluator = binding.evaluator()
-        indices = program.FindDecisionVariableIndices(binding.variables())
-        for k, lo, hi in zip(indices, evaluator.lower_bound(), evaluator.upper_bound(), strict=True):
-            lower_bounds[k] = max(lower_bounds.get(k, -np.inf), float(lo))
-            upper_bounds[k] = min(upper_bounds.get(k, np.inf), float(hi))
-    for k, lo in lower_bounds.items():
-        if np.isfinite(lo):
-            model.chgVarLb(scip_vars[k], lo)
-    for k, hi in upper_bounds.items():
-        if np.isfinite(hi):
-            model.chgVarUb(scip_vars[k], hi)
-    def nonnegative(coefficients, constant, variables):
+                self.model.chgVarUb(self.variables[k], hi)
+
+    def _nonnegative(self, coefficients, constant, indices, variables):
         """A cone's z0 (or z1) as a term over a variable with lower bound 0, so SCIP recognises the cone."""
         nonzero = np.flatnonzero(np.abs(coefficients) > 0)
         if len(nonzero) == 1 and constant == 0.0 and coefficients[nonzero[0]] > 0:
             variable = variables[nonzero[0]]
             if not (variable.getLbOriginal() >= 0.0):
-                model.chgVarLb(variable, 0.0)
+                self.model.chgVarLb(variable, 0.0)
             return float(coefficients[nonzero[0]]) * variable
-        auxiliary = model.addVar(vtype="C", lb=0.0, ub=None)
-        model.addCons(auxiliary == _linear(model, variables, coefficients, constant))
-        derived.append((auxiliary, current[0], coefficients, constant, False))
+        auxiliary = self.model.addVar(vtype="C", lb=0.0, ub=None)
+        self.model.addCons(auxiliary == _linear(self.model, variables, coefficients, constant))
+        self.derived.append((auxiliary, indices, coefficients, constant, False))
         return auxiliary
 
-    current = [None]
-    for binding in program.rotated_lorentz_cone_constraints():
-        variables, evaluator = bound(binding), binding.evaluator()
-        current[0] = program.FindDecisionVariableIndices(binding.variables())
-        a, b = np.asarray(evaluator.A().todense()), evaluator.b()
-        z0 = nonnegative(a[0], b[0], variables)
-        z1 = nonnegative(a[1], b[1], variables)
-        rest = [_linear(model, variables, a[i], b[i]) for i in range(2, a.shape[0])]
-        model.addCons(sum((zi * zi for zi in rest), 0) - z0 * z1 <= 0)
-    for binding in program.lorentz_cone_constraints():
-        variables, evaluator = bound(binding), binding.evaluator()
-        current[0] = program.FindDecisionVariableIndices(binding.variables())
-        a, b = np.asarray(evaluator.A().todense()), evaluator.b()
-        z0 = nonnegative(a[0], b[0], variables)
-        rest = [_linear(model, variables, a[i], b[i]) for i in range(1, a.shape[0])]
-        model.addCons(sum((zi * zi for zi in rest), 0) - z0 * z0 <= 0)
+    def add_cones(self) -> None:
+        """Rotated cones as sum z_i^2 <= z0 z1, Lorentz cones as sum z_i^2 <= z0^2 (z0, z1 >= 0)."""
+        model = self.model
+        for binding in self.program.rotated_lorentz_cone_constraints():
+            indices, variables = self._bound(binding)
+            evaluator = binding.evaluator()
+            a, b = np.asarray(evaluator.A().todense()), evaluator.b()
+            z0 = self._nonnegative(a[0], b[0], indices, variables)
+            z1 = self._nonnegative(a[1], b[1], indices, variables)
+            rest = [_linear(model, variables, a[i], b[i]) for i in range(2, a.shape[0])]
+            model.addCons(sum((zi * zi for zi in rest), 0) - z0 * z1 <= 0)
+        for binding in self.program.lorentz_cone_constraints():
+            indices, variables = self._bound(binding)
+            evaluator = binding.evaluator()
+            a, b = np.asarray(evaluator.A().todense()), evaluator.b()
+            z0 = self._nonnegative(a[0], b[0], indices, variables)
+            rest = [_linear(model, variables, a[i], b[i]) for i in range(1, a.shape[0])]
+            model.addCons(sum((zi * zi for zi in rest), 0) - z0 * z0 <= 0)
 
-    objective, offset = [], 0.0
-    for binding in program.linear_costs():
-        variables, evaluator = bound(binding), binding.evaluator()
-        objective.append(_linear(model, variables, evaluator.a()))
-        offset += float(evaluator.b())
-    for index, binding in enumerate(program.quadratic_costs()):
-        variables, evaluator = bound(binding), binding.evaluator()
-        q = 0.5 * (evaluator.Q() + evaluator.Q().T)
-        eigenvalues, vectors = np.linalg.eigh(q)
-        scale = max(1.0, float(np.abs(eigenvalues).max()))
-        if eigenvalues.min() < -1e-9 * scale:
-            raise SolverFailure("scip bridge", "scip", f"quadratic cost {index} is not convex")
-        for value, vector in zip(eigenvalues, vectors.T, strict=True):
-            if value <= 1e-12 * scale:
-                continue
-            epigraph = model.addVar(name=f"t{index}_{len(objective)}", vtype="C", lb=0.0, ub=None)
-            term = _linear(model, variables, vector)
-            model.addCons(term * term - epigraph <= 0)
-            derived.append((epigraph, program.FindDecisionVariableIndices(binding.variables()), vector, 0.0, True))
-            objective.append(0.5 * float(value) * epigraph)
-        objective.append(_linear(model, variables, evaluator.b()))
-        offset += float(evaluator.c())
-    from pyscipopt import quicksum
+    def set_objective(self) -> None:
+        """Linear costs as they are; a convex quadratic cost as epigraphs of its eigen-directions' squares."""
+        from pyscipopt import quicksum
 
-    model.setObjective(quicksum(objective), "minimize")
-    if offset:
-        model.addObjoffset(offset)
-    model.data = derived  # how to compute the bridge's own variables from a Drake solution (warm starts)
-    return model, scip_vars
+        model, objective, offset = self.model, [], 0.0
+        for binding in self.program.linear_costs():
+            _, variables = self._bound(binding)
+            evaluator = binding.evaluator()
+            objective.append(_linear(model, variables, evaluator.a()))
+            offset += float(evaluator.b())
+        for index, binding in enumerate(self.program.quadratic_costs()):
+            indices, variables = self._bound(binding)
+            evaluator = binding.evaluator()
+            q = 0.5 * (evaluator.Q() + evaluator.Q().T)
+            eigenvalues, vectors = np.linalg.eigh(q)
+            scale = max(1.0, float(np.abs(eigenvalues).max()))
+            if eigenvalues.min() < -1e-9 * scale:
+                raise SolverFailure("scip bridge", "scip", f"quadratic cost {index} is not convex")
+            for value, vector in zip(eigenvalues, vectors.T, strict=True):
+                if value <= 1e-12 * scale:
+                    continue
+                epigraph = model.addVar(name=f"t{index}_{len(objective)}", vtype="C", lb=0.0, ub=None)
+                term = _linear(model, variables, vector)
+                model.addCons(term * term - epigraph <= 0)
+                self.derived.append((epigraph, indices, vector, 0.0, True))
+                objective.append(0.5 * float(value) * epigraph)
+            objective.append(_linear(model, variables, evaluator.b()))
+            offset += float(evaluator.c())
+        model.setObjective(quicksum(objective), "minimize")
+        if offset:
+            model.addObjoffset(offset)
 
 
 def solve_with_scip(program: MathematicalProgram, *, time_limit_s: float = 120.0, relative_gap: float = 0.01,
