@@ -47,7 +47,7 @@ def test_an_exact_proof_builds_one_model_and_no_model_for_the_engines_left_unrun
 
 def test_engines_reading_the_same_variant_share_one_model(paper, builds):
     # the exact search and Kairos read the same variant: one build serves both when Kairos must run too
-    options = PortfolioOptions(engines=("reference", "kairos"), time_budget_s=3.0, stop_when_optimal=False)
+    options = PortfolioOptions(engines=("reference", "kairos"), time_budget_s=1.0, stop_when_optimal=False)
     plan = supervisor.plan_activities(paper, PAPER_LENGTHS, options=options)
     assert plan.status.ok and not schedule_faults(paper, plan.schedule, PAPER_LENGTHS)
     assert {r.engine for r in plan.reports} == {"reference", "kairos"}
