@@ -204,14 +204,28 @@ def _segments(values: np.ndarray, options: MisocpOptions) -> tuple[BezierSegment
     return tuple(BezierSegment(options.segment_duration_s, to_bezier @ values[j]) for j in range(values.shape[0]))
 
 
-def _result(method, solver_name, status, values, assignment, cost, gap, elapsed, message, options,
-            region_path) -> SmoothPath:
-    if values is None:
-        return failed_path(method, solver_name, elapsed, message, region_path)
-    chosen = tuple(int(np.argmax(row)) for row in assignment)
+@dataclass(frozen=True)
+class _Answer:
+    """What a solver gave: the coefficients (None: no solution) and the assignment of segments to regions."""
+
+    status: str
+    values: np.ndarray | None
+    assignment: np.ndarray | None
+    cost: float
+    gap: float
+    message: str
+
+
+def _result(answer: _Answer, *, method: str, solver_name: str, elapsed: float, options: MisocpOptions,
+            region_path: Sequence[int]) -> SmoothPath:
+    """The answer as a smooth path: its segments, and the regions they lie in (in the caller's cover)."""
+    if answer.values is None:
+        return failed_path(method, solver_name, elapsed, answer.message, region_path)
+    chosen = tuple(int(np.argmax(row)) for row in answer.assignment)
     segment_regions = tuple(region_path[i] for i in chosen) if region_path else chosen
-    return SmoothPath(method=method, status=status, segments=_segments(values, options), solver=solver_name,
-                      solve_time_s=elapsed, region_path=segment_regions, cost=cost, gap=gap, message=message)
+    return SmoothPath(method=method, status=answer.status, segments=_segments(answer.values, options),
+                      solver=solver_name, solve_time_s=elapsed, region_path=segment_regions, cost=answer.cost,
+                      gap=answer.gap, message=answer.message)
 
 
 def solve_misocp_path(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpoint, *,
@@ -254,8 +268,8 @@ def solve_misocp_path(regions: Sequence[HPolyhedron], start: Endpoint, goal: End
             return failed_path(method, "scip", elapsed, message, region_path)
         values = solution.values[index(built.coefficients.ravel())].reshape(shape)
         assignment = solution.values[index(built.assignment.ravel())].reshape(built.assignment.shape)
-        return _result(method, "scip", solution.status, values, assignment, solution.objective, solution.gap,
-                       elapsed, message, options, region_path)
+        return _result(_Answer(solution.status, values, assignment, solution.objective, solution.gap, message),
+                       method=method, solver_name="scip", elapsed=elapsed, options=options, region_path=region_path)
     solver = make_solver(options.solver)  # gurobi / mosek: raises SolverFailure when not licensed
     solver_options = SolverOptions()
     if options.solver == "gurobi":
@@ -268,9 +282,10 @@ def solve_misocp_path(regions: Sequence[HPolyhedron], start: Endpoint, goal: End
     elapsed = time.perf_counter() - clock
     if not result.is_success():
         return failed_path(method, options.solver, elapsed, f"{result.get_solution_result()}", region_path)
-    return _result(method, options.solver, "optimal", result.GetSolution(built.coefficients),
-                   result.GetSolution(built.assignment), float(result.get_optimal_cost()), float("nan"), elapsed,
-                   prepared.note, options, region_path)
+    answer = _Answer("optimal", result.GetSolution(built.coefficients), result.GetSolution(built.assignment),
+                     float(result.get_optimal_cost()), float("nan"), prepared.note)
+    return _result(answer, method=method, solver_name=options.solver, elapsed=elapsed, options=options,
+                   region_path=region_path)
 
 
 def _branch_and_bound_child(arrays, start, goal, options, candidates, queue) -> None:
@@ -318,5 +333,6 @@ def _solve_branch_and_bound(regions, start, goal, options, prepared, region_path
         child.join(5)
     elapsed = time.perf_counter() - clock
     status = "optimal" if values is not None else "failed"
-    return _result(method, "drake_branch_and_bound_clarabel", status, values, assignment, cost, 0.0, elapsed,
-                   f"{message}; {prepared.note}" if message else prepared.note, options, region_path)
+    answer = _Answer(status, values, assignment, cost, 0.0, f"{message}; {prepared.note}" if message else prepared.note)
+    return _result(answer, method=method, solver_name="drake_branch_and_bound_clarabel", elapsed=elapsed,
+                   options=options, region_path=region_path)
