@@ -6,7 +6,8 @@ coordinates, a duration each), which a reader can evaluate without this package.
 
 Each file written is logged at DEBUG level on the ``drake_mapp.report`` logger with the seconds it took
 (``extra``: ``file_name``, ``file_seconds``; ``benchmarks/bench_first_run.py --figures`` collects them). A
-figure is drawn once, into its PNG.
+figure is drawn once, and its PNG encoded while the next one is drawn (:class:`~drake_mapp.report.png.PngWriter`);
+a figure's seconds are its drawing plus its encoding, which overlap the next figure's.
 """
 
 from __future__ import annotations
@@ -21,12 +22,14 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_mapp.report.png import FIGURE_DPI, PNG_COMPRESSION, PngWriter, encode_png, figure_pixels
 from drake_mapp.scenario import scenario_from_dict, scenario_to_dict
 
+__all__ = ["FIGURE_DPI", "PNG_COMPRESSION", "MISSION_FILES", "PLAN_FORMAT", "plan_to_json", "prepare_output",
+           "read_plan_file", "remove_mission_files", "save_figure", "separation_to_json", "write_geometry_files",
+           "write_map_files", "write_mission_files", "write_simulation_files"]
+
 PLAN_FORMAT = "drake_mapp.plan.v1"
-FIGURE_DPI = 120
-PNG_COMPRESSION = 3
-"""zlib level of the figures' PNGs: 3 encodes about 15 % faster than the default 6, files about 10 % larger."""
 
 _log = logging.getLogger(__name__)
 
@@ -150,6 +153,13 @@ def separation_to_json(separation) -> dict | None:
 
 def write_geometry_files(out: Path, partial: Mapping) -> list[Path]:
     """What the geometry stages computed (regions, linear paths), then their figures (2D, or 3D axes in 3D)."""
+    with PngWriter() as png:
+        written = _geometry_files(out, partial, png)
+        return written + _finish(png, out)
+
+
+def _geometry_files(out: Path, partial: Mapping, png: PngWriter) -> list[Path]:
+    """The geometry's data files, written; its figures queued on ``png``."""
     from drake_mapp.geometry.cover.io import save_region_cover
 
     scenario, cover, graph = partial["scenario"], partial.get("cover"), partial.get("graph")
@@ -166,11 +176,11 @@ def write_geometry_files(out: Path, partial: Mapping) -> list[Path]:
     if scenario.dimension == 3:
         from drake_mapp.plotting.geometry3d import plot_paths_3d, plot_regions_3d, plot_scenario_3d
 
-        written.append(_figure(figures / "scenario.png", lambda: plot_scenario_3d(scenario)))
+        png.write(figures / "scenario.png", lambda: plot_scenario_3d(scenario))
         if cover is not None:
-            written.append(_figure(figures / "regions.png", lambda: plot_regions_3d(scenario, cover)))
+            png.write(figures / "regions.png", lambda: plot_regions_3d(scenario, cover))
         if distances is not None:
-            written.append(_figure(figures / "linear_paths.png", lambda: plot_paths_3d(scenario, distances)))
+            png.write(figures / "linear_paths.png", lambda: plot_paths_3d(scenario, distances))
     if scenario.dimension != 2:
         return written
     from drake_mapp.plotting.geometry import (
@@ -182,14 +192,13 @@ def write_geometry_files(out: Path, partial: Mapping) -> list[Path]:
     )
 
     numbered = cover is not None and len(cover.regions) <= LABEL_LIMIT
-    written.append(_figure(figures / "scenario.png", lambda: plot_scenario(scenario)))
+    png.write(figures / "scenario.png", lambda: plot_scenario(scenario))
     if cover is not None:
-        written.append(_figure(figures / "regions.png", lambda: plot_regions(scenario, cover, labels=numbered)))
+        png.write(figures / "regions.png", lambda: plot_regions(scenario, cover, labels=numbered))
     if graph is not None:
-        written.append(_figure(figures / "region_graph.png",
-                               lambda: plot_region_graph(scenario, cover, graph, labels=numbered)))
+        png.write(figures / "region_graph.png", lambda: plot_region_graph(scenario, cover, graph, labels=numbered))
     if distances is not None:
-        written.append(_figure(figures / "linear_paths.png", lambda: plot_linear_paths(scenario, cover, distances)))
+        png.write(figures / "linear_paths.png", lambda: plot_linear_paths(scenario, cover, distances))
     return written
 
 
@@ -200,11 +209,18 @@ def write_mission_files(plan, out: str | Path, *, setpoints=None, exports=None) 
     files (default: 50 Hz, ENU). ``exports``: the :class:`~drake_mapp.report.georef.MapExportOptions` of
     ``plan.geojson`` and ``mission_<vehicle>.plan`` (written only for a scenario with a map frame).
     """
+    out = prepare_output(out)
+    with PngWriter() as png:
+        written = _mission_files(plan, out, png, setpoints, exports)
+        return written + _finish(png, out)
+
+
+def _mission_files(plan, out: Path, png: PngWriter, setpoints, exports) -> list[Path]:
+    """The mission's data files, written; its figures (and the geometry's) queued on ``png``."""
     from drake_mapp.activity.model.problem import build_mission_model
     from drake_mapp.activity.schedule import markdown_table, plan_text
     from drake_mapp.flight.setpoints import mission_setpoints, write_setpoints_csv
 
-    out = prepare_output(out)
     written = [_write_text(out / "plan.json", json.dumps(plan_to_json(plan), indent=1))]
     for stale in out.glob("setpoints_*.csv"):
         stale.unlink()
@@ -226,28 +242,28 @@ def write_mission_files(plan, out: str | Path, *, setpoints=None, exports=None) 
     written.extend(_logged(path, out, started, share=len(pddl)) for path in pddl)
     written.append(_write_text(out / "plan.txt", plan_text(plan.schedule, names=model.up_names)))
     written.append(_write_text(out / "schedule.md", markdown_table(plan.schedule, energy=plan.replay.energy) + "\n"))
-    written.extend(write_geometry_files(out, {"scenario": plan.scenario, "cover": plan.cover, "graph": plan.graph,
-                                              "distances": plan.distances}))
+    written.extend(_geometry_files(out, {"scenario": plan.scenario, "cover": plan.cover, "graph": plan.graph,
+                                          "distances": plan.distances}, png))
     figures, scenario = out / "figures", plan.scenario
     if scenario.dimension == 3:
         from drake_mapp.plotting.geometry3d import plot_paths_3d
 
-        written.append(_figure(figures / "mission.png", lambda: plot_paths_3d(scenario, plan.paths)))
+        png.write(figures / "mission.png", lambda: plot_paths_3d(scenario, plan.paths))
     if scenario.dimension == 2:
         from drake_mapp.plotting.mission import plot_mission
         from drake_mapp.plotting.schedule import plot_schedule
         from drake_mapp.plotting.style import vehicle_colours
 
-        written.append(_figure(figures / "mission.png", lambda: plot_mission(plan)))
+        png.write(figures / "mission.png", lambda: plot_mission(plan))
         capacities = {v.name: v.energy_capacity for v in scenario.vehicles}
         title = f"{scenario.name}: schedule as flown (smooth paths), battery below"
         colours = vehicle_colours(v.name for v in scenario.vehicles)
-        written.append(_figure(figures / "schedule.png", lambda: plot_schedule(
-            plan.schedule, plan.replay, capacities=capacities, title=title, colours=colours)))
+        png.write(figures / "schedule.png", lambda: plot_schedule(
+            plan.schedule, plan.replay, capacities=capacities, title=title, colours=colours))
     if any(v.model != "point" or v.limits.given() for v in scenario.vehicles):
         from drake_mapp.plotting.flight import plot_inputs_against_limits
 
-        written.append(_figure(figures / "flight_inputs.png", lambda: plot_inputs_against_limits(streams, scenario)))
+        png.write(figures / "flight_inputs.png", lambda: plot_inputs_against_limits(streams, scenario))
     return written
 
 
@@ -303,15 +319,19 @@ def write_simulation_files(simulation, scenario, out: str | Path) -> list[Path]:
 
     out = prepare_output(out)
     written = [_write_text(out / "simulation.json", json.dumps(simulation.to_json(), indent=1))]
-    for vehicle in simulation.vehicles:
-        written.append(_figure(out / "figures" / f"simulation_{vehicle}.png",
-                               lambda v=vehicle: plot_simulation(simulation, scenario, v)))
-    return written
+    with PngWriter() as png:
+        for vehicle in simulation.vehicles:
+            png.write(out / "figures" / f"simulation_{vehicle}.png",
+                      lambda v=vehicle: plot_simulation(simulation, scenario, v))
+        return written + _finish(png, out)
 
 
 def _logged(path: Path, out: Path, started: float, *, share: int = 1) -> Path:
     """Log the time since ``started`` (split evenly over ``share`` files written together) for ``path``."""
-    seconds = (time.perf_counter() - started) / share
+    return _log_file(path, out, (time.perf_counter() - started) / share)
+
+
+def _log_file(path: Path, out: Path, seconds: float) -> Path:
     name = path.relative_to(out).as_posix() if path.is_relative_to(out) else path.name
     _log.debug("wrote %s in %.3f s", name, seconds, extra={"file_name": name, "file_seconds": seconds})
     return path
@@ -329,14 +349,13 @@ def save_figure(figure, path: str | Path) -> Path:
     figure a second time to measure it)."""
     import matplotlib.pyplot as plt
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=FIGURE_DPI, pil_kwargs={"compress_level": PNG_COMPRESSION})
-    plt.close(figure)
-    return path
+    try:
+        pixels = figure_pixels(figure)
+    finally:
+        plt.close(figure)
+    return encode_png(pixels, path)
 
 
-def _figure(path: Path, draw) -> Path:
-    """Make a figure (``draw()``) and save it to ``path``, logging the time of both."""
-    started = time.perf_counter()
-    return _logged(save_figure(draw(), path), path.parent.parent, started)
+def _finish(png: PngWriter, out: Path) -> list[Path]:
+    """Wait for the figures queued on ``png``; log each with its seconds."""
+    return [_log_file(path, out, seconds) for path, seconds in png.finish()]
