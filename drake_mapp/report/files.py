@@ -153,17 +153,16 @@ def separation_to_json(separation) -> dict | None:
 
 def write_geometry_files(out: Path, partial: Mapping) -> list[Path]:
     """What the geometry stages computed (regions, linear paths), then their figures (2D, or 3D axes in 3D)."""
-    with PngWriter() as png:
-        written = _geometry_files(out, partial, png)
-        return written + _finish(png, out)
+    with PngWriter(helper=False) as png:
+        _geometry_figures(out, partial, png)
+        return _geometry_data(out, partial) + _finish(png, out)
 
 
-def _geometry_files(out: Path, partial: Mapping, png: PngWriter) -> list[Path]:
-    """The geometry's data files, written; its figures queued on ``png``."""
+def _geometry_data(out: Path, partial: Mapping) -> list[Path]:
+    """The geometry's data files (``regions.npz``, ``linear_paths.json``), written."""
     from drake_mapp.geometry.cover.io import save_region_cover
 
-    scenario, cover, graph = partial["scenario"], partial.get("cover"), partial.get("graph")
-    distances = partial.get("distances")
+    cover, distances = partial.get("cover"), partial.get("distances")
     written = []
     if cover is not None:
         started = time.perf_counter()
@@ -172,6 +171,13 @@ def _geometry_files(out: Path, partial: Mapping, png: PngWriter) -> list[Path]:
         rows = [{"from": a, "to": b, "length": p.length, "region_path": list(p.region_path),
                  "waypoints": np.asarray(p.waypoints).tolist()} for (a, b), p in sorted(distances.paths.items())]
         written.append(_write_text(out / "linear_paths.json", json.dumps(rows, indent=1)))
+    return written
+
+
+def _geometry_figures(out: Path, partial: Mapping, png: PngWriter) -> None:
+    """The geometry's figures, queued on ``png``."""
+    scenario, cover, graph = partial["scenario"], partial.get("cover"), partial.get("graph")
+    distances = partial.get("distances")
     figures = out / "figures"
     if scenario.dimension == 3:
         from drake_mapp.plotting.geometry3d import plot_paths_3d, plot_regions_3d, plot_scenario_3d
@@ -182,7 +188,7 @@ def _geometry_files(out: Path, partial: Mapping, png: PngWriter) -> list[Path]:
         if distances is not None:
             png.write(figures / "linear_paths.png", lambda: plot_paths_3d(scenario, distances))
     if scenario.dimension != 2:
-        return written
+        return
     from drake_mapp.plotting.geometry import (
         LABEL_LIMIT,
         plot_linear_paths,
@@ -199,7 +205,6 @@ def _geometry_files(out: Path, partial: Mapping, png: PngWriter) -> list[Path]:
         png.write(figures / "region_graph.png", lambda: plot_region_graph(scenario, cover, graph, labels=numbered))
     if distances is not None:
         png.write(figures / "linear_paths.png", lambda: plot_linear_paths(scenario, cover, distances))
-    return written
 
 
 def write_mission_files(plan, out: str | Path, *, setpoints=None, exports=None) -> list[Path]:
@@ -216,11 +221,16 @@ def write_mission_files(plan, out: str | Path, *, setpoints=None, exports=None) 
 
 
 def _mission_files(plan, out: Path, png: PngWriter, setpoints, exports) -> list[Path]:
-    """The mission's data files, written; its figures (and the geometry's) queued on ``png``."""
+    """The mission's data files, written; its figures (and the geometry's) queued on ``png``. The geometry's
+    figures go to a helper process (:meth:`PngWriter.hand_off`) first, drawn there while this one writes the data
+    files and then draws the mission's figures."""
     from drake_mapp.activity.model.problem import build_mission_model
     from drake_mapp.activity.schedule import markdown_table, plan_text
     from drake_mapp.flight.setpoints import mission_setpoints, write_setpoints_csv
 
+    geometry = {"scenario": plan.scenario, "cover": plan.cover, "graph": plan.graph, "distances": plan.distances}
+    _geometry_figures(out, geometry, png)
+    png.hand_off()
     written = [_write_text(out / "plan.json", json.dumps(plan_to_json(plan), indent=1))]
     for stale in out.glob("setpoints_*.csv"):
         stale.unlink()
@@ -242,8 +252,7 @@ def _mission_files(plan, out: Path, png: PngWriter, setpoints, exports) -> list[
     written.extend(_logged(path, out, started, share=len(pddl)) for path in pddl)
     written.append(_write_text(out / "plan.txt", plan_text(plan.schedule, names=model.up_names)))
     written.append(_write_text(out / "schedule.md", markdown_table(plan.schedule, energy=plan.replay.energy) + "\n"))
-    written.extend(_geometry_files(out, {"scenario": plan.scenario, "cover": plan.cover, "graph": plan.graph,
-                                          "distances": plan.distances}, png))
+    written.extend(_geometry_data(out, geometry))
     figures, scenario = out / "figures", plan.scenario
     if scenario.dimension == 3:
         from drake_mapp.plotting.geometry3d import plot_paths_3d

@@ -11,7 +11,12 @@ Takes matplotlib figures and paths; gives the paths written and the seconds each
 
 from __future__ import annotations
 
+import logging
+import multiprocessing
+import os
+import sys
 import time
+from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 
@@ -19,6 +24,8 @@ import numpy as np
 
 FIGURE_DPI = 120
 """Pixels per inch of the written figures (a 8.2 x 6.5 in map is 984 x 780 pixels)."""
+_log = logging.getLogger("drake_mapp.report")
+
 PNG_COMPRESSION = 1
 """zlib level of the PNGs: level 1 encodes these figures (large flat areas) in about 0.7 of level 3's time,
 files about 3 % larger (tests/report/test_png.py reads them back)."""
@@ -52,43 +59,125 @@ def encode_png(pixels: np.ndarray, path: str | Path) -> Path:
     return path
 
 
-class PngWriter:
-    """Figures to PNG files, encoded on one worker thread; a context manager that waits for every file on exit.
+def helper_wanted() -> bool:
+    """Whether a forked helper process may draw figures: a second core and a platform whose processes fork
+    (Linux), as for the cover's helper (:mod:`drake_mapp.geometry.cover.speculation`)."""
+    return (os.cpu_count() or 1) >= 2 and sys.platform.startswith("linux")
 
-    ``write(path, draw)`` makes the figure (``draw()``), draws it, closes it and queues its encoding;
-    ``finish()`` waits for the files queued so far and gives ``(path, seconds)`` for each, in the order queued
-    (seconds: making and drawing the figure plus encoding and writing it). An encoding error is raised there.
+
+class PngWriter:
+    """Figures to PNG files: drawn in this process (their encoding on a worker thread) and, after
+    :meth:`hand_off`, in a forked helper process too, on the second core. A context manager; stops the helper.
+
+    ``write(path, draw)`` queues a figure (``draw()`` makes it). :meth:`hand_off` gives the figures queued so far
+    to a forked helper (it inherits the plan and the imports, nothing is pickled), which draws and writes them
+    while this process goes on. :meth:`finish` draws the rest here and gives ``(path, seconds)`` for every figure,
+    in the order queued (seconds: making, drawing, encoding and writing it). A helper that cannot start, fails
+    or takes longer than :data:`HELPER_TIMEOUT_S` costs only time: its figures are drawn here (an error in a
+    figure is raised then, from here).
     """
 
-    def __init__(self) -> None:
-        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="drake_mapp-png")
-        self._queued: list[tuple[Path, float, Future]] = []
+    def __init__(self, *, helper: bool | None = None) -> None:
+        self._helper_allowed = helper_wanted() if helper is None else helper
+        self._jobs: list[tuple[Path, Callable]] = []
+        self._helper = None
+        self._pool: ThreadPoolExecutor | None = None
 
-    def write(self, path: str | Path, draw) -> None:
+    def write(self, path: str | Path, draw: Callable) -> None:
+        self._jobs.append((Path(path), draw))
+
+    def hand_off(self) -> None:
+        """Start drawing the figures queued so far in a forked helper (or leave them to :meth:`finish`)."""
+        if not self._jobs or not self._helper_allowed or self._helper is not None or self._pool is not None:
+            return  # the pool's thread must not exist when forking
+        try:
+            context = multiprocessing.get_context("fork")
+            answers, answers_in = context.Pipe(duplex=False)
+            process = context.Process(target=_draw_in_helper, args=(self._jobs, answers_in), daemon=True)
+            process.start()
+            answers_in.close()
+        except (OSError, ValueError, AssertionError) as error:  # no fork here, or a daemon cannot have children
+            _log.debug("figures drawn in this process only: no helper (%s)", error)
+            return
+        self._helper = (process, answers, self._jobs)
+        self._jobs = []
+
+    def finish(self) -> list[tuple[Path, float]]:
+        jobs, self._jobs = self._jobs, []
+        mine = [self._draw(path, draw) for path, draw in jobs]
+        theirs = self._helper_results()
+        mine = [(path, drawn + future.result()) for path, drawn, future in mine]
+        return theirs + mine
+
+    def _draw(self, path: Path, draw: Callable) -> tuple[Path, float, Future]:
         import matplotlib.pyplot as plt
 
+        if self._pool is None:
+            self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="drake_mapp-png")
         started = time.perf_counter()
         figure = draw()
         try:
             pixels = figure_pixels(figure)
         finally:
             plt.close(figure)
-        drawn = time.perf_counter() - started
-        self._queued.append((Path(path), drawn, self._pool.submit(_timed_encode, pixels, Path(path))))
+        return path, time.perf_counter() - started, self._pool.submit(_timed_encode, pixels, path)
 
-    def finish(self) -> list[tuple[Path, float]]:
-        queued, self._queued = self._queued, []
-        return [(path, drawn + future.result()) for path, drawn, future in queued]
+    def _helper_results(self) -> list[tuple[Path, float]]:
+        if self._helper is None:
+            return []
+        process, answers, jobs = self._helper
+        self._helper = None
+        answer = None
+        try:
+            if answers.poll(HELPER_TIMEOUT_S):
+                answer = answers.recv()
+        except (EOFError, OSError):
+            pass
+        finally:
+            answers.close()
+            _stop(process)
+        if answer is not None and answer[0] == "ok":
+            return [(Path(path), seconds) for path, seconds in answer[1]]
+        _log.debug("the figure helper gave no figures (%s): drawn here", "timed out or stopped" if answer is None
+                   else answer[1])
+        drawn = [self._draw(path, draw) for path, draw in jobs]
+        return [(path, seconds + future.result()) for path, seconds, future in drawn]
 
     def __enter__(self) -> PngWriter:
         return self
 
     def __exit__(self, *exc) -> None:
-        try:
-            if exc[0] is None:
-                self.finish()
-        finally:
+        if self._helper is not None:
+            _stop(self._helper[0])
+            self._helper[1].close()
+            self._helper = None
+        if self._pool is not None:
             self._pool.shutdown(wait=True)
+            self._pool = None
+
+
+HELPER_TIMEOUT_S = 120.0
+"""How long :meth:`PngWriter.finish` waits for the helper's figures before drawing them itself."""
+
+
+def _draw_in_helper(jobs, answers) -> None:
+    """The forked helper: draw and write ``jobs``, answer their seconds (or the error)."""
+    try:
+        with PngWriter(helper=False) as png:
+            for path, draw in jobs:
+                png.write(path, draw)
+            answers.send(("ok", [(str(path), seconds) for path, seconds in png.finish()]))
+    except Exception as error:  # told to the parent, which draws these figures itself and raises it there
+        answers.send(("error", f"{type(error).__name__}: {error}"))
+    finally:
+        answers.close()
+
+
+def _stop(process) -> None:
+    process.join(timeout=5.0)
+    if process.is_alive():
+        process.kill()
+        process.join()
 
 
 def _timed_encode(pixels: np.ndarray, path: Path) -> float:
