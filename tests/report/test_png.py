@@ -1,0 +1,101 @@
+"""The figures' PNG writer: lossless pixels, the size and resolution asked, every file written by whichever
+process draws it, and a helper that fails costing only time (its figures drawn here, a real error raised)."""
+
+from __future__ import annotations
+
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from PIL import Image  # noqa: E402
+
+from drake_mapp.report.png import FIGURE_DPI, PngWriter, encode_png, figure_pixels, helper_wanted  # noqa: E402
+
+PARENT = os.getpid()
+
+
+def _figure(colour: str = "tab:red", *, transparent: bool = False):
+    figure, ax = plt.subplots(figsize=(3.0, 2.0))
+    ax.fill([0, 1, 1, 0], [0, 0, 1, 1], color=colour)
+    if transparent:
+        figure.patch.set_alpha(0.0)
+    return figure
+
+
+def test_an_opaque_figure_is_written_as_rgb_pixels_read_back_unchanged(tmp_path):
+    figure = _figure()
+    pixels = figure_pixels(figure)
+    plt.close(figure)
+    assert pixels.shape == (2 * FIGURE_DPI, 3 * FIGURE_DPI, 3)
+    path = encode_png(pixels, tmp_path / "sub" / "a.png")
+    with Image.open(path) as image:
+        assert image.mode == "RGB"
+        assert image.info["dpi"] == pytest.approx((FIGURE_DPI, FIGURE_DPI), abs=0.05)  # stored per metre
+        read = np.asarray(image)
+    assert np.array_equal(read, pixels)
+    red = np.array(matplotlib.colors.to_rgb("tab:red")) * 255
+    assert (np.abs(read.reshape(-1, 3) - red).max(axis=1) <= 1).sum() > 1000  # the square is there, in its colour
+
+
+def test_a_transparent_figure_keeps_its_alpha(tmp_path):
+    figure = _figure(transparent=True)
+    pixels = figure_pixels(figure)
+    plt.close(figure)
+    assert pixels.shape[2] == 4 and pixels[..., 3].min() == 0
+    with Image.open(encode_png(pixels, tmp_path / "t.png")) as image:
+        assert image.mode == "RGBA"
+        assert np.array_equal(np.asarray(image), pixels)
+
+
+@pytest.mark.parametrize("helper", [False, True])
+def test_every_figure_is_written_once_in_the_order_queued(tmp_path, helper):
+    colours = ["tab:red", "tab:green", "tab:blue", "tab:orange"]
+    with PngWriter(helper=helper) as png:
+        for k, colour in enumerate(colours[:2]):
+            png.write(tmp_path / f"f{k}.png", lambda c=colour: _figure(c))
+        png.hand_off()
+        for k, colour in enumerate(colours[2:], start=2):
+            png.write(tmp_path / f"f{k}.png", lambda c=colour: _figure(c))
+        written = png.finish()
+    assert [path.name for path, _ in written] == ["f0.png", "f1.png", "f2.png", "f3.png"]
+    assert all(seconds > 0 for _, seconds in written)
+    for k, colour in enumerate(colours):
+        with Image.open(tmp_path / f"f{k}.png") as image:
+            centre = np.asarray(image)[image.height // 2, image.width // 2]
+        assert np.abs(centre - np.array(matplotlib.colors.to_rgb(colour)) * 255).max() <= 1
+    assert plt.get_fignums() == []
+
+
+def _fails_in_a_helper():
+    if os.getpid() != PARENT:
+        raise RuntimeError("only in the helper")
+    return _figure("tab:purple")
+
+
+@pytest.mark.skipif(not helper_wanted(), reason="no forked helper on this platform")
+def test_figures_the_helper_cannot_draw_are_drawn_here(tmp_path):
+    with PngWriter(helper=True) as png:
+        png.write(tmp_path / "h.png", _fails_in_a_helper)
+        png.hand_off()
+        written = png.finish()
+    assert [path.name for path, _ in written] == ["h.png"]
+    with Image.open(tmp_path / "h.png") as image:
+        assert image.size == (3 * FIGURE_DPI, 2 * FIGURE_DPI)
+
+
+def _always_fails():
+    raise ValueError("a figure that cannot be drawn")
+
+
+@pytest.mark.parametrize("helper", [False, True])
+def test_a_figure_that_cannot_be_drawn_raises_its_error(tmp_path, helper):
+    with PngWriter(helper=helper) as png:
+        png.write(tmp_path / "x.png", _always_fails)
+        png.hand_off()
+        with pytest.raises(ValueError, match="cannot be drawn"):
+            png.finish()
+    assert not (tmp_path / "x.png").exists()
