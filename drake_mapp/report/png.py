@@ -26,6 +26,10 @@ FIGURE_DPI = 120
 """Pixels per inch of the written figures (a 8.2 x 6.5 in map is 984 x 780 pixels)."""
 _log = logging.getLogger("drake_mapp.report")
 
+DRAWING = {"text.hinting": "no_hinting"}
+"""matplotlib settings while a figure is drawn for its file (not for a user's own figures): FreeType's
+auto-hinter skipped, about 15 % of a map figure's drawing; the text stays sharp at :data:`FIGURE_DPI`."""
+
 PNG_COMPRESSION = 1
 """zlib level of the PNGs: level 1 encodes these figures (large flat areas) in about 0.7 of level 3's time,
 files about 3 % larger (tests/report/test_png.py reads them back)."""
@@ -35,11 +39,13 @@ def figure_pixels(figure) -> np.ndarray:
     """The figure drawn once at :data:`FIGURE_DPI`: its pixels, (height, width, 3) RGB when it is opaque, else
     (height, width, 4) RGBA. A figure whose canvas is not Agg's (a GUI backend's own) is drawn on an Agg canvas
     of its own."""
+    import matplotlib
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     figure.set_dpi(FIGURE_DPI)
     canvas = figure.canvas if isinstance(figure.canvas, FigureCanvasAgg) else FigureCanvasAgg(figure)
-    canvas.draw()
+    with matplotlib.rc_context(DRAWING):
+        canvas.draw()
     rgba = np.asarray(canvas.buffer_rgba())
     return np.array(rgba[..., :3]) if rgba[..., 3].min() == 255 else np.array(rgba)
 
@@ -60,9 +66,12 @@ def encode_png(pixels: np.ndarray, path: str | Path) -> Path:
 
 
 def helper_wanted() -> bool:
-    """Whether a forked helper process may draw figures: a second core and a platform whose processes fork
-    (Linux), as for the cover's helper (:mod:`drake_mapp.geometry.cover.speculation`)."""
-    return (os.cpu_count() or 1) >= 2 and sys.platform.startswith("linux")
+    """Whether a forked helper process may draw figures: a platform whose processes fork (Linux), as for the
+    cover's helper (:mod:`drake_mapp.geometry.cover.speculation`), and a core to spare (the last minute's load
+    average at most the cores less one). On a busy machine a helper only competes with this process: the figures
+    then take about 15 % more CPU (each process pays matplotlib's first-use costs) for no earlier end."""
+    cores = os.cpu_count() or 1
+    return cores >= 2 and sys.platform.startswith("linux") and os.getloadavg()[0] <= cores - 1
 
 
 class PngWriter:

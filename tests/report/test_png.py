@@ -4,6 +4,7 @@ process draws it, and a helper that fails costing only time (its figures drawn h
 from __future__ import annotations
 
 import os
+import sys
 
 import matplotlib
 
@@ -13,7 +14,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from PIL import Image  # noqa: E402
 
-from drake_mapp.report.png import FIGURE_DPI, PngWriter, encode_png, figure_pixels, helper_wanted  # noqa: E402
+from drake_mapp.report.png import FIGURE_DPI, PngWriter, encode_png, figure_pixels  # noqa: E402
 
 PARENT = os.getpid()
 
@@ -76,7 +77,7 @@ def _fails_in_a_helper():
     return _figure("tab:purple")
 
 
-@pytest.mark.skipif(not helper_wanted(), reason="no forked helper on this platform")
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="no forked helper on this platform")
 def test_figures_the_helper_cannot_draw_are_drawn_here(tmp_path):
     with PngWriter(helper=True) as png:
         png.write(tmp_path / "h.png", _fails_in_a_helper)
