@@ -1,12 +1,14 @@
-"""Writing figures as PNG files: each drawn once (Agg) on the caller's thread, encoded and written on a worker.
+"""Writing figures as PNG files: each drawn once (Agg), its encoding on a worker thread, and the figures handed
+off to a forked helper process drawn there, on a second core.
 
-A figure costs its drawing (matplotlib, Python, holds the GIL) and its PNG encoding (zlib inside Pillow, which
-releases the GIL). :class:`PngWriter` draws a figure, copies its pixels, closes it and hands the encoding to one
-worker thread, so the next figure is drawn while the last one is compressed (on the paper mission the encoding
-is about a quarter of a figure's time). The pixels are written as RGB when the figure is opaque (a quarter less
-to compress than matplotlib's RGBA), at zlib level :data:`PNG_COMPRESSION`.
+A figure costs its making and drawing (matplotlib: Python, holding the GIL) and its PNG encoding (zlib inside
+Pillow, which releases the GIL). :class:`PngWriter` draws a figure, copies its pixels, closes it and hands the
+encoding to one worker thread, so the next figure is drawn while the last one is compressed. The pixels are
+written as RGB when the figure is opaque (a quarter less to compress than matplotlib's RGBA), at zlib level
+:data:`PNG_COMPRESSION`. Figures handed off (:meth:`PngWriter.hand_off`) are drawn by a forked helper while this
+process writes the other files, when a core is free (:func:`helper_wanted`).
 
-Takes matplotlib figures and paths; gives the paths written and the seconds each took (drawing + encoding).
+Takes matplotlib figures (callables making them) and paths; gives the paths written and the seconds each took.
 """
 
 from __future__ import annotations
@@ -22,17 +24,18 @@ from pathlib import Path
 
 import numpy as np
 
+_log = logging.getLogger("drake_mapp.report")
+
 FIGURE_DPI = 120
 """Pixels per inch of the written figures (a 8.2 x 6.5 in map is 984 x 780 pixels)."""
-_log = logging.getLogger("drake_mapp.report")
 
 DRAWING = {"text.hinting": "no_hinting"}
 """matplotlib settings while a figure is drawn for its file (not for a user's own figures): FreeType's
 auto-hinter skipped, about 15 % of a map figure's drawing; the text stays sharp at :data:`FIGURE_DPI`."""
 
 PNG_COMPRESSION = 1
-"""zlib level of the PNGs: level 1 encodes these figures (large flat areas) in about 0.7 of level 3's time,
-files about 3 % larger (tests/report/test_png.py reads them back)."""
+"""zlib level of the PNGs. As RGB at level 1 the paper mission's maps encode in about 0.7 of the time of
+matplotlib's RGBA at level 3, and the files are 5-10 % smaller (large flat areas)."""
 
 
 def figure_pixels(figure) -> np.ndarray:
@@ -67,11 +70,11 @@ def encode_png(pixels: np.ndarray, path: str | Path) -> Path:
 
 def helper_wanted() -> bool:
     """Whether a forked helper process may draw figures: a platform whose processes fork (Linux), as for the
-    cover's helper (:mod:`drake_mapp.geometry.cover.speculation`), and a core to spare (the last minute's load
-    average at most the cores less one). On a busy machine a helper only competes with this process: the figures
-    then take about 15 % more CPU (each process pays matplotlib's first-use costs) for no earlier end."""
+    cover's helper (:mod:`drake_mapp.geometry.cover.speculation`), and spare CPU (the last minute's load average
+    below the number of cores). On a saturated machine a helper mostly competes with this process, and the
+    figures take about 15 % more CPU (each process pays matplotlib's first-use costs)."""
     cores = os.cpu_count() or 1
-    return cores >= 2 and sys.platform.startswith("linux") and os.getloadavg()[0] <= cores - 1
+    return cores >= 2 and sys.platform.startswith("linux") and os.getloadavg()[0] < cores
 
 
 class PngWriter:
@@ -156,10 +159,12 @@ class PngWriter:
         return self
 
     def __exit__(self, *exc) -> None:
-        if self._helper is not None:
-            _stop(self._helper[0])
-            self._helper[1].close()
+        if self._helper is not None:  # finish() was not reached: an error here, the helper's figures unwanted
+            process, answers, _ = self._helper
             self._helper = None
+            answers.close()
+            process.kill()
+            process.join()
         if self._pool is not None:
             self._pool.shutdown(wait=True)
             self._pool = None
