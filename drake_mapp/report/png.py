@@ -39,9 +39,8 @@ matplotlib's RGBA at level 3, and the files are 5-10 % smaller (large flat areas
 
 
 def figure_pixels(figure) -> np.ndarray:
-    """The figure drawn once at :data:`FIGURE_DPI`: its pixels, (height, width, 3) RGB when it is opaque, else
-    (height, width, 4) RGBA. A figure whose canvas is not Agg's (a GUI backend's own) is drawn on an Agg canvas
-    of its own."""
+    """The figure drawn once at :data:`FIGURE_DPI`: a copy of its pixels, (height, width, 4) RGBA. A figure whose
+    canvas is not Agg's (a GUI backend's own) is drawn on an Agg canvas of its own."""
     import matplotlib
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
@@ -49,12 +48,12 @@ def figure_pixels(figure) -> np.ndarray:
     canvas = figure.canvas if isinstance(figure.canvas, FigureCanvasAgg) else FigureCanvasAgg(figure)
     with matplotlib.rc_context(DRAWING):
         canvas.draw()
-    rgba = np.asarray(canvas.buffer_rgba())
-    return np.array(rgba[..., :3]) if rgba[..., 3].min() == 255 else np.array(rgba)
+    return np.array(canvas.buffer_rgba())  # one contiguous copy; dropping the alpha is the encoder's work
 
 
 def encode_png(pixels: np.ndarray, path: str | Path) -> Path:
-    """Write ``pixels`` (RGB or RGBA, uint8) to ``path`` as a PNG tagged with :data:`FIGURE_DPI`."""
+    """Write ``pixels`` (RGBA or RGB, uint8) to ``path`` as a PNG tagged with :data:`FIGURE_DPI`: RGB when every
+    pixel is opaque (Pillow drops the alpha without holding the GIL)."""
     import matplotlib
     from PIL import Image
     from PIL.PngImagePlugin import PngInfo
@@ -64,6 +63,8 @@ def encode_png(pixels: np.ndarray, path: str | Path) -> Path:
     info = PngInfo()
     info.add_text("Software", f"Matplotlib version{matplotlib.__version__}, https://matplotlib.org/ (drake_mapp)")
     image = Image.fromarray(pixels, "RGB" if pixels.shape[2] == 3 else "RGBA")
+    if image.mode == "RGBA" and image.getchannel("A").getextrema()[0] == 255:
+        image = image.convert("RGB")
     image.save(path, format="png", compress_level=PNG_COMPRESSION, dpi=(FIGURE_DPI, FIGURE_DPI), pnginfo=info)
     return path
 

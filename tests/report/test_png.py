@@ -31,13 +31,14 @@ def test_an_opaque_figure_is_written_as_rgb_pixels_read_back_unchanged(tmp_path)
     figure = _figure()
     pixels = figure_pixels(figure)
     plt.close(figure)
-    assert pixels.shape == (2 * FIGURE_DPI, 3 * FIGURE_DPI, 3)
+    assert pixels.shape == (2 * FIGURE_DPI, 3 * FIGURE_DPI, 4)
+    assert pixels[..., 3].min() == 255
     path = encode_png(pixels, tmp_path / "sub" / "a.png")
     with Image.open(path) as image:
         assert image.mode == "RGB"
         assert image.info["dpi"] == pytest.approx((FIGURE_DPI, FIGURE_DPI), abs=0.05)  # stored per metre
         read = np.asarray(image)
-    assert np.array_equal(read, pixels)
+    assert np.array_equal(read, pixels[..., :3])
     red = np.array(matplotlib.colors.to_rgb("tab:red")) * 255
     assert (np.abs(read.reshape(-1, 3) - red).max(axis=1) <= 1).sum() > 1000  # the square is there, in its colour
 
