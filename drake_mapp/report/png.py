@@ -71,11 +71,12 @@ def encode_png(pixels: np.ndarray, path: str | Path) -> Path:
 
 def helper_wanted() -> bool:
     """Whether a forked helper process may draw figures: a platform whose processes fork (Linux), as for the
-    cover's helper (:mod:`drake_mapp.geometry.cover.speculation`), and spare CPU (the last minute's load average
-    below the number of cores). On a saturated machine a helper mostly competes with this process, and the
-    figures take about 15 % more CPU (each process pays matplotlib's first-use costs)."""
+    cover's helper (:mod:`drake_mapp.geometry.cover.speculation`), and a core mostly free (the last minute's load
+    average, which counts this process, below the cores less half of one). On a saturated machine a helper only
+    competes with this process: with the paper mission at load 2.1 on 2 cores, the files took 1.57 s with it and
+    1.51 s without."""
     cores = os.cpu_count() or 1
-    return cores >= 2 and sys.platform.startswith("linux") and os.getloadavg()[0] < cores
+    return cores >= 2 and sys.platform.startswith("linux") and os.getloadavg()[0] < cores - 0.5
 
 
 class PngWriter:
