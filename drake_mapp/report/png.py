@@ -71,12 +71,12 @@ def encode_png(pixels: np.ndarray, path: str | Path) -> Path:
 
 def helper_wanted() -> bool:
     """Whether a forked helper process may draw figures: a platform whose processes fork (Linux), as for the
-    cover's helper (:mod:`drake_mapp.geometry.cover.speculation`), and a core mostly free (the last minute's load
-    average, which counts this process, below the cores less half of one). On a saturated machine a helper only
-    competes with this process: with the paper mission at load 2.1 on 2 cores, the files took 1.57 s with it and
-    1.51 s without."""
+    cover's helper (:mod:`drake_mapp.geometry.cover.speculation`), and CPU to spare (the last minute's load
+    average, which counts this process, below the number of cores). Measured on the paper mission's first write
+    (2 cores, shared): at load 1.7-2.0 the files took 1.20-1.60 s with a helper and 1.42-1.59 s without; at load
+    2.1-2.2 about the same either way (1.43-1.65 s against 1.45-1.70 s), the helper only competing for the cores."""
     cores = os.cpu_count() or 1
-    return cores >= 2 and sys.platform.startswith("linux") and os.getloadavg()[0] < cores - 0.5
+    return cores >= 2 and sys.platform.startswith("linux") and os.getloadavg()[0] < cores
 
 
 class PngWriter:
