@@ -6,8 +6,9 @@ coordinates, a duration each), which a reader can evaluate without this package.
 
 Each file written is logged at DEBUG level on the ``drake_mapp.report`` logger with the seconds it took
 (``extra``: ``file_name``, ``file_seconds``; ``benchmarks/bench_first_run.py --figures`` collects them). A
-figure is drawn once, and its PNG encoded while the next one is drawn (:class:`~drake_mapp.report.png.PngWriter`);
-a figure's seconds are its drawing plus its encoding, which overlap the next figure's.
+figure is drawn once and its PNG encoded while the next one is drawn; when the CPU allows, the geometry's figures
+are drawn by a forked helper meanwhile (:class:`~drake_mapp.report.png.PngWriter`). A figure's seconds are its
+making, drawing and encoding, wherever they ran, so they overlap other files' seconds.
 """
 
 from __future__ import annotations
