@@ -200,21 +200,24 @@ class MasterBound:
         return "undecided"
 
     def run(self, lower: float, upper: float, stop: float | None, *, tolerance: float = 0.002, step: float = 0.06,
-            on_bound: Callable[[float], None] | None = None) -> ColumnBound:
+            on_bound: Callable[[float], None] | None = None, label_s: float | None = None) -> ColumnBound:
         """The largest makespan the LP proves infeasible between ``lower`` (proven) and ``upper`` (a plan's
         makespan), until they are within ``tolerance`` of each other or at ``stop`` (monotonic seconds).
 
         Two bisections: priced by the grid DP alone (fast), then from the bound it proved with the labelling
         search too. Each makespan tried is halfway between the proven bound and the least open one, but at most
         ``step`` above the bound (a low one is proven fast, so the bound rises steadily when time is short; the
-        step grows by half after each proof and halves after each open makespan); each proof goes to ``on_bound``."""
+        step grows by half after each proof and halves after each open makespan); each proof goes to ``on_bound``.
+        ``label_s``: seconds each makespan of the labelling bisection may take (None: up to ``stop``); the first
+        one left undecided ends the run, so it returns once the bound stops rising (the time left is the caller's)."""
         started = time.monotonic()
         proven, tried, ceiling = 0.0, [], upper
         for labels in (False, True):
             upper, jump = ceiling, (step if not labels else step / 4)
             while upper - lower > tolerance * upper and (stop is None or time.monotonic() < stop):
                 horizon = min(0.5 * (lower + upper), lower * (1 + jump)) if lower > 0 else 0.5 * upper
-                verdict = self.decide(horizon, stop, labels=labels)
+                until = stop if not labels or label_s is None else min(stop or math.inf, time.monotonic() + label_s)
+                verdict = self.decide(horizon, until, labels=labels)
                 tried.append((horizon, verdict))
                 if verdict == "infeasible":
                     lower = proven = horizon

@@ -15,7 +15,7 @@ are re-ordered by the exact single-vehicle search when one is given (``exact(v, 
 Walks are accepted by simulated annealing on the makespan plus a small share of the mean route value, cooled over
 fixed cycles of iterations, each cycle restarted from the best. Everything is seeded and counted in iterations
 (no time inside), so a longer run repeats a shorter one's iterations and goes on: more time never gives a worse
-plan.
+plan; :meth:`RouteSearch.resume` continues a run's walk later (the fleet optimiser, after the column bound).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ import math
 import random
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -57,6 +57,20 @@ class NeighbourhoodResult:
     iterations: int
     improvements: tuple[tuple[int, float], ...]
     """(iteration, with_turns) at each new best."""
+
+
+@dataclass
+class _Walk:
+    """Where a run of the search is (so :meth:`RouteSearch.resume` goes on from there)."""
+
+    best_routes: list
+    best_values: list
+    best_turns: float
+    best_score: float
+    current: list
+    current_values: list
+    it: int = 0
+    found: list = field(default_factory=list)
 
 
 class RouteSearch:
@@ -243,7 +257,7 @@ class RouteSearch:
     def run(self, *, start: Sequence[Sequence[int]] | None = None, stop: float | None = None,
             iterations: int | None = None) -> NeighbourhoodResult | None:
         """The best routes found by ``stop`` (monotonic seconds) or after ``iterations``; None when even the
-        first insertion finds no plan (a package no vehicle can deliver alone)."""
+        first insertion finds no plan (a package no vehicle can deliver alone). :meth:`resume` goes on."""
         seeds = []
         first = self.first_routes()
         if first is not None:
@@ -256,38 +270,44 @@ class RouteSearch:
         if not seeds:
             return None
         best_routes, best_values = min(seeds, key=lambda s: self.objective(s[1]))
-        best_turns = self._turns(best_routes, best_values)
-        current, current_values = list(best_routes), list(best_values)
-        best_score = self.score(best_values)
-        found = [(0, best_turns)]
-        it = 0
-        while (iterations is None or it < iterations) and (stop is None or time.monotonic() < stop):
-            it += 1
+        self._walk = _Walk(list(best_routes), list(best_values), self._turns(best_routes, best_values),
+                           self.score(best_values), list(best_routes), list(best_values))
+        self._walk.found.append((0, self._walk.best_turns))
+        return self.resume(stop=stop, iterations=iterations)
+
+    def resume(self, *, stop: float | None = None, iterations: int | None = None) -> NeighbourhoodResult:
+        """The walk of :meth:`run` continued for ``iterations`` more or until ``stop``: the same iterations as
+        one longer run, its best routes kept (never worse than before)."""
+        w = self._walk
+        target = None if iterations is None else w.it + iterations
+        while (target is None or w.it < target) and (stop is None or time.monotonic() < stop):
+            w.it += 1
+            it = w.it
             if it % _CYCLE == 1 and it > 1:  # a new cycle: from the best
-                current, current_values = list(best_routes), list(best_values)
-            temperature = _HEAT * best_score * (1 - (it % _CYCLE) / _CYCLE) ** 2
-            removed = self.removal(current, current_values)
-            routes = [tuple(s for s in r if s >> 1 not in removed) for r in current]
+                w.current, w.current_values = list(w.best_routes), list(w.best_values)
+            temperature = _HEAT * w.best_score * (1 - (it % _CYCLE) / _CYCLE) ** 2
+            removed = self.removal(w.current, w.current_values)
+            routes = [tuple(s for s in r if s >> 1 not in removed) for r in w.current]
             values = [self.model.value(v, r) for v, r in zip(self.vehicles, routes, strict=True)]
             self.rng.shuffle(removed)
             if not self.repair(routes, values, removed, regret=self.rng.random() < 0.5):
                 continue
-            score, now = self.score(values), self.score(current_values)
+            score, now = self.score(values), self.score(w.current_values)
             if score < now - 1e-9 or self.rng.random() < math.exp(-(score - now) / max(temperature, 1e-12)):
-                current, current_values = routes, values
-            if score < best_score - 1e-9:
+                w.current, w.current_values = routes, values
+            if score < w.best_score - 1e-9:
                 routes, values = self._polish(routes, values)
                 score = self.score(values)
-                worth = self._turns(routes, values) if self.objective(values) < best_turns - 1e-9 else math.inf
-                if worth < best_turns - 1e-9 or (worth <= best_turns + 1e-9 and score < best_score):
-                    best_routes, best_values, best_score = list(routes), list(values), score
-                    if worth < best_turns - 1e-9:
-                        best_turns = worth
-                        found.append((it, worth))
+                worth = self._turns(routes, values) if self.objective(values) < w.best_turns - 1e-9 else math.inf
+                if worth < w.best_turns - 1e-9 or (worth <= w.best_turns + 1e-9 and score < w.best_score):
+                    w.best_routes, w.best_values, w.best_score = list(routes), list(values), score
+                    if worth < w.best_turns - 1e-9:
+                        w.best_turns = worth
+                        w.found.append((it, worth))
                         _LOG.info("fleet route search: plan %.2f after %d iterations", worth, it)
-                    current, current_values = list(routes), list(values)
-        return NeighbourhoodResult(tuple(tuple(r) for r in best_routes), self.objective(best_values), best_turns,
-                                   it, tuple(found))
+                    w.current, w.current_values = list(routes), list(values)
+        return NeighbourhoodResult(tuple(tuple(r) for r in w.best_routes), self.objective(w.best_values),
+                                   w.best_turns, w.it, tuple(w.found))
 
     def _turns(self, routes, values) -> float:
         return self.objective(values) if self.turns is None else self.turns(routes)

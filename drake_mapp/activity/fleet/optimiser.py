@@ -26,8 +26,10 @@ stays a plan, flights unchanged). The methods (chosen by measuring, ``benchmarks
   ``route_share`` of the time; on smaller missions a short one gives the exact phases a better plan in hand.
   Its plan is the upper end the threshold search rises to, which then raises the bound for the time left.
 - **Big missions, makespan: the column generation bound** (:mod:`~drake_mapp.activity.fleet.master`), for
-  ``column_share`` of the time after the route search: a makespan T is too short when Farley's bound of the
-  set-covering LP over the routes within T passes 1; a bisection raises the bound from there.
+  at most ``column_share`` of the time after the route search: a makespan T is too short when Farley's bound
+  of the set-covering LP over the routes within T passes 1; a bisection raises the bound from there. It ends
+  once the bound stops rising (each labelling makespan within ``label_share`` of the time), and the route
+  search then goes on with the time it left (:mod:`~drake_mapp.activity.fleet.big`).
 - **Energy (and makespan with** ``threshold_search=False``**): branch and bound over assignments.** The bound
   of a partial assignment is the vehicles' values so far and, for every package still unassigned, the least
   any vehicle's value would become with it added (makespan: the largest of these; energy: the largest least
@@ -64,10 +66,9 @@ from drake_mapp.activity.airspace import Airspace, FlightExclusion
 from drake_mapp.activity.capacity import serialise_places
 from drake_mapp.activity.fleet.assembly import assemble
 from drake_mapp.activity.fleet.assignments import AssignmentSearch
+from drake_mapp.activity.fleet.big import column_bound, route_search
 from drake_mapp.activity.fleet.bound import fleet_lower_bound
 from drake_mapp.activity.fleet.columns import best_partition, price_pairs
-from drake_mapp.activity.fleet.master import MasterBound
-from drake_mapp.activity.fleet.neighbourhood import RouteSearch
 from drake_mapp.activity.fleet.options import FleetOptions, FleetStats
 from drake_mapp.activity.fleet.oracle import VehicleOracle
 from drake_mapp.activity.fleet.routes import RouteModel, route_of
@@ -137,6 +138,8 @@ class _Run:
         self.lower, self.relaxed, self.floor = 0.0, 0.0, math.inf  # floor: least free value of assignments with turns
         self.relaxation, self.tried, self.iterations, self.nodes, self.columned = None, (), 0, 0, 0.0
         self.heap: list = []
+        self.walker = None  # the route search (big missions), resumed after the column bound
+        self.column_time_s = self.returned_s = 0.0  # what the column bound took, and left to the route search
         self.too_slow: set[tuple] = set()  # sets whose exact search did not end in time for the route search
         self.counter = itertools.count()
         self.stopped = "the search closed"
@@ -215,44 +218,12 @@ class _Run:
         return incumbent
 
     def route_search(self) -> None:
-        """The large neighbourhood search over routes (:mod:`~drake_mapp.activity.fleet.neighbourhood`), from
-        regret insertion and the plan in hand, for its share of the time."""
-        options = self.options
-        share = options.route_share * (1.0 if self.big else 0.1)
-        if share <= 0 or not self.count:
-            return
-        iterations = options.route_iterations
-        if iterations is None and not self.big:  # small missions: a start for the exact phases, which decide them
-            iterations = 20 * self.count
-        elif iterations is None and options.time_limit_s is None:
-            iterations = 50 * self.count
-        stop = None if options.time_limit_s is None else time.monotonic() + share * self.budget
-        if self.deadline is not None:
-            stop = min(stop, self.deadline)
-        start = None
-        if self.masks is not None:
-            start = [route_of(part, self.scenario) for part, _ in self._parts()]
-        found = RouteSearch(self.routes, options.objective, turns=self._with_turns, exact=self._exact_stops).run(
-            start=start, stop=stop, iterations=iterations)
-        if found is None:
-            return
-        self.iterations = found.iterations
-        masks = [sum(1 << p for p in {s >> 1 for s in route}) for route in found.routes]
-        parts = [(self.routes.schedule(v, r), self.routes.value(v, r)) for v, r in enumerate(found.routes)]
-        self.offer(masks, found.with_turns, found.value, parts)
-        if math.isinf(self.first):
-            self.first = found.with_turns
+        """The large neighbourhood search over routes, for its share (:mod:`~drake_mapp.activity.fleet.big`)."""
+        route_search(self)
 
     def column_bound(self) -> None:
-        """Big missions, makespan: the column bound (:mod:`~drake_mapp.activity.fleet.master`) for its share."""
-        share = self.options.column_share
-        if not (self.big and self.search.makespan and share > 0 and self.masks is not None):
-            return
-        stop = min(time.monotonic() + share * self.budget, self.deadline or math.inf)
-        master = MasterBound(self.scenario, self.lengths, self.energies,
-                             routes=[route_of(schedule, self.scenario) for schedule, _ in self._parts()])
-        self.columned = master.run(self.relaxed, self.least_free, stop).value  # each T logged as it is proven
-        self.relaxed = max(self.relaxed, self.columned)
+        """Big missions, makespan: the column bound, then the route search for the time it left unused."""
+        column_bound(self)
 
     def _with_turns(self, routes) -> float:
         """Routes' value once the vehicles take turns (makespan: the delay added to the slowest route)."""
@@ -371,7 +342,8 @@ class _Run:
             )
             proved = False
         stats = FleetStats(self.nodes, self.oracle.calls, proved, stopped, self.first, relaxation_bound=self.relaxed,
-                           thresholds=self.tried, route_iterations=self.iterations, column_bound=self.columned)
+                           thresholds=self.tried, route_iterations=self.iterations, column_bound=self.columned,
+                           column_time_s=self.column_time_s, returned_s=self.returned_s)
         spent = time.monotonic() - self.started
         if self.masks is None or math.isinf(value):
             status = "infeasible" if proved or stopped == "the search closed" else "unsolved"

@@ -68,6 +68,9 @@ class FleetOptions:
     """Makespan, on missions of more than ``exact_load`` packages a vehicle: share of the time limit (of 30 s
     without one) for the column generation bound (:mod:`~drake_mapp.activity.fleet.master`), after the route
     search; 0: none."""
+    label_share: float = 0.05
+    """Share of the time limit (of 30 s without one) each makespan the column bound's labelling bisection may
+    take; the first left undecided ends the column bound, and the rest of its share goes back to the route search."""
     route_iterations: int | None = None
     """Cap on the route search's iterations (None: its share of the time; without a time limit, 50 a package)."""
     exact_load: int = 6
@@ -80,7 +83,7 @@ class FleetOptions:
     def __post_init__(self):
         if not self.pad_clearance_s >= 0:
             raise OptionsError(f"pad_clearance_s must be zero or more seconds, not {self.pad_clearance_s!r}")
-        for name in ("relaxation_share", "improve_share", "route_share", "column_share"):
+        for name in ("relaxation_share", "improve_share", "route_share", "column_share", "label_share"):
             if not 0 <= getattr(self, name) < 1:
                 raise OptionsError(f"{name} must be in [0, 1), not {getattr(self, name)!r}")
         if self.objective not in OBJECTIVES:
@@ -116,3 +119,8 @@ class FleetStats:
     """Iterations of the route search (:mod:`~drake_mapp.activity.fleet.neighbourhood`)."""
     column_bound: float = 0.0
     """The column generation's proven bound (:mod:`~drake_mapp.activity.fleet.master`; 0: not run or none)."""
+    column_time_s: float = 0.0
+    """Seconds the column bound took."""
+    returned_s: float = 0.0
+    """Seconds of the column bound's share it left unused, given back to the route search
+    (:mod:`~drake_mapp.activity.fleet.big`)."""

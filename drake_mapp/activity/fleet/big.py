@@ -1,0 +1,85 @@
+"""The fleet optimiser's phases on big missions: the route search, the column bound, the route search again.
+
+Each takes the optimiser's shared state (``_Run`` of :mod:`~drake_mapp.activity.fleet.optimiser`: the scenario,
+the options, the time budget, the plan in hand and the bounds) and leaves its result there.
+
+- :func:`route_search`: the large neighbourhood search over routes
+  (:mod:`~drake_mapp.activity.fleet.neighbourhood`) from regret insertion and the plan in hand, for
+  ``route_share`` of the time on missions of more than ``exact_load`` packages a vehicle (a tenth of it, with
+  an iteration cap, on smaller ones); its best routes are offered as a plan.
+- :func:`column_bound` (makespan, big missions): the column generation bound
+  (:mod:`~drake_mapp.activity.fleet.master`) for at most ``column_share`` of the time. The grid-priced bisection
+  runs to its end; the labelling one only while each makespan it tries is decided within ``label_share`` of the
+  time. Whatever is left of the column bound's share goes back to the route search, resumed where it stopped
+  (the same walk, its best kept: the plan in hand never gets worse, and more time only adds iterations).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+
+from drake_mapp.activity.fleet.master import MasterBound
+from drake_mapp.activity.fleet.neighbourhood import NeighbourhoodResult, RouteSearch
+from drake_mapp.activity.fleet.routes import route_of
+
+_LOG = logging.getLogger(__name__)
+
+
+def route_search(run) -> None:
+    """The route search for its share of the time (see the module); its search kept as ``run.walker``."""
+    options = run.options
+    share = options.route_share * (1.0 if run.big else 0.1)
+    if share <= 0 or not run.count:
+        return
+    iterations = options.route_iterations
+    if iterations is None and not run.big:  # small missions: a start for the exact phases, which decide them
+        iterations = 20 * run.count
+    elif iterations is None and options.time_limit_s is None:
+        iterations = 50 * run.count
+    stop = None if options.time_limit_s is None else time.monotonic() + share * run.budget
+    if run.deadline is not None:
+        stop = min(stop, run.deadline)
+    start = None
+    if run.masks is not None:
+        start = [route_of(part, run.scenario) for part, _ in run._parts()]
+    walker = RouteSearch(run.routes, options.objective, turns=run._with_turns, exact=run._exact_stops)
+    found = walker.run(start=start, stop=stop, iterations=iterations)
+    if found is None:
+        return
+    run.walker = walker
+    _offer(run, found)
+    if math.isinf(run.first):
+        run.first = found.with_turns
+
+
+def column_bound(run) -> None:
+    """The column bound for at most its share of the time, then the route search resumed until that share ends
+    (see the module); only with a time limit does the route search get time back (without one it ran its
+    iterations already)."""
+    options = run.options
+    share = options.column_share
+    if not (run.big and run.search.makespan and share > 0 and run.masks is not None):
+        return
+    stop = min(time.monotonic() + share * run.budget, run.deadline or math.inf)
+    master = MasterBound(run.scenario, run.lengths, run.energies,
+                         routes=[route_of(schedule, run.scenario) for schedule, _ in run._parts()])
+    found = master.run(run.relaxed, run.least_free, stop, label_s=options.label_share * run.budget)
+    run.columned = found.value  # each T logged as it is proven
+    run.relaxed = max(run.relaxed, run.columned)
+    left = stop - time.monotonic()
+    run.column_time_s, run.returned_s = found.time_s, max(0.0, left)
+    cap = options.route_iterations  # a cap on all the route search's iterations, the first run's included
+    more = None if cap is None else cap - run.iterations
+    if run.walker is None or options.time_limit_s is None or left <= 0 or more == 0:
+        return
+    _LOG.info("fleet: column bound done in %.1f s; the route search goes on for the %.1f s left", found.time_s, left)
+    _offer(run, run.walker.resume(stop=stop, iterations=more))
+
+
+def _offer(run, found: NeighbourhoodResult) -> None:
+    run.iterations = found.iterations
+    masks = [sum(1 << p for p in {s >> 1 for s in route}) for route in found.routes]
+    parts = [(run.routes.schedule(v, r), run.routes.value(v, r)) for v, r in enumerate(found.routes)]
+    run.offer(masks, found.with_turns, found.value, parts)
