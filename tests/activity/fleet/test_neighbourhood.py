@@ -68,3 +68,15 @@ def test_no_plan_flies_to_a_place_where_nothing_happens_where_the_old_chunking_d
     plan = optimise_fleet(scenario, lengths, options=FleetOptions(time_limit_s=3.0))
     assert plan.replay.ok and not _idle(plan.schedule, scenario)
     assert math.isfinite(plan.makespan)
+
+
+def test_a_resumed_walk_is_the_longer_walk():
+    """The fleet optimiser resumes the route search after the column bound: 30 + 60 iterations are the 90's."""
+    scenario, lengths, _ = random_fleet(2, 12, 0)
+    whole = RouteSearch(RouteModel(scenario, lengths), seed=0).run(iterations=90)
+    search = RouteSearch(RouteModel(scenario, lengths), seed=0)
+    first = search.run(iterations=30)
+    resumed = search.resume(iterations=60)
+    assert resumed.iterations == whole.iterations == 90
+    assert resumed.routes == whole.routes and resumed.value == whole.value
+    assert resumed.with_turns <= first.with_turns + 1e-9
