@@ -154,9 +154,9 @@ def main(argv=None) -> None:
     print(f"budget {args.budget:g} s per method and size; objective {args.objective}\n")
     print(
         "| fleet | stations | method | status | makespan (s) | objective: value | lower bound | gap | time (s) "
-        "| replay + capacity | / OR-Tools |"
+        "| replay + capacity | / OR-Tools | column bound: value, s, s back; route iterations |"
     )
-    print("| --- | ---: | --- | --- | ---: | ---: | ---: | ---: | ---: | --- | ---: |")
+    print("| --- | ---: | --- | --- | ---: | ---: | ---: | ---: | ---: | --- | ---: | --- |")
     batteries = {"recharge": (True,), "free": (False,), "both": (True, False)}[args.batteries]
     summary: dict[tuple[str, str], list[tuple[float, float | None, float | None]]] = {}
     for where, (vehicles, packages), recharge, seed in itertools.product(maps, sizes, batteries, range(args.seeds)):
@@ -171,7 +171,7 @@ def main(argv=None) -> None:
             found = ortools_makespan(scenario, lengths, args.budget)
             peer = found.makespan
             print(f"| {label} | {stations} | OR-Tools | {found.status} | {_cell(peer)} | - | - | - "
-                  f"| {found.time_s:.1f} | - | - |", flush=True)
+                  f"| {found.time_s:.1f} | - | - | - |", flush=True)
             if peer is not None:
                 summary.setdefault((label, "OR-Tools"), []).append((peer, None, None))
         for method in args.methods.split(","):
@@ -184,28 +184,31 @@ def main(argv=None) -> None:
                 print(
                     f"| {label} | {stations} | bound | {found.status}, {found.rounds} rounds | - "
                     f"| its best assignment: {_cell(found.upper)} | {_cell(found.value)} | - "
-                    f"| {time.monotonic() - started:.1f} | - | - |",
+                    f"| {time.monotonic() - started:.1f} | - | - | - |",
                     flush=True,
                 )
                 continue
             plan, spent, note = run(method, scenario, lengths, args.budget, args.objective)
             if plan is None or not plan.schedule:
                 status = note or (plan.status if plan else "-")
-                print(f"| {label} | {stations} | {method} | {status} | - | - | - | - | {spent:.1f} | - | - |")
+                print(f"| {label} | {stations} | {method} | {status} | - | - | - | - | {spent:.1f} | - | - | - |")
                 continue
             checked = "ok" if plan.replay is not None and plan.replay.ok else "REFUSED"
             gap = "-" if plan.gap is None else f"{100 * plan.gap:.2f} %"
             value = f"{plan.objective}: {_cell(plan.objective_value)}"
             ratio = None if peer is None else plan.makespan / peer
+            stats = plan.reports[0] if method == "fleet" and plan.reports else None
+            work = "-" if stats is None else (f"{_cell(stats.column_bound)}, {stats.column_time_s:.1f}, "
+                                              f"{stats.returned_s:.1f}; {stats.route_iterations}")
             print(
                 f"| {label} | {stations} | {method} | {plan.status} | {plan.makespan:.1f} | {value} "
-                f"| {_cell(plan.lower_bound)} | {gap} | {spent:.1f} | {checked} | {_cell(ratio, 3)} |",
+                f"| {_cell(plan.lower_bound)} | {gap} | {spent:.1f} | {checked} | {_cell(ratio, 3)} | {work} |",
                 flush=True,
             )
             summary.setdefault((label, method), []).append((plan.makespan, plan.gap, ratio))
             if args.fly and where != "random" and method == "fleet":
                 flown = fly(scenario, where, args.budget)
-                print(f"| {label} | {stations} | fleet, flown | {flown} | | | | | | | |", flush=True)
+                print(f"| {label} | {stations} | fleet, flown | {flown} | | | | | | | | |", flush=True)
     print(f"\nmedians over {args.seeds} seed(s), budget {args.budget:g} s\n")
     print("| fleet | method | makespan (s) | gap | / OR-Tools |")
     print("| --- | --- | ---: | ---: | ---: |")
