@@ -6,12 +6,17 @@ the options, the time budget, the plan in hand and the bounds) and leaves its re
 - :func:`route_search`: the large neighbourhood search over routes
   (:mod:`~drake_mapp.activity.fleet.neighbourhood`) from regret insertion and the plan in hand, for
   ``route_share`` of the time on missions of more than ``exact_load`` packages a vehicle (a tenth of it, with
-  an iteration cap, on smaller ones); its best routes are offered as a plan.
+  an iteration cap, on smaller ones), and, on big missions with the column bound, the pooled relaxation's
+  share too (the column bound's grid passes that bound within a second; the relaxation only runs, after the
+  column bound, if that proves nothing); its best routes are offered as a plan.
 - :func:`column_bound` (makespan, big missions): the column generation bound
   (:mod:`~drake_mapp.activity.fleet.master`) for at most ``column_share`` of the time. The grid-priced bisection
   runs to its end; the labelling one only while each makespan it tries is decided within ``label_share`` of the
   time. Whatever is left of the column bound's share goes back to the route search, resumed where it stopped
   (the same walk, its best kept: the plan in hand never gets worse, and more time only adds iterations).
+
+On 3 x 20 with recharges (seed 0, 60 s, load 3) the grid bisection converged in 2.2 s at 122.45 and the labelling
+proved 124.28 and 127.08 7.3 s and 5.0 s later: hence ``label_share`` 0.15, 9 s a makespan at 60 s.
 """
 
 from __future__ import annotations
@@ -38,7 +43,7 @@ def route_search(run) -> None:
         iterations = 20 * run.count
     elif iterations is None and options.time_limit_s is None:
         iterations = 50 * run.count
-    stop = None if options.time_limit_s is None else time.monotonic() + share * run.budget
+    stop = None if options.time_limit_s is None else time.monotonic() + share * run.budget + run.spare
     if run.deadline is not None:
         stop = min(stop, run.deadline)
     start = None
@@ -68,6 +73,8 @@ def column_bound(run) -> None:
     found = master.run(run.relaxed, run.least_free, stop, label_s=options.label_share * run.budget)
     run.columned = found.value  # each T logged as it is proven
     run.relaxed = max(run.relaxed, run.columned)
+    if found.status != "proven" and run.spare > 0:  # nothing proven: the pooled relaxation it stood in for
+        run.pooled_relaxation(min(run.spare, max(stop - time.monotonic(), 1e-3)))
     left = stop - time.monotonic()
     run.column_time_s, run.returned_s = found.time_s, max(0.0, left)
     cap = options.route_iterations  # a cap on all the route search's iterations, the first run's included

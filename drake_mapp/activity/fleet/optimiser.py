@@ -140,6 +140,7 @@ class _Run:
         self.heap: list = []
         self.walker = None  # the route search (big missions), resumed after the column bound
         self.column_time_s = self.returned_s = 0.0  # what the column bound took, and left to the route search
+        self.spare = 0.0  # seconds of the relaxation's share it left to the route search (big missions)
         self.too_slow: set[tuple] = set()  # sets whose exact search did not end in time for the route search
         self.counter = itertools.count()
         self.stopped = "the search closed"
@@ -155,13 +156,23 @@ class _Run:
 
     # --- the phases --------------------------------------------------------------------------------------------
     def relax(self) -> None:
-        """The hardest packages first; the routing relaxation's bound (with the threshold search: pooled, briefly)."""
+        """The hardest packages first; the routing relaxation's bound (with the threshold search: pooled, briefly;
+        on big missions the column bound's grid passes the pooled bound within a second, so its time goes to the
+        route search, and it only runs if the column bound proves nothing)."""
         oracle, options = self.oracle, self.options
         alone = {p: min(oracle.value(v, 1 << p) for v in self.search.vehicles) for p in range(self.count)}
         self.order = sorted(range(self.count), key=lambda p: -alone[p])
         if options.relaxation_share <= 0:
             return
         share = options.relaxation_share * self.budget * (1 / 3 if self.thresholds else 1)
+        if self.thresholds and self.big and options.column_share > 0:
+            self.spare = share
+            return
+        self.pooled_relaxation(share)
+
+    def pooled_relaxation(self, share: float) -> None:
+        """The routing relaxation (:mod:`~drake_mapp.activity.fleet.bound`) for ``share`` seconds."""
+        oracle, options = self.oracle, self.options
         until = time.monotonic() + share
 
         def exact(v, mask):  # the oracle, within the relaxation's share of the time
@@ -171,8 +182,8 @@ class _Run:
             self.scenario, self.lengths, energies=self.energies, objective=options.objective, exact=exact,
             time_limit_s=share, pooled=True if self.thresholds else None,
         )
-        self.relaxed = self.relaxation.value
-        _LOG.info("fleet: bound %.2f from the routing relaxation", self.relaxed)
+        self.relaxed = max(self.relaxed, self.relaxation.value)
+        _LOG.info("fleet: bound %.2f from the routing relaxation", self.relaxation.value)
 
     def first_assignment(self) -> None:
         """Greedy, the relaxation's assignment if better, moves and swaps (and partition rounds for the tree);

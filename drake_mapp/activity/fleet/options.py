@@ -42,7 +42,8 @@ class FleetOptions:
     """Share of the time limit (of 30 s without one) for the routing relaxation's bound
     (:mod:`~drake_mapp.activity.fleet.bound`), solved before the search; 0: the search's own bound only. With
     the threshold search, a third of it goes to the pooled relaxation alone (the first bound the thresholds
-    rise from)."""
+    rise from); on big missions with the column bound that third goes to the route search instead (the
+    relaxation then runs only if the column bound proves nothing)."""
 
     partition_rounds: int = 8
     """After the moves and swaps, up to this many rounds of a set-partitioning MILP over every set of packages
@@ -68,7 +69,7 @@ class FleetOptions:
     """Makespan, on missions of more than ``exact_load`` packages a vehicle: share of the time limit (of 30 s
     without one) for the column generation bound (:mod:`~drake_mapp.activity.fleet.master`), after the route
     search; 0: none."""
-    label_share: float = 0.05
+    label_share: float = 0.15
     """Share of the time limit (of 30 s without one) each makespan the column bound's labelling bisection may
     take; the first left undecided ends the column bound, and the rest of its share goes back to the route search."""
     route_iterations: int | None = None
