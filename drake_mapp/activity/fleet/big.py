@@ -74,7 +74,7 @@ def column_bound(run) -> None:
     run.columned = found.value  # each T logged as it is proven
     run.relaxed = max(run.relaxed, run.columned)
     if found.status != "proven" and run.spare > 0:  # nothing proven: the pooled relaxation it stood in for
-        run.pooled_relaxation(min(run.spare, max(stop - time.monotonic(), 1e-3)))
+        run.pooled_relaxation(min(run.spare, max((run.deadline or math.inf) - time.monotonic(), 1e-3)))
     left = stop - time.monotonic()
     run.column_time_s, run.returned_s = found.time_s, max(0.0, left)
     cap = options.route_iterations  # a cap on all the route search's iterations, the first run's included

@@ -53,3 +53,15 @@ def test_the_labelling_stops_once_a_makespan_takes_longer_than_its_cap():
         assert all(verdict != "open" or horizon <= truth * 1.2 for horizon, verdict in grid.tried)
         full = MasterBound(scenario, lengths).run(0.0, truth * 1.2, None, tolerance=0.01)
         assert grid.value - 1e-9 <= full.value <= truth + 1e-7, (seed, grid.value, full.value, truth)
+
+
+def test_the_pooled_relaxation_stands_in_when_the_column_bound_proves_nothing():
+    """No time for the column bound: the pooled relaxation, whose time had gone to the route search, runs after
+    all, and its bound (at most the optimum) is kept."""
+    scenario, lengths, truth = _mission(0)
+    assert math.isfinite(truth)
+    options = FleetOptions(time_limit_s=2.0, exact_load=1, route_share=0.2, column_share=1e-9, pad_clearance_s=0)
+    found = optimise_fleet(scenario, lengths, options=options)
+    stats = found.reports[0]
+    assert stats.column_bound == 0 and 0 < stats.relaxation_bound <= truth + 1e-7
+    assert stats.relaxation_bound <= found.lower_bound <= truth + 1e-7 <= found.makespan + 1e-6
