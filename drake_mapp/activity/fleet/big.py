@@ -10,13 +10,15 @@ the options, the time budget, the plan in hand and the bounds) and leaves its re
   share too (the column bound's grid passes that bound within a second; the relaxation only runs, after the
   column bound, if that proves nothing); its best routes are offered as a plan.
 - :func:`column_bound` (makespan, big missions): the column generation bound
-  (:mod:`~drake_mapp.activity.fleet.master`) for at most ``column_share`` of the time. The grid-priced bisection
-  runs to its end; the labelling one only while each makespan it tries is decided within ``label_share`` of the
-  time. Whatever is left of the column bound's share goes back to the route search, resumed where it stopped
-  (the same walk, its best kept: the plan in hand never gets worse, and more time only adds iterations).
+  (:mod:`~drake_mapp.activity.fleet.master`) for at most ``column_share`` of the time, until its bisections
+  converge (optionally each labelling makespan within ``label_share`` of the time). Whatever is left of its
+  share goes back to the route search, resumed where it stopped (the same walk, its best kept: the plan in
+  hand never gets worse, and more time only adds iterations).
 
-On 3 x 20 with recharges (seed 0, 60 s, load 3) the grid bisection converged in 2.2 s at 122.45 and the labelling
-proved 124.28 and 127.08 7.3 s and 5.0 s later: hence ``label_share`` 0.15, 9 s a makespan at 60 s.
+No cap on the labelling by default: the first makespan it proves is the slow one. On 3 x 20 with recharges
+(seed 2, 60 s, load 2) the grid bisection converged in 1.9 s at 112.46; the labelling's first proof (114.15)
+took 12.3 s more, the next three 0.4-0.7 s each, and it converged at 118.27 after 15.7 s (2.3 s given back).
+A cap of 9 s a makespan stopped it at 112.5; on 2 x 20 the same cap changed the bound by at most 0.3.
 """
 
 from __future__ import annotations
@@ -70,7 +72,8 @@ def column_bound(run) -> None:
     stop = min(time.monotonic() + share * run.budget, run.deadline or math.inf)
     master = MasterBound(run.scenario, run.lengths, run.energies,
                          routes=[route_of(schedule, run.scenario) for schedule, _ in run._parts()])
-    found = master.run(run.relaxed, run.least_free, stop, label_s=options.label_share * run.budget)
+    label_s = None if options.label_share is None else options.label_share * run.budget
+    found = master.run(run.relaxed, run.least_free, stop, label_s=label_s)
     run.columned = found.value  # each T logged as it is proven
     run.relaxed = max(run.relaxed, run.columned)
     if found.status != "proven" and run.spare > 0:  # nothing proven: the pooled relaxation it stood in for

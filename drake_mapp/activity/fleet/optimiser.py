@@ -27,9 +27,9 @@ stays a plan, flights unchanged). The methods (chosen by measuring, ``benchmarks
   Its plan is the upper end the threshold search rises to, which then raises the bound for the time left.
 - **Big missions, makespan: the column generation bound** (:mod:`~drake_mapp.activity.fleet.master`), for
   at most ``column_share`` of the time after the route search: a makespan T is too short when Farley's bound
-  of the set-covering LP over the routes within T passes 1; a bisection raises the bound from there. It ends
-  once the bound stops rising (each labelling makespan within ``label_share`` of the time), and the route
-  search then goes on with the time it left (:mod:`~drake_mapp.activity.fleet.big`).
+  of the set-covering LP over the routes within T passes 1; a bisection raises the bound from there. Once it
+  converges (or, with ``label_share``, a labelling makespan takes longer than that), the route search goes
+  on with the time it left (:mod:`~drake_mapp.activity.fleet.big`).
 - **Energy (and makespan with** ``threshold_search=False``**): branch and bound over assignments.** The bound
   of a partial assignment is the vehicles' values so far and, for every package still unassigned, the least
   any vehicle's value would become with it added (makespan: the largest of these; energy: the largest least

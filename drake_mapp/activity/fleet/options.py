@@ -69,9 +69,10 @@ class FleetOptions:
     """Makespan, on missions of more than ``exact_load`` packages a vehicle: share of the time limit (of 30 s
     without one) for the column generation bound (:mod:`~drake_mapp.activity.fleet.master`), after the route
     search; 0: none."""
-    label_share: float = 0.15
+    label_share: float | None = None
     """Share of the time limit (of 30 s without one) each makespan the column bound's labelling bisection may
-    take; the first left undecided ends the column bound, and the rest of its share goes back to the route search."""
+    take; the first left undecided ends the column bound (None: no cap but the column bound's share). Whatever
+    the column bound leaves of its share, converged or capped, goes back to the route search."""
     route_iterations: int | None = None
     """Cap on the route search's iterations (None: its share of the time; without a time limit, 50 a package)."""
     exact_load: int = 6
@@ -84,7 +85,9 @@ class FleetOptions:
     def __post_init__(self):
         if not self.pad_clearance_s >= 0:
             raise OptionsError(f"pad_clearance_s must be zero or more seconds, not {self.pad_clearance_s!r}")
-        for name in ("relaxation_share", "improve_share", "route_share", "column_share", "label_share"):
+        if self.label_share is not None and not 0 < self.label_share < 1:
+            raise OptionsError(f"label_share must be in (0, 1) or None, not {self.label_share!r}")
+        for name in ("relaxation_share", "improve_share", "route_share", "column_share"):
             if not 0 <= getattr(self, name) < 1:
                 raise OptionsError(f"{name} must be in [0, 1), not {getattr(self, name)!r}")
         if self.objective not in OBJECTIVES:
