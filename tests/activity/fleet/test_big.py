@@ -1,5 +1,5 @@
-"""The big missions' phases (activity/fleet/big.py): the column bound ends once its bound stops rising, the route
-search gets the time it left, and the bound never passes the brute-force optimum."""
+"""The big missions' phases (activity/fleet/big.py): the route search gets the time the column bound left (converged,
+or with its labelling capped), the plan only improves, and the bound never passes the brute-force optimum."""
 
 from __future__ import annotations
 
