@@ -42,7 +42,8 @@ class FleetOptions:
     """Share of the time limit (of 30 s without one) for the routing relaxation's bound
     (:mod:`~drake_mapp.activity.fleet.bound`), solved before the search; 0: the search's own bound only. With
     the threshold search, a third of it goes to the pooled relaxation alone (the first bound the thresholds
-    rise from)."""
+    rise from); on big missions with the column bound that third goes to the route search instead (the
+    relaxation then runs only if the column bound proves nothing)."""
 
     partition_rounds: int = 8
     """After the moves and swaps, up to this many rounds of a set-partitioning MILP over every set of packages
@@ -68,6 +69,10 @@ class FleetOptions:
     """Makespan, on missions of more than ``exact_load`` packages a vehicle: share of the time limit (of 30 s
     without one) for the column generation bound (:mod:`~drake_mapp.activity.fleet.master`), after the route
     search; 0: none."""
+    label_share: float | None = None
+    """Share of the time limit (of 30 s without one) each makespan the column bound's labelling bisection may
+    take; the first left undecided ends the column bound (None: no cap but the column bound's share). Whatever
+    the column bound leaves of its share, converged or capped, goes back to the route search."""
     route_iterations: int | None = None
     """Cap on the route search's iterations (None: its share of the time; without a time limit, 50 a package)."""
     exact_load: int = 6
@@ -80,6 +85,8 @@ class FleetOptions:
     def __post_init__(self):
         if not self.pad_clearance_s >= 0:
             raise OptionsError(f"pad_clearance_s must be zero or more seconds, not {self.pad_clearance_s!r}")
+        if self.label_share is not None and not 0 < self.label_share < 1:
+            raise OptionsError(f"label_share must be in (0, 1) or None, not {self.label_share!r}")
         for name in ("relaxation_share", "improve_share", "route_share", "column_share"):
             if not 0 <= getattr(self, name) < 1:
                 raise OptionsError(f"{name} must be in [0, 1), not {getattr(self, name)!r}")
@@ -116,3 +123,8 @@ class FleetStats:
     """Iterations of the route search (:mod:`~drake_mapp.activity.fleet.neighbourhood`)."""
     column_bound: float = 0.0
     """The column generation's proven bound (:mod:`~drake_mapp.activity.fleet.master`; 0: not run or none)."""
+    column_time_s: float = 0.0
+    """Seconds the column bound took."""
+    returned_s: float = 0.0
+    """Seconds of the column bound's share it left unused, given back to the route search
+    (:mod:`~drake_mapp.activity.fleet.big`)."""
