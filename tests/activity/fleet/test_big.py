@@ -19,20 +19,20 @@ def _mission(seed):
 
 def test_the_route_search_gets_the_time_the_column_bound_left():
     """The route search's own share is next to nothing (a few microseconds): whatever iterations it made came from
-    the column bound's share, which ended long before its 3 s. The plan only improved, the bound stays valid."""
+    the column bound's share, which ended long before its 1.8 s. The plan only improved, the bound stays valid."""
     checked = 0
     for seed in range(3):
         scenario, lengths, truth = _mission(seed)
         if math.isinf(truth):
             continue
         checked += 1
-        options = FleetOptions(time_limit_s=5.0, exact_load=1, relaxation_share=0, route_share=1e-6,
+        options = FleetOptions(time_limit_s=3.0, exact_load=1, relaxation_share=0, route_share=1e-6,
                                column_share=0.6, pad_clearance_s=0)
         found = optimise_fleet(scenario, lengths, options=options)
         stats = found.reports[0]
         assert 0 < stats.column_bound <= truth + 1e-7, (seed, stats.column_bound, truth)
         assert found.lower_bound <= truth + 1e-7 <= found.makespan + 1e-6
-        assert stats.column_time_s < 2.25 and stats.returned_s > 0.75  # the bound was done early ...
+        assert stats.column_time_s < 1.35 and stats.returned_s > 0.45  # the bound was done early ...
         assert stats.route_iterations > 20  # ... and the route search went on (its own share: an iteration or two)
         assert found.makespan <= stats.first_value + 0.001 * len(found.schedule)  # (the schedule's epsilons)
         if checked == 2:
