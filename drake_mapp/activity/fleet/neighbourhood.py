@@ -73,6 +73,16 @@ class _Walk:
     found: list = field(default_factory=list)
 
 
+def _matrix(table, index: dict[str, int]) -> np.ndarray:
+    """A table over pairs of places as a matrix over ``index``'s places: 0 on the diagonal, inf where it has none."""
+    matrix = np.full((len(index), len(index)), np.inf)
+    np.fill_diagonal(matrix, 0.0)
+    for (a, b), value in table.items():
+        if a in index and b in index:
+            matrix[index[a], index[b]] = value
+    return matrix
+
+
 class RouteSearch:
     """The routes of every vehicle, destroyed and repaired (see the module docstring)."""
 
@@ -91,18 +101,8 @@ class RouteSearch:
         for v in self.vehicles:  # each kind's flight times as a matrix over the places (0 on the diagonal)
             kind = model.kinds[v]
             if kind not in self.times:
-                matrix = np.full((len(names), len(names)), np.inf)
-                np.fill_diagonal(matrix, 0.0)
-                for (a, b), t in model.tables[kind][0].items():
-                    if a in self.index and b in self.index:
-                        matrix[self.index[a], self.index[b]] = t
-                self.times[kind] = matrix
-                energy = np.full((len(names), len(names)), np.inf)
-                np.fill_diagonal(energy, 0.0)
-                for (a, b), e in model.tables[kind][1].items():
-                    if a in self.index and b in self.index:
-                        energy[self.index[a], self.index[b]] = e
-                self.energies[kind] = energy
+                self.times[kind] = _matrix(model.tables[kind][0], self.index)
+                self.energies[kind] = _matrix(model.tables[kind][1], self.index)
         origin = [self.index[o] for o, _ in model.places]
         target = [self.index[d] for _, d in model.places]
         any_times = next(iter(self.times.values()))
