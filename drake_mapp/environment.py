@@ -1,9 +1,11 @@
-"""The machine a figure was measured on, in one line, for every benchmark's header."""
+"""The machine: the one line every benchmark's header names it by, and whether a forked helper process can run
+on a second core (the cover's IRIS helper, the figures' helper)."""
 
 from __future__ import annotations
 
 import os
 import platform
+import sys
 from collections.abc import Sequence
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
@@ -35,3 +37,9 @@ def machine_description(packages: Sequence[str] = CORE_PACKAGES) -> str:
         load = ", load average {:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
     return (f"{cpu_name()}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, "
             f"Python {platform.python_version()}, " + ", ".join(versions) + load)
+
+
+def second_core_for_a_fork() -> bool:
+    """Whether a forked helper process can run beside this one: two cores or more, and a platform whose processes
+    fork (Linux)."""
+    return (os.cpu_count() or 1) >= 2 and sys.platform.startswith("linux")

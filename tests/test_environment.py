@@ -1,13 +1,15 @@
 """The machine line every benchmark prints: the CPU, the cores, the OS, the versions asked for (or that one is
-missing) and the load average."""
+missing) and the load average; and whether a forked helper can run on a second core."""
 
 from __future__ import annotations
 
 import os
 import re
+import sys
 from importlib.metadata import version
 
-from drake_mapp.environment import cpu_name, machine_description
+from drake_mapp import environment
+from drake_mapp.environment import cpu_name, machine_description, second_core_for_a_fork
 
 
 def test_the_machine_line_names_cores_versions_and_load():
@@ -15,3 +17,16 @@ def test_the_machine_line_names_cores_versions_and_load():
     assert f"{os.cpu_count()} cores" in line and cpu_name() in line
     assert f"numpy {version('numpy')}" in line and "surely-not-a-package not installed" in line
     assert re.search(r"load average \d+\.\d\d \d+\.\d\d \d+\.\d\d$", line)
+
+
+def test_a_forked_helper_needs_a_second_core_and_a_platform_that_forks(monkeypatch):
+    assert second_core_for_a_fork() == ((os.cpu_count() or 1) >= 2 and sys.platform.startswith("linux"))
+    monkeypatch.setattr(environment.os, "cpu_count", lambda: 1)
+    assert not second_core_for_a_fork()
+    monkeypatch.setattr(environment.os, "cpu_count", lambda: None)
+    assert not second_core_for_a_fork()
+    monkeypatch.setattr(environment.os, "cpu_count", lambda: 8)
+    monkeypatch.setattr(environment.sys, "platform", "darwin")
+    assert not second_core_for_a_fork()
+    monkeypatch.setattr(environment.sys, "platform", "linux")
+    assert second_core_for_a_fork()

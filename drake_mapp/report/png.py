@@ -16,13 +16,14 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
-import sys
 import time
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
+
+from drake_mapp.environment import second_core_for_a_fork
 
 _log = logging.getLogger("drake_mapp.report")
 
@@ -75,8 +76,7 @@ def helper_wanted() -> bool:
     average, which counts this process, below the number of cores). Measured on the paper mission's first write
     (2 cores, shared): at load 1.7-2.0 the files took 1.20-1.60 s with a helper and 1.42-1.59 s without; at load
     2.1-2.2 about the same either way (1.43-1.65 s against 1.45-1.70 s), the helper only competing for the cores."""
-    cores = os.cpu_count() or 1
-    return cores >= 2 and sys.platform.startswith("linux") and os.getloadavg()[0] < cores
+    return second_core_for_a_fork() and os.getloadavg()[0] < (os.cpu_count() or 1)
 
 
 class PngWriter:

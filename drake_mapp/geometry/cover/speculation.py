@@ -17,12 +17,11 @@ from __future__ import annotations
 
 import logging
 import multiprocessing
-import os
-import sys
 from collections.abc import Callable, Sequence
 
 from pydrake.geometry.optimization import HPolyhedron
 
+from drake_mapp.environment import second_core_for_a_fork
 from drake_mapp.exceptions import GeometryError
 
 __all__ = ["RunRegions", "helper_wanted", "run_regions"]
@@ -39,7 +38,7 @@ MIN_RUNS = 8
 def helper_wanted(workers: int, runs: int) -> bool:
     """Whether a helper process is worth starting: two workers asked for, enough runs, a second core, and a
     platform whose processes fork (Linux)."""
-    return workers >= 2 and runs >= MIN_RUNS and (os.cpu_count() or 1) >= 2 and sys.platform.startswith("linux")
+    return workers >= 2 and runs >= MIN_RUNS and second_core_for_a_fork()
 
 
 def _helper(grow: Callable[[Run], HPolyhedron], requests, answers) -> None:
