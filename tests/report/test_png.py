@@ -56,6 +56,7 @@ def test_a_transparent_figure_keeps_its_alpha(tmp_path):
 @pytest.mark.parametrize("helper", [False, True])
 def test_every_figure_is_written_once_in_the_order_queued(tmp_path, helper):
     colours = ["tab:red", "tab:green", "tab:blue", "tab:orange"]
+    open_before = plt.get_fignums()  # another test on this worker may have left a figure of its own open
     with PngWriter(helper=helper) as png:
         for k, colour in enumerate(colours[:2]):
             png.write(tmp_path / f"f{k}.png", lambda c=colour: _figure(c))
@@ -69,7 +70,7 @@ def test_every_figure_is_written_once_in_the_order_queued(tmp_path, helper):
         with Image.open(tmp_path / f"f{k}.png") as image:
             centre = np.asarray(image)[image.height // 2, image.width // 2]
         assert np.abs(centre - np.array(matplotlib.colors.to_rgb(colour)) * 255).max() <= 1
-    assert plt.get_fignums() == []
+    assert plt.get_fignums() == open_before  # every figure the writer made is closed
 
 
 def _fails_in_a_helper():
