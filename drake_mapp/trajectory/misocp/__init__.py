@@ -7,7 +7,13 @@
 * :mod:`.scip_bridge` - a faithful Drake ``MathematicalProgram`` -> SCIP (pyscipopt) bridge.
 """
 
-from drake_mapp.trajectory.misocp.model import CONTAINMENTS, FORMULATIONS, MisocpProgram, sos_certificate
+from drake_mapp.trajectory.misocp.model import (
+    CONTAINMENTS,
+    FORMULATIONS,
+    MisocpProgram,
+    MisocpShape,
+    sos_certificate,
+)
 from drake_mapp.trajectory.misocp.solve import (
     CANDIDATES,
     SCIP_PARAMETERS,
@@ -20,5 +26,5 @@ from drake_mapp.trajectory.misocp.solve import (
 )
 
 __all__ = ["CANDIDATES", "CONTAINMENTS", "FORMULATIONS", "SCIP_PARAMETERS", "SOLVERS", "MisocpOptions",
-           "MisocpProgram", "Preparation", "build_misocp_program", "prepare_assignment", "solve_misocp_path",
-           "sos_certificate"]
+           "MisocpProgram", "MisocpShape", "Preparation", "build_misocp_program", "prepare_assignment",
+           "solve_misocp_path", "sos_certificate"]

@@ -109,42 +109,76 @@ def _add_sos_containment(program, a, b_times, coefficients, name):
     return made
 
 
-def formulate_misocp(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpoint, *, segments: int = 10,
-                     degree: int = 3, containment: str = "sos", formulation: str = "hull",
-                     candidates: Sequence[Sequence[int]] | None = None, adjacency: np.ndarray | None = None,
-                     relaxed: bool = False) -> MisocpProgram:
+@dataclass(frozen=True)
+class MisocpShape:
+    """The model's choices: ``segments`` polynomials of ``degree``, the ``containment`` and the ``formulation``
+    of the region choice (see the module text)."""
+
+    segments: int = 10
+    degree: int = 3
+    containment: str = "sos"
+    formulation: str = "hull"
+
+    def __post_init__(self) -> None:
+        if self.containment not in CONTAINMENTS:
+            raise ValueError(f"containment must be one of {CONTAINMENTS}, got {self.containment!r}")
+        if self.formulation not in FORMULATIONS:
+            raise ValueError(f"formulation must be one of {FORMULATIONS}, got {self.formulation!r}")
+        if self.containment == "sos" and self.degree != 3:
+            raise ValueError("the sos containment is written for cubic segments (degree 3)")
+        if self.degree < 3 or self.segments < 1:
+            raise ValueError("need at least one segment of degree >= 3 (C2 joins, jerk objective)")
+
+
+def formulate_misocp(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpoint,
+                     shape: MisocpShape = MisocpShape(), *, candidates: Sequence[Sequence[int]] | None = None,
+                     adjacency: np.ndarray | None = None, relaxed: bool = False) -> MisocpProgram:
     """Formulate the mixed-integer program once, as a Drake ``MathematicalProgram`` (see the module text)."""
     dimension = check_inputs(regions, start, goal)
-    m, n, count = segments, degree, len(regions)
-    if containment not in CONTAINMENTS:
-        raise ValueError(f"containment must be one of {CONTAINMENTS}, got {containment!r}")
-    if formulation not in FORMULATIONS:
-        raise ValueError(f"formulation must be one of {FORMULATIONS}, got {formulation!r}")
-    if containment == "sos" and n != 3:
-        raise ValueError("the sos containment is written for cubic segments (degree 3)")
-    if n < 3 or m < 1:
-        raise ValueError("need at least one segment of degree >= 3 (C2 joins, jerk objective)")
+    m, count = shape.segments, len(regions)
     candidates = tuple(tuple(sorted(set(c))) for c in candidates) if candidates is not None else (
         (tuple(range(count)),) * m)
     if len(candidates) != m or any(not c or min(c) < 0 or max(c) >= count for c in candidates):
         raise ValueError(f"candidates must list, for each of the {m} segments, a non-empty set of region indices")
     program = MathematicalProgram()
-    coefficients = np.array([program.NewContinuousVariables(n + 1, dimension, f"c{j}") for j in range(m)])
-    if relaxed:
-        assignment = program.NewContinuousVariables(m, count, "H")
+    coefficients = np.array([program.NewContinuousVariables(shape.degree + 1, dimension, f"c{j}")
+                             for j in range(m)])
+    assignment, bounds = _assignment(program, m, count, candidates, relaxed)
+    _ends_and_joins(program, coefficients, start, goal)
+    certificates, big_m = [], ()
+    if shape.formulation == "big_m":
+        big_m = tuple(face_big_m(regions))
+        certificates = _big_m_containment(program, regions, shape.containment, coefficients, assignment,
+                                          candidates, big_m)
     else:
-        assignment = program.NewBinaryVariables(m, count, "H")
+        _hull_containment(program, regions, shape.containment, coefficients, assignment, candidates)
+        _transitions(program, assignment, candidates, region_adjacency(regions) if adjacency is None else adjacency)
+    _jerk_objective(program, coefficients)
+    return MisocpProgram(program, coefficients, assignment, candidates, bounds, tuple(certificates), big_m)
+
+
+def _assignment(program, segments: int, count: int, candidates, relaxed: bool):
+    """``H[j, r]``, each row summing to 1, fixed to 0 outside the candidates; and the candidates' bindings."""
+    if relaxed:
+        assignment = program.NewContinuousVariables(segments, count, "H")
+    else:
+        assignment = program.NewBinaryVariables(segments, count, "H")
     bounds = {}
-    for j in range(m):
+    for j in range(segments):
         for r in range(count):
             allowed = r in candidates[j]
             binding = program.AddBoundingBoxConstraint(0.0, 1.0 if allowed else 0.0, assignment[j, r])
             if allowed:
                 bounds[j, r] = binding
         program.AddLinearEqualityConstraint(np.ones((1, count)), [1.0], assignment[j])
+    return assignment, bounds
 
+
+def _ends_and_joins(program, coefficients: np.ndarray, start: Endpoint, goal: Endpoint) -> None:
+    """Rest (zero velocity and acceleration) at both ends, the ends at ``start`` and ``goal``, C2 joins."""
+    m, n, dimension = coefficients.shape[0], coefficients.shape[1] - 1, coefficients.shape[2]
     eye = np.eye(dimension)
-    for c in range(dimension):  # boundary: zero velocity and acceleration at both ends
+    for c in range(dimension):
         for order in (1, 2):
             program.AddLinearEqualityConstraint(derivative_row(n, order, 0.0)[None], [0.0], coefficients[0, :, c])
             program.AddLinearEqualityConstraint(derivative_row(n, order, 1.0)[None], [0.0], coefficients[-1, :, c])
@@ -163,49 +197,62 @@ def formulate_misocp(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endp
                 program.AddLinearEqualityConstraint(
                     row[None], [0.0], np.concatenate([coefficients[j, :, c], coefficients[j + 1, :, c]]))
 
-    to_bezier = power_to_bezier_matrix(n)
-    certificates, big_m = [], ()
-    if formulation == "big_m":
-        big_m = tuple(face_big_m(regions))
-        for j in range(m):
-            for r in candidates[j]:
-                a, b, big = regions[r].A(), regions[r].b(), big_m[r]
-                if containment == "bezier":
-                    # a_f . (to_bezier @ C)_k - b_f <= M_f (1 - H): rows over (k, f); vars [C.T.ravel(), H].
-                    for k in range(n + 1):
-                        lhs = np.hstack([np.kron(a, to_bezier[k][None]), big[:, None]])
-                        program.AddLinearConstraint(lhs, np.full(b.size, -np.inf), b + big,
-                                                    np.concatenate([coefficients[j].T.ravel(), [assignment[j, r]]]))
-                    continue
-                right = [b[f] + big[f] * (1 - assignment[j, r]) for f in range(b.size)]
-                for f, sos in _add_sos_containment(program, a, right, coefficients[j], f"s{j}_{r}"):
-                    certificates.append((j, r, f, sos))
-    else:
-        for j in range(m):
-            copies = {r: program.NewContinuousVariables(n + 1, dimension, f"c{j}_{r}") for r in candidates[j]}
-            for k in range(n + 1):
-                for c in range(dimension):
-                    program.AddLinearEqualityConstraint(
-                        coefficients[j, k, c] - sum(copy[k, c] for copy in copies.values()) == 0)
-            for r, copy in copies.items():
-                a, b = regions[r].A(), regions[r].b()
-                if containment == "bezier":  # a . P_k <= b H for every control point P_k of the copy
-                    for k in range(n + 1):
-                        lhs = np.hstack([np.kron(a, to_bezier[k][None]), -b[:, None]])
-                        program.AddLinearConstraint(lhs, np.full(b.size, -np.inf), np.zeros(b.size),
-                                                    np.concatenate([copy.T.ravel(), [assignment[j, r]]]))
-                    continue
-                _add_sos_containment(program, a, [b[f] * assignment[j, r] for f in range(b.size)], copy,
-                                     f"s{j}_{r}")
-        adjacency = region_adjacency(regions) if adjacency is None else adjacency
-        for j in range(m - 1):
-            for here, there in ((j + 1, j), (j, j + 1)):
-                for r in candidates[here]:
-                    neighbours = [q for q in candidates[there] if adjacency[r, q]]
-                    program.AddLinearConstraint(assignment[here, r] - sum(assignment[there, q] for q in neighbours)
-                                                <= 0)
 
-    # Objective: integral over s in [0, 1] of |p'''(s)|^2, one cost per squared quantity.
+def _big_m_containment(program, regions, containment: str, coefficients, assignment, candidates, big_m) -> list:
+    """The paper's formulation: segment j in region r ``+ M (1 - H[j, r])``; the SOS certificates' handles."""
+    n = coefficients.shape[1] - 1
+    to_bezier = power_to_bezier_matrix(n)
+    certificates = []
+    for j, allowed in enumerate(candidates):
+        for r in allowed:
+            a, b, big = regions[r].A(), regions[r].b(), big_m[r]
+            if containment == "bezier":
+                # a_f . (to_bezier @ C)_k - b_f <= M_f (1 - H): rows over (k, f); vars [C.T.ravel(), H].
+                for k in range(n + 1):
+                    lhs = np.hstack([np.kron(a, to_bezier[k][None]), big[:, None]])
+                    program.AddLinearConstraint(lhs, np.full(b.size, -np.inf), b + big,
+                                                np.concatenate([coefficients[j].T.ravel(), [assignment[j, r]]]))
+                continue
+            right = [b[f] + big[f] * (1 - assignment[j, r]) for f in range(b.size)]
+            for f, sos in _add_sos_containment(program, a, right, coefficients[j], f"s{j}_{r}"):
+                certificates.append((j, r, f, sos))
+    return certificates
+
+
+def _hull_containment(program, regions, containment: str, coefficients, assignment, candidates) -> None:
+    """The convex hull of each segment's choice: a copy of the segment per candidate region, scaled by H."""
+    n, dimension = coefficients.shape[1] - 1, coefficients.shape[2]
+    to_bezier = power_to_bezier_matrix(n)
+    for j, allowed in enumerate(candidates):
+        copies = {r: program.NewContinuousVariables(n + 1, dimension, f"c{j}_{r}") for r in allowed}
+        for k in range(n + 1):
+            for c in range(dimension):
+                program.AddLinearEqualityConstraint(
+                    coefficients[j, k, c] - sum(copy[k, c] for copy in copies.values()) == 0)
+        for r, copy in copies.items():
+            a, b = regions[r].A(), regions[r].b()
+            if containment == "bezier":  # a . P_k <= b H for every control point P_k of the copy
+                for k in range(n + 1):
+                    lhs = np.hstack([np.kron(a, to_bezier[k][None]), -b[:, None]])
+                    program.AddLinearConstraint(lhs, np.full(b.size, -np.inf), np.zeros(b.size),
+                                                np.concatenate([copy.T.ravel(), [assignment[j, r]]]))
+                continue
+            _add_sos_containment(program, a, [b[f] * assignment[j, r] for f in range(b.size)], copy, f"s{j}_{r}")
+
+
+def _transitions(program, assignment, candidates, adjacency: np.ndarray) -> None:
+    """``H[j + 1, r'] <= sum over r meeting r' of H[j, r]``, and backwards (consecutive segments' regions meet)."""
+    for j in range(len(candidates) - 1):
+        for here, there in ((j + 1, j), (j, j + 1)):
+            for r in candidates[here]:
+                neighbours = [q for q in candidates[there] if adjacency[r, q]]
+                program.AddLinearConstraint(assignment[here, r] - sum(assignment[there, q] for q in neighbours)
+                                            <= 0)
+
+
+def _jerk_objective(program, coefficients: np.ndarray) -> None:
+    """The integral over s in [0, 1] of the squared jerk |p'''(s)|^2, one cost per squared quantity."""
+    m, n, dimension = coefficients.shape[0], coefficients.shape[1] - 1, coefficients.shape[2]
     jerk_gram = np.zeros((n + 1, n + 1))
     for i in range(3, n + 1):
         for k in range(3, n + 1):
@@ -217,7 +264,6 @@ def formulate_misocp(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endp
                 if value > 1e-12:
                     program.AddQuadraticCost(2 * value * np.outer(vector, vector), np.zeros(n + 1),
                                              coefficients[j, :, c], is_convex=True)
-    return MisocpProgram(program, coefficients, assignment, candidates, bounds, tuple(certificates), big_m)
 
 
 def sos_certificate(built: MisocpProgram, regions: Sequence[HPolyhedron], values: np.ndarray,

@@ -26,14 +26,14 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from pydrake.geometry.optimization import HPolyhedron
 from pydrake.solvers import ClarabelSolver, MathematicalProgramResult, SolutionResult
 
 from drake_mapp.trajectory.common import Endpoint
-from drake_mapp.trajectory.misocp.model import MisocpProgram, formulate_misocp
+from drake_mapp.trajectory.misocp.model import MisocpProgram, MisocpShape, formulate_misocp
 
 Candidates = tuple[tuple[int, ...], ...]
 
@@ -77,11 +77,9 @@ class Relaxed:
 class Relaxation:
     """The hull formulation with continuous binaries, built once and re-solved under fixings."""
 
-    def __init__(self, regions, start, goal, *, segments: int, degree: int, containment: str,
-                 candidates: Candidates, adjacency: np.ndarray):
-        self.built: MisocpProgram = formulate_misocp(
-            regions, start, goal, segments=segments, degree=degree, containment=containment, formulation="hull",
-            candidates=candidates, adjacency=adjacency, relaxed=True)
+    def __init__(self, regions, start, goal, shape: MisocpShape, *, candidates: Candidates, adjacency: np.ndarray):
+        self.built: MisocpProgram = formulate_misocp(regions, start, goal, replace(shape, formulation="hull"),
+                                                     candidates=candidates, adjacency=adjacency, relaxed=True)
         self.solver = ClarabelSolver()
         self.solves = 0
 

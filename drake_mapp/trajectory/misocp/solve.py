@@ -47,6 +47,7 @@ from drake_mapp.trajectory.common import (
 )
 from drake_mapp.trajectory.misocp.model import (
     MisocpProgram,
+    MisocpShape,
     formulate_misocp,
     region_adjacency,
     sos_certificate,
@@ -100,13 +101,17 @@ class MisocpOptions:
     segment_duration_s: float = 0.5
     """Duration given to each segment in the result (the seed's 0.5 s; retime the path as needed)."""
 
+    @property
+    def shape(self) -> MisocpShape:
+        """The model's choices (checked: a :class:`ValueError` names a wrong one)."""
+        return MisocpShape(self.segments, self.degree, self.containment, self.formulation)
+
 
 def build_misocp_program(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpoint, options: MisocpOptions,
                          candidates=None, adjacency=None, relaxed: bool = False) -> MisocpProgram:
     """:func:`~drake_mapp.trajectory.misocp.model.formulate_misocp` with the options' model choices."""
-    return formulate_misocp(regions, start, goal, segments=options.segments, degree=options.degree,
-                            containment=options.containment, formulation=options.formulation,
-                            candidates=candidates, adjacency=adjacency, relaxed=relaxed)
+    return formulate_misocp(regions, start, goal, options.shape, candidates=candidates, adjacency=adjacency,
+                            relaxed=relaxed)
 
 
 @dataclass(frozen=True)
@@ -144,8 +149,7 @@ def prepare_assignment(regions, start, goal, options: MisocpOptions, deadline: f
             options, containment="bezier", warm_start=False, time_limit_s=max(deadline - time.perf_counter(), 1.0)))
         first = first if first.ok else None
     if options.incumbent or (first is not None and options.candidates == "bound"):
-        relaxation = Relaxation(regions, start, goal, segments=options.segments, degree=options.degree,
-                                containment=options.containment, candidates=candidates, adjacency=adjacency)
+        relaxation = Relaxation(regions, start, goal, options.shape, candidates=candidates, adjacency=adjacency)
         if options.incumbent:
             polyline = shortest_polyline(regions, start, goal)
             seeds = [] if polyline is None else [
@@ -183,8 +187,7 @@ def _starting_point(regions, start, goal, options, prepared: Preparation,
         return sos_certificate(built, regions, _power(prepared.bezier_path, options.degree), chosen)
     if prepared.incumbent is None:
         return None
-    relaxation = Relaxation(regions, start, goal, segments=options.segments, degree=options.degree,
-                            containment=options.containment, candidates=prepared.candidates,
+    relaxation = Relaxation(regions, start, goal, options.shape, candidates=prepared.candidates,
                             adjacency=prepared.adjacency)
     exact = relaxation.solve_assignment(prepared.incumbent[1])
     if exact.result is None:

@@ -11,7 +11,7 @@ import pytest
 from drake_mapp.testing.builders import U_ROOMS
 from drake_mapp.testing.oracles import misocp_enumerated_optimum
 from drake_mapp.trajectory.misocp import MisocpOptions, build_misocp_program, prepare_assignment, solve_misocp_path
-from drake_mapp.trajectory.misocp.model import region_adjacency
+from drake_mapp.trajectory.misocp.model import MisocpShape, region_adjacency
 from drake_mapp.trajectory.misocp.regions import Relaxation, find_incumbent, reachable_candidates
 from drake_mapp.trajectory.misocp.scip_bridge import to_scip
 
@@ -51,7 +51,7 @@ def test_pruning_keeps_the_optimum_and_the_warm_start_is_feasible(known):
     assert prepared.pairs[0] < prepared.pairs[1]
     # The incumbent as a point of the mixed-integer program SCIP gets: every constraint holds, the cost is its.
     built = build_misocp_program(REGIONS, START, GOAL, options, prepared.candidates, prepared.adjacency)
-    relaxation = Relaxation(REGIONS, START, GOAL, segments=SEGMENTS, degree=3, containment="sos",
+    relaxation = Relaxation(REGIONS, START, GOAL, MisocpShape(SEGMENTS, 3, "sos"),
                             candidates=prepared.candidates, adjacency=prepared.adjacency)
     point = relaxation.solve_assignment(sequence).result.get_x_val()
     for binding in built.program.GetAllConstraints():
@@ -66,7 +66,7 @@ def test_pruning_keeps_the_optimum_and_the_warm_start_is_feasible(known):
 def test_incumbent_search_finds_the_optimum_here(known):
     adjacency = region_adjacency(REGIONS)
     candidates = reachable_candidates(REGIONS, START, GOAL, SEGMENTS, adjacency)
-    relaxation = Relaxation(REGIONS, START, GOAL, segments=SEGMENTS, degree=3, containment="sos",
+    relaxation = Relaxation(REGIONS, START, GOAL, MisocpShape(SEGMENTS, 3, "sos"),
                             candidates=candidates, adjacency=adjacency)
     cost, sequence = find_incumbent(relaxation, adjacency, [(0, 0, 1, 2, 2)], local_search_moves=8)
     assert cost == pytest.approx(known[0], rel=1e-5) and sequence == known[1]
