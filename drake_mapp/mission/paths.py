@@ -27,11 +27,12 @@ from drake_mapp.geometry.visibility import visibility_paths
 from drake_mapp.mission.options import METHODS, MissionOptions
 from drake_mapp.mission.results import FlownPath
 from drake_mapp.scenario import Scenario
-from drake_mapp.trajectory.bezier import enforce_turning_radius, solve_bezier_path
+from drake_mapp.trajectory.bezier import solve_bezier_path
 from drake_mapp.trajectory.common import SmoothPath
 from drake_mapp.trajectory.gcs import solve_gcs_restriction
 from drake_mapp.trajectory.metrics import PathQuality, evaluate_path, path_length
 from drake_mapp.trajectory.misocp import solve_misocp_path
+from drake_mapp.trajectory.turning import enforce_turning_radius
 
 __all__ = ["solve_smooth_path", "flown_back", "flown_length_limit", "check_path", "path_faults", "flown_path",
            "with_limits", "with_shortest_lengths"]
@@ -51,7 +52,7 @@ def solve_smooth_path(linear: LinearPath, cover: RegionCover, *, method: str = "
     A path longer than :func:`flown_length_limit` times the linear path is re-solved with two Bezier segments in
     every region and with GCS on the same region path, and the shortest of the three is kept (its ``message``
     says so). With ``min_turning_radius`` the Bezier QP is tightened until curvature <= 1 / radius
-    (:func:`~drake_mapp.trajectory.bezier.enforce_turning_radius`) and not re-solved for length; whether the
+    (:func:`~drake_mapp.trajectory.turning.enforce_turning_radius`) and not re-solved for length; whether the
     bound holds is for the caller to check (:func:`~drake_mapp.trajectory.metrics.evaluate_path`), as for the
     other methods.
     """

@@ -12,9 +12,7 @@ Methods, all returning :class:`SmoothPath`:
 from drake_mapp.lazy import lazy_exports
 
 _EXPORTS = {
-    "drake_mapp.trajectory.bezier": (
-        "BezierOptions", "TurningRadiusResult", "enforce_turning_radius", "solve_bezier_path",
-    ),
+    "drake_mapp.trajectory.bezier": ("BezierOptions", "solve_bezier_path"),
     "drake_mapp.trajectory.common": (
         "BezierSegment", "SmoothPath", "hpolyhedron_box", "segments_to_trajectory", "trajectory_to_segments",
     ),
@@ -25,6 +23,7 @@ _EXPORTS = {
     ),
     "drake_mapp.trajectory.misocp": ("MisocpOptions", "build_misocp_program", "solve_misocp_path"),
     "drake_mapp.trajectory.misocp.scip_bridge": ("ScipSolution", "solve_with_scip"),
+    "drake_mapp.trajectory.turning": ("TighteningOptions", "TurningRadiusResult", "enforce_turning_radius"),
 }
 
 __all__ = [
@@ -36,6 +35,7 @@ __all__ = [
     "PathQuality",
     "ScipSolution",
     "SmoothPath",
+    "TighteningOptions",
     "TurningRadiusResult",
     "build_misocp_program",
     "enforce_turning_radius",

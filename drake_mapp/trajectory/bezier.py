@@ -84,7 +84,7 @@ class BezierOptions:
     the term that keeps the curve as short as its regions allow. Makes the program an SOCP."""
     k_acceleration: float = 0.0
     """Weight of the integral of squared acceleration (0 in the paper): a curvature proxy, used to enforce a
-    turning radius (:func:`enforce_turning_radius`)."""
+    turning radius (:func:`~drake_mapp.trajectory.turning.enforce_turning_radius`)."""
     continuity: int = 2
     """Derivatives continuous at the joints (2: C2, continuous curvature)."""
     quadrature_points: int = 20
@@ -350,51 +350,3 @@ def _rest(layout: _Layout, durations: np.ndarray, rest_at_ends: int) -> list[np.
                 rest[c, layout.coordinate(i, c)] = derivative
             blocks.append(rest)
     return blocks
-
-
-@dataclass(frozen=True)
-class TurningRadiusResult:
-    """What :func:`enforce_turning_radius` did: the final path, whether it meets the bound, the history."""
-
-    path: SmoothPath
-    satisfied: bool
-    max_curvature: float
-    k_acceleration_history: tuple[float, ...]
-    curvature_history: tuple[float, ...]
-
-
-def enforce_turning_radius(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpoint,
-                           min_turning_radius: float, *, waypoints: np.ndarray | None = None,
-                           options: BezierOptions | None = None, first_weight: float = 1.0, growth: float = 4.0,
-                           max_iterations: int = 8) -> TurningRadiusResult:
-    """Resolve the Bezier QP, tightening until max curvature <= 1 / ``min_turning_radius``.
-
-    Curvature is geometric (retiming cannot change it), and the snap term is nearly zero at the optimum
-    (the pieces come out almost cubic), so a heavier snap weight does nothing (measured). What works is an
-    acceleration term ``k_acceleration * integral |a|^2``, a curvature proxy at near-constant speed: solve
-    with the given weight, then ``first_weight``, then ``growth`` times more each round. Stops when the bound
-    holds (checked on dense samples), the QP fails, or after ``max_iterations`` solves; ``satisfied`` says
-    honestly whether it was met (a region path may not admit the radius at all).
-    """
-    from drake_mapp.trajectory.metrics import max_curvature
-
-    options = options or BezierOptions(variant="time_scaled")
-    bound = 1.0 / min_turning_radius
-    weights, curvatures = [], []
-    best, path = None, None
-    for _ in range(max_iterations):
-        path = solve_bezier_path(regions, start, goal, waypoints=waypoints, options=options)
-        if not path.ok:
-            break
-        curvature = max_curvature(path)
-        weights.append(options.k_acceleration)
-        curvatures.append(curvature)
-        if best is None or curvature < best[1]:
-            best = (path, curvature)
-        if curvature <= bound:
-            return TurningRadiusResult(path, True, curvature, tuple(weights), tuple(curvatures))
-        weight = first_weight if options.k_acceleration <= 0 else options.k_acceleration * growth
-        options = replace(options, k_acceleration=weight)
-    if best is None:
-        return TurningRadiusResult(path, False, float("inf"), tuple(weights), tuple(curvatures))
-    return TurningRadiusResult(best[0], False, best[1], tuple(weights), tuple(curvatures))

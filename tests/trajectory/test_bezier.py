@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from drake_mapp.testing.builders import CORRIDOR_GOALS, CORRIDOR_REGIONS, CORRIDOR_START, corridor_scenario
-from drake_mapp.trajectory.bezier import BezierOptions, enforce_turning_radius, solve_bezier_path
+from drake_mapp.trajectory.bezier import BezierOptions, solve_bezier_path
 from drake_mapp.trajectory.common import (
     BezierSegment,
     SmoothPath,
@@ -111,15 +111,3 @@ def test_disjoint_regions_fail_honestly():
     regions = [hpolyhedron_box([0, 0], [1, 1]), hpolyhedron_box([5, 5], [6, 6])]
     path = solve_bezier_path(regions, np.array([0.5, 0.5]), np.array([5.5, 5.5]))
     assert path.status == "failed" and not path.ok and path.message
-
-
-def test_turning_radius_is_enforced_by_a_heavier_snap_weight():
-    radius = 2.5
-    plain = solve_bezier_path(U_REGIONS, START, U_GOAL, options=BezierOptions(variant="time_scaled"))
-    assert max_curvature(plain) > 1 / radius  # the default path turns too tightly
-    result = enforce_turning_radius(U_REGIONS, START, U_GOAL, radius)
-    assert result.satisfied and result.max_curvature <= 1 / radius
-    assert len(result.k_acceleration_history) > 1 and result.k_acceleration_history[0] == 0
-    quality = evaluate_path(result.path, corridor_scenario("U"), start_roi="start", goal_roi="goal",
-                            min_turning_radius=radius)
-    assert quality.turning_radius_ok and quality.valid
