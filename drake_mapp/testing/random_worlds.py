@@ -113,29 +113,13 @@ def random_world(seed: int, *, options: WorldOptions | None = None) -> World:
     """
     options = options or WorldOptions()
     rng = np.random.default_rng(seed)
-    half = options.map_size / 2
     size, gap = options.roi_size, options.clearance
     sealed = options.unsolvable == "sealed_customer"
     ring_gap, ring_wall = 0.3 * size, 0.5 * size
     kinds = ["depot"] + ["customer"] * options.customers + ["recharge"] * options.recharge_stations
     names = ["depot"] + [f"c{i + 1}" for i in range(options.customers)]
     names += [f"station{i + 1}" for i in range(options.recharge_stations)]
-    boxes: list[tuple[np.ndarray, np.ndarray]] = []
-    keep_out: list[tuple[np.ndarray, np.ndarray]] = []  # what obstacle discs must stay `gap` away from
-    for index, name in enumerate(names):
-        pad = ring_gap + ring_wall if sealed and name == "c1" else 0.0
-        for _ in range(2000):
-            lo = rng.uniform(-half + gap / 2 + pad, half - gap / 2 - pad - size, size=2)
-            box, footprint = (lo, lo + size), (lo - pad, lo + size + pad)
-            if all(_box_distance(footprint, other) >= gap for other in keep_out):
-                break
-        else:
-            raise GeometryError(
-                f"random world {seed}: could not place region of interest {name!r} "
-                f"({index + 1} of {len(names)}) on a {options.map_size:g} map; use fewer or a bigger map"
-            )
-        boxes.append(box)
-        keep_out.append(footprint)
+    boxes, keep_out = _place_regions(rng, seed, options, names, ring_gap + ring_wall if sealed else 0.0)
     discs, obstacles = _place_obstacles(rng, options, keep_out)
     rois = {
         n: {"kind": k, "box": {"min": b[0].tolist(), "max": b[1].tolist()}}
@@ -150,72 +134,86 @@ def random_world(seed: int, *, options: WorldOptions | None = None) -> World:
     capacity, initial, makespan = _battery(options, packages, stations, bounds)
     if sealed:  # the disc bounds do not see the ring: no path reaches c1 at all
         bounds.update({(a, b): math.inf for a in names for b in names if a != b and "c1" in (a, b)})
+    reason, capacity, initial = _unsolvable(options, box_of, packages, capacity, initial)
     reason_code = options.unsolvable
-    reason = None
-    epl = options.energy_per_length
-    if reason_code == "leg_exceeds_battery":
+    name = f"random_{seed}" + (f"_{reason_code}" if reason_code else "")
+    data = _scenario_data(seed, options, name, reason, obstacles, rois, packages, capacity, initial)
+    scenario = scenario_from_dict(data, source=f"<random world {seed}>")
+    placed = len(discs)
+    notes = "" if placed == options.obstacle_count else f"placed {placed} of {options.obstacle_count} obstacles"
+    return World(name, scenario, solvable=reason_code is None, reason_code=reason_code, reason=reason,
+                 length_bound=bounds, makespan_bound=makespan if reason_code is None else None, notes=notes)
+
+
+def _place_regions(rng, seed: int, options: WorldOptions, names: list[str], sealed_pad: float):
+    """Square regions of interest at least ``clearance`` apart (c1's ring included when sealed): their boxes,
+    and the footprints obstacle discs must keep away from."""
+    half, size, gap = options.map_size / 2, options.roi_size, options.clearance
+    boxes: list[tuple[np.ndarray, np.ndarray]] = []
+    keep_out: list[tuple[np.ndarray, np.ndarray]] = []
+    for index, name in enumerate(names):
+        pad = sealed_pad if name == "c1" else 0.0
+        for _ in range(2000):
+            lo = rng.uniform(-half + gap / 2 + pad, half - gap / 2 - pad - size, size=2)
+            box, footprint = (lo, lo + size), (lo - pad, lo + size + pad)
+            if all(_box_distance(footprint, other) >= gap for other in keep_out):
+                break
+        else:
+            raise GeometryError(
+                f"random world {seed}: could not place region of interest {name!r} "
+                f"({index + 1} of {len(names)}) on a {options.map_size:g} map; use fewer or a bigger map"
+            )
+        boxes.append(box)
+        keep_out.append(footprint)
+    return boxes, keep_out
+
+
+def _unsolvable(options: WorldOptions, box_of, packages, capacity: float, initial: float):
+    """Why the world is unsolvable (None if it is solvable), and the battery that makes it so."""
+    epl, names = options.energy_per_length, list(box_of)
+    if options.unsolvable == "leg_exceeds_battery":
         origin = packages[0][1]
         nearest = min(_box_distance(box_of[origin], box_of[n]) for n in names if n != origin)
         capacity = initial = 0.8 * epl * nearest
-        reason = (
+        return (
             f"package {packages[0][0]} must leave {origin}, but every flight to or from {origin} is at least "
             f"{nearest:.4g} long and needs {epl * nearest:.4g} energy, "
             f"more than a full battery ({capacity:.4g})"
-        )
-    elif reason_code == "stranded_at_start":
+        ), capacity, initial
+    if options.unsolvable == "stranded_at_start":
         nearest = min(_box_distance(box_of["depot"], box_of[n]) for n in names if n != "depot")
         initial = 0.8 * epl * nearest
-        reason = (
+        return (
             f"every vehicle starts at depot with {initial:.4g} energy, but the nearest other region of "
             f"interest is at least {nearest:.4g} away ({epl * nearest:.4g} energy) "
             "and depot is no recharge station"
-        )
-    elif reason_code == "sealed_customer":
-        reason = (
-            "customer c1 is sealed inside a closed ring of obstacles (ring1-ring4): no free path reaches it"
-        )
-    name = f"random_{seed}" + (f"_{reason_code}" if reason_code else "")
-    data = {
+        ), capacity, initial
+    if options.unsolvable == "sealed_customer":
+        return ("customer c1 is sealed inside a closed ring of obstacles (ring1-ring4): no free path reaches it",
+                capacity, initial)
+    return None, capacity, initial
+
+
+def _scenario_data(seed: int, options: WorldOptions, name: str, reason: str | None, obstacles, rois, packages,
+                   capacity: float, initial: float) -> dict:
+    """The world as the plain data a scenario file holds."""
+    half = options.map_size / 2
+    return {
         "name": name,
         "description": reason or f"random world, seed {seed}: solvable by construction",
         "bounds": {"min": [-half, -half], "max": [half, half]},
         "obstacles": obstacles,
         "regions_of_interest": rois,
         "vehicles": [
-            {
-                "name": f"v{i + 1}",
-                "start": "depot",
-                "finish": "depot",
-                "speed": options.speed,
-                "energy_capacity": capacity,
-                "initial_energy": initial,
-                "energy_per_length": epl,
-                "recharge_rate": options.recharge_rate,
-            }
+            {"name": f"v{i + 1}", "start": "depot", "finish": "depot", "speed": options.speed,
+             "energy_capacity": capacity, "initial_energy": initial, "energy_per_length": options.energy_per_length,
+             "recharge_rate": options.recharge_rate}
             for i in range(options.vehicles)
         ],
         "packages": [{"name": p, "from": o, "to": d} for p, o, d in packages],
-        "free_space": {
-            "coverage_target": options.coverage_target,
-            "max_regions": options.max_regions,
-            "random_seed": int(seed) % 2**32,
-        },
+        "free_space": {"coverage_target": options.coverage_target, "max_regions": options.max_regions,
+                       "random_seed": int(seed) % 2**32},
     }
-    scenario = scenario_from_dict(data, source=f"<random world {seed}>")
-    placed = len(discs)
-    notes = (
-        "" if placed == options.obstacle_count else f"placed {placed} of {options.obstacle_count} obstacles"
-    )
-    return World(
-        name,
-        scenario,
-        solvable=reason_code is None,
-        reason_code=reason_code,
-        reason=reason,
-        length_bound=bounds,
-        makespan_bound=makespan if reason_code is None else None,
-        notes=notes,
-    )
 
 
 def _place_obstacles(
