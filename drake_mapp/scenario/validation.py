@@ -11,6 +11,7 @@ base :class:`~drake_mapp.scenario.vehicle_checks.VehicleChecks`, and the field-l
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +43,22 @@ from drake_mapp.scenario.vehicle_checks import VehicleChecks
 
 __all__ = ["ScenarioValidator"]
 
+TOP_LEVEL_KEYS = ("name", "description", "dimension", "bounds", "obstacles", "regions_of_interest", "vehicles",
+                  "packages", "actions", "free_space", "altitude", "separation", "clearance", "map")
+
+
+@dataclass(frozen=True)
+class _Space:
+    """What bounds the free space, as far as it could be read (None where a field was wrong)."""
+
+    dimension: int | None
+    altitude: float | None
+    clearance: float | None
+    loaded: LoadedMap | None
+    bounds: tuple[np.ndarray, np.ndarray] | None
+    obstacles: list[Obstacle]
+    footprints: list[Footprint]
+
 
 class ScenarioValidator(VehicleChecks):
     """Builds a Scenario while collecting every problem instead of stopping at the first."""
@@ -51,38 +68,71 @@ class ScenarioValidator(VehicleChecks):
     map_given = False
 
     def scenario(self, data: Any, default_name: str) -> Scenario:
-        if not isinstance(data, Mapping):
-            self.fail(
-                "<top level>",
-                data,
-                "must be a mapping with keys dimension, bounds, obstacles, regions_of_interest, vehicles, packages",
-            )
-            raise ScenarioError(self.problems)
-        allowed = (
-            "name",
-            "description",
-            "dimension",
-            "bounds",
-            "obstacles",
-            "regions_of_interest",
-            "vehicles",
-            "packages",
-            "actions",
-            "free_space",
-            "altitude",
-            "separation",
-            "clearance",
-            "map",
-        )
-        self.unknown_keys(data, allowed, "")
-        for key in ("bounds", "regions_of_interest", "vehicles"):
-            if key not in data and not (key == "bounds" and "map" in data):
-                self.fail(key, None, "is required" + (" (or a 'map' block, whose clip gives them)"
-                                                      if key == "bounds" else ""))
+        self.top_level(data)
         name = self.optional(lambda: self.scenario_name(data["name"])) if "name" in data else None
         description = (
             self.optional(lambda: self.text(data["description"], "description")) if "description" in data else ""
         )
+        space = self.space(data)
+        dimension, bounds, obstacles = space.dimension, space.bounds, space.obstacles
+        altitude = DEFAULT_ALTITUDE if space.altitude is None else space.altitude
+        clearance = space.clearance or 0.0
+        # the places are checked against the convex obstacles here, against the footprints (2D) by
+        # places_clear below; a 3D map's prisms are convex obstacles
+        convex = [o for o in obstacles if o.footprint is None or dimension == 3]
+        rois, roi_names = [], set()
+        if "regions_of_interest" in data:
+            rois, roi_names = self.regions_of_interest(data["regions_of_interest"], dimension, bounds, convex,
+                                                       altitude)
+        pddl_names = {n.lower(): f"region of interest {n!r}" for n in roi_names}
+        vehicles = self.vehicles(data["vehicles"], roi_names, pddl_names) if "vehicles" in data else []
+        self.models_fit_dimension(vehicles, dimension)
+        packages = self.packages(data.get("packages"), roi_names, pddl_names)
+        actions = self.actions(data.get("actions"))
+        free_space = self.free_space(data.get("free_space"), dimension, bounds, obstacles)
+        separation = self.separation(data.get("separation"))
+        self.body_fits(rois, vehicles, clearance)
+        if dimension == 2:
+            places_clear(self, rois, space.footprints, max((v.radius for v in vehicles), default=0.0) + clearance,
+                         self.frame)
+        if self.problems:
+            raise ScenarioError(self.problems)
+        assert dimension is not None and bounds is not None
+        return Scenario(
+            name=name or default_name,
+            dimension=dimension,
+            bounds_min=bounds[0],
+            bounds_max=bounds[1],
+            obstacles=tuple(obstacles),
+            regions_of_interest=tuple(rois),
+            vehicles=tuple(vehicles),
+            packages=tuple(packages),
+            actions=actions,
+            free_space=free_space,
+            source=self.source,
+            description=description or "",
+            altitude=altitude,
+            separation=separation,
+            clearance=float(clearance),
+            footprints=tuple(space.footprints),
+            frame=self.frame,
+            map=space.loaded.source if space.loaded is not None else None,
+        )
+
+    def top_level(self, data: Any) -> None:
+        """A mapping of known keys with the required ones; raises at once if it is no mapping at all."""
+        if not isinstance(data, Mapping):
+            self.fail("<top level>", data, "must be a mapping with keys dimension, bounds, obstacles, "
+                      "regions_of_interest, vehicles, packages")
+            raise ScenarioError(self.problems)
+        self.unknown_keys(data, TOP_LEVEL_KEYS, "")
+        for key in ("bounds", "regions_of_interest", "vehicles"):
+            if key not in data and not (key == "bounds" and "map" in data):
+                self.fail(key, None, "is required" + (" (or a 'map' block, whose clip gives them)"
+                                                      if key == "bounds" else ""))
+
+    def space(self, data: Mapping) -> _Space:
+        """The dimension, the altitude and clearance, the map block, the bounds and every obstacle."""
         dimension = self.optional(lambda: self.integer(data.get("dimension", 2), "dimension", minimum=2, maximum=3))
         altitude = self.optional(lambda: self.number(data.get("altitude", DEFAULT_ALTITUDE), "altitude", positive=True))
         clearance = self.optional(lambda: self.number(data.get("clearance", 0.0), "clearance", nonnegative=True))
@@ -101,47 +151,7 @@ class ScenarioValidator(VehicleChecks):
         if loaded is not None:
             obstacles += list(loaded.obstacles)
             footprints += list(loaded.footprints)
-        # the places are checked against the convex obstacles here, against the footprints (2D) by
-        # places_clear below; a 3D map's prisms are convex obstacles
-        convex = [o for o in obstacles if o.footprint is None or dimension == 3]
-        rois, roi_names = [], set()
-        if "regions_of_interest" in data:
-            rois, roi_names = self.regions_of_interest(data["regions_of_interest"], dimension, bounds, convex,
-                                                       altitude or DEFAULT_ALTITUDE)
-        pddl_names = {n.lower(): f"region of interest {n!r}" for n in roi_names}
-        vehicles = self.vehicles(data["vehicles"], roi_names, pddl_names) if "vehicles" in data else []
-        self.models_fit_dimension(vehicles, dimension)
-        packages = self.packages(data.get("packages"), roi_names, pddl_names)
-        actions = self.actions(data.get("actions"))
-        free_space = self.free_space(data.get("free_space"), dimension, bounds, obstacles)
-        separation = self.separation(data.get("separation"))
-        self.body_fits(rois, vehicles, clearance or 0.0)
-        if dimension == 2:
-            places_clear(self, rois, footprints, max((v.radius for v in vehicles), default=0.0) + (clearance or 0.0),
-                         self.frame)
-        if self.problems:
-            raise ScenarioError(self.problems)
-        assert dimension is not None and bounds is not None
-        return Scenario(
-            name=name or default_name,
-            dimension=dimension,
-            bounds_min=bounds[0],
-            bounds_max=bounds[1],
-            obstacles=tuple(obstacles),
-            regions_of_interest=tuple(rois),
-            vehicles=tuple(vehicles),
-            packages=tuple(packages),
-            actions=actions,
-            free_space=free_space,
-            source=self.source,
-            description=description or "",
-            altitude=DEFAULT_ALTITUDE if altitude is None else altitude,
-            separation=separation,
-            clearance=float(clearance or 0.0),
-            footprints=tuple(footprints),
-            frame=self.frame,
-            map=loaded.source if loaded is not None else None,
-        )
+        return _Space(dimension, altitude, clearance, loaded, bounds, obstacles, footprints)
 
     @property
     def base_dir(self) -> Path:
