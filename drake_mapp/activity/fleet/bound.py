@@ -286,7 +286,8 @@ def fleet_lower_bound(
             break
         if not pool and exact is None and not routing:
             continue  # nothing to bound it with
-        found = _solve(scenario, lengths, energies, objective, exact, pool, routing, started + left, max_rounds)
+        model = _Model(scenario, lengths, energies, objective, pool, routing)
+        found = _solve(model, exact, started + left, max_rounds)
         if best is None or found.value > best.value:
             keep = found.assignment if found.assignment is not None else best and best.assignment
             upper = found.upper if found.assignment is not None else best and best.upper
@@ -298,38 +299,14 @@ def fleet_lower_bound(
     return dataclasses.replace(best, time_s=time.monotonic() - started)
 
 
-def _solve(scenario, lengths, energies, objective, exact, pooled, routing, stop, max_rounds) -> FleetBound:
+def _solve(model: _Model, exact: Callable[[int, int], float] | None, stop: float, max_rounds: int) -> FleetBound:
+    """Rounds of the relaxation on ``model`` (cuts from ``exact`` first, if given) until no cut is added."""
     started = time.monotonic()
-    model = _Model(scenario, lengths, energies, objective, pooled, routing)
-    kinds = {}
-    for u, kind in enumerate(model.kind_of):
-        kinds.setdefault(kind, u)
-    first = {kind: model.units[u][2][0] for kind, u in kinds.items()}  # a vehicle of each kind
     best, assignment, upper, rounds, closed = 0.0, None, math.inf, 0, False
     combine = max if model.makespan else sum
     try:
         if exact is not None:
-            for kind, u in kinds.items():
-                v = first[kind]
-                alone = [exact(v, 1 << p) for p in range(model.P)]
-                for p in range(model.P):
-                    if math.isfinite(alone[p]):
-                        model.cut(u, 1 << p, alone[p])
-                    else:  # no vehicle of this kind can deliver it
-                        model.forbid(u, 1 << p)
-                if pooled:
-                    continue
-                empty = exact(v, 0)  # flying from start to finish with nothing
-                if math.isfinite(empty):
-                    model.cut(u, 0, empty)
-                for p, q in itertools.combinations(range(model.P), 2):
-                    if math.isinf(alone[p]) or math.isinf(alone[q]):
-                        continue
-                    both = exact(v, (1 << p) | (1 << q))
-                    if math.isinf(both):
-                        model.forbid(u, (1 << p) | (1 << q))
-                    elif both > max(alone[p], alone[q]) + 1e-9:
-                        model.cut(u, (1 << p) | (1 << q), both)
+            _first_cuts(model, exact)
         while rounds < max_rounds:
             left = stop - time.monotonic()
             if left <= 0:
@@ -342,20 +319,14 @@ def _solve(scenario, lengths, energies, objective, exact, pooled, routing, stop,
             if result.x is None:
                 break
             more = model.subtour_cuts(result.x)
-            if not pooled:
+            if not model.pooled:
                 owner = [max(range(model.V), key=lambda u, p=p: result.x[model.x[u, p]]) for p in range(model.P)]
                 masks = [sum(1 << p for p in range(model.P) if owner[p] == u) for u in range(model.V)]
                 if exact is not None:
                     values = [exact(model.units[u][2][0], m) for u, m in enumerate(masks)]
                     if combine(values) < upper:
                         upper, assignment = combine(values), tuple(owner)
-                    for u, (m, value) in enumerate(zip(masks, values, strict=True)):
-                        if math.isinf(value):  # no plan for this set, nor for any set holding it
-                            model.forbid(u, m)
-                            more += 1
-                        elif value > result.x[model.w[u]] + 1e-6 * max(1.0, value):
-                            model.cut(u, m, value)
-                            more += 1
+                    more += _benders_cuts(model, masks, values, result.x)
                 elif assignment is None or more == 0:
                     assignment = tuple(owner)
             if more == 0:
@@ -366,3 +337,44 @@ def _solve(scenario, lengths, energies, objective, exact, pooled, routing, stop,
     status = BoundStatus.PROVEN if rounds and best > 0 else BoundStatus.UNSOLVED
     value = best * (1 - _TOL) if best > 0 else 0.0
     return FleetBound(status, value, assignment, rounds, closed, time.monotonic() - started, upper)
+
+
+def _first_cuts(model: _Model, exact: Callable[[int, int], float]) -> None:
+    """Every package alone (and, per vehicle, nothing and every pair) as cuts from the exact search."""
+    kinds = {}
+    for u, kind in enumerate(model.kind_of):
+        kinds.setdefault(kind, u)
+    for u in kinds.values():
+        v = model.units[u][2][0]  # a vehicle of this kind
+        alone = [exact(v, 1 << p) for p in range(model.P)]
+        for p in range(model.P):
+            if math.isfinite(alone[p]):
+                model.cut(u, 1 << p, alone[p])
+            else:  # no vehicle of this kind can deliver it
+                model.forbid(u, 1 << p)
+        if model.pooled:
+            continue
+        empty = exact(v, 0)  # flying from start to finish with nothing
+        if math.isfinite(empty):
+            model.cut(u, 0, empty)
+        for p, q in itertools.combinations(range(model.P), 2):
+            if math.isinf(alone[p]) or math.isinf(alone[q]):
+                continue
+            both = exact(v, (1 << p) | (1 << q))
+            if math.isinf(both):
+                model.forbid(u, (1 << p) | (1 << q))
+            elif both > max(alone[p], alone[q]) + 1e-9:
+                model.cut(u, (1 << p) | (1 << q), both)
+
+
+def _benders_cuts(model: _Model, masks: list[int], values: list[float], x) -> int:
+    """Each unit's set of the round's assignment at its exact value (logic-based Benders); how many were cut."""
+    added = 0
+    for u, (m, value) in enumerate(zip(masks, values, strict=True)):
+        if math.isinf(value):  # no plan for this set, nor for any set holding it
+            model.forbid(u, m)
+            added += 1
+        elif value > x[model.w[u]] + 1e-6 * max(1.0, value):
+            model.cut(u, m, value)
+            added += 1
+    return added
