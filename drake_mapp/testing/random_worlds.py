@@ -137,7 +137,18 @@ def random_world(seed: int, *, options: WorldOptions | None = None) -> World:
     reason, capacity, initial = _unsolvable(options, box_of, packages, capacity, initial)
     reason_code = options.unsolvable
     name = f"random_{seed}" + (f"_{reason_code}" if reason_code else "")
-    data = _scenario_data(seed, options, name, reason, obstacles, rois, packages, capacity, initial)
+    half = options.map_size / 2
+    data = {
+        "name": name,
+        "description": reason or f"random world, seed {seed}: solvable by construction",
+        "bounds": {"min": [-half, -half], "max": [half, half]},
+        "obstacles": obstacles,
+        "regions_of_interest": rois,
+        "vehicles": _vehicles(options, capacity, initial),
+        "packages": [{"name": p, "from": o, "to": d} for p, o, d in packages],
+        "free_space": {"coverage_target": options.coverage_target, "max_regions": options.max_regions,
+                       "random_seed": int(seed) % 2**32},
+    }
     scenario = scenario_from_dict(data, source=f"<random world {seed}>")
     placed = len(discs)
     notes = "" if placed == options.obstacle_count else f"placed {placed} of {options.obstacle_count} obstacles"
@@ -194,26 +205,14 @@ def _unsolvable(options: WorldOptions, box_of, packages, capacity: float, initia
     return None, capacity, initial
 
 
-def _scenario_data(seed: int, options: WorldOptions, name: str, reason: str | None, obstacles, rois, packages,
-                   capacity: float, initial: float) -> dict:
-    """The world as the plain data a scenario file holds."""
-    half = options.map_size / 2
-    return {
-        "name": name,
-        "description": reason or f"random world, seed {seed}: solvable by construction",
-        "bounds": {"min": [-half, -half], "max": [half, half]},
-        "obstacles": obstacles,
-        "regions_of_interest": rois,
-        "vehicles": [
-            {"name": f"v{i + 1}", "start": "depot", "finish": "depot", "speed": options.speed,
-             "energy_capacity": capacity, "initial_energy": initial, "energy_per_length": options.energy_per_length,
-             "recharge_rate": options.recharge_rate}
-            for i in range(options.vehicles)
-        ],
-        "packages": [{"name": p, "from": o, "to": d} for p, o, d in packages],
-        "free_space": {"coverage_target": options.coverage_target, "max_regions": options.max_regions,
-                       "random_seed": int(seed) % 2**32},
-    }
+def _vehicles(options: WorldOptions, capacity: float, initial: float) -> list[dict]:
+    """The fleet, as a scenario file lists it: identical vehicles starting and finishing at the depot."""
+    return [
+        {"name": f"v{i + 1}", "start": "depot", "finish": "depot", "speed": options.speed,
+         "energy_capacity": capacity, "initial_energy": initial, "energy_per_length": options.energy_per_length,
+         "recharge_rate": options.recharge_rate}
+        for i in range(options.vehicles)
+    ]
 
 
 def _place_obstacles(
