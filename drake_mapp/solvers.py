@@ -19,7 +19,7 @@ from pydrake.solvers import (
     SnoptSolver,
 )
 
-from drake_mapp.exceptions import SolverFailure
+from drake_mapp.exceptions import OptionsError, SolverFailure
 
 SOLVERS = {cls.id().name().lower(): cls for cls in (ClarabelSolver, ClpSolver, OsqpSolver, ScsSolver, SnoptSolver,
                                                     IpoptSolver, GurobiSolver, MosekSolver)}
@@ -27,16 +27,16 @@ SOLVERS = {cls.id().name().lower(): cls for cls in (ClarabelSolver, ClpSolver, O
 
 
 def check_solver_name(name: str | None) -> None:
-    """Raise ValueError naming the known solvers if ``name`` is not one (None: Drake chooses)."""
+    """Raise OptionsError naming the known solvers if ``name`` is not one (None: Drake chooses)."""
     if name is not None and name.lower() not in SOLVERS:
-        raise ValueError(f"unknown solver {name!r}; known: {', '.join(SOLVERS)} (or None to let Drake choose)")
+        raise OptionsError(f"unknown solver {name!r}; known: {', '.join(SOLVERS)} (or None to let Drake choose)")
 
 
 def make_solver(name: str | None, program: MathematicalProgram | None = None, *, stage: str = "solve"):
     """The Drake solver called ``name``, or Drake's best choice for ``program`` when ``name`` is None.
 
     Raises:
-        ValueError: an unknown name.
+        OptionsError: an unknown name.
         SolverFailure: the solver is not available or not licensed in this Drake build.
     """
     check_solver_name(name)

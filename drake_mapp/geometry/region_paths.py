@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from drake_mapp.exceptions import GeometryError
+from drake_mapp.exceptions import GeometryError, OptionsError
 from drake_mapp.geometry.polytopes import StackedFaces
 
 if TYPE_CHECKING:
@@ -46,7 +46,7 @@ def endpoint_regions(graph: RegionGraph, roi: str, endpoints: str) -> tuple[int,
     """The regions a path may start or end in at ``roi``: those holding its free point ('fixed'),
     or every region meeting it ('free')."""
     if endpoints not in ENDPOINT_MODES:
-        raise ValueError(f"endpoints = {endpoints!r}: must be one of {ENDPOINT_MODES}")
+        raise OptionsError(f"endpoints = {endpoints!r}: must be one of {ENDPOINT_MODES}")
     return graph.roi_point_regions[roi] if endpoints == "fixed" else graph.roi_regions[roi]
 
 

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drake_mapp.exceptions import OptionsError
 from drake_mapp.flight.timeline import flight_altitude, lift
 from drake_mapp.trajectory.sampling import chord_polyline
 
@@ -42,9 +43,9 @@ class MapExportOptions:
 
     def __post_init__(self):
         if not self.chord_tolerance > 0:
-            raise ValueError(f"chord_tolerance must be > 0 metres, not {self.chord_tolerance!r}")
+            raise OptionsError(f"chord_tolerance must be > 0 metres, not {self.chord_tolerance!r}")
         if not self.min_wait_s >= 0:
-            raise ValueError(f"min_wait_s must be >= 0 seconds, not {self.min_wait_s!r}")
+            raise OptionsError(f"min_wait_s must be >= 0 seconds, not {self.min_wait_s!r}")
 
 
 @dataclass(frozen=True)

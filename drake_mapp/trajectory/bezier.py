@@ -41,6 +41,7 @@ import numpy as np
 from pydrake.geometry.optimization import HPolyhedron
 from pydrake.solvers import MathematicalProgram, SolverOptions
 
+from drake_mapp.exceptions import OptionsError
 from drake_mapp.trajectory.common import (
     BezierSegment,
     Endpoint,
@@ -108,9 +109,9 @@ class BezierOptions:
 
     def __post_init__(self):
         if self.variant not in VARIANTS:
-            raise ValueError(f"variant must be one of {VARIANTS}, got {self.variant!r}")
+            raise OptionsError(f"variant must be one of {VARIANTS}, got {self.variant!r}")
         if self.durations_from not in (None, "linear", "paper_arcs"):
-            raise ValueError(f"durations_from must be linear or paper_arcs, got {self.durations_from!r}")
+            raise OptionsError(f"durations_from must be linear or paper_arcs, got {self.durations_from!r}")
 
     def resolved(self) -> BezierOptions:
         """These options with every None replaced by the variant's default."""
@@ -122,7 +123,7 @@ class BezierOptions:
         if isinstance(degree, int):
             return (degree,) * count
         if len(degree) != count:
-            raise ValueError(f"degree lists {len(degree)} degrees for {count} segments")
+            raise OptionsError(f"degree lists {len(degree)} degrees for {count} segments")
         return tuple(degree)
 
 
@@ -135,7 +136,7 @@ def segment_durations(regions: Sequence[HPolyhedron], start: Endpoint, goal: End
     if options.durations is not None:
         durations = np.asarray(options.durations, dtype=float)
         if durations.shape != (count,) or np.any(durations <= 0):
-            raise ValueError(f"durations must be {count} positive numbers")
+            raise OptionsError(f"durations must be {count} positive numbers")
         return durations
     if options.variant == "paper":
         return np.ones(count)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from pydrake.geometry.optimization import HPolyhedron
 
-from drake_mapp.exceptions import SolverFailure
+from drake_mapp.exceptions import OptionsError, SolverFailure
 from drake_mapp.geometry.cover.builder import RegionCover, build_region_cover
 from drake_mapp.geometry.graph import RegionGraph, build_region_graph
 from drake_mapp.geometry.linear import (
@@ -172,7 +172,7 @@ def test_disjoint_regions_fail_clearly():
 def test_options_are_checked():
     with pytest.raises(ValueError, match="objective"):
         LinearPathOptions(objective="cubic")
-    with pytest.raises(ValueError, match="solver"):
+    with pytest.raises(OptionsError, match="known: "):
         LinearPathOptions(solver="NoSuchSolver")
     with pytest.raises(KeyError, match="no linear path"):
         DistanceTable(paths={}).length("a", "b")

@@ -30,7 +30,7 @@ from drake_mapp.activity.capacity import serialise_places
 from drake_mapp.activity.exact.guide import Estimate, useful_targets
 from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
 from drake_mapp.activity.tables import Lengths, cheapest_energy, vehicle_flights
-from drake_mapp.exceptions import DrakeMappError
+from drake_mapp.exceptions import DrakeMappError, OptionsError
 from drake_mapp.scenario import Scenario
 from drake_mapp.status import ActivityStatus
 
@@ -97,7 +97,7 @@ def optimal_single_vehicle_plan(
     if len(scenario.vehicles) != 1:
         raise DrakeMappError("the exact reference search plans exactly one vehicle")
     if objective not in OBJECTIVES:
-        raise ValueError(f"objective must be one of {OBJECTIVES}, not {objective!r}")
+        raise OptionsError(f"objective must be one of {OBJECTIVES}, not {objective!r}")
     search = _Search(scenario, lengths, energies, by_energy=objective == "energy", max_labels=max_labels,
                      time_limit_s=time_limit_s, cutoff=cutoff)
     best = search.run()

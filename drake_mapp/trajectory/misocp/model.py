@@ -39,6 +39,7 @@ import numpy as np
 from pydrake.geometry.optimization import HPolyhedron, VPolytope
 from pydrake.solvers import MathematicalProgram
 
+from drake_mapp.exceptions import OptionsError
 from drake_mapp.trajectory.common import Endpoint, check_inputs, power_to_bezier_matrix
 
 CONTAINMENTS = ("sos", "bezier")
@@ -121,13 +122,13 @@ class MisocpShape:
 
     def __post_init__(self) -> None:
         if self.containment not in CONTAINMENTS:
-            raise ValueError(f"containment must be one of {CONTAINMENTS}, got {self.containment!r}")
+            raise OptionsError(f"containment must be one of {CONTAINMENTS}, got {self.containment!r}")
         if self.formulation not in FORMULATIONS:
-            raise ValueError(f"formulation must be one of {FORMULATIONS}, got {self.formulation!r}")
+            raise OptionsError(f"formulation must be one of {FORMULATIONS}, got {self.formulation!r}")
         if self.containment == "sos" and self.degree != 3:
-            raise ValueError("the sos containment is written for cubic segments (degree 3)")
+            raise OptionsError("the sos containment is written for cubic segments (degree 3)")
         if self.degree < 3 or self.segments < 1:
-            raise ValueError("need at least one segment of degree >= 3 (C2 joins, jerk objective)")
+            raise OptionsError("need at least one segment of degree >= 3 (C2 joins, jerk objective)")
 
 
 def formulate_misocp(regions: Sequence[HPolyhedron], start: Endpoint, goal: Endpoint,

@@ -36,6 +36,7 @@ import numpy as np
 from pydrake.geometry.optimization import HPolyhedron
 from pydrake.solvers import SolverOptions
 
+from drake_mapp.exceptions import OptionsError
 from drake_mapp.trajectory.common import (
     BezierSegment,
     Endpoint,
@@ -137,7 +138,7 @@ class Preparation:
 def prepare_assignment(regions, start, goal, options: MisocpOptions, deadline: float) -> Preparation:
     """Candidates and incumbent per the options (items 2 and 3 of the module text)."""
     if options.candidates not in CANDIDATES:
-        raise ValueError(f"candidates must be one of {CANDIDATES}, got {options.candidates!r}")
+        raise OptionsError(f"candidates must be one of {CANDIDATES}, got {options.candidates!r}")
     adjacency = region_adjacency(regions)
     candidates = (tuple(range(len(regions))),) * options.segments if options.candidates == "all" else (
         reachable_candidates(regions, start, goal, options.segments, adjacency))
@@ -245,7 +246,7 @@ def solve_misocp_path(regions: Sequence[HPolyhedron], start: Endpoint, goal: End
     """
     options = options or MisocpOptions()
     if options.solver not in SOLVERS:
-        raise ValueError(f"solver must be one of {SOLVERS}, got {options.solver!r}")
+        raise OptionsError(f"solver must be one of {SOLVERS}, got {options.solver!r}")
     method = f"misocp_{options.containment}"
     clock = time.perf_counter()
     check_inputs(regions, start, goal)

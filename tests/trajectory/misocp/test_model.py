@@ -8,10 +8,11 @@ import itertools
 import numpy as np
 import pytest
 
+from drake_mapp.exceptions import OptionsError
 from drake_mapp.testing.builders import U_ROOMS
 from drake_mapp.testing.oracles import misocp_enumerated_optimum
 from drake_mapp.trajectory.misocp import MisocpOptions, build_misocp_program, solve_misocp_path
-from drake_mapp.trajectory.misocp.model import region_adjacency
+from drake_mapp.trajectory.misocp.model import MisocpShape, region_adjacency
 
 REGIONS, START, GOAL = U_ROOMS
 SEGMENTS = 5
@@ -57,5 +58,9 @@ def test_hull_formulation_gives_the_paper_formulations_optimum(containment):
 def test_candidates_are_checked():
     with pytest.raises(ValueError, match="non-empty"):
         build_misocp_program(REGIONS, START, GOAL, MisocpOptions(segments=2), candidates=[(0,), ()])
-    with pytest.raises(ValueError, match="formulation"):
+    with pytest.raises(OptionsError, match="formulation"):
         build_misocp_program(REGIONS, START, GOAL, MisocpOptions(formulation="convex"))
+    with pytest.raises(OptionsError, match="cubic"):
+        MisocpShape(degree=5, containment="sos")
+    with pytest.raises(OptionsError, match="containment"):
+        MisocpShape(containment="ellipsoid")
