@@ -27,8 +27,9 @@ _EXPORTS = {
     "drake_mapp.activity.engines.checks": ("exact_plan", "overlapping_instances", "val_verdict"),
     "drake_mapp.activity.engines.registry": (
         "DEFAULT_ENGINES", "ENGINES", "PDDL_ENGINES", "EngineReport", "EngineSpec", "engine_available",
-        "reports_table", "validate_plan",
+        "reports_table",
     ),
+    "drake_mapp.activity.engines.validation": ("validate_plan",),
     "drake_mapp.activity.exact.search": ("OBJECTIVES", "optimal_plan", "optimal_single_vehicle_plan"),
     "drake_mapp.activity.fleet.bound": ("FleetBound", "fleet_lower_bound"),
     "drake_mapp.activity.fleet.optimiser": ("FleetOptions", "FleetStats", "optimise_fleet"),

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from drake_mapp.activity.engines.validation import validation_helper
 from drake_mapp.exceptions import DrakeMappError
 from drake_mapp.geometry.cover.builder import RegionCover, RegionCoverOptions
 from drake_mapp.geometry.free_space import free_space_oracle
@@ -67,6 +68,7 @@ __all__ = [
 ]
 
 
+@validation_helper()  # each call's plans validated in a helper that imports UP's validators while the geometry runs
 def plan_mission(scenario: Scenario, *, options: MissionOptions | None = None, cover: RegionCover | None = None,
                  progress: Progress | None = None) -> MissionPlan:
     """Plan the mission of ``scenario`` end to end.

@@ -23,7 +23,6 @@ so PDDL pairs get :data:`PDDL_ENGINES`.
 
 from __future__ import annotations
 
-import importlib
 import os
 import signal
 import time
@@ -32,8 +31,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
-import unified_planning.shortcuts as up_shortcuts
-from unified_planning.engines import PlanGenerationResultStatus as UpStatus
 from unified_planning.plans import ActionInstance, SequentialPlan, TimeTriggeredPlan
 
 from drake_mapp.activity.engines.catalogue import (  # noqa: F401 - the catalogue's names, importable from here too
@@ -44,14 +41,12 @@ from drake_mapp.activity.engines.catalogue import (  # noqa: F401 - the catalogu
     EngineSpec,
     engine_spec,
 )
-from drake_mapp.activity.engines.checks import unchecked_durative_conditions
+from drake_mapp.activity.engines.validation import validate_plan  # noqa: F401 - importable from here too
+from drake_mapp.activity.model.up_environment import engine_factory, register_engine
 from drake_mapp.status import EngineStatus
 
 GRACE_S = 2.0
 """Seconds an engine may overrun the budget before its process group is killed."""
-
-
-VALIDATORS = ("up_time_triggered_validator", "kairos-val")
 
 
 def engine_available(name: str) -> tuple[bool, str]:
@@ -65,11 +60,19 @@ def engine_available(name: str) -> tuple[bool, str]:
 
 
 def _load(spec: EngineSpec) -> None:
-    module = importlib.import_module(spec.module)
-    env = up_shortcuts.get_environment()
-    env.credits_stream = None
-    if hasattr(module, "register") and spec.up_name not in env.factory.engines:
-        module.register()
+    register_engine(spec.module, spec.up_name)
+
+
+def import_engines(names: Sequence[str]) -> None:
+    """UP's engine factory built and the packages of the engines ``names`` imported, here, so that the engines'
+    forked processes start with them (each would import them otherwise: about a second); a package that does not
+    import is left for its engine's process to report."""
+    engine_factory()
+    for name in names:
+        try:
+            _load(engine_spec(name))
+        except Exception:  # noqa: BLE001 - reported 'unavailable' by the engine's process
+            pass
 
 
 @dataclass(frozen=True)
@@ -143,8 +146,9 @@ def engine_worker(spec: EngineSpec, problem, timeout: float, connection) -> None
         connection.send(("done", "unavailable", f"{type(error).__name__}: {error}"))
         return
     try:
-        factory = up_shortcuts.get_environment().factory
-        engine_class = factory.engine(spec.up_name)
+        import unified_planning.shortcuts as up_shortcuts
+
+        engine_class = engine_factory().engine(spec.up_name)
         covered = engine_class.supports(problem.kind)
         note = "" if covered else "declared problem kind does not cover this problem; tried anyway"
         if spec.anytime:
@@ -158,7 +162,7 @@ def engine_worker(spec: EngineSpec, problem, timeout: float, connection) -> None
                 result = planner.solve(problem, timeout=timeout)
             if result.plan is not None:
                 connection.send(("plan", time.monotonic() - started, plan_rows(result.plan)))
-        status = _STATUS.get(result.status, result.status.name.lower()) if result is not None else "error"
+        status = _STATUS.get(result.status.name, result.status.name.lower()) if result is not None else "error"
         logs = "; ".join(str(m) for m in (result.log_messages or [])[:3]) if result is not None else ""
         connection.send(("done", status, "; ".join(x for x in (note, logs) if x)))
     except Exception as error:  # any engine failure becomes a report, never a crash of the portfolio
@@ -166,16 +170,17 @@ def engine_worker(spec: EngineSpec, problem, timeout: float, connection) -> None
 
 
 _STATUS = {
-    UpStatus.SOLVED_OPTIMALLY: "optimal",
-    UpStatus.SOLVED_SATISFICING: "solved",
-    UpStatus.UNSOLVABLE_PROVEN: "unsolvable",
-    UpStatus.UNSOLVABLE_INCOMPLETELY: "no-plan",
-    UpStatus.TIMEOUT: "timeout",
-    UpStatus.MEMOUT: "error",
-    UpStatus.INTERNAL_ERROR: "error",
-    UpStatus.UNSUPPORTED_PROBLEM: "unsupported",
-    UpStatus.INTERMEDIATE: "solved",
+    "SOLVED_OPTIMALLY": "optimal",
+    "SOLVED_SATISFICING": "solved",
+    "UNSOLVABLE_PROVEN": "unsolvable",
+    "UNSOLVABLE_INCOMPLETELY": "no-plan",
+    "TIMEOUT": "timeout",
+    "MEMOUT": "error",
+    "INTERNAL_ERROR": "error",
+    "UNSUPPORTED_PROBLEM": "unsupported",
+    "INTERMEDIATE": "solved",
 }
+"""Our word for each of UP's ``PlanGenerationResultStatus`` names (by name: the module imports no UP engine)."""
 
 
 def end_process_group(process) -> None:
@@ -192,56 +197,6 @@ def end_process_group(process) -> None:
         os.killpg(process.pid, signal.SIGKILL)
     except (ProcessLookupError, PermissionError):
         pass
-
-
-# --- validation -----------------------------------------------------------------------------
-
-
-def validate_plan(problem, plan: TimeTriggeredPlan | SequentialPlan) -> tuple[bool, str]:
-    """UP's validator on a plan: (valid, which validator and what it said).
-
-    UP's own time-triggered validator first; Kairos' (VAL-like) validator where that one cannot
-    read the problem. A plan UP's validator accepts is also checked for the ``over all`` conditions it
-    does not evaluate (:func:`~drake_mapp.activity.engines.checks.unchecked_durative_conditions`).
-    UP 1.3's own validator ignores continuous effects (it rejects a correct plan whose battery rises
-    during a recharge), so problems with them go to Kairos' validator only.
-    """
-    try:  # Kairos' validator, when installed, reads what UP's own cannot (continuous effects)
-        _load(ENGINES["kairos"])
-    except Exception:  # noqa: BLE001 - without it, UP's own validator alone
-        pass
-    messages = []
-    kind = problem.kind
-    continuous = kind.has_increase_continuous_effects() or kind.has_decrease_continuous_effects()
-    if isinstance(plan, SequentialPlan):
-        names = ("sequential_plan_validator", "kairos-val")
-    else:
-        names = VALIDATORS[1:] if continuous else VALIDATORS
-    for name in names:
-        if name not in up_shortcuts.get_environment().factory.engines:
-            continue
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                with up_shortcuts.PlanValidator(name=name) as validator:
-                    result = validator.validate(problem, plan)
-        except Exception as error:  # a validator that cannot read this problem: try the next one
-            messages.append(f"{name}: {type(error).__name__}")
-            continue
-        if result.status.name == "VALID":
-            skipped = (
-                unchecked_durative_conditions(problem, plan, result.trace)
-                if name == "up_time_triggered_validator"
-                else []
-            )
-            if skipped:  # UP 1.3 does not evaluate some over-all conditions (plan_checks)
-                return False, f"{name} accepted it, but: {'; '.join(skipped[:2])}"
-            return True, name
-        if result.status.name == "INVALID":
-            reason = "; ".join(str(m) for m in (result.log_messages or [])[:2])
-            return False, f"{name}: invalid ({result.reason}) {reason}"
-        messages.append(f"{name}: {result.status.name.lower()}")
-    return False, "no validator could check the plan: " + "; ".join(messages)
 
 
 def plan_makespan(plan) -> float:

@@ -11,24 +11,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from unified_planning.shortcuts import (
-    GE,
-    LE,
-    LT,
-    BoolType,
-    ClosedTimeInterval,
-    Div,
-    DurativeAction,
-    EndTiming,
-    Fluent,
-    IntType,
-    Minus,
-    RealType,
-    StartTiming,
-    UserType,
-)
+from unified_planning.model import ClosedTimeInterval, DurativeAction, EndTiming, Fluent, StartTiming
+from unified_planning.model.types import Type
 
 from drake_mapp.activity.model.options import MissionModelOptions
+from drake_mapp.activity.model.up_environment import planning_environment
 from drake_mapp.scenario import Scenario
 
 
@@ -37,15 +24,16 @@ class Vocabulary:
     """The model's types and fluents (one place, so the actions and the initial state agree)."""
 
     options: MissionModelOptions
-    vehicle: UserType = field(default_factory=lambda: UserType("vehicle"))
-    package: UserType = field(default_factory=lambda: UserType("package"))
-    location: UserType = field(default_factory=lambda: UserType("location"))
+    vehicle: Type = field(default_factory=lambda: _types().UserType("vehicle"))
+    package: Type = field(default_factory=lambda: _types().UserType("package"))
+    location: Type = field(default_factory=lambda: _types().UserType("location"))
     fluents: dict[str, Fluent] = field(default_factory=dict)
     places_limited: bool = False
 
     def __post_init__(self):
-        options, location = self.options, self.location
-        self.station = UserType("recharge_station", location) if options.stations == "subtype" else location
+        options, location, types = self.options, self.location, _types()
+        self.station = types.UserType("recharge_station", location) if options.stations == "subtype" else location
+        BoolType, IntType, RealType = types.BoolType, types.IntType, types.RealType  # noqa: N806 - UP's names
         number = IntType() if options.integer_units else RealType()
         v, p, l = self.vehicle, self.package, location  # noqa: E741 - the PDDL parameter names
         table = {
@@ -86,10 +74,16 @@ class Vocabulary:
         raise AttributeError(name)
 
 
+def _types():
+    """The type manager of the planning environment (:mod:`~drake_mapp.activity.model.up_environment`)."""
+    return planning_environment().type_manager
+
+
 def _occupy(action: DurativeAction, words: Vocabulary, place) -> None:
     """The action holds one of the place's slots from its start to its end (capacity of places)."""
     if words.places_limited:
-        action.add_condition(StartTiming(), LT(words.in_use(place), words.place_capacity(place)))
+        less = planning_environment().expression_manager.LT
+        action.add_condition(StartTiming(), less(words.in_use(place), words.place_capacity(place)))
         action.add_increase_effect(StartTiming(), words.in_use(place), 1)
         action.add_decrease_effect(EndTiming(), words.in_use(place), 1)
 
@@ -98,6 +92,8 @@ def domain_actions(scenario: Scenario, words: Vocabulary, time_value) -> list[Du
     """navigate, pickup, deliver and recharge, as the module docstring describes them."""
     options, integer = words.options, words.options.integer_units
     w = words
+    expressions = planning_environment().expression_manager
+    GE, LE, LT, Div, Minus = expressions.GE, expressions.LE, expressions.LT, expressions.Div, expressions.Minus  # noqa: N806
     start, end, whole = StartTiming(), EndTiming(), ClosedTimeInterval(StartTiming(), EndTiming())
 
     navigate = DurativeAction("navigate", v=w.vehicle, a=w.location, b=w.location)

@@ -40,15 +40,13 @@ from pathlib import Path
 
 import unified_planning.model as upm
 from unified_planning.io import PDDLWriter
+from unified_planning.model import Object, Problem
 from unified_planning.plans import ActionInstance, TimeTriggeredPlan
-from unified_planning.shortcuts import (
-    Object,
-    Problem,
-)
 
 from drake_mapp.activity.diagnosis import diagnose_mission
 from drake_mapp.activity.model.domain import Vocabulary, domain_actions
 from drake_mapp.activity.model.options import MissionModelOptions
+from drake_mapp.activity.model.up_environment import planning_environment
 from drake_mapp.activity.schedule import ScheduledAction
 from drake_mapp.activity.tables import Lengths, flight_tables, place_capacities
 from drake_mapp.scenario import Scenario
@@ -203,7 +201,7 @@ def build_mission_model(
     tables = _Tables(lengths=lengths, times=times, spent=spent, limits=place_capacities(scenario))
     words = Vocabulary(options, places_limited=bool(tables.limits))
     units = _Units.of(options)
-    problem = Problem(scenario.name)
+    problem = Problem(scenario.name, environment=planning_environment())
     for name, fluent in words.fluents.items():
         problem.add_fluent(fluent, default_initial_value=words.defaults[name])
     objects = {}

@@ -16,7 +16,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from drake_mapp.activity.airspace import Airspace, FlightExclusion
-from drake_mapp.activity.engines.registry import Candidate, EngineReport, validate_plan
+from drake_mapp.activity.engines.registry import Candidate, EngineReport
+from drake_mapp.activity.engines.validation import validate_plan
 from drake_mapp.activity.model.problem import MissionModel
 from drake_mapp.activity.portfolio.judge import Check
 from drake_mapp.activity.tables import Lengths
@@ -46,17 +47,19 @@ def run_in_process(name: str, mission: Mission, model: MissionModel, *, time_lim
 
     ``model`` is the engine's planning model (its schedule is written as a plan of it and validated by UP);
     ``check(name, plan)`` is the portfolio's independent replay of a UP plan: (ok, why)."""
-    from drake_mapp.activity.exact.search import optimal_plan
-    from drake_mapp.activity.fleet.optimiser import FleetOptions, optimise_fleet
-
     scenario, lengths, energies, airspace = mission.scenario, mission.lengths, mission.energies, mission.airspace
     started = time.monotonic()
     limit = max(0.1, time_limit_s)
     try:
         if name == "fleet":
+            # imported only here: the fleet optimiser brings scipy.optimize (0.2 s), which one vehicle never needs
+            from drake_mapp.activity.fleet.optimiser import FleetOptions, optimise_fleet
+
             result = optimise_fleet(scenario, lengths, energies=energies, options=FleetOptions(time_limit_s=limit),
                                     airspace=airspace)
         else:
+            from drake_mapp.activity.exact.search import optimal_plan
+
             result = optimal_plan(scenario, lengths, energies=energies, epsilon=0.001, time_limit_s=limit,
                                   airspace=airspace)
     except DrakeMappError as error:

@@ -18,7 +18,8 @@ from dataclasses import dataclass
 from unified_planning.plans import TimeTriggeredPlan
 
 from drake_mapp.activity.engines.checks import exact_plan, plan_changed
-from drake_mapp.activity.engines.registry import Candidate, EngineReport, plan_makespan, plan_of, validate_plan
+from drake_mapp.activity.engines.registry import Candidate, EngineReport, plan_makespan, plan_of
+from drake_mapp.activity.engines.validation import validate_plan
 from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction
 from drake_mapp.status import ActivityStatus, EngineStatus
 

@@ -35,11 +35,12 @@ from drake_mapp.activity.engines.registry import (
     end_process_group,
     engine_spec,
     engine_worker,
+    import_engines,
     plan_of,
     plan_rows,
     timed_actions,
-    validate_plan,
 )
+from drake_mapp.activity.engines.validation import validate_plan
 from drake_mapp.activity.model.options import MissionModelOptions
 from drake_mapp.activity.model.problem import Lengths, MissionModel, build_mission_model
 from drake_mapp.activity.pddl.reader import PddlInput, read_pddl
@@ -130,7 +131,9 @@ class _Processes:
 
 def run_engines(problems: Mapping[str, object], *, options: PortfolioOptions | None = None) -> list[EngineRun]:
     """Run each engine on its problem (engine name -> UP problem), each in its own process, within the budget;
-    what each did (its plans unjudged), in the order given."""
+    what each did (its plans unjudged), in the order given. The engines' packages are imported here first, so
+    that every engine's process starts with them."""
+    import_engines(list(problems))
     return _Processes(problems, options or PortfolioOptions()).run()
 
 
