@@ -5,21 +5,23 @@ Takes a UP problem and a plan (time-triggered or sequential); gives ``(valid, wh
 
 Why a helper: UP's validators live in ``unified_planning.engines``, whose import brings ConfigSpace and
 scipy.stats, and Kairos' validator comes with UP's engine factory, which imports every installed engine package:
-about a second of CPU on a first run, for a validation of 0.03 s. Inside :func:`validation_helper` (the mission
-opens it before the geometric stages) a forked helper process makes those imports on the second core while this
+about a second of CPU on a first run, for a validation of 0.03 s. Inside :func:`validation_helper` (a mission
+opens it before its geometric stages) a forked helper process makes those imports on the second core while this
 process computes the free space, then validates every plan of the block: the problem and the plan are pickled
 together (as UP's own ``Parallel`` engine sends problems to its processes) and the answer is the one
 :func:`validate_here` gives in the helper. Where no helper can start (one core, a platform that does not fork,
-a daemon process, the engines imported here already) or it fails, the plans are validated here: the same
-answer, later.
+a daemon process, the engines imported here already, a helper run in this process before) or it fails, the plans
+are validated here: the same answer, later.
 """
 
 from __future__ import annotations
 
+import gc
 import logging
 import multiprocessing
 import signal
 import sys
+import threading
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -29,21 +31,25 @@ from drake_mapp.activity.engines.checks import unchecked_durative_conditions
 from drake_mapp.activity.model.up_environment import engine_factory, register_engine
 from drake_mapp.environment import second_core_for_a_fork
 
-__all__ = ["VALIDATORS", "validate_plan", "validate_here", "validation_helper", "helper_wanted"]
+__all__ = ["VALIDATORS", "ValidationHelper", "helper_wanted", "validate_here", "validate_plan", "validation_helper"]
 
 _log = logging.getLogger(__name__)
 
 VALIDATORS = ("up_time_triggered_validator", "kairos-val")
 """The validators of time-triggered plans, in the order tried (problems with continuous effects: the last only)."""
 
-HELPER_TIMEOUT_S = 60.0
-"""Seconds a validation may wait for the helper (its imports first) before the plan is validated here."""
+HELPER_TIMEOUT_S = 30.0
+"""Seconds a validation may wait for the helper's answer (its imports first, about a second) before the helper is
+stopped and the plan validated here."""
+
+STOP_WAIT_S = 0.5
+"""Seconds the helper may take to end when asked, before it is terminated."""
 
 
 def validate_plan(problem, plan) -> tuple[bool, str]:
     """UP's validator on a plan: (valid, which validator and what it said), from the helper of the enclosing
     :func:`validation_helper` when there is one, else from :func:`validate_here`."""
-    helper = _Helper.current
+    helper = ValidationHelper.current()
     if helper is not None:
         answer = helper.validate(problem, plan)
         if answer is not None:
@@ -107,38 +113,41 @@ def _load_validators() -> None:
 
 
 def helper_wanted() -> bool:
-    """Whether a helper process would gain anything: UP's engines not imported here yet, a second core and a
-    platform whose processes fork (Linux)."""
-    return "unified_planning.engines" not in sys.modules and second_core_for_a_fork()
+    """Whether a helper process would gain anything: UP's engines not imported here yet, no helper run in this
+    process before (a process that plans again imports them once, here, rather than in a helper per plan), a second
+    core and a platform whose processes fork (Linux)."""
+    return ("unified_planning.engines" not in sys.modules and not ValidationHelper.started_before
+            and second_core_for_a_fork())
 
 
 @contextmanager
-def validation_helper(*, helper: bool | None = None) -> Iterator[None]:
-    """Validate the plans of the block in a forked helper process, started now (``helper``: None, where
-    :func:`helper_wanted`; False, never). Nested blocks share the outer one's helper; the helper is stopped at
-    the end of the block that started it."""
-    if _Helper.current is not None or not (helper_wanted() if helper is None else helper):
-        yield
+def validation_helper(*, helper: bool | None = None) -> Iterator[ValidationHelper | None]:
+    """Validate the plans of the block (in this thread) in a forked helper process, started now (``helper``: None,
+    where :func:`helper_wanted`; False, never; True, wherever one can start); gives the helper (None: the plans are
+    validated here). Nested blocks share the outer one's helper; the helper is stopped at the end of the block that
+    started it. Usable as a decorator."""
+    if (current := ValidationHelper.current()) is not None or not (helper_wanted() if helper is None else helper):
+        yield current
         return
-    started = _Helper.start()
-    _Helper.current = started
+    started = ValidationHelper.start()
+    _CURRENT.helper = started
     try:
-        yield
+        yield started
     finally:
-        _Helper.current = None
+        _CURRENT.helper = None
         if started is not None:
             started.stop()
 
 
 def _serve(requests, answers) -> None:
     """The helper process: UP's validators imported first, then every (problem, plan) received validated, until
-    None is received. Ctrl-C is the parent's to handle (it stops the helper)."""
+    None is received. Ctrl-C is the parent's to handle (it stops the helper); the objects inherited from the parent
+    are left out of this process's garbage collections (``gc.freeze``: they are the parent's to collect, and
+    traversing them would copy their memory pages)."""
+    gc.freeze()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     warnings.filterwarnings("ignore")
-    try:
-        _load_validators()
-    except Exception as error:  # noqa: BLE001 - each request will say it; the parent validates then
-        _log.debug("validation helper: UP's validators did not load (%s)", error)
+    _load_validators()
     while (request := requests.recv()) is not None:
         try:
             answers.send(("answer", validate_here(*request)))
@@ -146,16 +155,31 @@ def _serve(requests, answers) -> None:
             answers.send(("failed", f"{type(error).__name__}: {error}"))
 
 
-class _Helper:
-    """The forked validation helper of the current :func:`validation_helper` block."""
+_CURRENT = threading.local()
+"""``helper``: the :class:`ValidationHelper` of this thread's :func:`validation_helper` block (None: there is none)."""
 
-    current: _Helper | None = None
+
+class ValidationHelper:
+    """A forked validation helper: its process and the two ends of its pipes (requests out, answers in)."""
+
+    started_before = False
+    """Whether this process has started a helper before."""
 
     def __init__(self, process, requests, answers):
         self.process, self.requests, self.answers = process, requests, answers
 
+    @property
+    def running(self) -> bool:
+        """Whether the helper still validates (it has not been stopped, nor given up on)."""
+        return self.process is not None
+
+    @staticmethod
+    def current() -> ValidationHelper | None:
+        """The helper of this thread's :func:`validation_helper` block, if any."""
+        return getattr(_CURRENT, "helper", None)
+
     @classmethod
-    def start(cls) -> _Helper | None:
+    def start(cls) -> ValidationHelper | None:
         """A helper process started, or None where none can start (it is logged)."""
         try:
             context = multiprocessing.get_context("fork")
@@ -168,33 +192,38 @@ class _Helper:
         except (OSError, ValueError, AssertionError) as error:  # no fork here, or a daemon cannot have children
             _log.debug("plans validated in this process: no helper (%s)", error)
             return None
+        cls.started_before = True
         return cls(process, requests, answers)
 
     def validate(self, problem, plan) -> tuple[bool, str] | None:
-        """The helper's answer on ``(problem, plan)``, or None (it failed, died or took too long: it is not
-        asked again)."""
+        """The helper's answer on ``(problem, plan)``, or None: the problem does not pickle (this plan is validated
+        here), or the helper failed, died or took longer than :data:`HELPER_TIMEOUT_S` (it is stopped: every later
+        plan is validated here)."""
         if self.process is None:
             return None
         try:
             self.requests.send((problem, plan))
-            if self.answers.poll(HELPER_TIMEOUT_S):
-                word, answer = self.answers.recv()
-                if word == "answer":
-                    return answer
-                _log.debug("validation helper failed on a plan (%s); validated here", answer)
-                return None
-            why = f"no answer in {HELPER_TIMEOUT_S:g} s"
-        except (OSError, EOFError, ValueError) as error:
-            why = f"{type(error).__name__}: {error}"
-        except Exception as error:  # noqa: BLE001 - a problem that does not pickle
+        except (OSError, ValueError) as error:  # the helper is gone
+            return self._given_up(f"{type(error).__name__}: {error}")
+        except Exception as error:  # noqa: BLE001 - pickling failed before anything was sent
             _log.debug("validation helper not asked (%s: %s); validated here", type(error).__name__, error)
             return None
+        try:
+            if not self.answers.poll(HELPER_TIMEOUT_S):
+                return self._given_up(f"no answer in {HELPER_TIMEOUT_S:g} s")
+            word, answer = self.answers.recv()
+        except (OSError, EOFError) as error:
+            return self._given_up(f"{type(error).__name__}: {error}")
+        if word != "answer":
+            return self._given_up(answer)
+        return answer
+
+    def _given_up(self, why: str) -> None:
         _log.debug("validation helper stopped (%s); plans validated here", why)
         self.stop()
-        return None
 
     def stop(self) -> None:
-        """End the helper process (asked first, then terminated)."""
+        """End the helper process: asked to, then terminated if it is still busy (its imports) after a moment."""
         process, self.process = self.process, None
         if process is None:
             return
@@ -202,9 +231,9 @@ class _Helper:
             self.requests.send(None)
         except (OSError, ValueError):
             pass
-        process.join(1.0)
+        process.join(STOP_WAIT_S)
         if process.is_alive():
             process.terminate()
-            process.join(1.0)
+            process.join(STOP_WAIT_S)
         self.requests.close()
         self.answers.close()

@@ -1,0 +1,150 @@
+"""Plans validated in a forked helper get the answers UP's validators give here, and the helper falls back.
+
+The answers compared are those of :func:`validate_here` in this process, on the same problem and plan: valid and
+invalid plans of the paper mission, on the model with continuous recharges (Kairos' validator) and on the one with
+fixed recharges (UP's own). Whatever keeps a helper from starting (a daemon process, no second core or no fork) or
+stops it, the plan is validated here with the same answer. In a fresh process, a mission's model and its validated
+plan leave UP's engines (and ConfigSpace) out of the planning process: the helper imported them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import multiprocessing
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from drake_mapp.activity.engines import validation
+from drake_mapp.activity.engines.validation import validate_here, validate_plan, validation_helper
+from drake_mapp.activity.exact.search import optimal_single_vehicle_plan
+from drake_mapp.activity.model.problem import MissionModelOptions, build_mission_model
+from drake_mapp.scenario import load_scenario
+from drake_mapp.scenario.examples import example_path
+from drake_mapp.testing.builders import PAPER_LENGTHS, with_vehicle
+
+ROOT = Path(__file__).resolve().parents[3]
+FIXED = MissionModelOptions(recharge="fixed", stations="fluent", metric=False)
+
+
+@pytest.fixture(scope="module")
+def cases():
+    """(name, problem, plan, validated here) for the optimum and two broken plans of the paper mission, on the
+    model with continuous recharges and (the battery large enough for no recharge) on the one with fixed ones."""
+    paper = load_scenario(example_path("paper_delivery"))
+    found = []
+    for variant, scenario, options in (
+        ("continuous recharges", paper, MissionModelOptions()),
+        ("fixed recharges", with_vehicle(paper, energy_capacity=1000.0, initial_energy=1000.0), FIXED),
+    ):
+        model = build_mission_model(scenario, PAPER_LENGTHS, options=options)
+        schedule = optimal_single_vehicle_plan(scenario, PAPER_LENGTHS, epsilon=0.001).schedule
+        first_flight = next(i for i, row in enumerate(schedule) if row.action == "navigate")
+        rushed = list(schedule)
+        rushed[first_flight] = dataclasses.replace(schedule[first_flight],
+                                                   duration=schedule[first_flight].duration / 2)
+        for name, rows in (("optimum", schedule), ("last action left out", schedule[:-1]),
+                           ("first flight in half its time", rushed)):
+            problem, plan = model.problem, model.plan_from_schedule(rows)
+            found.append((f"{variant}: {name}", problem, plan, validate_here(problem, plan)))
+    return found
+
+
+def test_validated_here_the_optimum_is_valid_and_the_broken_plans_are_not(cases):
+    verdicts = {name: here for name, _, _, here in cases}
+    validators = {"continuous recharges": "kairos-val", "fixed recharges": "up_time_triggered_validator"}
+    for variant, validator in validators.items():
+        assert verdicts[f"{variant}: optimum"] == (True, validator)
+        for broken in ("last action left out", "first flight in half its time"):
+            valid, why = verdicts[f"{variant}: {broken}"]
+            assert not valid and why.startswith(f"{validator}: invalid"), (broken, why)
+
+
+def test_the_helper_answers_as_the_validators_do_here(cases):
+    with validation_helper(helper=True) as helper:
+        assert helper is not None and helper.running
+        answers = {name: validate_plan(problem, plan) for name, problem, plan, _ in cases}
+        assert helper.running  # it answered every plan: none was left to this process
+    assert not helper.running
+    assert answers == {name: here for name, _, _, here in cases}
+
+
+def test_a_helper_that_dies_leaves_the_plans_to_this_process(cases):
+    name, problem, plan, here = cases[1]
+    with validation_helper(helper=True) as helper:
+        helper.process.kill()
+        helper.process.join(5)
+        assert validate_plan(problem, plan) == here
+        assert not helper.running
+
+
+def test_nested_blocks_share_one_helper_and_helper_false_starts_none():
+    with validation_helper(helper=True) as outer:
+        with validation_helper(helper=True) as inner:
+            assert inner is outer
+        assert outer.running
+    with validation_helper(helper=False) as none:
+        assert none is None
+
+
+def test_without_a_second_core_or_fork_no_helper_starts(monkeypatch, cases):
+    monkeypatch.setattr(validation, "second_core_for_a_fork", lambda: False)
+    monkeypatch.setattr(validation.ValidationHelper, "started_before", False)
+    monkeypatch.delitem(sys.modules, "unified_planning.engines", raising=False)
+    assert not validation.helper_wanted()
+    with validation_helper() as helper:
+        assert helper is None
+        name, problem, plan, here = cases[0]
+        assert validate_plan(problem, plan) == here
+
+
+def _in_a_daemon(problem, plan, connection):
+    with validation_helper(helper=True) as helper:
+        connection.send((helper is None, validate_plan(problem, plan)))
+
+
+def test_in_a_daemon_process_no_helper_starts_and_the_answer_is_the_same(cases):
+    context = multiprocessing.get_context("fork")
+    receiver, sender = context.Pipe(duplex=False)
+    for name, problem, plan, here in cases[:2]:
+        daemon = context.Process(target=_in_a_daemon, args=(problem, plan, sender), daemon=True)
+        daemon.start()
+        assert receiver.poll(60), name
+        no_helper, answer = receiver.recv()
+        daemon.join(5)
+        assert no_helper and answer == here, name
+
+
+_FRESH_PROCESS = """
+import json, sys
+from drake_mapp.activity.engines.validation import validate_plan, validation_helper
+from drake_mapp.activity.exact.search import optimal_single_vehicle_plan
+from drake_mapp.activity.model.problem import build_mission_model
+from drake_mapp.scenario import load_scenario
+from drake_mapp.scenario.examples import example_path
+from drake_mapp.testing.builders import PAPER_LENGTHS
+
+paper = load_scenario(example_path("paper_delivery"))
+with validation_helper() as helper:
+    model = build_mission_model(paper, PAPER_LENGTHS)
+    plan = model.plan_from_schedule(optimal_single_vehicle_plan(paper, PAPER_LENGTHS, epsilon=0.001).schedule)
+    answer = validate_plan(model.problem, plan)
+    helped = helper is not None and helper.running
+names = ("unified_planning.engines", "ConfigSpace", "scipy.stats", "up_kairos", "up_tamer", "up_aries", "up_lpg")
+print(json.dumps({"answer": answer, "helped": helped, "here": [n for n in names if n in sys.modules]}))
+"""
+
+
+@pytest.mark.skipif(not validation.second_core_for_a_fork(), reason="a helper needs a second core and fork")
+def test_a_missions_plan_is_validated_without_importing_ups_engines_in_the_planning_process():
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    run = subprocess.run([sys.executable, "-c", _FRESH_PROCESS], capture_output=True, text=True, env=env, cwd=ROOT,
+                         timeout=120, check=False)
+    assert run.returncode == 0, run.stderr
+    found = json.loads(run.stdout.strip().splitlines()[-1])
+    assert found["answer"] == [True, "kairos-val"] and found["helped"]
+    assert found["here"] == [], f"the planning process imported {found['here']}"

@@ -1,0 +1,86 @@
+"""The planning environment: UP's Environment with its engine factory built on first use.
+
+A model is written, exported and turned into plans without importing any engine (checked in a fresh process, where
+nothing else imported them first); the factory, when asked for, is UP's full one; the environment has every
+attribute UP's own has (so a UP release that adds one is noticed here).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from unified_planning.environment import Environment
+
+from drake_mapp.activity.model.up_environment import LazyFactoryEnvironment, planning_environment
+
+ROOT = Path(__file__).resolve().parents[3]
+
+ENGINE_MODULES = ("unified_planning.engines", "ConfigSpace", "scipy.stats", "up_kairos", "up_tamer", "up_aries",
+                  "up_lpg")
+"""What UP's engine factory imports (ConfigSpace and scipy.stats through ``unified_planning.engines``)."""
+
+_FRESH_PROCESS = """
+import json, sys, tempfile
+from drake_mapp.activity.exact.search import optimal_single_vehicle_plan
+from drake_mapp.activity.model.problem import MissionModelOptions, build_mission_model
+from drake_mapp.activity.model.up_environment import engine_factory, planning_environment
+from drake_mapp.scenario import load_scenario
+from drake_mapp.scenario.examples import example_path
+from drake_mapp.testing.builders import PAPER_LENGTHS
+
+paper = load_scenario(example_path("paper_delivery"))
+for options in (MissionModelOptions(), MissionModelOptions(recharge="fixed", stations="fluent", metric=False)):
+    model = build_mission_model(paper, PAPER_LENGTHS, options=options)
+    kind = model.problem.kind
+    plan = model.plan_from_schedule(optimal_single_vehicle_plan(paper, PAPER_LENGTHS, epsilon=0.001).schedule)
+    model.write_pddl(tempfile.mkdtemp(), plan)
+loaded = [name for name in json.loads(sys.argv[1]) if name in sys.modules]
+lazy = type(planning_environment()).__name__
+engines = sorted(engine_factory().engines)
+print(json.dumps({"loaded": loaded, "environment": lazy, "engines": engines,
+                  "after": [name for name in json.loads(sys.argv[1]) if name in sys.modules]}))
+"""
+
+
+def test_a_model_is_written_and_exported_without_importing_an_engine_and_the_factory_is_full_when_asked_for():
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    run = subprocess.run([sys.executable, "-c", _FRESH_PROCESS, json.dumps(ENGINE_MODULES)], capture_output=True,
+                         text=True, env=env, cwd=ROOT, timeout=120, check=False)
+    assert run.returncode == 0, run.stderr
+    found = json.loads(run.stdout.strip().splitlines()[-1])
+    assert found["loaded"] == [], f"building and exporting a model imported {found['loaded']}"
+    assert found["environment"] == "LazyFactoryEnvironment"
+    # asked for, the factory is UP's own with every installed engine: its validators and the packages' planners
+    assert {"up_time_triggered_validator", "sequential_plan_validator"} <= set(found["engines"])
+    assert "unified_planning.engines" in found["after"]
+
+
+def test_the_environment_has_every_attribute_of_ups_own():
+    assert set(vars(LazyFactoryEnvironment())) == set(vars(Environment()))
+
+
+def test_the_factory_is_built_once_on_first_use_and_then_kept():
+    environment = LazyFactoryEnvironment()
+    assert not environment.factory_built
+    factory = environment.factory
+    assert environment.factory_built and environment.factory is factory
+    assert factory.environment is environment
+
+
+def test_an_environment_made_before_is_kept_as_the_planning_environment():
+    import unified_planning.environment as up_environment
+
+    saved = up_environment.GLOBAL_ENVIRONMENT
+    try:
+        up_environment.GLOBAL_ENVIRONMENT = None
+        made = planning_environment()
+        assert isinstance(made, LazyFactoryEnvironment) and planning_environment() is made
+        own = Environment()
+        up_environment.GLOBAL_ENVIRONMENT = own
+        assert planning_environment() is own
+    finally:
+        up_environment.GLOBAL_ENVIRONMENT = saved
