@@ -299,9 +299,9 @@ def command_simulate(args) -> int:
 
     scenario, flights = read_plan_file(args.plan_dir, load_scenario(args.scenario) if args.scenario else None)
     out = prepare_output(args.out or (args.plan_dir if args.plan_dir.is_dir() else args.plan_dir.parent))
-    print(f"drake-mapp simulate: {scenario.name}, {len(flights)} flight(s), controller at {args.control_rate:g} Hz",
-          flush=True)
-    options = SimulationOptions(control_rate_hz=args.control_rate, radius=args.radius)
+    rate = SimulationOptions().control_rate_hz if args.control_rate is None else args.control_rate
+    print(f"drake-mapp simulate: {scenario.name}, {len(flights)} flight(s), controller at {rate:g} Hz", flush=True)
+    options = SimulationOptions(control_rate_hz=rate, radius=args.radius)
     ok = _fly(scenario, flights, out, simulate=True, animate=args.animate, simulation_options=options)
     return EXIT_OK if ok else EXIT_FAILED
 

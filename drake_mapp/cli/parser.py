@@ -165,11 +165,13 @@ _HELP_FACTS = {
     "bench_methods": lambda: ", ".join(bench_methods()),
     "examples": _example_names,
     "planner_budget": lambda: f"{_default_budget():g}",
+    "control_rate": lambda: f"{_default_control_rate():g}",
     "batch_keys": batch_keys,
 }
 """What a help text names by ``%(key)s``, and the function that reads it. They are read only when a help text
 is shown, not each time a command is parsed: the benchmark's methods import every smooth-path solver and the
-batch's keys import Dask, about a second each."""
+batch's keys import Dask, about a second each; the simulator's default rate imports Drake's simulator (so
+``simulate --control-rate`` defaults to None: the simulator's own default)."""
 
 
 class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
@@ -280,8 +282,8 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("plan_dir", type=Path, metavar="PLAN_DIR", help="a directory drake-mapp plan wrote")
     simulate.add_argument("--scenario", type=Path, help="the scenario (default: the one plan.json carries)")
     simulate.add_argument("--out", type=Path, help="output directory (default: PLAN_DIR)")
-    simulate.add_argument("--control-rate", type=_positive_hertz, default=_default_control_rate(), metavar="HZ",
-                          help=f"the tracking controller's rate (default: {_default_control_rate():g} Hz)")
+    simulate.add_argument("--control-rate", type=_positive_hertz, default=None, metavar="HZ",
+                          help="the tracking controller's rate (default: %(control_rate)s Hz)")
     simulate.add_argument("--radius", type=_nonnegative_metres, default=None, metavar="M",
                           help="a flight closer than this to an obstacle fails (default: the vehicle's radius, or 0)")
     simulate.add_argument("--animate", action="store_true", help="also write mission.html (Meshcat, in 3D)")

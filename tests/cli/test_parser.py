@@ -49,7 +49,8 @@ def test_the_defaults_agree_with_the_options_the_commands_build():
     assert _default("plan", "--method") == mission.method
     assert _default("plan", "--setpoint-rate") == setpoints.rate_hz and _default("plan", "--frame") == setpoints.frame
     assert _default("plan", "--chord-tolerance") == MapExportOptions().chord_tolerance
-    assert _default("simulate", "--control-rate") == SimulationOptions().control_rate_hz
+    assert _default("simulate", "--control-rate") is None  # the simulator's own, read when simulating
+    assert f"(default: {SimulationOptions().control_rate_hz:g} Hz)" in _commands()["simulate"].format_help()
     assert {f.name: f.default for f in fields(BatchOptions)}["out"] == _default("batch", "--out")
     assert (_default("batch", "--workers"), _default("batch", "--timeout")) == (batch.workers, batch.timeout_s)
 
