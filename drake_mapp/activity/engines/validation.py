@@ -4,19 +4,20 @@ Takes a UP problem and a plan (time-triggered or sequential); gives ``(valid, wh
 (:func:`validate_plan`). Every plan an engine or the portfolio keeps goes through it.
 
 Why a helper: UP's validators live in ``unified_planning.engines``, whose import brings ConfigSpace and
-scipy.stats, and Kairos' validator comes with UP's engine factory, which imports every installed engine package:
-about a second of CPU on a first run, for a validation of 0.03 s. Inside :func:`validation_helper` (a mission
-opens it before its geometric stages) a forked helper process makes those imports on the second core while this
-process computes the free space, then validates every plan of the block: the problem and the plan are pickled
-together (as UP's own ``Parallel`` engine sends problems to its processes) and the answer is the one
-:func:`validate_here` gives in the helper. Where no helper can start (one core, a platform that does not fork,
-a daemon process, the engines imported here already, a helper run in this process before) or it fails, the plans
-are validated here: the same answer, later.
+scipy.stats: most of a second of CPU on a first run, for a validation of 0.03 s. (The validators are made as UP's
+factory makes them, without building the factory, which would import every installed engine package too.) Inside
+:func:`validation_helper` (a mission opens it before its geometric stages) a forked helper process makes those
+imports on the second core while this process computes the free space, then validates every plan of the block:
+the problem and the plan are pickled together (as UP's own ``Parallel`` engine sends problems to its processes)
+and the answer is the one :func:`validate_here` gives in the helper. Where no helper can start (one core, a
+platform that does not fork, a daemon process, the engines imported here already, a helper run in this process
+before) or it fails, the plans are validated here: the same answer, later.
 """
 
 from __future__ import annotations
 
 import gc
+import importlib
 import logging
 import multiprocessing
 import signal
@@ -26,9 +27,7 @@ import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 
-from drake_mapp.activity.engines.catalogue import ENGINES
 from drake_mapp.activity.engines.checks import unchecked_durative_conditions
-from drake_mapp.activity.model.up_environment import engine_factory, register_engine
 from drake_mapp.environment import second_core_for_a_fork
 
 __all__ = ["VALIDATORS", "ValidationHelper", "helper_wanted", "validate_here", "validate_plan", "validation_helper"]
@@ -64,12 +63,11 @@ def validate_here(problem, plan) -> tuple[bool, str]:
     read the problem. A plan UP's validator accepts is also checked for the ``over all`` conditions it
     does not evaluate (:func:`~drake_mapp.activity.engines.checks.unchecked_durative_conditions`).
     UP 1.3's own validator ignores continuous effects (it rejects a correct plan whose battery rises
-    during a recharge), so problems with them go to Kairos' validator only.
+    during a recharge), so problems with them go to Kairos' validator only. A validator whose package is not
+    installed is skipped.
     """
-    import unified_planning.shortcuts as up_shortcuts
     from unified_planning.plans import SequentialPlan
 
-    _load_validators()
     messages = []
     kind = problem.kind
     continuous = kind.has_increase_continuous_effects() or kind.has_decrease_continuous_effects()
@@ -78,12 +76,13 @@ def validate_here(problem, plan) -> tuple[bool, str]:
     else:
         names = VALIDATORS[1:] if continuous else VALIDATORS
     for name in names:
-        if name not in engine_factory().engines:
-            continue
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                with up_shortcuts.PlanValidator(name=name) as validator:
+                validator = _validator(name)
+                if validator is None:
+                    continue
+                with validator:
                     result = validator.validate(problem, plan)
         except Exception as error:  # a validator that cannot read this problem: try the next one
             messages.append(f"{name}: {type(error).__name__}")
@@ -104,12 +103,30 @@ def validate_here(problem, plan) -> tuple[bool, str]:
     return False, "no validator could check the plan: " + "; ".join(messages)
 
 
+KAIROS_VALIDATOR = ("up_kairos", "KairosValidator")
+"""Where Kairos' validator is (the engine up-kairos's ``register`` adds to UP's factory as 'kairos-val')."""
+
+
+def _validator(name: str):
+    """UP's plan validator ``name`` (UP's own, as its factory lists them, or Kairos'), made as UP's factory makes an
+    engine asked for by name (its checks of the problem kind warn rather than raise); None when its package is not
+    installed. Made without building the factory, which would import every installed engine package."""
+    from unified_planning.engines.factory import DEFAULT_ENGINES
+
+    module, class_name = KAIROS_VALIDATOR if name == "kairos-val" else DEFAULT_ENGINES[name]
+    try:
+        engine_class = getattr(importlib.import_module(module), class_name)
+    except Exception:  # noqa: BLE001 - not installed, or a binary that does not load here
+        return None
+    validator = engine_class()
+    validator.error_on_failed_checks = False
+    return validator
+
+
 def _load_validators() -> None:
-    """UP's engine factory built, with Kairos' validator in it when up-kairos is installed."""
-    try:  # Kairos' validator, when installed, reads what UP's own cannot (continuous effects)
-        register_engine(ENGINES["kairos"].module, ENGINES["kairos"].up_name)
-    except Exception:  # noqa: BLE001 - without it, UP's own validators alone
-        pass
+    """The validators' modules imported (UP's engines, ConfigSpace with them, and up-kairos where installed)."""
+    for name in {*VALIDATORS, "sequential_plan_validator"}:
+        _validator(name)
 
 
 def helper_wanted() -> bool:
