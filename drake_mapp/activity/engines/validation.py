@@ -165,7 +165,13 @@ def _serve(requests, answers) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     warnings.filterwarnings("ignore")
     _load_validators()
-    while (request := requests.recv()) is not None:
+    while True:
+        try:
+            request = requests.recv()
+        except EOFError:  # the parent ended without asking this helper to
+            return
+        if request is None:
+            return
         try:
             answers.send(("answer", validate_here(*request)))
         except Exception as error:  # noqa: BLE001 - the parent validates this plan itself
