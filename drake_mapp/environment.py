@@ -1,5 +1,5 @@
 """The machine: the one line every benchmark's header names it by, and whether a forked helper process can run
-on a second core (the cover's IRIS helper, the figures' helper)."""
+on a second core (the cover's IRIS helper, the figures' helper) and finds one free now (the validation helper)."""
 
 from __future__ import annotations
 
@@ -43,3 +43,12 @@ def second_core_for_a_fork() -> bool:
     """Whether a forked helper process can run beside this one: two cores or more, and a platform whose processes
     fork (Linux)."""
     return (os.cpu_count() or 1) >= 2 and sys.platform.startswith("linux")
+
+
+def second_core_free() -> bool:
+    """Whether a forked helper would find a core free now: :func:`second_core_for_a_fork`, and the last minute's
+    load average (which counts this process) below the number of cores. On a busy machine a helper only shares
+    this process's cores, and its work costs as much there as here."""
+    if not second_core_for_a_fork():
+        return False
+    return not hasattr(os, "getloadavg") or os.getloadavg()[0] < (os.cpu_count() or 1)

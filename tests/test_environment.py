@@ -9,7 +9,7 @@ import sys
 from importlib.metadata import version
 
 from drake_mapp import environment
-from drake_mapp.environment import cpu_name, machine_description, second_core_for_a_fork
+from drake_mapp.environment import cpu_name, machine_description, second_core_for_a_fork, second_core_free
 
 
 def test_the_machine_line_names_cores_versions_and_load():
@@ -30,3 +30,15 @@ def test_a_forked_helper_needs_a_second_core_and_a_platform_that_forks(monkeypat
     assert not second_core_for_a_fork()
     monkeypatch.setattr(environment.sys, "platform", "linux")
     assert second_core_for_a_fork()
+
+
+def test_a_free_second_core_is_one_the_load_leaves_free(monkeypatch):
+    monkeypatch.setattr(environment.os, "cpu_count", lambda: 2)
+    monkeypatch.setattr(environment.sys, "platform", "linux")
+    monkeypatch.setattr(environment.os, "getloadavg", lambda: (1.2, 3.0, 3.0))  # this process and a little
+    assert second_core_free()
+    monkeypatch.setattr(environment.os, "getloadavg", lambda: (2.0, 0.5, 0.5))  # both cores busy
+    assert not second_core_free()
+    monkeypatch.setattr(environment.sys, "platform", "darwin")
+    monkeypatch.setattr(environment.os, "getloadavg", lambda: (0.1, 0.1, 0.1))
+    assert not second_core_free()  # no fork, however idle

@@ -10,8 +10,8 @@ factory makes them, without building the factory, which would import every insta
 imports on the second core while this process computes the free space, then validates every plan of the block:
 the problem and the plan are pickled together (as UP's own ``Parallel`` engine sends problems to its processes)
 and the answer is the one :func:`validate_here` gives in the helper. Where no helper can start (one core, a
-platform that does not fork, a daemon process, the engines imported here already, a helper run in this process
-before) or it fails, the plans are validated here: the same answer, later.
+platform that does not fork, a machine whose cores are busy, a daemon process, the engines imported here already, a
+helper run in this process before) or it fails, the plans are validated here: the same answer, later.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 
 from drake_mapp.activity.engines.checks import unchecked_durative_conditions
-from drake_mapp.environment import second_core_for_a_fork
+from drake_mapp.environment import second_core_free
 
 __all__ = ["VALIDATORS", "ValidationHelper", "helper_wanted", "validate_here", "validate_plan", "validation_helper"]
 
@@ -131,10 +131,11 @@ def _load_validators() -> None:
 
 def helper_wanted() -> bool:
     """Whether a helper process would gain anything: UP's engines not imported here yet, no helper run in this
-    process before (a process that plans again imports them once, here, rather than in a helper per plan), a second
-    core and a platform whose processes fork (Linux)."""
+    process before (a process that plans again imports them once, here, rather than in a helper per plan), and a
+    second core that is free now on a platform whose processes fork (Linux)
+    (:func:`~drake_mapp.environment.second_core_free`)."""
     return ("unified_planning.engines" not in sys.modules and not ValidationHelper.started_before
-            and second_core_for_a_fork())
+            and second_core_free())
 
 
 @contextmanager

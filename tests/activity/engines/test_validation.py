@@ -2,7 +2,7 @@
 
 The answers compared are those of :func:`validate_here` in this process, on the same problem and plan: valid and
 invalid plans of the paper mission, on the model with continuous recharges (Kairos' validator) and on the one with
-fixed recharges (UP's own). Whatever keeps a helper from starting (a daemon process, no second core or no fork) or
+fixed recharges (UP's own). Whatever keeps a helper from starting (a daemon process, no free second core, no fork) or
 stops it, the plan is validated here with the same answer. In a fresh process, a mission's model and its validated
 plan leave UP's engines (and ConfigSpace) out of the planning process: the helper imported them.
 """
@@ -23,6 +23,7 @@ from drake_mapp.activity.engines import validation
 from drake_mapp.activity.engines.validation import validate_here, validate_plan, validation_helper
 from drake_mapp.activity.exact.search import optimal_single_vehicle_plan
 from drake_mapp.activity.model.problem import MissionModelOptions, build_mission_model
+from drake_mapp.environment import second_core_for_a_fork
 from drake_mapp.scenario import load_scenario
 from drake_mapp.scenario.examples import example_path
 from drake_mapp.testing.builders import PAPER_LENGTHS, with_vehicle
@@ -91,8 +92,8 @@ def test_nested_blocks_share_one_helper_and_helper_false_starts_none():
         assert none is None
 
 
-def test_without_a_second_core_or_fork_no_helper_starts(monkeypatch, cases):
-    monkeypatch.setattr(validation, "second_core_for_a_fork", lambda: False)
+def test_without_a_free_second_core_or_fork_no_helper_starts(monkeypatch, cases):
+    monkeypatch.setattr(validation, "second_core_free", lambda: False)
     monkeypatch.setattr(validation.ValidationHelper, "started_before", False)
     monkeypatch.delitem(sys.modules, "unified_planning.engines", raising=False)
     assert not validation.helper_wanted()
@@ -123,13 +124,14 @@ _FRESH_PROCESS = """
 import json, sys
 from drake_mapp.activity.engines.validation import validate_plan, validation_helper
 from drake_mapp.activity.exact.search import optimal_single_vehicle_plan
+from drake_mapp.environment import second_core_for_a_fork
 from drake_mapp.activity.model.problem import build_mission_model
 from drake_mapp.scenario import load_scenario
 from drake_mapp.scenario.examples import example_path
 from drake_mapp.testing.builders import PAPER_LENGTHS
 
 paper = load_scenario(example_path("paper_delivery"))
-with validation_helper() as helper:
+with validation_helper(helper=True) as helper:  # as a mission opens it where a core is free
     model = build_mission_model(paper, PAPER_LENGTHS)
     plan = model.plan_from_schedule(optimal_single_vehicle_plan(paper, PAPER_LENGTHS, epsilon=0.001).schedule)
     answer = validate_plan(model.problem, plan)
@@ -139,7 +141,7 @@ print(json.dumps({"answer": answer, "helped": helped, "here": [n for n in names 
 """
 
 
-@pytest.mark.skipif(not validation.second_core_for_a_fork(), reason="a helper needs a second core and fork")
+@pytest.mark.skipif(not second_core_for_a_fork(), reason="a helper needs fork (and a second core to gain)")
 def test_a_missions_plan_is_validated_without_importing_ups_engines_in_the_planning_process():
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
     run = subprocess.run([sys.executable, "-c", _FRESH_PROCESS], capture_output=True, text=True, env=env, cwd=ROOT,
