@@ -125,7 +125,7 @@ def _validator(name: str):
 
 def _load_validators() -> None:
     """The validators' modules imported (UP's engines, ConfigSpace with them, and up-kairos where installed)."""
-    for name in {*VALIDATORS, "sequential_plan_validator"}:
+    for name in ("sequential_plan_validator", *VALIDATORS):
         _validator(name)
 
 

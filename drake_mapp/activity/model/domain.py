@@ -33,35 +33,34 @@ class Vocabulary:
     def __post_init__(self):
         options, location, types = self.options, self.location, _types()
         self.station = types.UserType("recharge_station", location) if options.stations == "subtype" else location
-        BoolType, IntType, RealType = types.BoolType, types.IntType, types.RealType  # noqa: N806 - UP's names
-        number = IntType() if options.integer_units else RealType()
+        number = types.IntType() if options.integer_units else types.RealType()
         v, p, l = self.vehicle, self.package, location  # noqa: E741 - the PDDL parameter names
         table = {
-            "vehicle_at": (BoolType(), {"v": v, "l": l}, False),
-            "idle": (BoolType(), {"v": v}, False),
-            "package_at": (BoolType(), {"p": p, "l": l}, False),
-            "carrying": (BoolType(), {"v": v, "p": p}, False),
-            "destination": (BoolType(), {"p": p, "l": l}, False),
-            "route": (BoolType(), {"a": l, "b": l}, False),
-            "load": (IntType(), {"v": v}, 0),
-            "capacity": (IntType(), {"v": v}, 0),
+            "vehicle_at": (types.BoolType(), {"v": v, "l": l}, False),
+            "idle": (types.BoolType(), {"v": v}, False),
+            "package_at": (types.BoolType(), {"p": p, "l": l}, False),
+            "carrying": (types.BoolType(), {"v": v, "p": p}, False),
+            "destination": (types.BoolType(), {"p": p, "l": l}, False),
+            "route": (types.BoolType(), {"a": l, "b": l}, False),
+            "load": (types.IntType(), {"v": v}, 0),
+            "capacity": (types.IntType(), {"v": v}, 0),
             "energy": (number, {"v": v}, 0),
             "energy_capacity": (number, {"v": v}, 0),
             "recharge_rate": (number, {"v": v}, 0),
             "flight_energy": (number, {"v": v, "a": l, "b": l}, 0),
         }
         if options.stations == "fluent":
-            table["is_station"] = (BoolType(), {"l": l}, False)
+            table["is_station"] = (types.BoolType(), {"l": l}, False)
         if options.integer_units:
-            table["full_recharge_time"] = (IntType(), {"v": v}, 0)
+            table["full_recharge_time"] = (types.IntType(), {"v": v}, 0)
         if options.durations == "table":
             table["flight_time"] = (number, {"v": v, "a": l, "b": l}, 0)
         else:
-            table["distance"] = (RealType(), {"a": l, "b": l}, 0)
-            table["speed"] = (RealType(), {"v": v}, 1)
+            table["distance"] = (types.RealType(), {"a": l, "b": l}, 0)
+            table["speed"] = (types.RealType(), {"v": v}, 1)
         if self.places_limited:  # vehicles using a place at once, and how many it takes
-            table["in_use"] = (IntType(), {"l": l}, 0)
-            table["place_capacity"] = (IntType(), {"l": l}, 0)
+            table["in_use"] = (types.IntType(), {"l": l}, 0)
+            table["place_capacity"] = (types.IntType(), {"l": l}, 0)
         self.defaults = {}
         for name, (kind, parameters, default) in table.items():
             self.fluents[name] = Fluent(name, kind, **parameters)
@@ -82,8 +81,8 @@ def _types():
 def _occupy(action: DurativeAction, words: Vocabulary, place) -> None:
     """The action holds one of the place's slots from its start to its end (capacity of places)."""
     if words.places_limited:
-        less = planning_environment().expression_manager.LT
-        action.add_condition(StartTiming(), less(words.in_use(place), words.place_capacity(place)))
+        em = planning_environment().expression_manager
+        action.add_condition(StartTiming(), em.LT(words.in_use(place), words.place_capacity(place)))
         action.add_increase_effect(StartTiming(), words.in_use(place), 1)
         action.add_decrease_effect(EndTiming(), words.in_use(place), 1)
 
@@ -92,8 +91,7 @@ def domain_actions(scenario: Scenario, words: Vocabulary, time_value) -> list[Du
     """navigate, pickup, deliver and recharge, as the module docstring describes them."""
     options, integer = words.options, words.options.integer_units
     w = words
-    expressions = planning_environment().expression_manager
-    GE, LE, LT, Div, Minus = expressions.GE, expressions.LE, expressions.LT, expressions.Div, expressions.Minus  # noqa: N806
+    em = planning_environment().expression_manager  # UP's expressions (GE, Div, ...), as UP's own code names it
     start, end, whole = StartTiming(), EndTiming(), ClosedTimeInterval(StartTiming(), EndTiming())
 
     navigate = DurativeAction("navigate", v=w.vehicle, a=w.location, b=w.location)
@@ -101,11 +99,11 @@ def domain_actions(scenario: Scenario, words: Vocabulary, time_value) -> list[Du
     if options.durations == "table":
         navigate.set_fixed_duration(w.flight_time(v, a, b))
     else:
-        navigate.set_fixed_duration(Div(w.distance(a, b), w.speed(v)))
+        navigate.set_fixed_duration(em.Div(w.distance(a, b), w.speed(v)))
     navigate.add_condition(start, w.idle(v))
     navigate.add_condition(start, w.vehicle_at(v, a))
     navigate.add_condition(start, w.route(a, b))
-    navigate.add_condition(start, GE(w.energy(v), w.flight_energy(v, a, b)))
+    navigate.add_condition(start, em.GE(w.energy(v), w.flight_energy(v, a, b)))
     navigate.add_effect(start, w.idle(v), False)
     navigate.add_effect(start, w.vehicle_at(v, a), False)
     navigate.add_decrease_effect(start, w.energy(v), w.flight_energy(v, a, b))
@@ -117,7 +115,7 @@ def domain_actions(scenario: Scenario, words: Vocabulary, time_value) -> list[Du
     pickup.set_fixed_duration(time_value(scenario.actions.pickup))
     pickup.add_condition(start, w.idle(v))
     pickup.add_condition(start, w.package_at(p, place))
-    pickup.add_condition(start, LT(w.load(v), w.capacity(v)))
+    pickup.add_condition(start, em.LT(w.load(v), w.capacity(v)))
     pickup.add_condition(whole, w.vehicle_at(v, place))
     pickup.add_effect(start, w.idle(v), False)
     pickup.add_effect(start, w.package_at(p, place), False)
@@ -142,9 +140,9 @@ def domain_actions(scenario: Scenario, words: Vocabulary, time_value) -> list[Du
 
     recharge = DurativeAction("recharge", v=w.vehicle, s=w.station)
     v, s = recharge.parameters
-    headroom = None if integer else Div(Minus(w.energy_capacity(v), w.energy(v)), w.recharge_rate(v))
+    headroom = None if integer else em.Div(em.Minus(w.energy_capacity(v), w.energy(v)), w.recharge_rate(v))
     recharge.add_condition(start, w.idle(v))
-    recharge.add_condition(start, LE(w.load(v), 0))
+    recharge.add_condition(start, em.LE(w.load(v), 0))
     if options.stations == "fluent":
         recharge.add_condition(start, w.is_station(s))
     recharge.add_condition(whole, w.vehicle_at(v, s))
@@ -158,7 +156,7 @@ def domain_actions(scenario: Scenario, words: Vocabulary, time_value) -> list[Du
             recharge.set_fixed_duration(w.full_recharge_time(v))
         else:
             recharge.set_fixed_duration(
-                headroom if options.recharge == "full" else Div(w.energy_capacity(v), w.recharge_rate(v))
+                headroom if options.recharge == "full" else em.Div(w.energy_capacity(v), w.recharge_rate(v))
             )
         recharge.add_effect(end, w.energy(v), w.energy_capacity(v))
     _occupy(recharge, w, s)
