@@ -34,6 +34,7 @@ import numpy as np
 from scipy.optimize import linprog
 from scipy.sparse import coo_array
 
+from drake_mapp.activity.fleet.column_moves import ColumnMoves
 from drake_mapp.activity.fleet.pricing import Pricer
 from drake_mapp.activity.fleet.routes import RouteModel
 from drake_mapp.activity.tables import Lengths, vehicle_kind
@@ -89,7 +90,7 @@ class MasterBound:
 
     def __init__(self, scenario: Scenario, lengths: Lengths, energies: Lengths | None = None, *,
                  routes: Iterable[tuple[int, ...]] = (), neighbours: int = 8, max_labels: int = 200_000,
-                 keep: int = 20):
+                 keep: int = 20, moves: bool = True):
         groups: dict[tuple, list[int]] = {}
         for v, vehicle in enumerate(scenario.vehicles):
             groups.setdefault(vehicle_kind(vehicle), []).append(v)
@@ -101,6 +102,8 @@ class MasterBound:
         self.max_labels, self.keep = max_labels, keep  # labels a pricing search may make; routes it gives back
         self.pool: dict[tuple[int, tuple[int, ...], bool], Column] = {}  # by kind, stops and whether relaxed
         self.model = RouteModel(scenario, lengths, energies, epsilon=0.0)  # real durations of the grid's routes
+        self.moves = ColumnMoves(self.model) if moves else None  # cheap columns before the labelling
+        self.solution: list[tuple[Column, float]] = []
         for v, route in enumerate(routes):  # real routes to start from, one per vehicle (each run of their trips)
             self.add_trips(v, route)
         self.iterations = 0
@@ -125,6 +128,21 @@ class MasterBound:
             value = self.model.value(v, route[i:j])
             if math.isfinite(value):
                 self.add(v, route[i:j], value)
+
+    def _moves(self, k: int, grid, prizes, price: float, horizon: float) -> int:
+        """Real routes of kind ``k`` worth more than ``price``, grown by :class:`ColumnMoves` from the master's
+        columns of that kind in use and the grid DP's routes, added to the pool: how many were new."""
+        if self.moves is None:
+            return 0
+        v = self.kinds[k][0]
+        used = sorted((pair for pair in self.solution if pair[0].kind == k and not pair[0].relaxed),
+                      key=lambda pair: -pair[1])
+        starts = [column.stops for column, _ in used[:self.keep // 2]] + [route.stops for route in grid]
+        new = 0
+        for stops, duration, _ in self.moves.improve(v, starts, prizes, price, horizon, limit=self.keep):
+            new += (k, stops, False) not in self.pool
+            self.add(v, stops, duration)
+        return new
 
     def _master(self, columns: list[Column]):
         """The restricted master's value, the packages' prizes and the kinds' prices."""
@@ -172,14 +190,18 @@ class MasterBound:
             value, prizes, prices, uncovered = self._master(columns)
             if value <= 1 + 1e-9 and uncovered < 1e-9:
                 return "open"
-            found, added, labels = [], 0, 0
+            found, added, labels, moved = [], 0, 0, 0
             for k, pricer in enumerate(self.pricers):
                 grid = pricer.relaxed(prizes, horizon, keep=10)
                 bound, routes = grid.bound, grid.routes
                 if not relaxed and grid.bound > prices[k] + 1e-9:
-                    priced = pricer.price(prizes, horizon, max_labels=self.max_labels, keep=self.keep, stop=stop,
-                                          floor=float(prices[k]))
-                    bound, routes, labels = min(bound, priced.bound), priced.routes, labels + priced.labels
+                    moved = self._moves(k, grid.routes, prizes, float(prices[k]), horizon)
+                    routes = ()
+                    if not moved:  # no cheap column: the exact labelling, whose bound counts
+                        priced = pricer.price(prizes, horizon, max_labels=self.max_labels, keep=self.keep,
+                                              stop=stop, floor=float(prices[k]))
+                        bound, routes, labels = min(bound, priced.bound), priced.routes, labels + priced.labels
+                    added += moved
                 found.append(bound)
                 for route in routes:
                     if route.prize > prices[k] + 1e-9 and (k, route.stops, relaxed) not in self.pool:
