@@ -47,7 +47,7 @@ def elementary(stops: Iterable[int], prizes: Sequence[float]) -> tuple[int, ...]
 class ColumnMoves:
     """Greedy insertion and swaps over routes of one scenario (see the module)."""
 
-    def __init__(self, model: RouteModel, *, candidates: int = 8, swaps: int = 3):
+    def __init__(self, model: RouteModel, *, candidates: int = 3, swaps: int = 2):
         self.model, self.search = model, RouteSearch(model, "makespan")
         self.candidates, self.swaps = candidates, swaps  # packages tried per insertion; least prized swapped
 
@@ -83,8 +83,13 @@ class ColumnMoves:
             inside = {s >> 1 for s in route}
             order = sorted((p for p in range(len(prizes)) if prizes[p] > _EPS and p not in inside),
                            key=lambda p: -prizes[p])
-            best = None
-            for p in order[:self.candidates]:
+            best, tried = None, 0
+            for p in order:
+                if tried >= self.candidates:
+                    break
+                if value + float(self.search._deltas(v, route, p)[0].min()) > horizon + _EPS:
+                    continue  # its least added flight alone overruns the horizon
+                tried += 1
                 trial_value, trial = self.search.best_insertion(v, route, p)
                 if trial is not None and trial_value <= horizon + _EPS:
                     best = (trial, trial_value)

@@ -129,6 +129,18 @@ class MasterBound:
             if math.isfinite(value):
                 self.add(v, route[i:j], value)
 
+    def _offer(self, k: int, routes, price: float, *, relaxed: bool) -> int:
+        """The priced routes of kind ``k`` worth more than ``price`` into the pool (the grid's elementary ones
+        also as real routes, timed by the route model): how many were new."""
+        new = 0
+        for route in routes:
+            if route.prize > price + 1e-9 and (k, route.stops, relaxed) not in self.pool:
+                self.pool[k, route.stops, relaxed] = Column(k, route.stops, route.duration, route.elementary, relaxed)
+                new += 1
+                if relaxed and route.elementary:
+                    self.add(self.kinds[k][0], route.stops, self.model.value(self.kinds[k][0], route.stops))
+        return new
+
     def _moves(self, k: int, grid, prizes, price: float, horizon: float) -> int:
         """Real routes of kind ``k`` worth more than ``price``, grown by :class:`ColumnMoves` from the master's
         columns of that kind in use and the grid DP's routes, added to the pool: how many were new."""
@@ -137,7 +149,7 @@ class MasterBound:
         v = self.kinds[k][0]
         used = sorted((pair for pair in self.solution if pair[0].kind == k and not pair[0].relaxed),
                       key=lambda pair: -pair[1])
-        starts = [column.stops for column, _ in used[:self.keep // 2]] + [route.stops for route in grid]
+        starts = [column.stops for column, _ in used[:4]] + [route.stops for route in grid[:4]]
         new = 0
         for stops, duration, _ in self.moves.improve(v, starts, prizes, price, horizon, limit=self.keep):
             new += (k, stops, False) not in self.pool
@@ -190,26 +202,23 @@ class MasterBound:
             value, prizes, prices, uncovered = self._master(columns)
             if value <= 1 + 1e-9 and uncovered < 1e-9:
                 return "open"
-            found, added, labels, moved = [], 0, 0, 0
-            for k, pricer in enumerate(self.pricers):
-                grid = pricer.relaxed(prizes, horizon, keep=10)
-                bound, routes = grid.bound, grid.routes
-                if not relaxed and grid.bound > prices[k] + 1e-9:
-                    moved = self._moves(k, grid.routes, prizes, float(prices[k]), horizon)
-                    routes = ()
-                    if not moved:  # no cheap column: the exact labelling, whose bound counts
-                        priced = pricer.price(prizes, horizon, max_labels=self.max_labels, keep=self.keep,
-                                              stop=stop, floor=float(prices[k]))
-                        bound, routes, labels = min(bound, priced.bound), priced.routes, labels + priced.labels
-                    added += moved
-                found.append(bound)
-                for route in routes:
-                    if route.prize > prices[k] + 1e-9 and (k, route.stops, relaxed) not in self.pool:
-                        self.pool[k, route.stops, relaxed] = Column(k, route.stops, route.duration, route.elementary,
-                                                                    relaxed)
-                        added += 1
-                        if relaxed and route.elementary:  # timed by the route model: a real route for the labels
-                            self.add(self.kinds[k][0], route.stops, self.model.value(self.kinds[k][0], route.stops))
+            grids = [pricer.relaxed(prizes, horizon, keep=10) for pricer in self.pricers]
+            found, labels = [grid.bound for grid in grids], 0
+            if relaxed:
+                added = sum(self._offer(k, grid.routes, prices[k], relaxed=True) for k, grid in enumerate(grids))
+            else:  # cheap columns first; the exact labelling (whose bound counts) once they find none
+                short = [k for k, grid in enumerate(grids) if grid.bound > prices[k] + 1e-9]
+                added = sum(self._moves(k, grids[k].routes, prizes, float(prices[k]), horizon) for k in short)
+                for k in short if not added else ():  # then the labelling as a heuristic (memories not compared)
+                    priced = self.pricers[k].price(prizes, horizon, max_labels=self.max_labels, keep=self.keep,
+                                                   stop=stop, floor=float(prices[k]), exact=False)
+                    labels += priced.labels
+                    added += self._offer(k, priced.routes, prices[k], relaxed=False)
+                for k in short if not added else ():
+                    priced = self.pricers[k].price(prizes, horizon, max_labels=self.max_labels, keep=self.keep,
+                                                   stop=stop, floor=float(prices[k]))
+                    found[k], labels = min(found[k], priced.bound), labels + priced.labels
+                    added += self._offer(k, priced.routes, prices[k], relaxed=False)
             capacity = sum(len(members) * c for members, c in zip(self.kinds, found, strict=True))
             total = float(prizes.sum())
             farley = math.inf if capacity <= 0 < total else total / capacity

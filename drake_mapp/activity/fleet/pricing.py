@@ -102,6 +102,7 @@ class Pricer:
         rates = [spent[k] / times[k] for k in times if times[k] > 0]
         self.per_second = max(rates, default=0.0)  # the most energy a second of flight takes
         self.free = False  # set per horizon: no route within it can empty the battery (energy is then left out)
+        self._last: tuple[tuple, _Completion] | None = None
 
     def rest(self, place: int, onboard: int) -> float:
         """The least time to deliver what is on board and reach the finish (no recharge: a lower bound)."""
@@ -132,31 +133,41 @@ class Pricer:
             return clock + shortfall / self.vehicle.recharge_rate + self.time[place][target], 0.0, headroom - shortfall
         return clock + self.time[place][target], energy - need, headroom
 
+    def _completion(self, prizes: Sequence[float], horizon: float) -> _Completion:
+        """The completion bound for these prizes and horizon (the last one is kept: the master asks the grid
+        and the labelling about the same prizes)."""
+        key = (tuple(float(prize) for prize in prizes), float(horizon))
+        if self._last is None or self._last[0] != key:
+            # a battery that no route within the horizon can empty is left out (every label has the same energy)
+            self.free = self.vehicle.initial_energy >= self.per_second * horizon + _EPS
+            self._last = key, _Completion(self, prizes, [p for p, prize in enumerate(prizes) if prize > _EPS],
+                                          horizon * (1 + 1e-12) + _EPS)
+        self.free = self._last[1].free
+        return self._last[1]
+
     def relaxed(self, prizes: Sequence[float], horizon: float, *, keep: int = 8) -> Pricing:
         """The completion bound alone (a grid DP, fast, weaker than :meth:`price`; see ``_Completion``) and its
         relaxed routes of the most prize (from its ``keep`` best first moves)."""
-        self.free = self.vehicle.initial_energy >= self.per_second * horizon + _EPS
-        ahead = _Completion(self, prizes, [p for p, prize in enumerate(prizes) if prize > _EPS],
-                            horizon * (1 + 1e-12) + _EPS)
+        ahead = self._completion(prizes, horizon)
         return Pricing(ahead.bound, tuple(ahead.routes(keep)), ahead.table is not None, 0)
 
     def price(self, prizes: Sequence[float], horizon: float, *, max_labels: int = 200_000, keep: int = 8,
-              stop: float | None = None, floor: float = 0.0) -> Pricing:
+              stop: float | None = None, floor: float = 0.0, exact: bool = True) -> Pricing:
         """The most prize a route within ``horizon`` seconds collects, and the best routes met (see the module);
         past ``max_labels`` labels or the time ``stop`` (monotonic seconds) it gives up its bound (``exact=False``).
 
         ``floor``: routes of at most this prize are of no interest; labels that cannot pass it (nor the
         ``keep``-th best route met) by the completion bound (``_Completion``) are cut, and the bound is then at
-        least ``floor``."""
+        least ``floor``. ``exact=False``: a heuristic, much faster: a label is dominated whatever it remembers
+        (ng-routes are still all it makes, but not all of them), so its routes count and its bound does not."""
         vehicle, capacity = self.vehicle, self.vehicle.capacity
         battery = vehicle.energy_capacity
         worth = [p for p, prize in enumerate(prizes) if prize > _EPS]
         limit = horizon * (1 + 1e-12) + _EPS
         cut = floor
-        # a battery that no route within the horizon can empty is left out (every label then has the same energy)
-        self.free = vehicle.initial_energy >= self.per_second * horizon + _EPS
+        strict = -1 if exact else 0  # the memories compared, or not
         stations, station_set, finish = self.stations, self.station_set, self.finish
-        ahead = _Completion(self, prizes, worth, limit)
+        ahead = self._completion(prizes, horizon)
         if ahead.bound <= floor + _EPS:  # nothing can pass the floor: no search needed
             return Pricing(max(ahead.bound, floor), (), True, 0)
         fronts: dict[tuple[int, int], list] = {}
@@ -174,9 +185,9 @@ class Pricer:
                 return
             if prize + ahead(clock, energy, place, onboard) <= cut + _EPS:
                 return  # it cannot pass the floor nor the routes kept
-            for o in fronts.get((place, onboard), ()):
-                if (o[0] <= clock + _EPS and o[1] >= prize - _EPS and o[2] >= energy - _EPS
-                        and o[2] + o[3] >= energy + headroom - _EPS and not o[4] & ~memory):
+            for o in fronts.get((place, onboard), ()):  # popped before: never later
+                if (o[1] >= prize - _EPS and o[2] >= energy - _EPS and o[2] + o[3] >= energy + headroom - _EPS
+                        and not o[4] & ~memory & strict):
                     return
             created += 1
             heapq.heappush(heap, (clock, next(counter), (clock, prize, energy, headroom, memory, place, onboard,
@@ -193,8 +204,8 @@ class Pricer:
             if prize + ahead(clock, energy, place, onboard) <= cut + _EPS:
                 continue  # the cut rose since it was pushed
             front = fronts.setdefault((place, onboard), [])
-            if any(o[0] <= clock + _EPS and o[1] >= prize - _EPS and o[2] >= energy - _EPS
-                   and o[2] + o[3] >= energy + headroom - _EPS and not o[4] & ~memory for o in front):
+            if any(o[1] >= prize - _EPS and o[2] >= energy - _EPS and o[2] + o[3] >= energy + headroom - _EPS
+                   and not o[4] & ~memory & strict for o in front):
                 continue
             front.append(label)
             if not onboard:
@@ -224,6 +235,8 @@ class Pricer:
                     if flown is not None:
                         push(flown[0] + self.service[0], prize + prizes[p], flown[1], flown[2],
                              (memory & self.memory[p]) | 1 << p, self.origin[p], onboard | 1 << p, (2 * p, trail))
+        if not exact:
+            return Pricing(max(ahead.bound, floor), self._routes(done, keep), False, created)
         return Pricing(max(best, floor), self._routes(done, keep), True, created)
 
     def _routes(self, done, keep: int) -> tuple[PricedRoute, ...]:
@@ -256,7 +269,8 @@ class _Completion:
     """
 
     def __init__(self, pricer: Pricer, prizes, worth, limit: float):
-        self.pricer, self.limit = pricer, limit
+        self.pricer, self.limit, self.free = pricer, limit, pricer.free
+        self.carried: dict[int, list[int]] = {}
         vehicle = pricer.vehicle
         self.rate = math.inf if pricer.free else vehicle.recharge_rate
         self.table, self.bound = None, math.inf
@@ -308,6 +322,7 @@ class _Completion:
             value = np.where(before >= 0, prize + table[dst, np.maximum(before, 0)], -np.inf)
             table[:, k] = np.maximum(table[:, k], np.maximum.reduceat(value, cuts))
         self.table, self.cuts, self.back, self.home = table, cuts, back, home
+        self.rows = table.tolist()  # for the labelling's many single look-ups
         self.ends = np.append(cuts[1:], len(dst))
         self.given = 0.0 if pricer.free else vehicle.initial_energy / self.rate
         self.bound = max(0.0, float(table[pricer.start, steps - 1]))
@@ -361,7 +376,9 @@ class _Completion:
         budget = self.limit - clock + (0.0 if math.isinf(self.rate) else energy / self.rate)
         if not onboard:
             return self._at(place, budget)
-        carried = [self.local[p] for p in range(len(self.pricer.origin)) if onboard >> p & 1]
+        carried = self.carried.get(onboard)
+        if carried is None:
+            carried = self.carried[onboard] = [self.local[p] for p in self.local if onboard >> p & 1]
         if len(carried) == 1:
             return self._at(self.n + place * self.w + carried[0], budget)
         best = -math.inf  # full: deliver one of the two first
@@ -373,4 +390,4 @@ class _Completion:
 
     def _at(self, state: int, budget: float) -> float:
         k = math.floor(budget / self.step)
-        return -math.inf if k < 0 else float(self.table[state, min(k, self.steps - 1)])
+        return -math.inf if k < 0 else self.rows[state][min(k, self.steps - 1)]
