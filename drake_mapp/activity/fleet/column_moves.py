@@ -27,13 +27,14 @@ from drake_mapp.activity.fleet.routes import RouteModel
 _EPS = 1e-9
 
 
-def elementary(stops: Iterable[int], prizes: Sequence[float]) -> tuple[int, ...]:
-    """The stops without a package's second pickup (and its delivery) and without packages of no prize."""
+def elementary(stops: Iterable[int], prizes: Sequence[float] | None = None) -> tuple[int, ...]:
+    """The stops without a package's second pickup (and its delivery) and without packages of no prize (when
+    ``prizes`` are given)."""
     seen, kept, open_ = set(), [], set()
     for stop in stops:
         p = stop >> 1
         if not stop & 1:
-            if p in seen or prizes[p] <= _EPS:
+            if p in seen or (prizes is not None and prizes[p] <= _EPS):
                 continue
             seen.add(p)
             open_.add(p)

@@ -34,7 +34,7 @@ import numpy as np
 from scipy.optimize import linprog
 from scipy.sparse import coo_array
 
-from drake_mapp.activity.fleet.column_moves import ColumnMoves
+from drake_mapp.activity.fleet.column_moves import ColumnMoves, elementary
 from drake_mapp.activity.fleet.pricing import Pricer
 from drake_mapp.activity.fleet.routes import RouteModel
 from drake_mapp.activity.tables import Lengths, vehicle_kind
@@ -44,6 +44,8 @@ from drake_mapp.status import BoundStatus
 _LOG = logging.getLogger(__name__)
 _UNCOVERED = 100.0
 """The master's cost of leaving a package uncovered (its columns may not yet cover it): caps the prizes."""
+_GRID_TOLERANCE = 0.01
+"""The grid DP's bisection stops within this share of its least open makespan (the labelling's goes on)."""
 _PROOF = 1e-6
 """Farley's bound must pass 1 by this much for a makespan to count as proven infeasible."""
 
@@ -109,10 +111,11 @@ class MasterBound:
         self.iterations = 0
 
     def add(self, v: int, stops: Iterable[int], duration: float) -> None:
-        """A route of vehicle ``v`` taking ``duration`` (a real route's value is never below its relaxed one)."""
+        """A route of vehicle ``v`` taking ``duration`` (a real route's value is never below its relaxed one; an
+        infinite one, a route that cannot be flown, is left out)."""
         stops = tuple(stops)
         key = (self.kind_of[v], stops, False)
-        if key not in self.pool or self.pool[key].duration > duration:
+        if math.isfinite(duration) and (key not in self.pool or self.pool[key].duration > duration):
             picked = [s >> 1 for s in stops if not s & 1]
             self.pool[key] = Column(key[0], stops, duration, len(picked) == len(set(picked)))
 
@@ -130,31 +133,61 @@ class MasterBound:
                 self.add(v, route[i:j], value)
 
     def _offer(self, k: int, routes, price: float, *, relaxed: bool) -> int:
-        """The priced routes of kind ``k`` worth more than ``price`` into the pool (the grid's elementary ones
-        also as real routes, timed by the route model): how many were new."""
+        """The priced routes of kind ``k`` worth more than ``price`` into the pool (the grid's also as real routes
+        without their second pickups, timed by the route model): how many were new."""
         new = 0
         for route in routes:
-            if route.prize > price + 1e-9 and (k, route.stops, relaxed) not in self.pool:
+            known = self.pool.get((k, route.stops, relaxed))
+            if route.prize > price + 1e-9 and (known is None or known.duration > route.duration + 1e-9):
                 self.pool[k, route.stops, relaxed] = Column(k, route.stops, route.duration, route.elementary, relaxed)
                 new += 1
-                if relaxed and route.elementary:
-                    self.add(self.kinds[k][0], route.stops, self.model.value(self.kinds[k][0], route.stops))
+                if relaxed:  # without its second pickups: a real route for the labelling stage
+                    stops = elementary(route.stops)
+                    self.add(self.kinds[k][0], stops, self.model.value(self.kinds[k][0], stops))
         return new
 
-    def _moves(self, k: int, grid, prizes, price: float, horizon: float) -> int:
+    def _price(self, grids, prizes, prices, horizon: float, stop: float | None) -> tuple[int, list[float], int]:
+        """The labelling stage's pricing of every kind: cheap columns by moves first, then, for each kind they
+        found nothing above its floor for, the exact labelling from that floor. How many columns were new, each
+        kind's bound (the lesser of the grid's and the labelling's) and how many labels it made.
+
+        The floor of kind k is its price times the prizes' sum over the kinds' prices' (the master's value when
+        every package is covered), less a margin: once no route of any kind collects more, Farley's bound passes
+        1 and the makespan is proven, long before the master converges."""
+        share = float(prizes.sum()) / max(sum(len(m) * float(mu) for m, mu in zip(self.kinds, prices, strict=True)),
+                                          1e-12)
+        target = max(1.0, share / (1 + 4 * _PROOF))  # every c_k at most its floor: Farley's bound 1 + 4 _PROOF
+        added, labels, found = 0, 0, [grid.bound for grid in grids]
+        for k, grid in enumerate(grids):
+            price, floor = float(prices[k]), float(prices[k]) * target
+            if grid.bound <= floor + 1e-9:
+                continue
+            new, best = self._moves(k, grid.routes, prizes, price, horizon)
+            added += new
+            if best > floor + 1e-9:
+                continue  # a route above the floor: kind k proves nothing this round
+            priced = self.pricers[k].price(prizes, horizon, max_labels=self.max_labels, keep=self.keep, stop=stop,
+                                           floor=floor)
+            found[k], labels = min(grid.bound, priced.bound), labels + priced.labels
+            added += self._offer(k, priced.routes, price, relaxed=False)
+        return added, found, labels
+
+    def _moves(self, k: int, grid, prizes, price: float, horizon: float) -> tuple[int, float]:
         """Real routes of kind ``k`` worth more than ``price``, grown by :class:`ColumnMoves` from the master's
-        columns of that kind in use and the grid DP's routes, added to the pool: how many were new."""
+        columns of that kind in use and the grid DP's routes, added to the pool: how many were new, and the
+        most prize among them (0 without any)."""
         if self.moves is None:
-            return 0
+            return 0, 0.0
         v = self.kinds[k][0]
         used = sorted((pair for pair in self.solution if pair[0].kind == k and not pair[0].relaxed),
                       key=lambda pair: -pair[1])
         starts = [column.stops for column, _ in used[:4]] + [route.stops for route in grid[:4]]
-        new = 0
-        for stops, duration, _ in self.moves.improve(v, starts, prizes, price, horizon, limit=self.keep):
+        new, best = 0, 0.0
+        for stops, duration, prize in self.moves.improve(v, starts, prizes, price, horizon, limit=self.keep):
             new += (k, stops, False) not in self.pool
+            best = max(best, prize)
             self.add(v, stops, duration)
-        return new
+        return new, best
 
     def _master(self, columns: list[Column]):
         """The restricted master's value, the packages' prizes and the kinds' prices."""
@@ -203,22 +236,11 @@ class MasterBound:
             if value <= 1 + 1e-9 and uncovered < 1e-9:
                 return "open"
             grids = [pricer.relaxed(prizes, horizon, keep=10) for pricer in self.pricers]
-            found, labels = [grid.bound for grid in grids], 0
             if relaxed:
                 added = sum(self._offer(k, grid.routes, prices[k], relaxed=True) for k, grid in enumerate(grids))
-            else:  # cheap columns first; the exact labelling (whose bound counts) once they find none
-                short = [k for k, grid in enumerate(grids) if grid.bound > prices[k] + 1e-9]
-                added = sum(self._moves(k, grids[k].routes, prizes, float(prices[k]), horizon) for k in short)
-                for k in short if not added else ():  # then the labelling as a heuristic (memories not compared)
-                    priced = self.pricers[k].price(prizes, horizon, max_labels=self.max_labels, keep=self.keep,
-                                                   stop=stop, floor=float(prices[k]), exact=False)
-                    labels += priced.labels
-                    added += self._offer(k, priced.routes, prices[k], relaxed=False)
-                for k in short if not added else ():
-                    priced = self.pricers[k].price(prizes, horizon, max_labels=self.max_labels, keep=self.keep,
-                                                   stop=stop, floor=float(prices[k]))
-                    found[k], labels = min(found[k], priced.bound), labels + priced.labels
-                    added += self._offer(k, priced.routes, prices[k], relaxed=False)
+                found, labels = [grid.bound for grid in grids], 0
+            else:
+                added, found, labels = self._price(grids, prizes, prices, horizon, stop)
             capacity = sum(len(members) * c for members, c in zip(self.kinds, found, strict=True))
             total = float(prizes.sum())
             farley = math.inf if capacity <= 0 < total else total / capacity
@@ -245,7 +267,8 @@ class MasterBound:
         proven, tried, ceiling = 0.0, [], upper
         for labels in (False, True):
             upper, jump = ceiling, (step if not labels else step / 4)
-            while upper - lower > tolerance * upper and (stop is None or time.monotonic() < stop):
+            close = tolerance if labels else max(tolerance, _GRID_TOLERANCE)
+            while upper - lower > close * upper and (stop is None or time.monotonic() < stop):
                 horizon = min(0.5 * (lower + upper), lower * (1 + jump)) if lower > 0 else 0.5 * upper
                 until = stop if not labels or label_s is None else min(stop or math.inf, time.monotonic() + label_s)
                 verdict = self.decide(horizon, until, labels=labels)
