@@ -152,20 +152,18 @@ class Pricer:
         return Pricing(ahead.bound, tuple(ahead.routes(keep)), ahead.table is not None, 0)
 
     def price(self, prizes: Sequence[float], horizon: float, *, max_labels: int = 200_000, keep: int = 8,
-              stop: float | None = None, floor: float = 0.0, exact: bool = True) -> Pricing:
+              stop: float | None = None, floor: float = 0.0) -> Pricing:
         """The most prize a route within ``horizon`` seconds collects, and the best routes met (see the module);
         past ``max_labels`` labels or the time ``stop`` (monotonic seconds) it gives up its bound (``exact=False``).
 
         ``floor``: routes of at most this prize are of no interest; labels that cannot pass it (nor the
         ``keep``-th best route met) by the completion bound (``_Completion``) are cut, and the bound is then at
-        least ``floor``. ``exact=False``: a heuristic, much faster: a label is dominated whatever it remembers
-        (ng-routes are still all it makes, but not all of them), so its routes count and its bound does not."""
+        least ``floor``."""
         vehicle, capacity = self.vehicle, self.vehicle.capacity
         battery = vehicle.energy_capacity
         worth = [p for p, prize in enumerate(prizes) if prize > _EPS]
         limit = horizon * (1 + 1e-12) + _EPS
         cut = floor
-        strict = -1 if exact else 0  # the memories compared, or not
         stations, station_set, finish = self.stations, self.station_set, self.finish
         ahead = self._completion(prizes, horizon)
         if ahead.bound <= floor + _EPS:  # nothing can pass the floor: no search needed
@@ -187,7 +185,7 @@ class Pricer:
                 return  # it cannot pass the floor nor the routes kept
             for o in fronts.get((place, onboard), ()):  # popped before: never later
                 if (o[1] >= prize - _EPS and o[2] >= energy - _EPS and o[2] + o[3] >= energy + headroom - _EPS
-                        and not o[4] & ~memory & strict):
+                        and not o[4] & ~memory):
                     return
             created += 1
             heapq.heappush(heap, (clock, next(counter), (clock, prize, energy, headroom, memory, place, onboard,
@@ -205,7 +203,7 @@ class Pricer:
                 continue  # the cut rose since it was pushed
             front = fronts.setdefault((place, onboard), [])
             if any(o[1] >= prize - _EPS and o[2] >= energy - _EPS and o[2] + o[3] >= energy + headroom - _EPS
-                   and not o[4] & ~memory & strict for o in front):
+                   and not o[4] & ~memory for o in front):
                 continue
             front.append(label)
             if not onboard:
@@ -235,8 +233,6 @@ class Pricer:
                     if flown is not None:
                         push(flown[0] + self.service[0], prize + prizes[p], flown[1], flown[2],
                              (memory & self.memory[p]) | 1 << p, self.origin[p], onboard | 1 << p, (2 * p, trail))
-        if not exact:
-            return Pricing(max(ahead.bound, floor), self._routes(done, keep), False, created)
         return Pricing(max(best, floor), self._routes(done, keep), True, created)
 
     def _routes(self, done, keep: int) -> tuple[PricedRoute, ...]:
