@@ -261,8 +261,10 @@ class MasterBound:
         search too. Each makespan tried is halfway between the proven bound and the least open one, but at most
         ``step`` above the bound (a low one is proven fast, so the bound rises steadily when time is short; the
         step grows by half after each proof and halves after each open makespan); each proof goes to ``on_bound``.
-        ``label_s``: seconds each makespan of the labelling bisection may take (None: up to ``stop``); the first
-        one left undecided ends the run, so it returns once the bound stops rising (the time left is the caller's)."""
+        ``label_s``: seconds each makespan of the labelling bisection may take; the first one left undecided ends
+        the run, so it returns once the bound stops rising (the time left is the caller's). Without it each may
+        take a third of the time left, and one left undecided only lowers the ceiling of the search (it is not
+        proven either way): the bisection goes on below it."""
         started = time.monotonic()
         proven, tried, ceiling = 0.0, [], upper
         for labels in (False, True):
@@ -270,7 +272,10 @@ class MasterBound:
             close = tolerance if labels else max(tolerance, _GRID_TOLERANCE)
             while upper - lower > close * upper and (stop is None or time.monotonic() < stop):
                 horizon = min(0.5 * (lower + upper), lower * (1 + jump)) if lower > 0 else 0.5 * upper
-                until = stop if not labels or label_s is None else min(stop or math.inf, time.monotonic() + label_s)
+                until = stop
+                if labels and stop is not None:
+                    now = time.monotonic()
+                    until = min(stop, now + (label_s if label_s is not None else (stop - now) / 3))
                 verdict = self.decide(horizon, until, labels=labels)
                 tried.append((horizon, verdict))
                 if verdict == "infeasible":
@@ -280,7 +285,7 @@ class MasterBound:
                               len(self.pool), time.monotonic() - started)
                     if on_bound is not None:
                         on_bound(horizon)
-                elif verdict == "open":
+                elif verdict == "open" or (labels and label_s is None and stop is not None):
                     upper, jump = horizon, 0.5 * jump
                 else:
                     break

@@ -309,14 +309,18 @@ class _Completion:
         cuts = np.searchsorted(src, np.arange(states))
         span = limit + (0.0 if pricer.free else vehicle.initial_energy / self.rate)
         steps = self.steps = int(span / step) + 1
-        table = np.full((states, steps), -np.inf)
+        # by step then state, after ``pad`` rows of -inf (a move that takes more steps than are left: -inf), so
+        # each step's values are one gather at fixed offsets from its row
+        pad = int(back.max()) if back.size else 0
+        rows = np.full((pad + steps, states), -np.inf)
         home = np.floor(cost[:, pricer.finish] / step).astype(int)
         for place in range(n):
-            table[place, home[place]:] = 0.0
+            rows[pad + home[place]:, place] = 0.0
+        flat, offset = rows.ravel(), dst - back * states
         for k in range(steps if src.size else 0):
-            before = k - back
-            value = np.where(before >= 0, prize + table[dst, np.maximum(before, 0)], -np.inf)
-            table[:, k] = np.maximum(table[:, k], np.maximum.reduceat(value, cuts))
+            here = (pad + k) * states
+            rows[pad + k] = np.maximum(rows[pad + k], np.maximum.reduceat(prize + flat[here + offset], cuts))
+        table = rows[pad:].T  # table[state, k]
         self.table, self.cuts, self.back, self.home = table, cuts, back, home
         self.rows = table.tolist()  # for the labelling's many single look-ups
         self.ends = np.append(cuts[1:], len(dst))
