@@ -105,7 +105,8 @@ class MasterBound:
         self.pool: dict[tuple[int, tuple[int, ...], bool], Column] = {}  # by kind, stops and whether relaxed
         self.model = RouteModel(scenario, lengths, energies, epsilon=0.0)  # real durations of the grid's routes
         self.moves = ColumnMoves(self.model) if moves else None  # cheap columns before the labelling
-        self.solution: list[tuple[Column, float]] = []
+        self.solution: list[tuple[Column, float]] = []  # the last master's columns in use, their weights, prizes
+        self.last_prizes = np.zeros(self.count)
         for v, route in enumerate(routes):  # real routes to start from, one per vehicle (each run of their trips)
             self.add_trips(v, route)
         self.iterations = 0
@@ -218,7 +219,8 @@ class MasterBound:
         duals = -found.ineqlin.marginals
         weights = found.x[1:1 + R]
         self.solution = [(column, weight) for column, weight in zip(columns, weights, strict=True) if weight > 1e-9]
-        return found.fun, np.maximum(duals[:P], 0.0), duals[P:], found.x[1 + R:].sum()
+        self.last_prizes = np.maximum(duals[:P], 0.0)
+        return found.fun, self.last_prizes, duals[P:], found.x[1 + R:].sum()
 
     def decide(self, horizon: float, stop: float | None, *, labels: bool = True) -> str:
         """'infeasible' (proven: no plan within ``horizon``), 'open' (the LP is feasible) or 'undecided'.
@@ -226,7 +228,22 @@ class MasterBound:
         First priced by the grid DP alone (fast, a weaker relaxation), then (``labels``), if its LP is feasible,
         by the labelling search with the DP's columns left out (each c_k: the lesser of the two bounds)."""
         verdict = self._generate(horizon, stop, relaxed=True)
-        return self._generate(horizon, stop, relaxed=False) if verdict == "open" and labels else verdict
+        if verdict != "open" or not labels:
+            return verdict
+        self._repair(horizon)
+        return self._generate(horizon, stop, relaxed=False)
+
+    def _repair(self, horizon: float) -> None:
+        """The routes of the grid's master solution (relaxed, some picking a package up twice), made real by
+        :class:`ColumnMoves` (second pickups dropped, trimmed to the horizon, filled again by the grid's prizes):
+        the labelling stage starts from the master the grid converged to, not from scratch."""
+        if self.moves is None or not self.solution:
+            return
+        prizes = self.last_prizes
+        for k, members in enumerate(self.kinds):
+            starts = [column.stops for column, _ in self.solution if column.kind == k]
+            for stops, duration, _ in self.moves.improve(members[0], starts, prizes, 0.0, horizon, limit=len(starts)):
+                self.add(members[0], stops, duration)
 
     def _generate(self, horizon: float, stop: float | None, *, relaxed: bool) -> str:
         while stop is None or time.monotonic() < stop:
@@ -263,15 +280,19 @@ class MasterBound:
         step grows by half after each proof and halves after each open makespan); each proof goes to ``on_bound``.
         ``label_s``: seconds each makespan of the labelling bisection may take; the first one left undecided ends
         the run, so it returns once the bound stops rising (the time left is the caller's). Without it each may
-        take a third of the time left, and one left undecided only lowers the ceiling of the search (it is not
-        proven either way): the bisection goes on below it."""
+        take a third of the time left, and one left undecided (not proven either way) is a ceiling for a while:
+        the bisection goes on below it, and above it again once the bound comes within ``tolerance`` of it."""
         started = time.monotonic()
         proven, tried, ceiling = 0.0, [], upper
         for labels in (False, True):
             upper, jump = ceiling, (step if not labels else step / 4)
+            soft = upper  # the least makespan left undecided since (below the least open one)
             close = tolerance if labels else max(tolerance, _GRID_TOLERANCE)
             while upper - lower > close * upper and (stop is None or time.monotonic() < stop):
-                horizon = min(0.5 * (lower + upper), lower * (1 + jump)) if lower > 0 else 0.5 * upper
+                if soft - lower <= close * soft:  # up to where it was undecided: try above it again
+                    soft = upper
+                top = min(upper, soft)
+                horizon = min(0.5 * (lower + top), lower * (1 + jump)) if lower > 0 else 0.5 * top
                 until = stop
                 if labels and stop is not None:
                     now = time.monotonic()
@@ -285,8 +306,10 @@ class MasterBound:
                               len(self.pool), time.monotonic() - started)
                     if on_bound is not None:
                         on_bound(horizon)
-                elif verdict == "open" or (labels and label_s is None and stop is not None):
+                elif verdict == "open":
                     upper, jump = horizon, 0.5 * jump
+                elif labels and label_s is None and stop is not None:
+                    soft, jump = horizon, 0.5 * jump
                 else:
                     break
         status = BoundStatus.PROVEN if proven > 0 else BoundStatus.UNSOLVED
