@@ -15,7 +15,15 @@ is at most 1. For any prizes pi >= 0, with c_k the most prize a route of kind k 
 bound), sum_p pi_p <= sum_r x_r a_r.pi <= sum_k n_k c_k theta, so theta(T) >= sum_p pi_p / sum_k n_k c_k
 (Farley's bound). The restricted master (HiGHS through :func:`scipy.optimize.linprog`) gives the prizes, the
 pricing searches give c_k and new columns; once Farley's bound passes 1, T is proven infeasible: every plan is
-longer than T. Once the restricted master itself reaches theta <= 1, the LP cannot prove T (it is 'open'). A
+longer than T. Once the restricted master itself reaches theta <= 1, the LP cannot prove T (it is 'open').
+
+Farley's bound holds for any prizes, so the columns the master holds only decide how fast a T is proven, never
+whether the proof holds. The labelling stage prices cheapest first: :class:`~drake_mapp.activity.fleet.column_moves.
+ColumnMoves` grows real routes from the master's columns in use and the grid DP's routes; for each kind it finds
+nothing above its floor for, the exact labelling runs from that floor, the kind's price times sum_p pi_p /
+sum_k n_k price_k (the master's value when it covers every package), less a margin. It either finds routes above
+the floor (new columns) or proves c_k at most the floor; once every kind is so proven, Farley's bound passes 1,
+long before the master converges (on 2 x 20 seed 0 at T = 171.65: the master at 1.15, converged 1.098). A
 bisection between the proven bound and the plan in hand finds the largest T the LP proves. Only a T whose
 every pricing search ended is claimed; the dropped relaxations (station capacity, pad clearance, flight
 exclusions) only lower the bound. The makespan objective only.
