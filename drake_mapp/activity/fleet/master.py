@@ -155,10 +155,12 @@ class MasterBound:
                     self.add(self.kinds[k][0], stops, self.model.value(self.kinds[k][0], stops))
         return new
 
-    def _price(self, grids, prizes, prices, horizon: float, stop: float | None) -> tuple[int, list[float], int]:
+    def _price(self, grids, prizes, prices, horizon: float,
+               stop: float | None) -> tuple[int, list[float], int, bool]:
         """The labelling stage's pricing of every kind: cheap columns by moves first, then, for each kind they
-        found nothing above its floor for, the exact labelling from that floor. How many columns were new, each
-        kind's bound (the lesser of the grid's and the labelling's) and how many labels it made.
+        found no new column above its floor for, the exact labelling from that floor. How many columns were new,
+        each kind's bound (the lesser of the grid's and the labelling's), how many labels it made and whether
+        every labelling ended (not stopped by time or labels).
 
         The floor of kind k is its price times the prizes' sum over the kinds' prices' (the master's value when
         every package is covered), less a margin: once no route of any kind collects more, Farley's bound passes
@@ -166,7 +168,7 @@ class MasterBound:
         share = float(prizes.sum()) / max(sum(len(m) * float(mu) for m, mu in zip(self.kinds, prices, strict=True)),
                                           1e-12)
         target = max(1.0, share / (1 + 4 * _PROOF))  # every c_k at most its floor: Farley's bound 1 + 4 _PROOF
-        added, labels, found = 0, 0, [grid.bound for grid in grids]
+        added, labels, found, ended = 0, 0, [grid.bound for grid in grids], True
         for k, grid in enumerate(grids):
             price, floor = float(prices[k]), float(prices[k]) * target
             if grid.bound <= floor + 1e-9:
@@ -177,14 +179,14 @@ class MasterBound:
                 continue  # a route above the floor: kind k proves nothing this round
             priced = self.pricers[k].price(prizes, horizon, max_labels=self.max_labels, keep=self.keep, stop=stop,
                                            floor=floor)
-            found[k], labels = min(grid.bound, priced.bound), labels + priced.labels
+            found[k], labels, ended = min(grid.bound, priced.bound), labels + priced.labels, ended and priced.exact
             added += self._offer(k, priced.routes, price, relaxed=False)
-        return added, found, labels
+        return added, found, labels, ended
 
     def _moves(self, k: int, grid, prizes, price: float, horizon: float) -> tuple[int, float]:
         """Real routes of kind ``k`` worth more than ``price``, grown by :class:`ColumnMoves` from the master's
         columns of that kind in use and the grid DP's routes, added to the pool: how many were new, and the
-        most prize among them (0 without any)."""
+        most prize among the new ones (0 without any)."""
         if self.moves is None:
             return 0, 0.0
         v = self.kinds[k][0]
@@ -193,8 +195,8 @@ class MasterBound:
         starts = [column.stops for column, _ in used[:4]] + [route.stops for route in grid[:4]]
         new, best = 0, 0.0
         for stops, duration, prize in self.moves.improve(v, starts, prizes, price, horizon, limit=self.keep):
-            new += (k, stops, False) not in self.pool
-            best = max(best, prize)
+            if (k, stops, False) not in self.pool:
+                new, best = new + 1, max(best, prize)
             self.add(v, stops, duration)
         return new, best
 
@@ -264,8 +266,9 @@ class MasterBound:
             if relaxed:
                 added = sum(self._offer(k, grid.routes, prices[k], relaxed=True) for k, grid in enumerate(grids))
                 found, labels = [grid.bound for grid in grids], 0
+                ended = all(math.isfinite(c) for c in found)
             else:
-                added, found, labels = self._price(grids, prizes, prices, horizon, stop)
+                added, found, labels, ended = self._price(grids, prizes, prices, horizon, stop)
             capacity = sum(len(members) * c for members, c in zip(self.kinds, found, strict=True))
             total = float(prizes.sum())
             farley = math.inf if capacity <= 0 < total else total / capacity
@@ -273,8 +276,8 @@ class MasterBound:
                        horizon, "grid" if relaxed else "labels", value, farley, labels, added)
             if farley > 1 + _PROOF:
                 return "infeasible"
-            if not added:  # converged without passing 1 (or the search stopped with nothing new)
-                return "open" if all(math.isfinite(c) for c in found) else "undecided"
+            if not added:  # converged without passing 1 (or a search stopped with nothing new)
+                return "open" if ended else "undecided"
         return "undecided"
 
     def run(self, lower: float, upper: float, stop: float | None, *, tolerance: float = 0.002, step: float = 0.06,
