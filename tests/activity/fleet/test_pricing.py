@@ -65,3 +65,37 @@ def test_a_horizon_shorter_than_flying_home_collects_nothing():
     home = 0.0 if vehicle.start == vehicle.finish else lengths[vehicle.start, vehicle.finish] / vehicle.speed
     priced = Pricer(scenario, lengths, None, vehicle).price([1.0, 1.0], max(0.0, home - 1e-3))
     assert priced.exact and priced.bound == 0 and not priced.routes
+
+
+def test_packages_between_the_same_places_are_one_job_of_the_grid_and_it_stays_a_bound():
+    """Two or three packages between the same two places (the grid DP keeps one job of them, carried twice at
+    once if it must): both bounds are never below the best real route's prize, capacity 2 carrying both."""
+    checked = 0
+    for seed in range(6):
+        rng = random.Random(seed)
+        scenario, lengths = tiny_mission(2200 + seed, vehicles=1, packages=3, stations=1)
+        first = scenario.packages[0]
+        same = rng.choice([1, 2])  # packages 1 (and 2) between package 0's places
+        packages = tuple(dataclasses.replace(p, origin=first.origin, destination=first.destination)
+                         if 0 < i <= same else p for i, p in enumerate(scenario.packages))
+        scenario = dataclasses.replace(scenario, packages=packages)
+        vehicle = dataclasses.replace(scenario.vehicles[0], capacity=2)
+        scenario = dataclasses.replace(scenario, vehicles=(vehicle,))
+        alone = {}
+        for size in range(4):
+            for subset in itertools.combinations(range(3), size):
+                chosen = [scenario.packages[p] for p in subset]
+                alone[subset] = vehicle_optimum(scenario, vehicle, chosen, lengths, max_stops=2)
+        finite = [value for value in alone.values() if math.isfinite(value)]
+        if len(finite) < 3:
+            continue
+        pricer = Pricer(scenario, lengths, None, vehicle, neighbours=2)
+        for _ in range(3):
+            prizes = [rng.uniform(0.1, 3.0) for _ in range(3)]
+            horizon = rng.uniform(min(finite), max(finite) * 1.1)
+            truth = max(sum(prizes[p] for p in subset) for subset, value in alone.items() if value <= horizon)
+            grid, priced = pricer.relaxed(prizes, horizon), pricer.price(prizes, horizon)
+            assert priced.exact and priced.bound >= truth - 1e-9, (seed, prizes, horizon, priced.bound, truth)
+            assert grid.bound >= priced.bound - 1e-9, (seed, grid.bound, priced.bound)
+            checked += 1
+    assert checked >= 9
