@@ -260,10 +260,8 @@ class _Completion:
     flights' seconds plus their energy beyond what is on board, over the rate), stations are skipped (a detour
     only costs), each move's seconds rounded down to the grid. States: empty at a place, or carrying one package
     at a place; a move picks a package up, delivers the one on board, or picks one up and delivers one of the
-    two (so a full vehicle is never a state). Packages between the same two places are one job, of the most prize
-    among them (the DP may pick a package up again anyway; a job of two or more may be carried twice at once).
-    ``table[state, k]``: the most prize from there within k steps, back at the finish. A vehicle carrying more
-    than two has no completion bound (nothing is cut).
+    two (so a full vehicle is never a state). ``table[state, k]``: the most prize from there within k steps,
+    back at the finish. A vehicle carrying more than two has no completion bound (nothing is cut).
     """
 
     def __init__(self, pricer: Pricer, prizes, worth, limit: float):
@@ -277,17 +275,10 @@ class _Completion:
         if vehicle.capacity > 2 or step < 1e-3:
             return
         self.step = step
-        classes: dict[tuple[int, int], list[int]] = {}  # packages between the same places: one job, its best
-        for p in worth:
-            classes.setdefault((pricer.origin[p], pricer.destination[p]), []).append(p)
-        members = [sorted(group, key=lambda p: -prizes[p]) for group in classes.values()]
-        worth = [group[0] for group in members]
-        self.members, self.prizes = members, prizes
         n, w = len(pricer.time), len(worth)
         cost = np.array(pricer.time) + (0.0 if pricer.free else np.array(pricer.energy) / self.rate)
-        self.cost, self.n, self.w = cost, n, w
-        self.local = {p: i for i, group in enumerate(members) for p in group}  # a package's job
-        self.worth = worth
+        self.cost, self.local, self.n, self.w = cost, {p: i for i, p in enumerate(worth)}, n, w
+        self.worth = list(worth)
         o = np.array([pricer.origin[p] for p in worth], dtype=int)
         d = np.array([pricer.destination[p] for p in worth], dtype=int)
         gain = np.array([prizes[p] for p in worth], dtype=float)
@@ -300,10 +291,9 @@ class _Completion:
             (x, n + o[j] * w + j, cost[x, o[j]] + pick, gain[j], code[j], none),  # empty at x: pick j up
             (one, d[j], cost[x, d[j]] + drop, np.zeros_like(gain[j]), code[j] + 1, none),  # deliver j
         ]
-        if vehicle.capacity == 2 and w:
+        if vehicle.capacity == 2 and w > 1:
             y, a, b = np.meshgrid(places, jobs, jobs, indexing="ij")  # carrying a at y, pick b up
-            size = np.array([len(group) for group in members])
-            other = (a != b) | (size[a] > 1)  # two of one job on board: two packages between the same places
+            other = a != b
             y, a, b = y[other], a[other], b[other]
             to_b = cost[y, o[b]] + pick
             moves.append((n + y * w + a, n + d[a] * w + b, to_b + cost[o[b], d[a]] + drop, gain[b], code[b],
@@ -376,28 +366,8 @@ class _Completion:
             move = int(np.argmax(fits))
             if not fits[move] >= here - 1e-9:
                 return None  # (rounding) nothing to follow
-        stops = self._members(stops)
         picked = [stop >> 1 for stop in stops if not stop & 1]
-        prized = sum(self.prizes[p] for p in picked)  # at most the DP's (each job's prize is its best member's)
         return PricedRoute(tuple(stops), used * self.step - self.given, prized, len(picked) == len(set(picked)))
-
-    def _members(self, stops: list[int]) -> list[int]:
-        """The stops with each job's pickups spread over its packages, most prized first (a job picked up more
-        often than it has packages starts over), each delivery the first of its job's on board."""
-        taken: dict[int, int] = {}
-        aboard: dict[int, list[int]] = {}
-        found = []
-        for stop in stops:
-            job = self.local[stop >> 1]
-            if stop & 1:
-                found.append(2 * aboard[job].pop(0) + 1)
-                continue
-            group = self.members[job]
-            p = group[taken.get(job, 0) % len(group)]
-            taken[job] = taken.get(job, 0) + 1
-            aboard.setdefault(job, []).append(p)
-            found.append(2 * p)
-        return found
 
     def __call__(self, clock: float, energy: float, place: int, onboard: int) -> float:
         """The most prize still to collect from a label (an upper bound; -inf: it cannot end in time)."""

@@ -67,9 +67,9 @@ def test_a_horizon_shorter_than_flying_home_collects_nothing():
     assert priced.exact and priced.bound == 0 and not priced.routes
 
 
-def test_packages_between_the_same_places_are_one_job_of_the_grid_and_it_stays_a_bound():
-    """Two or three packages between the same two places (the grid DP keeps one job of them, carried twice at
-    once if it must): both bounds are never below the best real route's prize, capacity 2 carrying both."""
+def test_packages_between_the_same_places_carried_together_stay_within_both_bounds():
+    """Two or three packages between the same two places, a vehicle that may carry two of them at once: both
+    bounds are never below the best real route's prize (a grid DP that merged them into one job once failed)."""
     checked = 0
     for seed in range(6):
         rng = random.Random(seed)
