@@ -7,13 +7,13 @@ horizon that collect more prize than the price, most prize first.
 
 Each start loses its second pickups (and deliveries) of a package (the grid DP's routes may pick one up twice)
 and the packages of no prize, then gains packages greedily, the most prize first, each at its best insertion
-(:meth:`~drake_mapp.activity.fleet.neighbourhood.RouteSearch.best_insertion`) while the route stays within the
-horizon; then, once, each of its least prized packages is swapped out for what fits in its place.
+(:meth:`~drake_mapp.activity.fleet.neighbourhood.RouteSearch.best_insertion`; of the three most prized
+packages not on it, the first that fits) while the route stays within the horizon; then, once, each of its two
+least prized packages is swapped out for what fits in its place.
 
 This is a heuristic: it proves nothing, it only finds columns. The master (:mod:`~drake_mapp.activity.fleet.master`)
 calls it before the exact labelling (:meth:`~drake_mapp.activity.fleet.pricing.Pricer.price`), whose bound alone
-counts, and skips the labelling while it finds columns: the labelling then runs only near the LP's optimum,
-where its floor cuts the most.
+counts, and skips the labelling of a kind while it finds new columns above the labelling's floor.
 """
 
 from __future__ import annotations
@@ -50,6 +50,7 @@ class ColumnMoves:
 
     def __init__(self, model: RouteModel, *, candidates: int = 3, swaps: int = 2):
         self.model, self.search = model, RouteSearch(model, "makespan")
+        self.services = sum(model.service)  # a pickup and a delivery: the least any insertion adds
         self.candidates, self.swaps = candidates, swaps  # packages tried per insertion; least prized swapped
 
     def improve(self, v: int, starts: Iterable[Sequence[int]], prizes: Sequence[float], price: float,
@@ -80,24 +81,20 @@ class ColumnMoves:
 
     def _fill(self, v, route, value, prizes, horizon):
         """Insert packages, the most prize first, while the route stays within the horizon."""
-        while True:
+        while value + self.services <= horizon + _EPS:  # else no package's pickup and delivery fit any more
             inside = {s >> 1 for s in route}
             order = sorted((p for p in range(len(prizes)) if prizes[p] > _EPS and p not in inside),
                            key=lambda p: -prizes[p])
-            best, tried = None, 0
-            for p in order:
-                if tried >= self.candidates:
-                    break
-                if value + float(self.search._deltas(v, route, p)[0].min()) > horizon + _EPS:
-                    continue  # its least added flight alone overruns the horizon
-                tried += 1
+            best = None
+            for p in order[:self.candidates]:
                 trial_value, trial = self.search.best_insertion(v, route, p)
                 if trial is not None and trial_value <= horizon + _EPS:
                     best = (trial, trial_value)
                     break  # the most prized package that fits
             if best is None:
-                return route, value
+                break
             route, value = best
+        return route, value
 
     def _swap(self, v, route, value, prizes, horizon):
         """Each of the least prized packages out, the route filled again; kept when it collects more."""

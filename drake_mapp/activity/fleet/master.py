@@ -246,13 +246,15 @@ class MasterBound:
     def _repair(self, horizon: float) -> None:
         """The routes of the grid's master solution (relaxed, some picking a package up twice), made real by
         :class:`ColumnMoves` (second pickups dropped, trimmed to the horizon, filled again by the grid's prizes):
-        the labelling stage starts from the master the grid converged to, not from scratch."""
+        the labelling stage starts from the master the grid converged to, not from scratch (its 8 heaviest
+        routes of each kind)."""
         if self.moves is None or not self.solution:
             return
-        prizes = self.last_prizes
+        ranked = sorted(self.solution, key=lambda pair: -pair[1])
         for k, members in enumerate(self.kinds):
-            starts = [column.stops for column, _ in self.solution if column.kind == k]
-            for stops, duration, _ in self.moves.improve(members[0], starts, prizes, 0.0, horizon, limit=len(starts)):
+            starts = [column.stops for column, _ in ranked if column.kind == k][:8]
+            for stops, duration, _ in self.moves.improve(members[0], starts, self.last_prizes, 0.0, horizon,
+                                                         limit=len(starts)):
                 self.add(members[0], stops, duration)
 
     def _generate(self, horizon: float, stop: float | None, *, relaxed: bool) -> str:
