@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import random
+import time
 
 from drake_mapp.activity.fleet.master import MasterBound
 from drake_mapp.activity.fleet.optimiser import FleetOptions, optimise_fleet
@@ -55,3 +56,19 @@ def test_the_optimiser_keeps_the_column_bound_and_it_stays_below_the_optimum():
     stats = found.reports[0]  # every package in every ng memory: close to the optimum (120.17 against 120.33)
     assert found.status == "optimal" and stats.column_bound > 0.97 * found.lower_bound
     assert stats.column_bound <= found.lower_bound + 1e-9
+
+
+def test_with_a_deadline_and_without_the_cheap_columns_the_bound_stays_below_the_optimum():
+    """Under a deadline (labelling makespans capped at a third of the time left, undecided ones only a ceiling
+    for a while) and with the cheap columns off, the bound never passes the brute-force optimum either."""
+    checked = 0
+    for seed in range(3):
+        scenario, lengths = tiny_mission(3100 + seed, vehicles=2, packages=3, stations=1)
+        truth = fleet_optimum(scenario, lengths, max_stops=2)
+        if math.isinf(truth):
+            continue
+        for moves in (True, False):
+            found = MasterBound(scenario, lengths, moves=moves).run(0.0, truth * 1.3, time.monotonic() + 3.0)
+            assert found.value <= truth + 1e-7, (seed, moves, found.value, truth, found.tried)
+            checked += 1
+    assert checked >= 4
