@@ -31,6 +31,7 @@ def command_plan(args) -> int:
     from drake_mapp.activity.portfolio.options import portfolio_options
     from drake_mapp.exceptions import DrakeMappError
     from drake_mapp.mission import MissionOptions, plan_mission
+    from drake_mapp.report.figures import FiguresAhead
     from drake_mapp.report.files import prepare_output, remove_mission_files, write_geometry_files, write_mission_files
     from drake_mapp.scenario import load_scenario
 
@@ -53,22 +54,23 @@ def command_plan(args) -> int:
 
         options = replace(options, bezier=replace(options.bezier, rest_at_ends=2, degree=5))
     print(f"drake-mapp plan: {scenario.name} ({scenario.source}), method {args.method}", flush=True)
-    try:
-        plan = plan_mission(scenario, options=options)
-    except (DrakeMappError, KeyboardInterrupt) as error:
-        partial = getattr(error, "partial", None)
-        if partial:
-            remove_mission_files(out)
-            written = write_geometry_files(out, partial)
-            print(f"partial results written to {out}/ ({len(written)} files)", file=sys.stderr)
-        raise
-    from drake_mapp.flight.setpoints import SetpointOptions
-    from drake_mapp.report.georef import MapExportOptions
+    with FiguresAhead(out) as figures:  # the geometry's figures drawn by a helper while the activities are planned
+        try:
+            plan = plan_mission(scenario, options=options, on_geometry=figures.geometry_known)
+        except (DrakeMappError, KeyboardInterrupt) as error:
+            partial = getattr(error, "partial", None)
+            if partial:
+                remove_mission_files(out)
+                written = write_geometry_files(out, partial, ahead=figures)
+                print(f"partial results written to {out}/ ({len(written)} files)", file=sys.stderr)
+            raise
+        from drake_mapp.flight.setpoints import SetpointOptions
+        from drake_mapp.report.georef import MapExportOptions
 
-    setpoints = SetpointOptions(rate_hz=args.setpoint_rate, frame=args.frame)
-    exports = MapExportOptions(chord_tolerance=args.chord_tolerance)
-    with StageTimer().timing("files and figures"):  # the CLI's own stages go the stages' progress path
-        written = write_mission_files(plan, out, setpoints=setpoints, exports=exports)
+        setpoints = SetpointOptions(rate_hz=args.setpoint_rate, frame=args.frame)
+        exports = MapExportOptions(chord_tolerance=args.chord_tolerance)
+        with StageTimer().timing("files and figures"):  # the CLI's own stages go the stages' progress path
+            written = write_mission_files(plan, out, setpoints=setpoints, exports=exports, ahead=figures)
     _print_limits(plan)
     for iteration in plan.iterations:
         if not iteration.violations and not iteration.replanned_pairs:

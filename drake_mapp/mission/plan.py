@@ -34,6 +34,7 @@ This module runs the geometric stages and hands over to the loop; its rooms are 
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import replace
 
 from drake_mapp.activity.engines.validation import validation_helper
@@ -70,7 +71,8 @@ __all__ = [
 
 @validation_helper()  # each call's plans validated in a helper that imports UP's validators while the geometry runs
 def plan_mission(scenario: Scenario, *, options: MissionOptions | None = None, cover: RegionCover | None = None,
-                 progress: Progress | None = None) -> MissionPlan:
+                 progress: Progress | None = None,
+                 on_geometry: Callable[[Mapping[str, object]], None] | None = None) -> MissionPlan:
     """Plan the mission of ``scenario`` end to end.
 
     Args:
@@ -79,6 +81,9 @@ def plan_mission(scenario: Scenario, *, options: MissionOptions | None = None, c
         cover: a precomputed region cover (e.g. loaded from a file) to skip IRIS.
         progress: called with (stage name, seconds) after each stage, as the same timing is logged on the
             ``drake_mapp`` logger (:mod:`drake_mapp.progress`).
+        on_geometry: called once the geometric stages are done, before the activities are planned, with their
+            results (``scenario``, ``cover``, ``graph``, ``distances``, ``free_space``): e.g. to draw their figures
+            meanwhile (:class:`~drake_mapp.report.figures.FiguresAhead`).
 
     Raises:
         InfeasibleMission: the mission cannot be done (diagnosed from the data or by the planners).
@@ -105,6 +110,8 @@ def plan_mission(scenario: Scenario, *, options: MissionOptions | None = None, c
             distances = stage("linear paths", lambda: build_distance_table(body, cover, graph, options=options.linear))
             note = "a given cover"
         partial.update(cover=cover, graph=graph, distances=distances, free_space=free_space)
+        if on_geometry is not None:
+            on_geometry(dict(partial))
         given = LoopGeometry(cover=cover, graph=graph, distances=distances, free_space=free_space, note=note)
         plan = ConsistencyLoop(scenario, given, options=options, stage=stage, partial=partial).run()
         paths = stage("flown lengths", lambda: with_shortest_lengths(body, plan.paths, free_space), report=False)

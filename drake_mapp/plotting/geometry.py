@@ -202,8 +202,9 @@ def plot_region_graph(scenario: Scenario, cover: RegionCover, graph: RegionGraph
     if len(graph.edges):
         ax.add_collection(LineCollection([centres[[i, j]] for i, j in graph.edges], colors="tab:red",
                                          linewidths=0.8, zorder=5))
-    ax.scatter(*centres.T, s=60 if labels else 20, color="white", edgecolors="tab:red", zorder=6)
-    if labels and len(centres) <= LABEL_LIMIT:
+    numbered = labels and len(centres) <= LABEL_LIMIT
+    ax.scatter(*centres.T, s=60 if numbered else 20, color="white", edgecolors="tab:red", zorder=6)
+    if numbered:  # a node big enough for its number
         for i, centre in enumerate(centres):
             ax.text(*centre, str(i), ha="center", va="center", fontsize=6, zorder=7)
     handles, names = map_legend(scenario)

@@ -9,7 +9,7 @@ with the Agg backend.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -22,8 +22,9 @@ from drake_mapp.geometry.cover.builder import RegionCover
 from drake_mapp.geometry.linear import DistanceTable, LinearPath
 from drake_mapp.plotting.style import ROI_COLORS, legend_outside
 from drake_mapp.scenario import Scenario
+from drake_mapp.trajectory.common import evenly_sampled
 
-__all__ = ["plot_paths_3d", "plot_regions_3d", "plot_scenario_3d"]
+__all__ = ["plot_lines_3d", "plot_paths_3d", "plot_regions_3d", "plot_scenario_3d"]
 
 
 def _axes(ax, figsize=(9.0, 6.5)):
@@ -88,19 +89,25 @@ def plot_paths_3d(scenario: Scenario, paths: Iterable[LinearPath] | DistanceTabl
                   ax=None, samples: int = 200) -> Figure:
     """Paths over the scenario: linear paths (their waypoints), a distance table (every pair once) or flown
     paths (``MissionPlan.paths``: their smooth trajectories, sampled)."""
-    figure, ax = _axes(ax)
-    plot_scenario_3d(scenario, ax=ax, alpha=0.2)
     if isinstance(paths, DistanceTable):
         paths = [p for (a, b), p in sorted(paths.paths.items()) if a < b]
-    colors = plt.get_cmap("tab10")
-    for index, path in enumerate(paths):
+    lines = []
+    for path in paths:
         if hasattr(path, "smooth"):  # a flown path
-            trajectory = path.smooth.trajectory
-            times = np.linspace(trajectory.start_time(), trajectory.end_time(), samples)
-            points = np.array([trajectory.value(t).ravel() for t in times])
-            label = f"{path.vehicle}: {path.origin}->{path.destination}"
+            lines.append((f"{path.vehicle}: {path.origin}->{path.destination}",
+                          evenly_sampled(path.smooth.trajectory, samples)))
         else:
-            points, label = np.asarray(path.waypoints), f"{path.origin}->{path.destination}"
+            lines.append((f"{path.origin}->{path.destination}", np.asarray(path.waypoints)))
+    return plot_lines_3d(scenario, lines, ax=ax)
+
+
+def plot_lines_3d(scenario: Scenario, lines: Sequence[tuple[str, np.ndarray]], *, ax=None) -> Figure:
+    """Labelled polylines (label, points of shape (count, 3)) over the scenario, each named in the legend:
+    :func:`plot_paths_3d` of paths already sampled."""
+    figure, ax = _axes(ax)
+    plot_scenario_3d(scenario, ax=ax, alpha=0.2)
+    colors = plt.get_cmap("tab10")
+    for index, (label, points) in enumerate(lines):
         ax.plot(points[:, 0], points[:, 1], points[:, 2], color=colors(index % 10), linewidth=1.6, label=label)
     legend_outside(ax, *ax.get_legend_handles_labels(), fontsize=6)
     return figure

@@ -1,7 +1,8 @@
 """The activity schedule as a figure: a Gantt chart per vehicle, with each battery's level below it.
 
 Takes an :class:`~drake_mapp.activity.schedule.ActivityPlan` (or a schedule plus a
-:class:`~drake_mapp.activity.schedule.Replay`) and gives back a matplotlib ``Figure``. It computes
+:class:`~drake_mapp.activity.schedule.Replay`; :func:`plot_mission_schedule`: a mission's, as its files show it)
+and gives back a matplotlib ``Figure``. It computes
 nothing itself: the energy trace is the replay's. Vehicles keep the colours of the mission map (their row
 names and battery lines), and the battery legend is outside the plot.
 """
@@ -15,6 +16,9 @@ from matplotlib.patches import Patch
 
 from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction
 from drake_mapp.plotting.style import legend_outside, new_figure, vehicle_colours
+from drake_mapp.scenario import Scenario
+
+__all__ = ["ACTION_COLOURS", "plot_schedule", "plot_mission_schedule"]
 
 ACTION_COLOURS = {"navigate": "#4C72B0", "pickup": "#55A868", "deliver": "#C44E52", "recharge": "#DD8452"}
 
@@ -88,3 +92,11 @@ def plot_schedule(
     battery.set_xlabel("time (s)")
     battery.grid(alpha=0.3)
     return figure
+
+
+def plot_mission_schedule(scenario: Scenario, schedule: Sequence[ScheduledAction], replay: Replay) -> Figure:
+    """The schedule of a mission as flown with its replay: each battery's capacity dashed, the vehicles in the
+    colours of the mission map (the scenario's order)."""
+    return plot_schedule(schedule, replay, capacities={v.name: v.energy_capacity for v in scenario.vehicles},
+                         title=f"{scenario.name}: schedule as flown (smooth paths), battery below",
+                         colours=vehicle_colours(v.name for v in scenario.vehicles))

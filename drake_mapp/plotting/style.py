@@ -1,9 +1,8 @@
 """What the figures share: colours (by kind of place, by vehicle), the legend outside the map, a figure laid out
-once, the outlines of a cover's regions computed once, and sampled flights.
+once, and the outlines of a cover's regions computed once.
 
-Takes names and stage results; gives colours, axes, vertex arrays and point arrays. It computes nothing a
-stage should have computed: outlines are the vertices of the regions (``VPolytope``), flights are sampled
-from their own trajectories.
+Takes names and stage results; gives colours, axes and vertex arrays. It computes nothing a stage should have
+computed: outlines are the vertices of the regions (``VPolytope``).
 """
 
 from __future__ import annotations
@@ -101,12 +100,6 @@ def region_outlines(cover) -> list[np.ndarray]:
     outlines = [polygon_vertices(region) for region in cover.regions]
     _OUTLINES[id(cover)] = (weakref.ref(cover), outlines)
     return outlines
-
-
-def sampled(trajectory, count: int = 400) -> np.ndarray:
-    """``count`` points of a Drake trajectory evenly spaced in time, shape (count, dimension)."""
-    times = np.linspace(trajectory.start_time(), trajectory.end_time(), count)
-    return np.asarray(trajectory.vector_values(times)).T
 
 
 def nice_length(span: float) -> float:

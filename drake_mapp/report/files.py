@@ -6,8 +6,10 @@ coordinates, a duration each), which a reader can evaluate without this package.
 
 Each file written is logged at DEBUG level on the ``drake_mapp.report`` logger with the seconds it took
 (``extra``: ``file_name``, ``file_seconds``; ``benchmarks/bench_first_run.py --figures`` collects them). A
-figure is drawn once and its PNG encoded while the next one is drawn; when the CPU allows, the geometry's figures
-are drawn by a forked helper meanwhile (:class:`~drake_mapp.report.png.PngWriter`). A figure's seconds are its
+figure is drawn once and its PNG encoded while the next one is drawn (:class:`~drake_mapp.report.png.PngWriter`);
+when the CPU allows, a forked helper draws figures meanwhile (:mod:`drake_mapp.report.drawing`): the geometry's,
+or, started while the mission was planned (:class:`~drake_mapp.report.figures.FiguresAhead`), all of them. Which
+figures there are and what each is drawn from: :mod:`drake_mapp.report.figures`. A figure's seconds are its
 making, drawing and encoding, wherever they ran, so they overlap other files' seconds.
 """
 
@@ -18,11 +20,13 @@ import logging
 import math
 import time
 import warnings
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 import numpy as np
 
+from drake_mapp.report.drawing import FigureHelper, helper_wanted
+from drake_mapp.report.figures import FiguresAhead, geometry_figures, inputs_figure, mission_figures
 from drake_mapp.report.png import FIGURE_DPI, PNG_COMPRESSION, PngWriter, encode_png, figure_pixels
 from drake_mapp.scenario import scenario_from_dict, scenario_to_dict
 
@@ -152,11 +156,13 @@ def separation_to_json(separation) -> dict | None:
     }
 
 
-def write_geometry_files(out: Path, partial: Mapping) -> list[Path]:
-    """What the geometry stages computed (regions, linear paths), then their figures (2D, or 3D axes in 3D)."""
-    with PngWriter(helper=False) as png:
-        _geometry_figures(out, partial, png)
-        return _geometry_data(out, partial) + _finish(png, out)
+def write_geometry_files(out: Path, partial: Mapping, *, ahead: FiguresAhead | None = None) -> list[Path]:
+    """What the geometry stages computed (regions, linear paths), then their figures (2D, or 3D axes in 3D).
+    ``ahead``: the :class:`~drake_mapp.report.figures.FiguresAhead` drawing these figures already (the CLI's)."""
+    helper = ahead.take(out, partial) if ahead is not None else None
+    with helper or FigureHelper() as figures:
+        here = geometry_figures(out, partial) if helper is None else []
+        return _geometry_data(out, partial) + _finish(figures, here, out)
 
 
 def _geometry_data(out: Path, partial: Mapping) -> list[Path]:
@@ -175,64 +181,46 @@ def _geometry_data(out: Path, partial: Mapping) -> list[Path]:
     return written
 
 
-def _geometry_figures(out: Path, partial: Mapping, png: PngWriter) -> None:
-    """The geometry's figures, queued on ``png``."""
-    scenario, cover, graph = partial["scenario"], partial.get("cover"), partial.get("graph")
-    distances = partial.get("distances")
-    figures = out / "figures"
-    if scenario.dimension == 3:
-        from drake_mapp.plotting.geometry3d import plot_paths_3d, plot_regions_3d, plot_scenario_3d
-
-        png.write(figures / "scenario.png", lambda: plot_scenario_3d(scenario))
-        if cover is not None:
-            png.write(figures / "regions.png", lambda: plot_regions_3d(scenario, cover))
-        if distances is not None:
-            png.write(figures / "linear_paths.png", lambda: plot_paths_3d(scenario, distances))
-    if scenario.dimension != 2:
-        return
-    from drake_mapp.plotting.geometry import (
-        LABEL_LIMIT,
-        plot_linear_paths,
-        plot_region_graph,
-        plot_regions,
-        plot_scenario,
-    )
-
-    numbered = cover is not None and len(cover.regions) <= LABEL_LIMIT
-    png.write(figures / "scenario.png", lambda: plot_scenario(scenario))
-    if cover is not None:
-        png.write(figures / "regions.png", lambda: plot_regions(scenario, cover, labels=numbered))
-    if graph is not None:
-        png.write(figures / "region_graph.png", lambda: plot_region_graph(scenario, cover, graph, labels=numbered))
-    if distances is not None:
-        png.write(figures / "linear_paths.png", lambda: plot_linear_paths(scenario, cover, distances))
-
-
-def write_mission_files(plan, out: str | Path, *, setpoints=None, exports=None) -> list[Path]:
+def write_mission_files(plan, out: str | Path, *, setpoints=None, exports=None,
+                        ahead: FiguresAhead | None = None) -> list[Path]:
     """Write every file of a consistent (or inconsistent) mission plan, data before figures; returns the paths.
 
     ``setpoints``: the :class:`~drake_mapp.flight.setpoints.SetpointOptions` of the ``setpoints_<vehicle>.csv``
     files (default: 50 Hz, ENU). ``exports``: the :class:`~drake_mapp.report.georef.MapExportOptions` of
-    ``plan.geojson`` and ``mission_<vehicle>.plan`` (written only for a scenario with a map frame).
+    ``plan.geojson`` and ``mission_<vehicle>.plan`` (written only for a scenario with a map frame). ``ahead``:
+    the :class:`~drake_mapp.report.figures.FiguresAhead` whose helper has drawn the geometry's figures while the
+    mission was planned (the CLI's): it draws the mission's figures too, this process only the data files.
+
+    Otherwise the geometry's figures go to a helper process started now, when one is wanted
+    (:func:`~drake_mapp.report.drawing.helper_wanted`), drawn there while this process writes the data files and
+    then draws the mission's figures; or every figure is drawn here.
     """
     out = prepare_output(out)
-    with PngWriter() as png:
-        written = _mission_files(plan, out, png, setpoints, exports)
-        return written + _finish(png, out)
+    geometry = {"scenario": plan.scenario, "cover": plan.cover, "graph": plan.graph, "distances": plan.distances}
+    helper = ahead.take(out, geometry) if ahead is not None else None
+    with helper or FigureHelper() as figures:
+        here: list = []  # the figures this process draws, after the data files
+        give = figures.send if helper is not None else here.extend  # the mission's figures: sent as soon as known
+        if helper is None and helper_wanted():
+            import drake_mapp.plotting.geometry  # noqa: F401  (imported before the fork: the helper inherits it)
+
+            figures.start(geometry_figures(out, geometry))
+        elif helper is None:
+            here.extend(geometry_figures(out, geometry))
+        give(mission_figures(plan, out))
+        written, streams = _mission_data(plan, out, setpoints, exports)
+        give(inputs_figure(plan, out, streams))
+        return written + _finish(figures, here, out)
 
 
-def _mission_files(plan, out: Path, png: PngWriter, setpoints, exports) -> list[Path]:
-    """The mission's data files, written; its figures (and the geometry's) queued on ``png``. The geometry's
-    figures go to a helper process (:meth:`PngWriter.hand_off`) first, drawn there while this one writes the data
-    files and then draws the mission's figures."""
+def _mission_data(plan, out: Path, setpoints, exports) -> tuple[list[Path], Mapping]:
+    """The mission's data files, written (the geometry's too: ``regions.npz``, ``linear_paths.json``), and the
+    setpoint streams of the CSV files per vehicle (the inputs figure draws them)."""
     from drake_mapp.activity.model.problem import build_mission_model
     from drake_mapp.activity.schedule import markdown_table, plan_text
     from drake_mapp.flight.setpoints import mission_setpoints, write_setpoints_csv
 
-    geometry = {"scenario": plan.scenario, "cover": plan.cover, "graph": plan.graph, "distances": plan.distances}
-    _geometry_figures(out, geometry, png)
-    png.hand_off()
-    written = [_write_text(out / "plan.json", json.dumps(plan_to_json(plan), indent=1))]
+    written = [_write_json(out / "plan.json", lambda: plan_to_json(plan))]
     for stale in out.glob("setpoints_*.csv"):
         stale.unlink()
     started = time.perf_counter()
@@ -253,28 +241,8 @@ def _mission_files(plan, out: Path, png: PngWriter, setpoints, exports) -> list[
     written.extend(_logged(path, out, started, share=len(pddl)) for path in pddl)
     written.append(_write_text(out / "plan.txt", plan_text(plan.schedule, names=model.up_names)))
     written.append(_write_text(out / "schedule.md", markdown_table(plan.schedule, energy=plan.replay.energy) + "\n"))
-    written.extend(_geometry_data(out, geometry))
-    figures, scenario = out / "figures", plan.scenario
-    if scenario.dimension == 3:
-        from drake_mapp.plotting.geometry3d import plot_paths_3d
-
-        png.write(figures / "mission.png", lambda: plot_paths_3d(scenario, plan.paths))
-    if scenario.dimension == 2:
-        from drake_mapp.plotting.mission import plot_mission
-        from drake_mapp.plotting.schedule import plot_schedule
-        from drake_mapp.plotting.style import vehicle_colours
-
-        png.write(figures / "mission.png", lambda: plot_mission(plan))
-        capacities = {v.name: v.energy_capacity for v in scenario.vehicles}
-        title = f"{scenario.name}: schedule as flown (smooth paths), battery below"
-        colours = vehicle_colours(v.name for v in scenario.vehicles)
-        png.write(figures / "schedule.png", lambda: plot_schedule(
-            plan.schedule, plan.replay, capacities=capacities, title=title, colours=colours))
-    if any(v.model != "point" or v.limits.given() for v in scenario.vehicles):
-        from drake_mapp.plotting.flight import plot_inputs_against_limits
-
-        png.write(figures / "flight_inputs.png", lambda: plot_inputs_against_limits(streams, scenario))
-    return written
+    written.extend(_geometry_data(out, {"cover": plan.cover, "distances": plan.distances}))
+    return written, streams
 
 
 def write_map_files(plan, out: Path, options=None) -> list[Path]:
@@ -347,6 +315,13 @@ def _log_file(path: Path, out: Path, seconds: float) -> Path:
     return path
 
 
+def _write_json(path: Path, document: Callable[[], object]) -> Path:
+    """``document()`` as indented JSON, timed with the making of the document."""
+    started = time.perf_counter()
+    path.write_text(json.dumps(document(), indent=1), encoding="utf-8")
+    return _logged(path, path.parent, started)
+
+
 def _write_text(path: Path, text: str) -> Path:
     started = time.perf_counter()
     path.write_text(text, encoding="utf-8")
@@ -366,6 +341,11 @@ def save_figure(figure, path: str | Path) -> Path:
     return encode_png(pixels, path)
 
 
-def _finish(png: PngWriter, out: Path) -> list[Path]:
-    """Wait for the figures queued on ``png``; log each with its seconds."""
-    return [_log_file(path, out, seconds) for path, seconds in png.finish()]
+def _finish(figures: FigureHelper, here, out: Path) -> list[Path]:
+    """Draw ``here``'s figures in this process, then wait for those given to ``figures`` (its helper's, or drawn
+    here when it has none); every figure logged with its seconds, the helper's first."""
+    with PngWriter() as png:
+        for path, make in here:
+            png.write(path, make)
+        mine = png.finish()
+    return [_log_file(path, out, seconds) for path, seconds in figures.finish() + mine]

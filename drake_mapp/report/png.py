@@ -1,31 +1,25 @@
-"""Writing figures as PNG files: each drawn once (Agg), its encoding on a worker thread, and the figures handed
-off to a forked helper process drawn there, on a second core.
+"""Writing figures as PNG files in this process: each drawn once (Agg), its encoding on a worker thread.
 
 A figure costs its making and drawing (matplotlib: Python, holding the GIL) and its PNG encoding (zlib inside
-Pillow, which releases the GIL). :class:`PngWriter` draws a figure, copies its pixels, closes it and hands the
-encoding to one worker thread, so the next figure is drawn while the last one is compressed. The pixels are
-written as RGB when the figure is opaque (a quarter less to compress than matplotlib's RGBA), at zlib level
-:data:`PNG_COMPRESSION`. Figures handed off (:meth:`PngWriter.hand_off`) are drawn by a forked helper while this
-process writes the other files, when a core is free (:func:`helper_wanted`).
+Pillow, which releases the GIL). :class:`PngWriter` makes and draws a figure, copies its pixels, closes it and
+hands the encoding to one worker thread, so the next figure is drawn while the last one is compressed. The pixels
+are written as RGB when the figure is opaque (a quarter less to compress than matplotlib's RGBA), at zlib level
+:data:`PNG_COMPRESSION`. Python's cyclic garbage collector is paused while a figure is made and drawn
+(:func:`collector_paused`). Another process can draw figures meanwhile: :mod:`drake_mapp.report.drawing`.
 
 Takes matplotlib figures (callables making them) and paths; gives the paths written and the seconds each took.
 """
 
 from __future__ import annotations
 
-import logging
-import multiprocessing
-import os
+import gc
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
-
-from drake_mapp.environment import second_core_for_a_fork
-
-_log = logging.getLogger("drake_mapp.report")
 
 FIGURE_DPI = 120
 """Pixels per inch of the written figures (a 8.2 x 6.5 in map is 984 x 780 pixels)."""
@@ -37,6 +31,22 @@ auto-hinter skipped, about 15 % of a map figure's drawing; the text stays sharp 
 PNG_COMPRESSION = 1
 """zlib level of the PNGs. As RGB at level 1 the paper mission's maps encode in about 0.7 of the time of
 matplotlib's RGBA at level 3, and the files are 5-10 % smaller (large flat areas)."""
+
+
+@contextmanager
+def collector_paused() -> Iterator[None]:
+    """Python's cyclic garbage collector off inside the block (as it was after). A figure is thousands of young
+    objects linked in cycles that all live until it is closed; every automatic collection while it is made and
+    drawn scans them again, and one of them a whole planned mission's objects: measured on the paper mission's
+    six figures, 0.11-0.28 s of collections in 0.67-0.89 s of CPU. The figure's garbage is collected by the next
+    automatic collection after the block."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
 
 
 def figure_pixels(figure) -> np.ndarray:
@@ -70,130 +80,43 @@ def encode_png(pixels: np.ndarray, path: str | Path) -> Path:
     return path
 
 
-def helper_wanted() -> bool:
-    """Whether a forked helper process may draw figures: a platform whose processes fork (Linux), as for the
-    cover's helper (:mod:`drake_mapp.geometry.cover.speculation`), and CPU to spare (the last minute's load
-    average, which counts this process, below the number of cores). Measured on the paper mission's first write
-    (2 cores, shared): at load 1.7-2.0 the files took 1.20-1.60 s with a helper and 1.42-1.59 s without; at load
-    2.1-2.2 about the same either way (1.43-1.65 s against 1.45-1.70 s), the helper only competing for the cores."""
-    return second_core_for_a_fork() and os.getloadavg()[0] < (os.cpu_count() or 1)
-
-
 class PngWriter:
-    """Figures to PNG files: drawn in this process (their encoding on a worker thread) and, after
-    :meth:`hand_off`, in a forked helper process too, on the second core. A context manager; stops the helper.
+    """Figures to PNG files in this process: ``write(path, make)`` makes the figure (``make()`` returns it) and
+    draws it now, its encoding and writing on a worker thread; :meth:`finish` waits for the files and gives
+    ``(path, seconds)`` for every figure in the order written (seconds: making, drawing, encoding and writing it).
+    A context manager (stops the thread). An error making or drawing a figure is raised by :meth:`write`, one
+    encoding or writing it by :meth:`finish`."""
 
-    ``write(path, draw)`` queues a figure (``draw()`` makes it). :meth:`hand_off` gives the figures queued so far
-    to a forked helper (it inherits the plan and the imports, nothing is pickled), which draws and writes them
-    while this process goes on. :meth:`finish` draws the rest here and gives ``(path, seconds)`` for every figure,
-    in the order queued (seconds: making, drawing, encoding and writing it). A helper that cannot start, fails
-    or takes longer than :data:`HELPER_TIMEOUT_S` costs only time: its figures are drawn here (an error in a
-    figure is raised then, from here).
-    """
-
-    def __init__(self, *, helper: bool | None = None) -> None:
-        self._helper_allowed = helper_wanted() if helper is None else helper
-        self._jobs: list[tuple[Path, Callable]] = []
-        self._helper = None
+    def __init__(self) -> None:
+        self._written: list[tuple[Path, float, Future]] = []
         self._pool: ThreadPoolExecutor | None = None
 
-    def write(self, path: str | Path, draw: Callable) -> None:
-        self._jobs.append((Path(path), draw))
-
-    def hand_off(self) -> None:
-        """Start drawing the figures queued so far in a forked helper (or leave them to :meth:`finish`)."""
-        if not self._jobs or not self._helper_allowed or self._helper is not None or self._pool is not None:
-            return  # the pool's thread must not exist when forking
-        try:
-            context = multiprocessing.get_context("fork")
-            answers, answers_in = context.Pipe(duplex=False)
-            process = context.Process(target=_draw_in_helper, args=(self._jobs, answers_in), daemon=True)
-            process.start()
-            answers_in.close()
-        except (OSError, ValueError, AssertionError) as error:  # no fork here, or a daemon cannot have children
-            _log.debug("figures drawn in this process only: no helper (%s)", error)
-            return
-        self._helper = (process, answers, self._jobs)
-        self._jobs = []
-
-    def finish(self) -> list[tuple[Path, float]]:
-        jobs, self._jobs = self._jobs, []
-        mine = [self._draw(path, draw) for path, draw in jobs]
-        theirs = self._helper_results()
-        mine = [(path, drawn + future.result()) for path, drawn, future in mine]
-        return theirs + mine
-
-    def _draw(self, path: Path, draw: Callable) -> tuple[Path, float, Future]:
+    def write(self, path: str | Path, make: Callable) -> None:
         import matplotlib.pyplot as plt
 
         if self._pool is None:
             self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="drake_mapp-png")
         started = time.perf_counter()
-        figure = draw()
-        try:
-            pixels = figure_pixels(figure)
-        finally:
-            plt.close(figure)
-        return path, time.perf_counter() - started, self._pool.submit(_timed_encode, pixels, path)
+        with collector_paused():
+            figure = make()
+            try:
+                pixels = figure_pixels(figure)
+            finally:
+                plt.close(figure)
+        path = Path(path)
+        self._written.append((path, time.perf_counter() - started, self._pool.submit(_timed_encode, pixels, path)))
 
-    def _helper_results(self) -> list[tuple[Path, float]]:
-        if self._helper is None:
-            return []
-        process, answers, jobs = self._helper
-        self._helper = None
-        answer = None
-        try:
-            if answers.poll(HELPER_TIMEOUT_S):
-                answer = answers.recv()
-        except (EOFError, OSError):
-            pass
-        finally:
-            answers.close()
-            _stop(process)
-        if answer is not None and answer[0] == "ok":
-            return [(Path(path), seconds) for path, seconds in answer[1]]
-        _log.debug("the figure helper gave no figures (%s): drawn here", "timed out or stopped" if answer is None
-                   else answer[1])
-        drawn = [self._draw(path, draw) for path, draw in jobs]
-        return [(path, seconds + future.result()) for path, seconds, future in drawn]
+    def finish(self) -> list[tuple[Path, float]]:
+        written, self._written = self._written, []
+        return [(path, drawn + future.result()) for path, drawn, future in written]
 
     def __enter__(self) -> PngWriter:
         return self
 
     def __exit__(self, *exc) -> None:
-        if self._helper is not None:  # finish() was not reached: an error here, the helper's figures unwanted
-            process, answers, _ = self._helper
-            self._helper = None
-            answers.close()
-            process.kill()
-            process.join()
         if self._pool is not None:
             self._pool.shutdown(wait=True)
             self._pool = None
-
-
-HELPER_TIMEOUT_S = 120.0
-"""How long :meth:`PngWriter.finish` waits for the helper's figures before drawing them itself."""
-
-
-def _draw_in_helper(jobs, answers) -> None:
-    """The forked helper: draw and write ``jobs``, answer their seconds (or the error)."""
-    try:
-        with PngWriter(helper=False) as png:
-            for path, draw in jobs:
-                png.write(path, draw)
-            answers.send(("ok", [(str(path), seconds) for path, seconds in png.finish()]))
-    except Exception as error:  # told to the parent, which draws these figures itself and raises it there
-        answers.send(("error", f"{type(error).__name__}: {error}"))
-    finally:
-        answers.close()
-
-
-def _stop(process) -> None:
-    process.join(timeout=5.0)
-    if process.is_alive():
-        process.kill()
-        process.join()
 
 
 def _timed_encode(pixels: np.ndarray, path: Path) -> float:

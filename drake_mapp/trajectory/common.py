@@ -136,6 +136,12 @@ def trajectory_to_segments(trajectory: CompositeTrajectory) -> tuple[BezierSegme
     return tuple(segments)
 
 
+def evenly_sampled(trajectory, count: int = 400) -> np.ndarray:
+    """``count`` points of a Drake trajectory evenly spaced in time, shape (count, dimension) (a figure's line)."""
+    times = np.linspace(trajectory.start_time(), trajectory.end_time(), count)
+    return np.asarray(trajectory.vector_values(times)).T
+
+
 # ---- exact Bezier algebra ------------------------------------------------------------------------
 
 @lru_cache(maxsize=64)

@@ -1,10 +1,9 @@
-"""The figures' PNG writer: lossless pixels, the size and resolution asked, every file written by whichever
-process draws it, and a helper that fails costing only time (its figures drawn here, a real error raised)."""
+"""The figures' PNG writer: lossless pixels, the size and resolution asked, every figure written once in order and
+closed, an error raised, and the garbage collector paused only while a figure is drawn."""
 
 from __future__ import annotations
 
-import os
-import sys
+import gc
 
 import matplotlib
 
@@ -14,9 +13,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from PIL import Image  # noqa: E402
 
-from drake_mapp.report.png import FIGURE_DPI, PngWriter, encode_png, figure_pixels  # noqa: E402
-
-PARENT = os.getpid()
+from drake_mapp.report.png import FIGURE_DPI, PngWriter, collector_paused, encode_png, figure_pixels  # noqa: E402
 
 
 def _figure(colour: str = "tab:red", *, transparent: bool = False):
@@ -53,18 +50,14 @@ def test_a_transparent_figure_keeps_its_alpha(tmp_path):
         assert np.array_equal(np.asarray(image), pixels)
 
 
-@pytest.mark.parametrize("helper", [False, True])
-def test_every_figure_is_written_once_in_the_order_queued(tmp_path, helper):
-    colours = ["tab:red", "tab:green", "tab:blue", "tab:orange"]
+def test_every_figure_is_written_once_in_the_order_written_and_closed(tmp_path):
+    colours = ["tab:red", "tab:green", "tab:blue"]
     open_before = plt.get_fignums()  # another test on this worker may have left a figure of its own open
-    with PngWriter(helper=helper) as png:
-        for k, colour in enumerate(colours[:2]):
-            png.write(tmp_path / f"f{k}.png", lambda c=colour: _figure(c))
-        png.hand_off()
-        for k, colour in enumerate(colours[2:], start=2):
+    with PngWriter() as png:
+        for k, colour in enumerate(colours):
             png.write(tmp_path / f"f{k}.png", lambda c=colour: _figure(c))
         written = png.finish()
-    assert [path.name for path, _ in written] == ["f0.png", "f1.png", "f2.png", "f3.png"]
+    assert [path.name for path, _ in written] == ["f0.png", "f1.png", "f2.png"]
     assert all(seconds > 0 for _, seconds in written)
     for k, colour in enumerate(colours):
         with Image.open(tmp_path / f"f{k}.png") as image:
@@ -73,32 +66,34 @@ def test_every_figure_is_written_once_in_the_order_queued(tmp_path, helper):
     assert plt.get_fignums() == open_before  # every figure the writer made is closed
 
 
-def _fails_in_a_helper():
-    if os.getpid() != PARENT:
-        raise RuntimeError("only in the helper")
-    return _figure("tab:purple")
-
-
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="no forked helper on this platform")
-def test_figures_the_helper_cannot_draw_are_drawn_here(tmp_path):
-    with PngWriter(helper=True) as png:
-        png.write(tmp_path / "h.png", _fails_in_a_helper)
-        png.hand_off()
-        written = png.finish()
-    assert [path.name for path, _ in written] == ["h.png"]
-    with Image.open(tmp_path / "h.png") as image:
-        assert image.size == (3 * FIGURE_DPI, 2 * FIGURE_DPI)
-
-
 def _always_fails():
     raise ValueError("a figure that cannot be drawn")
 
 
-@pytest.mark.parametrize("helper", [False, True])
-def test_a_figure_that_cannot_be_drawn_raises_its_error(tmp_path, helper):
-    with PngWriter(helper=helper) as png:
+def test_a_figure_that_cannot_be_drawn_raises_its_error_and_writes_nothing(tmp_path):
+    with PngWriter() as png, pytest.raises(ValueError, match="cannot be drawn"):
         png.write(tmp_path / "x.png", _always_fails)
-        png.hand_off()
-        with pytest.raises(ValueError, match="cannot be drawn"):
-            png.finish()
     assert not (tmp_path / "x.png").exists()
+
+
+@pytest.mark.parametrize("enabled", [True, False])
+def test_the_collector_is_paused_while_a_figure_is_made_and_drawn_and_restored_after(tmp_path, enabled):
+    seen = []
+
+    def make():
+        seen.append(gc.isenabled())
+        return _figure()
+
+    was = gc.isenabled()
+    try:
+        gc.enable() if enabled else gc.disable()
+        with PngWriter() as png:
+            png.write(tmp_path / "g.png", make)
+            png.finish()
+        assert seen == [False]
+        assert gc.isenabled() == enabled
+        with pytest.raises(ValueError), collector_paused():  # restored after an error too
+            raise ValueError
+        assert gc.isenabled() == enabled
+    finally:
+        gc.enable() if was else gc.disable()
