@@ -203,3 +203,32 @@ def test_a_cover_reports_its_phases_as_progress_on_stderr(tmp_path, capsys):
     assert [p.split(":")[1].split(" phase")[0].strip() for p in phases if "phase done" in p] == [
         "regions of interest", "extra seeds", "shortest paths", "coverage", "connection"]
     assert "IRIS cover" not in captured.out  # the plan's own lines stay on stdout, progress on stderr
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="no forked helper on this platform")
+def test_plan_draws_every_figure_in_its_helper_planned_or_failed(tmp_path, monkeypatch):
+    import os
+
+    import drake_mapp.report.drawing as drawing
+    import drake_mapp.report.figures as figures
+    from drake_mapp.report.png import PngWriter
+
+    for module in (drawing, figures):
+        monkeypatch.setattr(module, "helper_wanted", lambda: True)  # as on an idle machine with two cores
+    marker, write = tmp_path / "drawn_by", PngWriter.write
+
+    def recorded(self, path, make):  # every figure drawn, in whichever process, leaves that process's id
+        with open(marker, "a", encoding="utf-8") as handle:
+            handle.write(f"{os.getpid()} {Path(path).name}\n")
+        return write(self, path, make)
+
+    monkeypatch.setattr(PngWriter, "write", recorded)
+    weak = tmp_path / "weak.yaml"  # no energy to reach anything: refused by the activity stage, after the geometry
+    weak.write_text(example_path("two_rooms").read_text().replace("initial_energy: 50", "initial_energy: 0.5"))
+    for scenario, code, count in ((example_path("two_rooms"), 0, 6), (weak, 1, 4)):
+        out = tmp_path / scenario.stem
+        assert main(["plan", str(scenario), "--out", str(out)]) == code
+        drawn = [line.split() for line in marker.read_text().splitlines()]
+        assert len(drawn) == count and all(int(pid) != os.getpid() for pid, _ in drawn), drawn
+        assert sorted(name for _, name in drawn) == sorted(p.name for p in (out / "figures").iterdir())
+        marker.unlink()

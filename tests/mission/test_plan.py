@@ -161,3 +161,16 @@ def test_a_turning_radius_is_met_by_every_flown_path_or_the_mission_is_refused_f
     for flown in plan.paths:
         quality = evaluate_path(flown.smooth, scenario, min_turning_radius=radius)
         assert quality.max_curvature <= 1.0 / radius and quality.turning_radius_ok
+
+
+def test_the_geometry_is_handed_over_once_before_the_activities_are_planned():
+    stages, calls = [], []
+    plan = plan_mission(corridor_world(100.0), options=MissionOptions(planner=FAST_PLANNER),
+                        progress=lambda name, _: stages.append(name),
+                        on_geometry=lambda geometry: calls.append((dict(geometry), list(stages))))
+    assert len(calls) == 1
+    geometry, before = calls[0]
+    assert all(geometry[key] is getattr(plan, key) for key in ("scenario", "cover", "graph", "distances"))
+    assert "linear paths" in before  # the last geometric stage is done ...
+    assert not any(name.startswith(("smooth paths", "activity plan")) for name in before)  # ... nothing after it
+    assert any(name.startswith("activity plan") for name in stages)
