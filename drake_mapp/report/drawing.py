@@ -87,9 +87,10 @@ class FigureHelper:
     def running(self) -> bool:
         return self._process is not None
 
-    def start(self, jobs: Sequence[Job] = ()) -> bool:
-        """Fork the helper, drawing ``jobs`` at once (inherited, not pickled). False when no process can be forked
-        here (then :meth:`finish` draws the figures in this process)."""
+    def start(self, jobs: Sequence[Job] = (), *, prepare: Callable[[], None] | None = None) -> bool:
+        """Fork the helper; it calls ``prepare()`` first (say, imports what the figures need), then draws ``jobs``
+        (inherited, not pickled). False when no process can be forked here (then :meth:`finish` draws the figures
+        in this process)."""
         self.jobs.extend(jobs)
         if self._process is not None:
             raise RuntimeError("the figure helper is already running")
@@ -97,8 +98,8 @@ class FigureHelper:
             context = multiprocessing.get_context("fork")
             requests_out, requests = context.Pipe(duplex=False)
             answers, answers_in = context.Pipe(duplex=False)
-            process = context.Process(target=_serve, args=(list(jobs), requests_out, answers_in), daemon=True,
-                                      name="drake_mapp-figures")
+            process = context.Process(target=_serve, args=(list(jobs), prepare, requests_out, answers_in),
+                                      daemon=True, name="drake_mapp-figures")
             process.start()
         except (OSError, ValueError, AssertionError) as error:  # no fork here, or a daemon cannot have children
             _log.debug("figures drawn in this process only: no helper (%s)", error)
@@ -174,15 +175,18 @@ _DONE = object()
 """What the helper's reader thread queues when its parent has sent the last figure (or is gone)."""
 
 
-def _serve(jobs: list[Job], requests, answers) -> None:
-    """The helper: draw ``jobs``, then each batch ``requests`` brings (read by a thread as they come, so the parent
-    never waits for the helper to take them) until ``None``; answer the seconds of each, or the error."""
+def _serve(jobs: list[Job], prepare, requests, answers) -> None:
+    """The helper: ``prepare()``, draw ``jobs``, then each batch ``requests`` brings (read by a thread as they come,
+    so the parent never waits for the helper to take them) until ``None``; answer the seconds of each, or the
+    error."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle; the parent ends this process
     gc.freeze()  # the parent's objects, inherited: never scanned here (nor their pages copied by the collector)
     os.nice(HELPER_NICENESS)
     incoming: queue.SimpleQueue = queue.SimpleQueue()
     threading.Thread(target=_read, args=(requests, incoming), daemon=True, name="drake_mapp-requests").start()
     try:
+        if prepare is not None:
+            prepare()
         with PngWriter() as png:
             batch = jobs
             while batch is not _DONE:

@@ -78,43 +78,70 @@ def inputs_figure(plan, out: Path, streams: Mapping) -> list[tuple[Path, Drawing
 
 
 class FiguresAhead:
-    """The geometry's figures drawn by a helper process while the rest of the mission is planned, into ``out``.
+    """Figures drawn ahead by a helper process while the mission is planned, into ``out`` (the CLI's
+    ``drake-mapp plan``). A context manager: entering it starts the helper (when one is wanted:
+    :func:`~drake_mapp.report.drawing.helper_wanted`), which imports matplotlib and the plotting modules at once, on
+    the second core, while this process plans; leaving it stops a helper nobody took.
 
-    Give :meth:`geometry_known` to :func:`~drake_mapp.mission.plan_mission` (``on_geometry``) and this object
-    to :func:`~drake_mapp.report.files.write_mission_files` (or ``write_geometry_files`` after a failure), which
-    take its helper (:meth:`take`) and send it the mission's figures too. Nothing starts when a helper is not
-    wanted (:func:`~drake_mapp.report.drawing.helper_wanted`: one core, or no CPU to spare); the files are then
-    written as without it. A context manager: a helper nobody took is stopped.
+    Give :meth:`geometry_known` to :func:`~drake_mapp.mission.plan_mission` (``on_geometry``): the geometry's
+    figures are sent to the helper then, drawn while the activities are planned. Give this object to
+    :func:`~drake_mapp.report.files.write_mission_files` (or ``write_geometry_files`` after a failure), which take
+    the helper (:meth:`take`) and send it the mission's figures too. Without a helper the files are written as
+    without this object.
     """
 
     def __init__(self, out: str | Path) -> None:
         self.out = Path(out)
         self._helper: FigureHelper | None = None
-        self._geometry: dict = {}
+        self._geometry: dict | None = None
+        """What the figures sent to the helper were drawn from (None: none sent yet)."""
+
+    def __enter__(self) -> FiguresAhead:
+        if helper_wanted():
+            helper = FigureHelper()
+            if helper.start(prepare=_import_plotting):
+                self._helper = helper
+        return self
 
     def geometry_known(self, geometry: Mapping) -> None:
-        """Start drawing the figures of ``geometry`` (the geometric stages' results) in a helper process."""
-        if self._helper is not None or not helper_wanted():
-            return
-        helper = FigureHelper()
-        if helper.start(geometry_figures(self.out, geometry)):
-            self._helper, self._geometry = helper, {key: geometry.get(key) for key in GEOMETRY}
+        """Send the figures of ``geometry`` (the geometric stages' results) to the helper."""
+        if self._helper is not None and self._geometry is None:
+            self._geometry = {key: geometry.get(key) for key in GEOMETRY}
+            self._helper.send(geometry_figures(self.out, geometry))
 
     def take(self, out: Path, geometry: Mapping) -> FigureHelper | None:
-        """The helper drawing the figures of this very ``geometry`` into ``out``, now the caller's to finish
-        (None: there is none, or it draws another geometry's figures: then it is stopped)."""
+        """The helper, drawing the figures of ``geometry`` into ``out`` (sent now if they were not before), now the
+        caller's to finish. None: there is none, or it draws into another directory or another geometry's figures
+        (then it is stopped: its files are not these)."""
         helper, self._helper = self._helper, None
         if helper is None:
             return None
+        if Path(out) == self.out and self._geometry is None:
+            helper.send(geometry_figures(out, geometry))
+            return helper
         if Path(out) == self.out and all(self._geometry[key] is geometry.get(key) for key in GEOMETRY):
             return helper
         helper.stop()
         return None
 
-    def __enter__(self) -> FiguresAhead:
-        return self
-
     def __exit__(self, *exc) -> None:
         if self._helper is not None:
             self._helper.stop()
             self._helper = None
+
+
+def _import_plotting() -> None:
+    """What the figures of a mission need, imported (about 0.5 s of CPU), and the text machinery warmed up by a
+    small figure drawn and dropped (its font loaded, as the first figure would otherwise)."""
+    import matplotlib.pyplot as plt
+
+    import drake_mapp.plotting.flight
+    import drake_mapp.plotting.geometry
+    import drake_mapp.plotting.mission
+    import drake_mapp.plotting.schedule  # noqa: F401
+    from drake_mapp.report.png import figure_pixels
+
+    figure = plt.figure(figsize=(1.0, 0.5))
+    figure.text(0.5, 0.5, "drake_mapp", fontsize=7)
+    figure_pixels(figure)
+    plt.close(figure)

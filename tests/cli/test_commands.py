@@ -225,7 +225,9 @@ def test_plan_draws_every_figure_in_its_helper_planned_or_failed(tmp_path, monke
     monkeypatch.setattr(PngWriter, "write", recorded)
     weak = tmp_path / "weak.yaml"  # no energy to reach anything: refused by the activity stage, after the geometry
     weak.write_text(example_path("two_rooms").read_text().replace("initial_energy: 50", "initial_energy: 0.5"))
-    for scenario, code, count in ((example_path("two_rooms"), 0, 6), (weak, 1, 4)):
+    # planned; refused after the geometry (the activities); refused by a geometric stage (only the map is drawn)
+    for scenario, code, count in ((example_path("two_rooms"), 0, 6), (weak, 1, 4),
+                                  (example_path("unreachable_customer"), 1, 1)):
         out = tmp_path / scenario.stem
         assert main(["plan", str(scenario), "--out", str(out)]) == code
         drawn = [line.split() for line in marker.read_text().splitlines()]

@@ -1,7 +1,7 @@
 """The figures of a mission's files, by name: they pickle, and the figure drawn from a pickled one is the plan's
 (a panel per flying vehicle, each flight in its vehicle's colour and along its own trajectory, the legend off the
 maps). Drawn ahead by a helper while the mission is planned, every file is written as without it, pixel for pixel,
-with no figure drawn in this process; a helper of another geometry is not taken."""
+with no figure drawn in this process, also after a failure; a helper of another geometry is not taken."""
 
 from __future__ import annotations
 
@@ -114,7 +114,7 @@ def test_figures_drawn_ahead_are_the_files_written_without_a_helper_pixel_for_pi
     assert set(map(int, marker.read_text().split())) == {PARENT}
     marker.unlink()
     _wanted(monkeypatch, True)
-    with FiguresAhead(tmp_path / "ahead") as ahead:
+    with FiguresAhead(tmp_path / "ahead") as ahead:  # the helper starts, importing matplotlib
         ahead.geometry_known(_geometry(plan))  # as plan_mission(on_geometry=...) calls it
         written = files.write_mission_files(plan, tmp_path / "ahead", ahead=ahead)
     pids = [int(line) for line in marker.read_text().split()]
@@ -127,25 +127,30 @@ def test_figures_drawn_ahead_are_the_files_written_without_a_helper_pixel_for_pi
 
 
 @forks
-def test_a_failed_mission_takes_the_geometrys_figures_from_the_helper(l_block_plan, tmp_path, monkeypatch):
+@pytest.mark.parametrize("known", [True, False])
+def test_a_failed_mission_has_the_helper_draw_the_figures_of_what_was_computed(l_block_plan, tmp_path, monkeypatch,
+                                                                              known):
     marker = tmp_path / "drawn_by"
     _record_drawing_processes(monkeypatch, marker)
     _wanted(monkeypatch, True)
-    partial = _geometry(l_block_plan)
+    # after the geometry (the activities failed), or before (a geometric stage failed: only the scenario is known)
+    partial = _geometry(l_block_plan) if known else {"scenario": l_block_plan.scenario}
     with FiguresAhead(tmp_path) as ahead:
-        ahead.geometry_known(partial)
+        if known:
+            ahead.geometry_known(partial)
         written = files.write_geometry_files(tmp_path, partial, ahead=ahead)
-    assert sorted(p.name for p in written) == sorted(["regions.npz", "linear_paths.json", "scenario.png",
-                                                      "regions.png", "region_graph.png", "linear_paths.png"])
+    figures = ["scenario.png", "regions.png", "region_graph.png", "linear_paths.png"] if known else ["scenario.png"]
+    data = ["regions.npz", "linear_paths.json"] if known else []
+    assert sorted(p.name for p in written) == sorted(data + figures)
     pids = [int(line) for line in marker.read_text().split()]
-    assert len(pids) == 4 and PARENT not in pids
+    assert len(pids) == len(figures) and PARENT not in pids
 
 
 @forks
 def test_a_helper_drawing_another_geometry_or_directory_is_stopped_not_taken(l_block_plan, tmp_path, monkeypatch):
     _wanted(monkeypatch, True)
     geometry = _geometry(l_block_plan)
-    for out, other in ((tmp_path, {**geometry, "cover": None}), (tmp_path / "elsewhere", geometry)):
+    for out, other in ((tmp_path, {**geometry, "cover": None}), (tmp_path / "elsewhere", geometry)):  # not these
         with FiguresAhead(tmp_path) as ahead:
             ahead.geometry_known(geometry)
             helper = ahead._helper
@@ -162,6 +167,7 @@ def test_a_helper_drawing_another_geometry_or_directory_is_stopped_not_taken(l_b
 def test_nothing_starts_ahead_when_no_helper_is_wanted(l_block_plan, tmp_path, monkeypatch):
     _wanted(monkeypatch, False)
     with FiguresAhead(tmp_path) as ahead:
+        assert ahead._helper is None
         ahead.geometry_known(_geometry(l_block_plan))
         assert ahead.take(tmp_path, _geometry(l_block_plan)) is None
     assert not (tmp_path / "figures").exists()
