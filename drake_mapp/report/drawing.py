@@ -5,9 +5,11 @@ data and stage results, so that it pickles; naming the function rather than hold
 0.45 s of CPU to import) out of a process that only describes its figures. A :class:`FigureHelper` is a forked
 process that draws figures: those it is started with (inherited by the fork, any callables) and those sent to it
 afterwards (pickled Drawings), until :meth:`FigureHelper.finish` says the last one has come; it answers the
-seconds of each. It runs at a lower priority (:data:`HELPER_NICENESS`), so it takes the CPU this process leaves:
-the geometry's figures are drawn while the mission is planned, on the second core. A helper that cannot start,
-fails or stops answering costs only time: its figures are drawn here (an error in a figure is raised here).
+seconds of each. It runs on the second core: the geometry's figures are drawn while the mission is planned. It
+runs at the same priority as this process: at a lower one (``os.nice(10)``) it waited, on a machine loaded by
+other programs, for as long as the whole planning (10 s for its 0.5 s of imports) and held up the files. A helper
+that cannot start, fails or stops answering costs only time: its figures are drawn here (an error in a figure is
+raised here).
 
 Takes ``(path, make)`` pairs (``make()`` returns a matplotlib figure); gives ``(path, seconds)`` per figure.
 """
@@ -29,14 +31,9 @@ from pathlib import Path
 from drake_mapp.environment import second_core_for_a_fork
 from drake_mapp.report.png import PngWriter
 
-__all__ = ["Drawing", "FigureHelper", "HELPER_NICENESS", "HELPER_TIMEOUT_S", "helper_wanted"]
+__all__ = ["Drawing", "FigureHelper", "HELPER_TIMEOUT_S", "helper_wanted"]
 
 _log = logging.getLogger("drake_mapp.report")
-
-HELPER_NICENESS = 10
-"""How much lower the helper's priority is than this process's (``os.nice``): while both want a core and none is
-free (the planner's engine processes, another program), the scheduler gives the helper about a tenth of one; an
-idle core it has whole."""
 
 HELPER_TIMEOUT_S = 120.0
 """How long :meth:`FigureHelper.finish` waits for the helper's answer before drawing its figures itself."""
@@ -181,7 +178,6 @@ def _serve(jobs: list[Job], prepare, requests, answers) -> None:
     error."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle; the parent ends this process
     gc.freeze()  # the parent's objects, inherited: never scanned here (nor their pages copied by the collector)
-    os.nice(HELPER_NICENESS)
     incoming: queue.SimpleQueue = queue.SimpleQueue()
     threading.Thread(target=_read, args=(requests, incoming), daemon=True, name="drake_mapp-requests").start()
     try:
