@@ -27,7 +27,7 @@ import numpy as np
 
 from drake_mapp.report.drawing import FigureHelper, helper_wanted
 from drake_mapp.report.figures import FiguresAhead, geometry_figures, inputs_figure, mission_figures
-from drake_mapp.report.png import FIGURE_DPI, PNG_COMPRESSION, PngWriter, encode_png, figure_pixels
+from drake_mapp.report.png import FIGURE_DPI, PNG_COMPRESSION, PngWriter, collector_paused, encode_png, figure_pixels
 from drake_mapp.scenario import scenario_from_dict, scenario_to_dict
 
 __all__ = ["FIGURE_DPI", "PNG_COMPRESSION", "MISSION_FILES", "PLAN_FORMAT", "plan_to_json", "prepare_output",
@@ -208,7 +208,8 @@ def write_mission_files(plan, out: str | Path, *, setpoints=None, exports=None,
         elif helper is None:
             here.extend(geometry_figures(out, geometry))
         give(mission_figures(plan, out))
-        written, streams = _mission_data(plan, out, setpoints, exports)
+        with collector_paused():  # a collection now would scan the whole plan for a few strings' garbage
+            written, streams = _mission_data(plan, out, setpoints, exports)
         give(inputs_figure(plan, out, streams))
         return written + _finish(figures, here, out)
 

@@ -38,8 +38,8 @@ def collector_paused() -> Iterator[None]:
     """Python's cyclic garbage collector off inside the block (as it was after). A figure is thousands of young
     objects linked in cycles that all live until it is closed; every automatic collection while it is made and
     drawn scans them again, and one of them a whole planned mission's objects: measured on the paper mission's
-    six figures, 0.11-0.28 s of collections in 0.67-0.89 s of CPU. The figure's garbage is collected by the next
-    automatic collection after the block."""
+    six figures, 0.11-0.28 s of collections in 0.67-0.89 s of CPU (and one of 0.12 s while ``plan.json`` was
+    written, of 0.005 s without it). The block's garbage is collected by the next automatic collection after it."""
     enabled = gc.isenabled()
     gc.disable()
     try:
