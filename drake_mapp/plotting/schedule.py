@@ -13,6 +13,7 @@ from collections.abc import Mapping, Sequence
 
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
+from matplotlib.ticker import MaxNLocator
 
 from drake_mapp.activity.schedule import ActivityPlan, Replay, ScheduledAction
 from drake_mapp.plotting.style import legend_outside, new_figure, vehicle_colours
@@ -21,6 +22,8 @@ from drake_mapp.scenario import Scenario
 __all__ = ["ACTION_COLOURS", "plot_schedule", "plot_mission_schedule"]
 
 ACTION_COLOURS = {"navigate": "#4C72B0", "pickup": "#55A868", "deliver": "#C44E52", "recharge": "#DD8452"}
+LABEL_CHAR_IN = 0.62 * 7 / 72
+"""The width of a character of a bar's label (7 pt; 0.62 em, above DejaVu Sans' letters and digits), inches."""
 
 
 def plot_schedule(
@@ -51,6 +54,7 @@ def plot_schedule(
                               sharex=True, height_ratios=[0.6 * len(vehicles) + 0.6, 2.4])
     gantt, battery = axes[:, 0]
     horizon = max((a.end for a in schedule), default=1.0)
+    inches_per_s = gantt.get_position().width * figure.get_figwidth() / (1.1 * horizon)  # the x margins: 5 % a side
     for row, vehicle in enumerate(vehicles):
         items = [a for a in schedule if a.vehicle == vehicle]
         gantt.barh([row] * len(items), [max(a.duration, 1e-9) for a in items], left=[a.start for a in items],
@@ -58,7 +62,7 @@ def plot_schedule(
                    linewidth=0.4)
         for item in items:
             label = item.parameters[-1] if item.action != "navigate" else f"{item.parameters[1]}>{item.parameters[2]}"
-            if item.duration > 0.04 * horizon:
+            if len(label) * LABEL_CHAR_IN <= item.duration * inches_per_s:  # only a label its bar holds
                 gantt.text(item.start + item.duration / 2, row, label, ha="center", va="center", fontsize=7,
                            color="white")
     gantt.set_yticks(range(len(vehicles)), vehicles)
@@ -90,6 +94,7 @@ def plot_schedule(
             legend_outside(battery, handles, labels, fontsize=8)
     battery.set_ylabel("energy")
     battery.set_xlabel("time (s)")
+    battery.xaxis.set_major_locator(MaxNLocator(6, steps=[1, 2, 2.5, 5, 10]))  # both rows: each tick costs a Tick
     battery.grid(alpha=0.3)
     return figure
 

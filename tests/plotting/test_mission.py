@@ -116,3 +116,27 @@ def test_the_schedule_colours_each_battery_like_the_map():
     box = battery.get_legend().get_window_extent()
     assert box.x0 >= battery.get_window_extent().x1  # the battery legend is right of the plot
     plt.close(figure)
+
+
+def test_every_label_of_the_schedule_lies_inside_its_bar_and_long_enough_bars_have_one():
+    names = [("opcenter", "recharge2"), ("a", "b"), ("recharge2", "opcenter")]  # long names on short bars too
+    durations = [40.0, 300.0, 3.0, 25.0, 600.0, 60.0]
+    schedule, clock = [], 0.0
+    for k, duration in enumerate(durations):
+        schedule.append(ScheduledAction(clock, duration, "navigate", ("v0", *names[k % len(names)])))
+        clock += duration
+    figure = plot_schedule(tuple(schedule), SimpleNamespace(energy={"v0": ((0.0, 50.0), (clock, 20.0))}))
+    gantt = figure.axes[0]
+    figure.canvas.draw()
+    labelled = []
+    for text in gantt.texts:
+        middle = text.get_position()[0]
+        (action,) = [a for a in schedule if abs(a.start + a.duration / 2 - middle) < 1e-6]
+        assert text.get_text() == f"{action.parameters[1]}>{action.parameters[2]}"
+        left, right = (gantt.transData.transform((t, 0.0))[0] for t in (action.start, action.end))
+        box = text.get_window_extent()
+        assert left <= box.x0 and box.x1 <= right, (text.get_text(), action.duration)  # inside its bar
+        labelled.append(action)
+    assert all(a in labelled for a in schedule if a.duration >= 300.0)  # the long bars are named
+    assert schedule[2] not in labelled  # a 3 s bar has no room for "recharge2>opcenter"
+    plt.close(figure)
