@@ -126,3 +126,16 @@ def test_make_solver_names_the_stage_when_a_solver_is_missing():
         pytest.skip("Gurobi and Mosek are both licensed here")
     with pytest.raises(SolverFailure, match="smooth path: .* not available or not licensed"):
         make_solver(missing)
+
+
+def test_evenly_sampled_points_are_the_trajectory_at_evenly_spaced_times():
+    from drake_mapp.trajectory.common import evenly_sampled
+
+    segments = (BezierSegment(2.0, np.array([[0.0, 0.0], [1.0, 2.0], [3.0, 2.0]])),
+                BezierSegment(1.0, np.array([[3.0, 2.0], [4.0, 2.0], [4.0, 0.0]])))
+    trajectory = segments_to_trajectory(segments)
+    points = evenly_sampled(trajectory, 7)
+    assert points.shape == (7, 2)
+    expected = [trajectory.value(t).ravel() for t in np.linspace(0.0, 3.0, 7)]  # Drake, one time at a time
+    assert np.allclose(points, expected, atol=1e-12)
+    assert np.allclose(points[0], [0.0, 0.0]) and np.allclose(points[-1], [4.0, 0.0])
