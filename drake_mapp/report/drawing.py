@@ -2,14 +2,13 @@
 
 A :class:`Drawing` names the function that makes a figure (module and function) and holds its arguments: plain
 data and stage results, so that it pickles; naming the function rather than holding it keeps matplotlib (about
-0.45 s of CPU to import) out of a process that only describes its figures. A :class:`FigureHelper` is a forked
-process that draws figures: those it is started with (inherited by the fork, any callables) and those sent to it
-afterwards (pickled Drawings), until :meth:`FigureHelper.finish` says the last one has come; it answers the
-seconds of each. It runs on the second core: the geometry's figures are drawn while the mission is planned. It
-runs at the same priority as this process: at a lower one (``os.nice(10)``) it waited, on a machine loaded by
-other programs, for as long as the whole planning (10 s for its 0.5 s of imports) and held up the files. A helper
-that cannot start, fails or stops answering costs only time: its figures are drawn here (an error in a figure is
-raised here).
+0.5 s of CPU to import) out of a process that only describes its figures. A :class:`FigureHelper` is a forked
+process that draws figures on the second core: those it is started with (inherited by the fork, any callables)
+and those sent to it afterwards (pickled Drawings), until :meth:`FigureHelper.finish` says the last one has come;
+it answers the seconds of each. It runs at this process's priority: at a lower one (``os.nice(10)``), on a machine
+loaded by other programs, it waited as long as the whole planning (10 s for its 0.5 s of imports) and held up the
+files. A helper that cannot start, fails or stops answering costs only time: its figures are drawn here (an error
+in a figure is raised here).
 
 Takes ``(path, make)`` pairs (``make()`` returns a matplotlib figure); gives ``(path, seconds)`` per figure.
 """
@@ -88,9 +87,9 @@ class FigureHelper:
         """Fork the helper; it calls ``prepare()`` first (say, imports what the figures need), then draws ``jobs``
         (inherited, not pickled). False when no process can be forked here (then :meth:`finish` draws the figures
         in this process)."""
-        self.jobs.extend(jobs)
         if self._process is not None:
             raise RuntimeError("the figure helper is already running")
+        self.jobs.extend(jobs)
         try:
             context = multiprocessing.get_context("fork")
             requests_out, requests = context.Pipe(duplex=False)
