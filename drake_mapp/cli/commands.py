@@ -54,7 +54,7 @@ def command_plan(args) -> int:
 
         options = replace(options, bezier=replace(options.bezier, rest_at_ends=2, degree=5))
     print(f"drake-mapp plan: {scenario.name} ({scenario.source}), method {args.method}", flush=True)
-    with FiguresAhead(out) as figures:  # a helper process draws the figures meanwhile, on the second core
+    with FiguresAhead(out, scenario) as figures:  # a helper process draws the figures meanwhile, on a second core
         try:
             plan = plan_mission(scenario, options=options, on_geometry=figures.geometry_known)
         except (DrakeMappError, KeyboardInterrupt) as error:

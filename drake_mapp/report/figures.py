@@ -78,51 +78,65 @@ def inputs_figure(plan, out: Path, streams: Mapping) -> list[tuple[Path, Drawing
 
 
 class FiguresAhead:
-    """Figures drawn ahead by a helper process while the mission is planned, into ``out`` (the CLI's
-    ``drake-mapp plan``). A context manager: entering it starts the helper (when one is wanted:
+    """Figures drawn ahead by a helper process while the mission of ``scenario`` is planned, into ``out`` (the
+    CLI's ``drake-mapp plan``). A context manager: entering it starts the helper (when one is wanted:
     :func:`~drake_mapp.report.drawing.helper_wanted`), which imports matplotlib and the plotting modules at once, on
-    the second core, while this process plans; leaving it stops a helper nobody took.
+    the second core, while this process plans, and then draws the scenario's map; leaving it stops a helper nobody
+    took.
 
-    Give :meth:`geometry_known` to :func:`~drake_mapp.mission.plan_mission` (``on_geometry``): the geometry's
-    figures are sent to the helper then, drawn while the activities are planned. Give this object to
+    Give :meth:`geometry_known` to :func:`~drake_mapp.mission.plan_mission` (``on_geometry``): the rest of the
+    geometry's figures are sent to the helper then, drawn while the activities are planned. Give this object to
     :func:`~drake_mapp.report.files.write_mission_files` (or ``write_geometry_files`` after a failure), which take
     the helper (:meth:`take`) and send it the mission's figures too. Without a helper the files are written as
     without this object.
     """
 
-    def __init__(self, out: str | Path) -> None:
+    def __init__(self, out: str | Path, scenario=None) -> None:
         self.out = Path(out)
+        self.scenario = scenario
         self._helper: FigureHelper | None = None
-        self._geometry: dict | None = None
-        """What the figures sent to the helper were drawn from (None: none sent yet)."""
+        self._sent: set[Path] = set()
+        self._drawn_from: dict = {}
+        """What the figures sent so far are drawn from (a part of a geometry mapping)."""
 
     def __enter__(self) -> FiguresAhead:
         if helper_wanted():
             helper = FigureHelper()
             if helper.start(prepare=_import_plotting):
                 self._helper = helper
+                if self.scenario is not None:
+                    self._send({"scenario": self.scenario})
         return self
 
     def geometry_known(self, geometry: Mapping) -> None:
-        """Send the figures of ``geometry`` (the geometric stages' results) to the helper."""
-        if self._helper is not None and self._geometry is None:
-            self._geometry = {key: geometry.get(key) for key in GEOMETRY}
-            self._helper.send(geometry_figures(self.out, geometry))
+        """Send the figures of ``geometry`` (the geometric stages' results) not sent yet to the helper."""
+        if self._helper is not None and self._drawn_from_part_of(geometry):
+            self._send(geometry)
 
     def take(self, out: Path, geometry: Mapping) -> FigureHelper | None:
-        """The helper, drawing the figures of ``geometry`` into ``out`` (sent now if they were not before), now the
+        """The helper, drawing the figures of ``geometry`` into ``out`` (those not sent before sent now), now the
         caller's to finish. None: there is none, or it draws into another directory or another geometry's figures
         (then it is stopped: its files are not these)."""
-        helper, self._helper = self._helper, None
+        helper = self._helper
         if helper is None:
             return None
-        if Path(out) == self.out and self._geometry is None:
-            helper.send(geometry_figures(out, geometry))
-            return helper
-        if Path(out) == self.out and all(self._geometry[key] is geometry.get(key) for key in GEOMETRY):
-            return helper
-        helper.stop()
-        return None
+        if Path(out) != self.out or not self._drawn_from_part_of(geometry):
+            self.__exit__()
+            return None
+        self._send(geometry)
+        self._helper = None
+        return helper
+
+    def _drawn_from_part_of(self, geometry: Mapping) -> bool:
+        """Whether the figures sent so far are drawn from these very stage results (not equal ones: the same)."""
+        return all(geometry.get(key) is value for key, value in self._drawn_from.items())
+
+    def _send(self, geometry: Mapping) -> None:
+        """The figures of ``geometry`` not sent yet, to the helper."""
+        jobs = [(path, make) for path, make in geometry_figures(self.out, geometry) if path not in self._sent]
+        self._sent.update(path for path, _ in jobs)
+        self._drawn_from.update((key, geometry[key]) for key in GEOMETRY if geometry.get(key) is not None)
+        self._helper.send(jobs)
 
     def __exit__(self, *exc) -> None:
         if self._helper is not None:

@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 import pickle
 import sys
+from dataclasses import replace
 
 import matplotlib
 
@@ -114,8 +115,8 @@ def test_figures_drawn_ahead_are_the_files_written_without_a_helper_pixel_for_pi
     assert set(map(int, marker.read_text().split())) == {PARENT}
     marker.unlink()
     _wanted(monkeypatch, True)
-    with FiguresAhead(tmp_path / "ahead") as ahead:  # the helper starts, importing matplotlib
-        ahead.geometry_known(_geometry(plan))  # as plan_mission(on_geometry=...) calls it
+    with FiguresAhead(tmp_path / "ahead", plan.scenario) as ahead:  # the helper starts: matplotlib, the map
+        ahead.geometry_known(_geometry(plan))  # as plan_mission(on_geometry=...) calls it: the other three
         written = files.write_mission_files(plan, tmp_path / "ahead", ahead=ahead)
     pids = [int(line) for line in marker.read_text().split()]
     assert len(pids) == 6 and PARENT not in pids  # every figure drawn once, by the helper: none here
@@ -135,7 +136,7 @@ def test_a_failed_mission_has_the_helper_draw_the_figures_of_what_was_computed(l
     _wanted(monkeypatch, True)
     # after the geometry (the activities failed), or before (a geometric stage failed: only the scenario is known)
     partial = _geometry(l_block_plan) if known else {"scenario": l_block_plan.scenario}
-    with FiguresAhead(tmp_path) as ahead:
+    with FiguresAhead(tmp_path, l_block_plan.scenario) as ahead:  # the scenario's map sent at once
         if known:
             ahead.geometry_known(partial)
         written = files.write_geometry_files(tmp_path, partial, ahead=ahead)
@@ -143,14 +144,29 @@ def test_a_failed_mission_has_the_helper_draw_the_figures_of_what_was_computed(l
     data = ["regions.npz", "linear_paths.json"] if known else []
     assert sorted(p.name for p in written) == sorted(data + figures)
     pids = [int(line) for line in marker.read_text().split()]
-    assert len(pids) == len(figures) and PARENT not in pids
+    assert len(pids) == len(figures) and PARENT not in pids  # each drawn once, by the helper
+
+
+@forks
+def test_without_the_scenario_ahead_the_map_is_sent_with_the_geometry(l_block_plan, tmp_path, monkeypatch):
+    marker = tmp_path / "drawn_by"
+    _record_drawing_processes(monkeypatch, marker)
+    _wanted(monkeypatch, True)
+    with FiguresAhead(tmp_path) as ahead:
+        ahead.geometry_known(_geometry(l_block_plan))
+        written = files.write_geometry_files(tmp_path, _geometry(l_block_plan), ahead=ahead)
+    assert sorted(p.name for p in written if p.suffix == ".png") == sorted(
+        ["scenario.png", "regions.png", "region_graph.png", "linear_paths.png"])
+    pids = [int(line) for line in marker.read_text().split()]
+    assert len(pids) == 4 and PARENT not in pids
 
 
 @forks
 def test_a_helper_drawing_another_geometry_or_directory_is_stopped_not_taken(l_block_plan, tmp_path, monkeypatch):
     _wanted(monkeypatch, True)
     geometry = _geometry(l_block_plan)
-    for out, other in ((tmp_path, {**geometry, "cover": None}), (tmp_path / "elsewhere", geometry)):  # not these
+    for out, other in ((tmp_path, {**geometry, "cover": None}), (tmp_path / "elsewhere", geometry),
+                       (tmp_path, {**geometry, "scenario": replace(geometry["scenario"])})):  # not these
         with FiguresAhead(tmp_path) as ahead:
             ahead.geometry_known(geometry)
             helper = ahead._helper
