@@ -19,7 +19,6 @@ import gc
 import importlib
 import logging
 import multiprocessing
-import os
 import queue
 import signal
 import threading
@@ -27,7 +26,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from drake_mapp.environment import second_core_for_a_fork
+from drake_mapp.environment import second_core_free
 from drake_mapp.report.png import PngWriter
 
 __all__ = ["Drawing", "FigureHelper", "HELPER_TIMEOUT_S", "helper_wanted"]
@@ -55,12 +54,12 @@ class Drawing:
 
 
 def helper_wanted() -> bool:
-    """Whether a forked helper process may draw figures: a platform whose processes fork (Linux), as for the
-    cover's helper (:mod:`drake_mapp.geometry.cover.speculation`), and CPU to spare (the last minute's load
-    average, which counts this process, below the number of cores). Measured on the paper mission's first write
-    (2 cores, shared): at load 1.7-2.0 the files took 1.20-1.60 s with a helper and 1.42-1.59 s without; at load
-    2.1-2.2 about the same either way (1.43-1.65 s against 1.45-1.70 s), the helper only competing for the cores."""
-    return second_core_for_a_fork() and os.getloadavg()[0] < (os.cpu_count() or 1)
+    """Whether a forked helper process may draw figures: a core free now (:func:`~drake_mapp.environment.
+    second_core_free`: a platform whose processes fork, and the last minute's load average below the cores), as for
+    the plans' validation helper. Measured on the paper mission's first write (2 cores, shared): at load 1.7-2.0
+    the files took 1.20-1.60 s with a helper and 1.42-1.59 s without; at load 2.1-2.2 about the same either way
+    (1.43-1.65 s against 1.45-1.70 s), the helper only competing for the cores."""
+    return second_core_free()
 
 
 class FigureHelper:

@@ -16,6 +16,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from PIL import Image  # noqa: E402
 
+import drake_mapp.environment as environment  # noqa: E402
 import drake_mapp.report.drawing as drawing  # noqa: E402
 from drake_mapp.report.drawing import Drawing, FigureHelper  # noqa: E402
 
@@ -164,7 +165,7 @@ def test_a_drawing_pickles_and_makes_the_figure_it_names():
 @pytest.mark.parametrize(("cores", "load", "wanted"), [(2, 0.4, True), (2, 1.9, True), (2, 2.3, False),
                                                        (1, 0.1, False)])
 def test_a_helper_is_wanted_only_with_a_second_core_to_spare(monkeypatch, cores, load, wanted):
-    monkeypatch.setattr(drawing.os, "cpu_count", lambda: cores)
-    monkeypatch.setattr(drawing.os, "getloadavg", lambda: (load, load, load))
-    monkeypatch.setattr(drawing, "second_core_for_a_fork", lambda: cores >= 2)
+    monkeypatch.setattr(environment.os, "cpu_count", lambda: cores)
+    monkeypatch.setattr(environment.os, "getloadavg", lambda: (load, load, load))
+    monkeypatch.setattr(environment.sys, "platform", "linux")
     assert drawing.helper_wanted() is wanted
