@@ -298,11 +298,9 @@ def write_simulation_files(simulation, scenario, out: str | Path) -> list[Path]:
 
     out = prepare_output(out)
     written = [_write_text(out / "simulation.json", json.dumps(simulation.to_json(), indent=1))]
-    with PngWriter() as png:
-        for vehicle in simulation.vehicles:
-            png.write(out / "figures" / f"simulation_{vehicle}.png",
-                      lambda v=vehicle: plot_simulation(simulation, scenario, v))
-        return written + _finish(png, out)
+    here = [(out / "figures" / f"simulation_{vehicle}.png", lambda v=vehicle: plot_simulation(simulation, scenario, v))
+            for vehicle in simulation.vehicles]
+    return written + _finish(None, here, out)
 
 
 def _logged(path: Path, out: Path, started: float, *, share: int = 1) -> Path:
@@ -342,11 +340,12 @@ def save_figure(figure, path: str | Path) -> Path:
     return encode_png(pixels, path)
 
 
-def _finish(figures: FigureHelper, here, out: Path) -> list[Path]:
+def _finish(figures: FigureHelper | None, here, out: Path) -> list[Path]:
     """Draw ``here``'s figures in this process, then wait for those given to ``figures`` (its helper's, or drawn
     here when it has none); every figure logged with its seconds, the helper's first."""
     with PngWriter() as png:
         for path, make in here:
             png.write(path, make)
         mine = png.finish()
-    return [_log_file(path, out, seconds) for path, seconds in figures.finish() + mine]
+    theirs = figures.finish() if figures is not None else []
+    return [_log_file(path, out, seconds) for path, seconds in theirs + mine]
