@@ -4,7 +4,8 @@ Each takes the optimiser's shared state (``_Run`` of :mod:`~drake_mapp.activity.
 the options, the time budget, the plan in hand and the bounds) and leaves its result there.
 
 - :func:`route_search`: the large neighbourhood search over routes
-  (:mod:`~drake_mapp.activity.fleet.neighbourhood`) from regret insertion and the plan in hand, for
+  (:mod:`~drake_mapp.activity.fleet.neighbourhood`, with a pool of the routes it met, which it recombines:
+  :mod:`~drake_mapp.activity.fleet.recombine`) from regret insertion and the plan in hand, for
   ``route_share`` of the time on missions of more than ``exact_load`` packages a vehicle (a tenth of it, with
   an iteration cap, on smaller ones), and, on big missions with the column bound, the pooled relaxation's
   share too (the column bound's grid passes that bound within a second; the relaxation only runs, after the
@@ -14,6 +15,10 @@ the options, the time budget, the plan in hand and the bounds) and leaves its re
   converge (optionally each labelling makespan within ``label_share`` of the time). Whatever is left of its
   share goes back to the route search, resumed where it stopped (the same walk, its best kept: the plan in
   hand never gets worse, and more time only adds iterations).
+- :func:`threshold_stop` and :func:`last_route_search`: the threshold search after them may take
+  ``threshold_share`` of the time on big missions (its families of sets of 20 or more packages are not
+  enumerated in time: on 2 x 20 it spent the last 12 s of 60 on one threshold and proved nothing); if it decided
+  nothing by then, the route search resumes until the deadline.
 
 No cap on the labelling by default: the first makespan it proves is the slow one. On 3 x 20 with recharges
 (seed 2, 60 s, load 2) the grid bisection converged in 1.9 s at 112.46; the labelling's first proof (114.15)
@@ -29,6 +34,7 @@ import time
 
 from drake_mapp.activity.fleet.master import MasterBound
 from drake_mapp.activity.fleet.neighbourhood import NeighbourhoodResult, RouteSearch
+from drake_mapp.activity.fleet.recombine import RoutePool
 from drake_mapp.activity.fleet.routes import route_of
 
 _LOG = logging.getLogger(__name__)
@@ -51,7 +57,8 @@ def route_search(run) -> None:
     start = None
     if run.masks is not None:
         start = [route_of(part, run.scenario) for part, _ in run._parts()]
-    walker = RouteSearch(run.routes, options.objective, turns=run._with_turns, exact=run._exact_stops)
+    walker = RouteSearch(run.routes, options.objective, turns=run._with_turns, exact=run._exact_stops,
+                         pool=RoutePool(run.routes))
     found = walker.run(start=start, stop=stop, iterations=iterations)
     if found is None:
         return
@@ -86,6 +93,24 @@ def column_bound(run) -> None:
         return
     _LOG.info("fleet: column bound done in %.1f s; the route search goes on for the %.1f s left", found.time_s, left)
     _offer(run, run.walker.resume(stop=stop, iterations=more))
+
+
+def threshold_stop(run) -> float | None:
+    """When the threshold search after the column bound stops: on big missions (with a route search to resume and
+    a time limit) after ``threshold_share`` of the time, else at the deadline."""
+    if not run.big or run.walker is None or run.deadline is None:
+        return run.deadline
+    return min(run.deadline, time.monotonic() + run.options.threshold_share * run.budget)
+
+
+def last_route_search(run) -> None:
+    """The route search resumed until the deadline (the threshold search decided nothing in its slice)."""
+    cap = run.options.route_iterations
+    more = None if cap is None else cap - run.iterations
+    if run.walker is None or run.deadline is None or more == 0 or time.monotonic() >= run.deadline:
+        return
+    _LOG.info("fleet: the route search goes on for the %.1f s left", run.deadline - time.monotonic())
+    _offer(run, run.walker.resume(stop=run.deadline, iterations=more))
 
 
 def _offer(run, found: NeighbourhoodResult) -> None:

@@ -9,11 +9,16 @@ and their value with turns, with the improvements over time.
 Each iteration removes a few packages (at random; from the slowest route; a package and those whose places are
 nearest its own; or a segment of one route) and puts them back by cheapest insertion or by regret insertion
 (the package whose best place beats its second best by most goes first). An insertion is chosen among the
-positions a route's flight times make cheapest and then valued exactly by the route model (battery, recharges,
-capacity), so every route is a plan the replay accepts. A new best's routes of at most ``exact_size`` packages
+positions a lower bound on their value makes cheapest (the route flown straight and the least charging its
+energy needs) and then valued exactly by the route model (battery, recharges, capacity), so every route is a
+plan the replay accepts. A new best's routes of at most ``exact_size`` packages
 are re-ordered by the exact single-vehicle search when one is given (``exact(v, mask)``: the optimum's stops).
 Walks are accepted by simulated annealing on the makespan plus a small share of the mean route value, cooled over
-fixed cycles of iterations, each cycle restarted from the best. Everything is seeded and counted in iterations
+fixed cycles of iterations, each cycle restarted from the best. With a pool
+(:class:`~drake_mapp.activity.fleet.recombine.RoutePool`), every repaired route joins it, and every
+``_RECOMBINE`` iterations the best choice of pooled routes (a set-partitioning MILP) becomes the best routes
+if it beats them: the best route met for one vehicle's packages and those met for the others' may come from
+different iterations. Everything is seeded and counted in iterations
 (no time inside), so a longer run repeats a shorter one's iterations and goes on: more time never gives a worse
 plan; :meth:`RouteSearch.resume` continues a run's walk later (the fleet optimiser, after the column bound).
 """
@@ -29,6 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from drake_mapp.activity.fleet.recombine import RoutePool, recombine
 from drake_mapp.activity.fleet.routes import RouteModel
 
 _LOG = logging.getLogger(__name__)
@@ -42,6 +48,10 @@ _HEAT = 0.03
 """The annealing temperature at the start of a cycle, as a share of the best score."""
 _LARGEST = 2
 """At most a ``1 / _LARGEST`` share of the packages is removed in one iteration."""
+_RECOMBINE = 100
+"""Every this many iterations the pool's routes are recombined (with a pool)."""
+_MILP_S = 2.0
+"""Seconds each recombination's MILPs may take."""
 
 
 @dataclass(frozen=True)
@@ -88,8 +98,9 @@ class RouteSearch:
 
     def __init__(self, model: RouteModel, objective: str = "makespan", *, seed: int = 0,
                  turns: Callable[[Sequence[Sequence[int]]], float] | None = None,
-                 exact: Callable[[int, int], Sequence[int] | None] | None = None, exact_size: int = 5):
-        self.model, self.makespan = model, objective == "makespan"
+                 exact: Callable[[int, int], Sequence[int] | None] | None = None, exact_size: int = 5,
+                 pool: RoutePool | None = None):
+        self.model, self.makespan, self.pool = model, objective == "makespan", pool
         self.rng = random.Random(seed)
         self.turns, self.exact, self.exact_size = turns, exact, exact_size
         self.vehicles = range(len(model.scenario.vehicles))
@@ -163,28 +174,33 @@ class RouteSearch:
         return found[0], found[1]
 
     def best_insertion(self, v: int, route: Sequence[int], p: int) -> tuple[float, tuple[int, ...] | None]:
-        """(value, route) of the best insertion of package p into the route: exact among the positions that
-        need no recharge when the route needs none (its value is then the flights and services added), else the
-        best of the cheapest positions by flight time, each valued by the route model."""
+        """(value, route) of the best insertion of package p into the route, among the positions in the order
+        of a lower bound on their value: the route flown straight, plus (makespan) the least charging its energy
+        beyond the initial battery needs (flights through stations are no shorter, nor do they spend less, than
+        straight ones). A position that needs no recharge is valued by that bound exactly (and no later one can
+        beat it); the others by the route model, until a bound is no better than the best valued or
+        ``_CANDIDATES`` were valued."""
         model = self.model
+        vehicle = model.scenario.vehicles[v]
         added_t, added_e = self._deltas(v, route, p)
-        straight = model.straight(v, route)
-        budget = model.scenario.vehicles[v].initial_energy
-        primary = added_e if not self.makespan else added_t
-        order = np.argsort(primary, axis=None)
+        seconds, energy = model.totals(v, route)
+        spent = energy + added_e
+        if self.makespan:
+            short = np.maximum(spent - vehicle.initial_energy, 0.0)
+            lower = seconds + sum(model.service) + added_t + short / vehicle.recharge_rate
+        else:
+            lower = spent
+        order = np.argsort(lower, axis=None)
         best, chosen, valued = math.inf, None, 0
-        n = primary.shape[1]
+        n = lower.shape[1]
         for flat in order:
             i, j = divmod(int(flat), n)
-            if not math.isfinite(primary[i, j]) or (valued >= _CANDIDATES and chosen is not None):
-                break  # the cheaper positions gave a plan; the others (longer flights) seldom beat it
+            bound = float(lower[i, j])
+            if not bound < best - 1e-9 or (valued >= _CANDIDATES and chosen is not None):
+                break  # (inf included) no later position can beat the best, or enough were valued
             trial = (*route[:i], 2 * p, *route[i:j], 2 * p + 1, *route[j:])
-            if straight is not None and straight[1] + added_e[i, j] <= budget + 1e-9:
-                # no recharge: exact, and no later position (more flight) can beat it
-                value = float(straight[1] + added_e[i, j] if not self.makespan
-                              else straight[0] + added_t[i, j] + sum(model.service))
-                if value < best:
-                    best, chosen = value, trial
+            if spent[i, j] <= vehicle.initial_energy + 1e-9:  # no recharge: the bound is its value
+                best, chosen = bound, trial
                 break
             value = model.value(v, trial, base=route, same=i)
             valued += 1
@@ -283,6 +299,8 @@ class RouteSearch:
         while (target is None or w.it < target) and (stop is None or time.monotonic() < stop):
             w.it += 1
             it = w.it
+            if it % _RECOMBINE == 0:
+                self.recombine()
             if it % _CYCLE == 1 and it > 1:  # a new cycle: from the best
                 w.current, w.current_values = list(w.best_routes), list(w.best_values)
             temperature = _HEAT * w.best_score * (1 - (it % _CYCLE) / _CYCLE) ** 2
@@ -292,6 +310,9 @@ class RouteSearch:
             self.rng.shuffle(removed)
             if not self.repair(routes, values, removed, regret=self.rng.random() < 0.5):
                 continue
+            if self.pool is not None:
+                for v in self.vehicles:
+                    self.pool.add(v, routes[v], values[v])
             score, now = self.score(values), self.score(w.current_values)
             if score < now - 1e-9 or self.rng.random() < math.exp(-(score - now) / max(temperature, 1e-12)):
                 w.current, w.current_values = routes, values
@@ -306,8 +327,34 @@ class RouteSearch:
                         w.found.append((it, worth))
                         _LOG.info("fleet route search: plan %.2f after %d iterations", worth, it)
                     w.current, w.current_values = list(routes), list(values)
+        return self.result()
+
+    def result(self) -> NeighbourhoodResult:
+        """The best routes met so far."""
+        w = self._walk
         return NeighbourhoodResult(tuple(tuple(r) for r in w.best_routes), self.objective(w.best_values),
                                    w.best_turns, w.it, tuple(w.found))
+
+    def recombine(self) -> bool:
+        """The best plan of routes from the pool (:func:`~drake_mapp.activity.fleet.recombine.recombine`) made the
+        walk's best and current routes if it beats the best (with turns); whether it did."""
+        w = self._walk
+        if self.pool is None or len(self.vehicles) < 2:
+            return False
+        found = recombine(self.pool, objective="makespan" if self.makespan else "energy",
+                          below=self.objective(w.best_values), time_limit_s=_MILP_S)
+        if found is None:
+            return False
+        routes, values = self._polish(list(found.routes), [self.model.value(v, r) for v, r in enumerate(found.routes)])
+        worth = self._turns(routes, values)
+        if not worth < w.best_turns - 1e-9:
+            return False
+        w.best_routes, w.best_values, w.best_score, w.best_turns = list(routes), list(values), self.score(values), worth
+        w.current, w.current_values = list(routes), list(values)
+        w.found.append((w.it, worth))
+        _LOG.info("fleet route search: plan %.2f recombined from %d routes after %d iterations", worth, len(self.pool),
+                  w.it)
+        return True
 
     def _turns(self, routes, values) -> float:
         return self.objective(values) if self.turns is None else self.turns(routes)

@@ -66,7 +66,7 @@ from drake_mapp.activity.airspace import Airspace, FlightExclusion
 from drake_mapp.activity.capacity import serialise_places
 from drake_mapp.activity.fleet.assembly import assemble
 from drake_mapp.activity.fleet.assignments import AssignmentSearch
-from drake_mapp.activity.fleet.big import column_bound, route_search
+from drake_mapp.activity.fleet.big import column_bound, last_route_search, route_search, threshold_stop
 from drake_mapp.activity.fleet.bound import fleet_lower_bound
 from drake_mapp.activity.fleet.columns import best_partition, price_pairs
 from drake_mapp.activity.fleet.options import FleetOptions, FleetStats
@@ -267,9 +267,12 @@ class _Run:
         if self.masks is None:
             return self._tree()
         if self.thresholds:
-            decided = exact_makespan(oracle, max(self.heap[0][0], self.relaxed), self.least_free, self.deadline,
+            stop = threshold_stop(self)
+            decided = exact_makespan(oracle, max(self.heap[0][0], self.relaxed), self.least_free, stop,
                                      gap=options.relative_gap)
             self.relaxed, self.tried = decided.lower_bound, decided.thresholds
+            if stop != self.deadline and decided.status != "optimal" and time.monotonic() >= stop:
+                last_route_search(self)  # the threshold search's slice ran out: the route search to the end
             if decided.status == "optimal":  # the capacity-free optimum: nothing left unless taking turns costs
                 free = decided.value
                 self.offer(decided.masks, search.with_turns(decided.masks, free), free)

@@ -73,6 +73,11 @@ class FleetOptions:
     """Share of the time limit (of 30 s without one) each makespan the column bound's labelling bisection may
     take; the first left undecided ends the column bound (None: no cap but the column bound's share). Whatever
     the column bound leaves of its share, converged or capped, goes back to the route search."""
+    threshold_share: float = 0.05
+    """Makespan, on missions of more than ``exact_load`` packages a vehicle: share of the time limit the threshold
+    search may take after the column bound (on such missions its families of sets are seldom enumerated in time);
+    if it decides nothing by then, the route search resumes for the time left
+    (:func:`~drake_mapp.activity.fleet.big.last_route_search`)."""
     route_iterations: int | None = None
     """Cap on the route search's iterations (None: its share of the time; without a time limit, 50 a package)."""
     exact_load: int = 6
@@ -87,7 +92,7 @@ class FleetOptions:
             raise OptionsError(f"pad_clearance_s must be zero or more seconds, not {self.pad_clearance_s!r}")
         if self.label_share is not None and not 0 < self.label_share < 1:
             raise OptionsError(f"label_share must be in (0, 1) or None, not {self.label_share!r}")
-        for name in ("relaxation_share", "improve_share", "route_share", "column_share"):
+        for name in ("relaxation_share", "improve_share", "route_share", "column_share", "threshold_share"):
             if not 0 <= getattr(self, name) < 1:
                 raise OptionsError(f"{name} must be in [0, 1), not {getattr(self, name)!r}")
         if self.objective not in OBJECTIVES:

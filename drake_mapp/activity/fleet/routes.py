@@ -88,15 +88,13 @@ class RouteModel:
             raise ValueError(f"route {tuple(stops)} of {self.scenario.vehicles[v].name} cannot be flown")
         return self._timed(v, found[4])
 
-    def straight(self, v: int, stops: Sequence[int]) -> tuple[float, float] | None:
-        """(seconds, energy) of the route flown straight when that needs no recharge, else None."""
+    def totals(self, v: int, stops: Sequence[int]) -> tuple[float, float]:
+        """(seconds, energy) of the route flown straight, recharges aside ((inf, inf) when the stops break the
+        capacity or the order of a pickup and its delivery, or a flight is missing)."""
         key = (self.kinds[v], tuple(stops))
         if key not in self.straights:
             self.straights[key] = self._totals(v, key[1])
-        found = self.straights[key]
-        if found is None or not math.isfinite(found[0]):
-            return None
-        return found if found[1] <= self.scenario.vehicles[v].initial_energy + _EPS else None
+        return self.straights[key]
 
     def _direct(self, v: int, stops: tuple[int, ...]) -> float | None:
         """The value when the route needs no recharge at all (flown straight on the initial energy), else None

@@ -10,6 +10,7 @@ from drake_mapp.activity.fleet.master import MasterBound
 from drake_mapp.activity.fleet.optimiser import FleetOptions, optimise_fleet
 from drake_mapp.testing.brute_force import fleet_optimum
 from drake_mapp.testing.builders import tiny_mission
+from drake_mapp.testing.fleets import random_fleet
 
 
 def _mission(seed):
@@ -65,3 +66,21 @@ def test_the_pooled_relaxation_stands_in_when_the_column_bound_proves_nothing():
     stats = found.reports[0]
     assert stats.column_bound == 0 and 0 < stats.relaxation_bound <= truth + 1e-7
     assert stats.relaxation_bound <= found.lower_bound <= truth + 1e-7 <= found.makespan + 1e-6
+
+
+def test_the_route_search_gets_the_time_the_threshold_search_cannot_use_on_a_big_mission():
+    """2 x 14 (7 packages a vehicle): the threshold search's families are not enumerated in a second. With a slice
+    of the time it stops and the route search resumes to the end: more iterations of the same walk, a plan no
+    worse, a valid bound, and the time limit kept."""
+    scenario, lengths, _ = random_fleet(2, 14, 1)
+    runs = []
+    for share in (0.9, 0.01):  # 0.9: the threshold search until the deadline, as before; 0.01: a slice
+        options = FleetOptions(time_limit_s=2.5, route_share=0.3, column_share=0.05, threshold_share=share)
+        runs.append(optimise_fleet(scenario, lengths, options=options))
+    whole, sliced = runs
+    for plan in runs:
+        assert plan.replay.ok, plan.replay.violations
+        assert 0 < plan.lower_bound <= plan.makespan
+        assert plan.solve_time_s < 2.5 + 1.0
+    assert sliced.reports[0].route_iterations > whole.reports[0].route_iterations
+    assert sliced.makespan <= whole.makespan + 1e-6
