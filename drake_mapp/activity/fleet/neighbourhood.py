@@ -9,10 +9,10 @@ and their value with turns, with the improvements over time.
 Each iteration removes a few packages (at random; from the slowest route; a package and those whose places are
 nearest its own; or a segment of one route) and puts them back by cheapest insertion or by regret insertion
 (the package whose best place beats its second best by most goes first). An insertion is chosen among the
-positions a lower bound on their value makes cheapest (the route flown straight and the least charging its
-energy needs) and then valued exactly by the route model (battery, recharges, capacity), so every route is a
-plan the replay accepts. A new best's routes of at most ``exact_size`` packages
-are re-ordered by the exact single-vehicle search when one is given (``exact(v, mask)``: the optimum's stops).
+positions a route's flight times make cheapest and then valued exactly by the route model (battery, recharges,
+capacity; skipped where a lower bound says it cannot win), so every route is a plan the replay accepts. A new
+best's routes of at most ``exact_size`` packages are re-ordered by the exact single-vehicle search when one is
+given (``exact(v, mask)``: the optimum's stops).
 Walks are accepted by simulated annealing on the makespan plus a small share of the mean route value, cooled over
 fixed cycles of iterations, each cycle restarted from the best. With a pool
 (:class:`~drake_mapp.activity.fleet.recombine.RoutePool`), every repaired route joins it, and every
@@ -175,35 +175,39 @@ class RouteSearch:
 
     def best_insertion(self, v: int, route: Sequence[int], p: int) -> tuple[float, tuple[int, ...] | None]:
         """(value, route) of the best insertion of package p into the route, among the positions in the order
-        of a lower bound on their value: the route flown straight, plus (makespan) the least charging its energy
-        beyond the initial battery needs (flights through stations are no shorter, nor do they spend less, than
-        straight ones). A position that needs no recharge is valued by that bound exactly (and no later one can
-        beat it); the others by the route model, until a bound is no better than the best valued or
-        ``_CANDIDATES`` were valued."""
+        of the flight time (energy) they add: one that needs no recharge is valued exactly by its flights and
+        services (and no later one, more flight, can beat it); the others by the route model, until
+        ``_CANDIDATES`` were valued once one fits. A position whose lower bound (the route flown straight, plus,
+        for the makespan, the least charging its energy beyond the initial battery needs: flights through
+        stations are no shorter, nor spend less, than straight ones) is no better than the best so far counts
+        as valued without the route model: it cannot win."""
         model = self.model
         vehicle = model.scenario.vehicles[v]
         added_t, added_e = self._deltas(v, route, p)
         seconds, energy = model.totals(v, route)
         spent = energy + added_e
         if self.makespan:
-            short = np.maximum(spent - vehicle.initial_energy, 0.0)
-            lower = seconds + sum(model.service) + added_t + short / vehicle.recharge_rate
+            lower = seconds + sum(model.service) + added_t + np.maximum(spent - vehicle.initial_energy, 0.0) / (
+                vehicle.recharge_rate)
         else:
             lower = spent
-        order = np.argsort(lower, axis=None)
+        primary = added_t if self.makespan else added_e
+        order = np.argsort(primary, axis=None)
         best, chosen, valued = math.inf, None, 0
-        n = lower.shape[1]
+        n = primary.shape[1]
         for flat in order:
             i, j = divmod(int(flat), n)
-            bound = float(lower[i, j])
-            if not bound < best - 1e-9 or (valued >= _CANDIDATES and chosen is not None):
-                break  # (inf included) no later position can beat the best, or enough were valued
-            trial = (*route[:i], 2 * p, *route[i:j], 2 * p + 1, *route[j:])
+            if not math.isfinite(primary[i, j]) or (valued >= _CANDIDATES and chosen is not None):
+                break  # the cheaper positions gave a plan; the others (longer flights) seldom beat it
             if spent[i, j] <= vehicle.initial_energy + 1e-9:  # no recharge: the bound is its value
-                best, chosen = bound, trial
+                if lower[i, j] < best:
+                    best, chosen = float(lower[i, j]), (*route[:i], 2 * p, *route[i:j], 2 * p + 1, *route[j:])
                 break
-            value = model.value(v, trial, base=route, same=i)
             valued += 1
+            if lower[i, j] >= best:
+                continue
+            trial = (*route[:i], 2 * p, *route[i:j], 2 * p + 1, *route[j:])
+            value = model.value(v, trial, base=route, same=i)
             if value < best:
                 best, chosen = value, trial
         return best, chosen
@@ -342,7 +346,7 @@ class RouteSearch:
         if self.pool is None or len(self.vehicles) < 2:
             return False
         found = recombine(self.pool, objective="makespan" if self.makespan else "energy",
-                          below=self.objective(w.best_values), time_limit_s=_MILP_S)
+                          below=self.objective(w.best_values), time_limit_s=_MILP_S, cover=True)
         if found is None:
             return False
         routes, values = self._polish(list(found.routes), [self.model.value(v, r) for v, r in enumerate(found.routes)])
