@@ -16,11 +16,12 @@ given (``exact(v, mask)``: the optimum's stops).
 Walks are accepted by simulated annealing on the makespan plus a small share of the mean route value, cooled over
 fixed cycles of iterations, each cycle restarted from the best. With a pool
 (:class:`~drake_mapp.activity.fleet.recombine.RoutePool`), every repaired route joins it, and every
-``_RECOMBINE`` iterations the best choice of pooled routes (a set-partitioning MILP) becomes the best routes
-if it beats them: the best route met for one vehicle's packages and those met for the others' may come from
-different iterations. Everything is seeded and counted in iterations
-(no time inside), so a longer run repeats a shorter one's iterations and goes on: more time never gives a worse
-plan; :meth:`RouteSearch.resume` continues a run's walk later (the fleet optimiser, after the column bound).
+``_RECOMBINE`` iterations the best choice of pooled routes (a set-covering MILP; a package two chosen routes
+share is kept where it costs least) becomes the best routes if it beats them: the best route met for one
+vehicle's packages and those met for the others' may come from different iterations. Everything is seeded and
+counted in iterations (no time inside), so a longer run repeats a shorter one's iterations and goes on: more
+time never gives a worse plan; :meth:`RouteSearch.resume` continues a run's walk later (the fleet optimiser,
+after the column bound).
 """
 
 from __future__ import annotations

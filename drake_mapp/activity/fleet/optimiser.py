@@ -24,7 +24,10 @@ stays a plan, flights unchanged). The methods (chosen by measuring, ``benchmarks
   greedy assignment's exact searches of big sets would take the whole budget, so the first plan comes from a
   large neighbourhood search (remove a few packages, put them back by cheapest or regret insertion) for
   ``route_share`` of the time; on smaller missions a short one gives the exact phases a better plan in hand.
-  Its plan is the upper end the threshold search rises to, which then raises the bound for the time left.
+  Every hundred iterations the best routes it met, one per set of packages, are recombined by a MILP
+  (:mod:`~drake_mapp.activity.fleet.recombine`). Its plan is the upper end the threshold search rises to, which
+  then raises the bound for the time left (on big missions for at most ``threshold_share`` of the time: the
+  route search resumes for the rest if it decided nothing by then).
 - **Big missions, makespan: the column generation bound** (:mod:`~drake_mapp.activity.fleet.master`), for
   at most ``column_share`` of the time after the route search: a makespan T is too short when Farley's bound
   of the set-covering LP over the routes within T passes 1; a bisection raises the bound from there. Once it
