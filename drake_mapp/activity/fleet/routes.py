@@ -158,37 +158,37 @@ class RouteModel:
             return (label[0], label[1], label[2], capacity - label[2], label[4], label[5])
         return label
 
-    def _fly(self, v: int, label, b: str):
-        a = label[5]
-        if a == b:
-            return label
-        times, spent = self.flights[v]
-        need = spent.get((a, b))
-        if need is None:
-            return None
-        shortfall = max(0.0, need - label[2])
-        if shortfall > label[3] + _EPS:
-            return None
-        wait = shortfall / self.scenario.vehicles[v].recharge_rate if shortfall > 0 else 0.0
-        return (label[0] + wait + times[a, b], label[1] + need, label[2] + shortfall - need, label[3] - shortfall,
-                (label[4], ("navigate", a, b)), b)
-
     def _start(self, v: int):
         vehicle = self.scenario.vehicles[v]
         return [self._settle(v, (0.0, 0.0, float(vehicle.initial_energy), 0.0, None, vehicle.start), 0)], frozenset()
 
     def _arrive(self, v: int, front, load: int, target: str):
-        """The labels at ``target``: flown straight, or through a station when nothing is on board."""
+        """The labels at ``target``: flown straight, or through a station (charging there) when nothing is on
+        board (:func:`_flown` and the settling of :meth:`_settle` written out: the route search's inner loop)."""
+        times, spent = self.flights[v]
+        vehicle = self.scenario.vehicles[v]
+        rate, capacity = vehicle.recharge_rate, vehicle.energy_capacity
         arrived = []
         for label in front:
-            arrived.append(self._fly(v, label, target))
-            if load == 0:
-                for s in self.stations:
-                    if s != label[5] and s != target:
-                        through = self._fly(v, label, s)
-                        if through is not None:
-                            arrived.append(self._fly(v, self._settle(v, through, 0), target))
-        return _pareto([self._settle(v, x, load) for x in arrived if x is not None], self.by_energy)
+            found = _flown(label, target, times, spent, rate)
+            if found is not None:
+                arrived.append(found)
+            if load:
+                continue
+            for s in self.stations:
+                if s != label[5] and s != target:
+                    through = _flown(label, s, times, spent, rate)
+                    if through is None:
+                        continue
+                    if capacity - through[2] > through[3]:
+                        through = (through[0], through[1], through[2], capacity - through[2], through[4], s)
+                    found = _flown(through, target, times, spent, rate)
+                    if found is not None:
+                        arrived.append(found)
+        if not load and target in self.station_set:
+            arrived = [x if not capacity - x[2] > x[3] else (x[0], x[1], x[2], capacity - x[2], x[4], x[5])
+                       for x in arrived]
+        return _pareto(arrived, self.by_energy)
 
     def _step(self, v: int, state, stop: int):
         """The state after flying to the stop and doing it (None: no label survives, or the stop is not allowed)."""
@@ -253,13 +253,36 @@ class RouteModel:
         return out
 
 
+def _flown(label, b: str, times: dict, spent: dict, rate: float):
+    """The label after flying from its place to ``b``, drawing what the battery lacks from its headroom (at the
+    recharge rate); None without a flight or when the headroom cannot cover it."""
+    a = label[5]
+    if a == b:
+        return label
+    need = spent.get((a, b))
+    if need is None:
+        return None
+    shortfall = max(0.0, need - label[2])
+    if shortfall > label[3] + _EPS:
+        return None
+    wait = shortfall / rate if shortfall > 0 else 0.0
+    return (label[0] + wait + times[a, b], label[1] + need, label[2] + shortfall - need, label[3] - shortfall,
+            (label[4], ("navigate", a, b)), b)
+
+
 def _pareto(labels, by_energy: bool):
     """Labels no other beats in time (energy spent, with ``by_energy``), energy and energy + headroom."""
+    if len(labels) < 2:
+        return labels
     key = 1 if by_energy else 0
     labels.sort(key=lambda x: (x[key], -x[2], -(x[2] + x[3])))
     kept = []
     for x in labels:
-        if not any(o[2] >= x[2] - _EPS and o[2] + o[3] >= x[2] + x[3] - _EPS for o in kept):
+        energy, reach = x[2] - _EPS, x[2] + x[3] - _EPS
+        for o in kept:
+            if o[2] >= energy and o[2] + o[3] >= reach:
+                break
+        else:
             kept.append(x)
     return kept
 
