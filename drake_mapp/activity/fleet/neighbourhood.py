@@ -17,8 +17,9 @@ Walks are accepted by simulated annealing on the makespan plus a small share of 
 fixed cycles of iterations, each cycle restarted from the best. With a pool
 (:class:`~drake_mapp.activity.fleet.recombine.RoutePool`), every repaired route joins it, and every
 ``_RECOMBINE`` iterations the best choice of pooled routes (a set-covering MILP; a package two chosen routes
-share is kept where it costs least) becomes the best routes if it beats them: the best route met for one
-vehicle's packages and those met for the others' may come from different iterations. Everything is seeded and
+share is kept where it costs least) is kept if it beats the best routes met (the best route met for one
+vehicle's packages and those met for the others' may come from different iterations); the walk goes on as
+without a pool. Everything is seeded and
 counted in iterations (no time inside), so a longer run repeats a shorter one's iterations and goes on: more
 time never gives a worse plan; :meth:`RouteSearch.resume` continues a run's walk later (the fleet optimiser,
 after the column bound).
@@ -82,6 +83,8 @@ class _Walk:
     current_values: list
     it: int = 0
     found: list = field(default_factory=list)
+    pooled: tuple | None = None
+    """The best recombined routes better than the walk's best when found: (routes, values, with turns)."""
 
 
 def _matrix(table, index: dict[str, int]) -> np.ndarray:
@@ -335,27 +338,31 @@ class RouteSearch:
         return self.result()
 
     def result(self) -> NeighbourhoodResult:
-        """The best routes met so far."""
+        """The best routes met so far: the walk's, or the recombined ones if better."""
         w = self._walk
-        return NeighbourhoodResult(tuple(tuple(r) for r in w.best_routes), self.objective(w.best_values),
-                                   w.best_turns, w.it, tuple(w.found))
+        routes, values, turns = w.best_routes, w.best_values, w.best_turns
+        if w.pooled is not None and w.pooled[2] < turns - 1e-9:
+            routes, values, turns = w.pooled
+        return NeighbourhoodResult(tuple(tuple(r) for r in routes), self.objective(values), turns, w.it,
+                                   tuple(w.found))
 
     def recombine(self) -> bool:
-        """The best plan of routes from the pool (:func:`~drake_mapp.activity.fleet.recombine.recombine`) made the
-        walk's best and current routes if it beats the best (with turns); whether it did."""
+        """The best plan of routes from the pool (:func:`~drake_mapp.activity.fleet.recombine.recombine`), kept
+        beside the walk if it beats the best met (with turns): the walk itself goes on as without a pool (so it
+        is the same walk, and the pool only adds plans); whether it did."""
         w = self._walk
         if self.pool is None or len(self.vehicles) < 2:
             return False
-        found = recombine(self.pool, objective="makespan" if self.makespan else "energy",
-                          below=self.objective(w.best_values), time_limit_s=_MILP_S, cover=True)
+        best = self.result()
+        found = recombine(self.pool, objective="makespan" if self.makespan else "energy", below=best.value,
+                          time_limit_s=_MILP_S, cover=True)
         if found is None:
             return False
         routes, values = self._polish(list(found.routes), [self.model.value(v, r) for v, r in enumerate(found.routes)])
         worth = self._turns(routes, values)
-        if not worth < w.best_turns - 1e-9:
+        if not worth < best.with_turns - 1e-9:
             return False
-        w.best_routes, w.best_values, w.best_score, w.best_turns = list(routes), list(values), self.score(values), worth
-        w.current, w.current_values = list(routes), list(values)
+        w.pooled = (list(routes), list(values), worth)
         w.found.append((w.it, worth))
         _LOG.info("fleet route search: plan %.2f recombined from %d routes after %d iterations", worth, len(self.pool),
                   w.it)
