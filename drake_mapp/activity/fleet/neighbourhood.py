@@ -19,10 +19,9 @@ fixed cycles of iterations, each cycle restarted from the best. With a pool
 ``_RECOMBINE`` iterations the best choice of pooled routes (a set-covering MILP; a package two chosen routes
 share is kept where it costs least) is kept if it beats the best routes met (the best route met for one
 vehicle's packages and those met for the others' may come from different iterations); the walk goes on as
-without a pool. Everything is seeded and
-counted in iterations (no time inside), so a longer run repeats a shorter one's iterations and goes on: more
-time never gives a worse plan; :meth:`RouteSearch.resume` continues a run's walk later (the fleet optimiser,
-after the column bound).
+without a pool. Everything is seeded and counted in iterations (no time inside), so a longer run repeats a
+shorter one's iterations and goes on: more time never gives a worse plan; :meth:`RouteSearch.resume`
+continues a run's walk later (the fleet optimiser, after the column bound).
 """
 
 from __future__ import annotations
