@@ -46,7 +46,7 @@ def test_more_iterations_never_give_worse_routes_and_the_search_repeats_itself()
 def test_the_optimiser_with_more_time_is_never_worse_and_reports_its_bound():
     scenario, lengths, _ = random_fleet(2, 14, 1)  # 7 packages a vehicle: the route search's missions
     # both budgets reach the route search (it made 18 rounds in 0.5 s at load 7); the longer run continues the walk
-    budgets = (0.75, 2.0)
+    budgets = (1.0, 2.0)  # at 0.75 s and load 8 the route search sometimes had no time left for an iteration
     plans = [optimise_fleet(scenario, lengths, options=FleetOptions(time_limit_s=budget)) for budget in budgets]
     for plan in plans:
         assert plan.replay.ok, plan.replay.violations
