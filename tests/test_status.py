@@ -88,3 +88,39 @@ def test_a_fleet_bound_holds_its_status_in_the_vocabulary():
     assert json.dumps({"status": proven.status}) == '{"status": "proven"}'
     with pytest.raises(ValueError, match="holds"):
         FleetBound("holds", 1.0, None, 0, False, 0.0)
+
+
+def _string_status_comparisons(source: str) -> list[int]:
+    """Lines where a ``.status`` (or ``status``) is compared with a string literal (or a tuple/set of them)."""
+    import ast
+
+    def is_status(node) -> bool:
+        return (isinstance(node, ast.Attribute) and node.attr == "status") or (
+            isinstance(node, ast.Name) and node.id == "status")
+
+    def is_words(node) -> bool:
+        if isinstance(node, ast.Constant):
+            return isinstance(node.value, str)
+        return isinstance(node, (ast.Tuple, ast.Set, ast.List)) and any(is_words(e) for e in node.elts)
+
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Compare):
+            sides = [node.left, *node.comparators]
+            if any(is_status(s) for s in sides) and any(is_words(s) for s in sides):
+                found.append(node.lineno)
+    return found
+
+
+def test_the_package_compares_statuses_as_members_not_words():
+    from pathlib import Path
+
+    import drake_mapp
+
+    assert _string_status_comparisons("if plan.status == 'optimal': pass") == [1]  # the check sees one
+    assert _string_status_comparisons("if plan.status in ('a', 'b'): pass") == [1]
+    assert _string_status_comparisons("if plan.status == ActivityStatus.OPTIMAL: pass") == []
+    root = Path(drake_mapp.__file__).parent
+    offenders = {str(path.relative_to(root)): lines for path in sorted(root.rglob("*.py"))
+                 if (lines := _string_status_comparisons(path.read_text(encoding="utf-8")))}
+    assert not offenders, f"status compared with a word (use the vocabulary's member): {offenders}"

@@ -36,6 +36,7 @@ from drake_mapp.activity.fleet.master import MasterBound
 from drake_mapp.activity.fleet.neighbourhood import NeighbourhoodResult, RouteSearch
 from drake_mapp.activity.fleet.recombine import RoutePool
 from drake_mapp.activity.fleet.routes import route_of
+from drake_mapp.status import BoundStatus
 
 _LOG = logging.getLogger(__name__)
 
@@ -83,7 +84,7 @@ def column_bound(run) -> None:
     found = master.run(run.relaxed, run.least_free, stop, label_s=label_s)
     run.columned = found.value  # each T logged as it is proven
     run.relaxed = max(run.relaxed, run.columned)
-    if found.status != "proven" and run.spare > 0:  # nothing proven: the pooled relaxation it stood in for
+    if found.status != BoundStatus.PROVEN and run.spare > 0:  # nothing proven: the pooled relaxation it stood in for
         run.pooled_relaxation(min(run.spare, max((run.deadline or math.inf) - time.monotonic(), 1e-3)))
     left = stop - time.monotonic()
     run.column_time_s, run.returned_s = found.time_s, max(0.0, left)

@@ -80,6 +80,7 @@ from drake_mapp.activity.schedule import ActivityPlan, replay
 from drake_mapp.activity.tables import Lengths
 from drake_mapp.exceptions import DrakeMappError
 from drake_mapp.scenario import Scenario
+from drake_mapp.status import ThresholdStatus
 
 __all__ = ["FleetOptions", "FleetStats", "optimise_fleet"]
 _LOG = logging.getLogger(__name__)
@@ -274,9 +275,9 @@ class _Run:
             decided = exact_makespan(oracle, max(self.heap[0][0], self.relaxed), self.least_free, stop,
                                      gap=options.relative_gap)
             self.relaxed, self.tried = decided.lower_bound, decided.thresholds
-            if stop != self.deadline and decided.status != "optimal" and time.monotonic() >= stop:
+            if stop != self.deadline and decided.status != ThresholdStatus.OPTIMAL and time.monotonic() >= stop:
                 last_route_search(self)  # the threshold search's slice ran out: the route search to the end
-            if decided.status == "optimal":  # the capacity-free optimum: nothing left unless taking turns costs
+            if decided.status == ThresholdStatus.OPTIMAL:  # the capacity-free optimum: nothing left but the turns
                 free = decided.value
                 self.offer(decided.masks, search.with_turns(decided.masks, free), free)
                 if self.value > free + _TOLERANCE:  # another choice of sets may cost less: the sets met, the tree

@@ -24,6 +24,7 @@ from drake_mapp.activity.schedule import ActivityPlan
 from drake_mapp.activity.tables import Lengths, cheapest_energy, vehicle_flights, vehicle_kind
 from drake_mapp.exceptions import DrakeMappError
 from drake_mapp.scenario import Scenario, Vehicle
+from drake_mapp.status import ActivityStatus
 
 
 class VehicleOracle:
@@ -114,10 +115,10 @@ class VehicleOracle:
                 epsilon=self.options.epsilon,
                 cutoff=cap,
             )
-            if plan.status == "unsolved":  # cut off: worth more than the cap
+            if plan.status == ActivityStatus.UNSOLVED:  # cut off: worth more than the cap
                 self.above[twin] = max(cap, self.above.get(twin, -math.inf))
                 return None
-            self.memo[twin] = plan.objective_value if plan.status == "optimal" else math.inf
+            self.memo[twin] = plan.objective_value if plan.status == ActivityStatus.OPTIMAL else math.inf
             self.plans[twin] = plan
         if twin != key:  # the same plan, each interchangeable package under this set's own name
             names = {self.scenario.packages[a].name: self.scenario.packages[b].name for a, b in renaming.items()}
@@ -210,4 +211,4 @@ class VehicleOracle:
             objective=self.options.objective,
             max_labels=self.options.max_labels,
         )
-        return plan if plan.status == "optimal" else None
+        return plan if plan.status == ActivityStatus.OPTIMAL else None
