@@ -1,21 +1,21 @@
-"""Real maps end to end: the bundled district (GeoJSON footprints in lon/lat) and non-convex YAML obstacles give
-consistent plans whose flights keep the body from the ORIGINAL footprints, measured here with Shapely on the
-GeoJSON itself (projected with pyproj, merged and measured apart from the planner and its pieces)."""
+"""Real maps end to end: a clip of the bundled district (GeoJSON footprints in lon/lat) and non-convex YAML
+obstacles give consistent plans whose flights keep the body from the ORIGINAL footprints, measured here with
+Shapely on the GeoJSON itself (projected with pyproj, merged and measured apart from the planner and its pieces)."""
 
 from __future__ import annotations
 
 import json
 
 import numpy as np
-import pytest
 import shapely
+import yaml
 from pyproj import Transformer
 
 from drake_mapp.activity.portfolio.options import PortfolioOptions
 from drake_mapp.activity.schedule import replay
 from drake_mapp.mission import MissionOptions, plan_mission
 from drake_mapp.scenario import scenario_from_dict
-from drake_mapp.scenario.examples import example_path, load_example
+from drake_mapp.scenario.examples import example_path
 
 FAST_PLANNER = PortfolioOptions(time_budget_s=5.0)
 
@@ -54,11 +54,24 @@ def original_buildings(scenario) -> np.ndarray:
                      for s in shapes], dtype=object)
 
 
-@pytest.mark.slow
-def test_the_bundled_district_plans_consistently_and_every_flight_keeps_the_body_from_the_buildings():
-    scenario = load_example("district")
-    assert scenario.map.buildings >= 300 and len(scenario.vehicles) == 3 and len(scenario.packages) >= 9
-    assert sum(r.kind == "recharge" for r in scenario.regions_of_interest) == 2
+def district_clip() -> dict:
+    """The bundled district (its GeoJSON, places and drones) cut to a 340 m x 560 m clip around the depot, the
+    east recharge station and customer c5: 94 buildings, two drones carrying a parcel there and one back. The
+    whole district (416 buildings, three drones, nine parcels) is planned by CI's wheel smoke
+    (``drake-mapp plan district``) and timed by ``benchmarks/bench_real_map.py --part district``."""
+    data = yaml.safe_load(example_path("district").read_text(encoding="utf-8"))
+    data["map"].update(clip=[5.1235, 52.1035, 5.1285, 52.1085], origin=[5.1260, 52.1060])
+    data["regions_of_interest"] = {name: place for name, place in data["regions_of_interest"].items()
+                                   if name in ("depot", "station_e", "c5")}
+    data["vehicles"] = data["vehicles"][:2]
+    data["packages"] = [{"name": "out", "from": "depot", "to": "c5"}, {"name": "back", "from": "c5", "to": "depot"}]
+    return data
+
+
+def test_a_clip_of_the_bundled_district_plans_consistently_and_every_flight_keeps_the_body_from_the_buildings():
+    scenario = scenario_from_dict(district_clip(), source=str(example_path("district")))
+    assert scenario.map.buildings >= 80 and len(scenario.vehicles) == 2 and len(scenario.packages) == 2
+    assert len(scenario.obstacles) > len(scenario.footprints), "some footprint is cut into convex pieces"
     plan = plan_mission(scenario)
     assert plan.ok, plan.iterations[-1].violations
     check = replay(plan.scenario, plan.schedule, dict(plan.lengths))
