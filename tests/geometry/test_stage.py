@@ -1,6 +1,6 @@
 """Issue 9: the adaptive geometry. A capped cover is never called "not connected" when the free space is
-connected (and the error names the cap); linear paths on a random 100-obstacle world are within the tolerance
-of the exact shortest free path (checked by the independent visibility graph of conftest); every flown path
+connected (and the error names the cap); linear paths on a random 50-obstacle world are within the tolerance
+of the exact shortest free path (checked by an independent visibility graph of this file); every flown path
 keeps clearance >= the body radius from the ORIGINAL obstacles, in 2D and 3D (checked by code of this file);
 the inflation and the scenario's body checks."""
 
@@ -94,13 +94,16 @@ def exact_lengths_by_shapely(scenario, points: dict) -> dict:
     return {(a, b): float(distance[x, y]) for (x, a), (y, b) in itertools.permutations(enumerate(names), 2)}
 
 
-@pytest.mark.slow  # a 100-obstacle cover and its exact lengths: ~11 s unloaded (bench_geometry.py times larger maps)
-def test_random_world_of_100_obstacles_linear_paths_within_tolerance():
-    world = random_world(5, options=WorldOptions(map_size=56.0, obstacle_count=100, clutter=0.3, customers=5,
+def test_random_world_of_50_obstacles_linear_paths_within_tolerance():
+    # 50 obstacles at the clutter of 100 on a 56 m map (the oracle's pairs grow with the square of the corners:
+    # 100 obstacles took 9 s of CPU, 6 of them the oracle's); this world needs the refinement round to get there.
+    # Larger worlds, against the package's own visibility graph: benchmarks/bench_scaling.py (50 to 1000).
+    world = random_world(5, options=WorldOptions(map_size=40.0, obstacle_count=50, clutter=0.3, customers=5,
                                                  recharge_stations=2, max_regions=None))
     scenario = world.scenario
-    assert len(scenario.obstacles) >= 80
+    assert len(scenario.obstacles) >= 40
     geometry = build_geometry(scenario, options=GeometryOptions(path_tolerance=0.01))
+    assert "refinement (visibility)" in geometry.stage_times_s
     independent = exact_lengths_by_shapely(scenario, geometry.cover.roi_points)
     for (a, b), path in geometry.distances.paths.items():
         exact = independent[(a, b)]
