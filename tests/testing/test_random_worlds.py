@@ -56,14 +56,16 @@ def _crosses_interior(p, q, halfspaces, eps=1e-9) -> bool:
     return True
 
 
-def shortest_free_path(scenario, start, goal) -> float:
-    """Exact shortest obstacle-avoiding path length (visibility graph over slightly grown polygons)."""
+def shortest_free_paths(scenario, start, goals) -> list[float]:
+    """Exact shortest obstacle-avoiding path length from ``start`` to each of ``goals`` (visibility graph over
+    slightly grown polygons; a path turns only at their corners, never at another goal): one Dijkstra for all."""
     polygons = []
     for obstacle in scenario.obstacles:
         centre = obstacle.vertices.mean(axis=0)
         grown = centre + (obstacle.vertices - centre) * (1 + 1e-7) + np.sign(obstacle.vertices - centre) * 1e-9
         polygons.append((grown, _halfspaces(obstacle.vertices)))
-    nodes = [np.asarray(start, float), np.asarray(goal, float)]
+    nodes = [np.asarray(start, float), *(np.asarray(goal, float) for goal in goals)]
+    ends = range(1, len(nodes))
     for grown, _ in polygons:
         inside = np.all(grown >= scenario.bounds_min) and np.all(grown <= scenario.bounds_max)
         nodes += [v for v in grown if inside or (np.all(v >= scenario.bounds_min) and np.all(v <= scenario.bounds_max))]
@@ -71,11 +73,13 @@ def shortest_free_path(scenario, start, goal) -> float:
     best = [math.inf] * count
     best[0] = 0.0
     queue = [(0.0, 0)]
-    while queue:
+    left = set(ends)
+    while queue and left:
         distance, i = heapq.heappop(queue)
-        if i == 1:
-            return distance
         if distance > best[i]:
+            continue
+        if i in ends:
+            left.discard(i)
             continue
         for j in range(count):
             if j == i:
@@ -87,7 +91,12 @@ def shortest_free_path(scenario, start, goal) -> float:
                 continue
             best[j] = distance + step
             heapq.heappush(queue, (best[j], j))
-    return math.inf
+    return [best[i] for i in ends]
+
+
+def shortest_free_path(scenario, start, goal) -> float:
+    """Exact shortest obstacle-avoiding path length from ``start`` to ``goal``."""
+    return shortest_free_paths(scenario, start, [goal])[0]
 
 
 def _box(roi):
@@ -148,16 +157,15 @@ def test_solvable_world_geometry_is_clean_and_bounds_hold(seed):
     # Promised upper bounds hold for the true shortest path between region centres.
     names = scenario.roi_names
     for a in names[:3]:
-        for b in names:
-            if a != b:
-                exact = shortest_free_path(
-                    scenario, scenario.region_of_interest(a).center, scenario.region_of_interest(b).center
-                )
-                assert exact <= world.length_bound[(a, b)] + 1e-9, (a, b)
-                assert (
-                    exact
-                    >= _box_distance(_box(scenario.region_of_interest(a)), _box(scenario.region_of_interest(b))) - 1e-9
-                )
+        others = [b for b in names if b != a]
+        exacts = shortest_free_paths(scenario, scenario.region_of_interest(a).center,
+                                     [scenario.region_of_interest(b).center for b in others])
+        for b, exact in zip(others, exacts, strict=True):
+            assert exact <= world.length_bound[(a, b)] + 1e-9, (a, b)
+            assert (
+                exact
+                >= _box_distance(_box(scenario.region_of_interest(a)), _box(scenario.region_of_interest(b))) - 1e-9
+            )
     # The battery suits the reference plan (for any order of packages): fly to the nearest station, recharge,
     # then for each package: any station -> origin -> destination -> nearest station, recharge; then home.
     stations = [r.name for r in scenario.regions_of_interest if r.kind == "recharge"]
