@@ -2,9 +2,10 @@
 worker). Shared builders and independent oracles are in drake_mapp.testing (builders, oracles, brute_force).
 
 And the order the modules are handed to the xdist workers in (``--dist loadfile``): the modules that hold a test
-marked slow, and the notebooks, first, and xdist's own reordering (most tests first, as ``--loadscope-reorder``)
-turned off. That order left the notebooks and the one-test end-to-end modules for last, so one worker ran them
-while the other had finished; started first, the short modules fill in behind them on whichever worker is free."""
+marked slow (the notebooks' among them) first, and xdist's own reordering (most tests first, as
+``--loadscope-reorder``) turned off. That order left the notebooks and the one-test end-to-end modules for last,
+so one worker ran them while the other had finished; started first, the short modules fill in behind them on
+whichever worker is free."""
 
 from __future__ import annotations
 
@@ -25,8 +26,8 @@ def pytest_configure(config):
 
 
 def pytest_collection_modifyitems(config, items):
-    """The modules with a long test first (a slow mark, or a notebook), each module's tests in their own order."""
-    long = {item.path for item in items if item.path.suffix == ".ipynb" or item.get_closest_marker("slow")}
+    """The modules with a long test (a slow mark) first, each module's tests in their own order."""
+    long = {item.path for item in items if item.get_closest_marker("slow")}
     items.sort(key=lambda item: item.path not in long)
 
 
