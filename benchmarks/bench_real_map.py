@@ -3,7 +3,11 @@ decomposition, cover and distance table; median of several runs, the machine nam
 
     python benchmarks/bench_real_map.py [--repeats 3] [--part district|window|both]
 
-* ``district``: ``drake-mapp plan district`` in a fresh process each time (imports, planning and files).
+* ``district``: ``drake-mapp plan district`` in a fresh process each time (imports, planning and files); then
+  the flights of the last run's ``plan.geojson`` measured against the buildings of ``district_buildings.geojson``
+  itself (pyproj and Shapely, apart from the planner): each must keep the body and the clearance from every
+  building, less the 0.5 m the file's polyline may be from the flown curve (``MapExportOptions.chord_tolerance``;
+  ``tests/mission/test_real_map.py`` checks the curve itself on a clip of the district).
 * ``window``: ``benchmarks/data/utrecht_2km_buildings.geojson`` (1068 footprints of Utrecht, OpenStreetMap and
   Microsoft via Overture Maps, ODbL 1.0) with eight places: load (GeoJSON, merge, convex decomposition),
   body inflation, the exact free space, the cover and the distance table (``build_geometry``), in process.
@@ -12,6 +16,7 @@ decomposition, cover and distance table; median of several runs, the machine nam
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import subprocess
 import sys
@@ -82,15 +87,51 @@ def run_window() -> dict[str, float]:
     return times
 
 
-def run_district() -> float:
+def run_district() -> tuple[float, dict]:
+    """The wall time of one ``drake-mapp plan district`` and its ``plan.geojson``."""
     with tempfile.TemporaryDirectory() as out:
         began = time.perf_counter()
         result = subprocess.run([sys.executable, "-m", "drake_mapp.cli", "plan", "district", "--out", out],
                                 capture_output=True, text=True)
         wall = time.perf_counter() - began
-    if result.returncode != 0:
-        raise SystemExit(f"drake-mapp plan district failed ({result.returncode}):\n{result.stdout}{result.stderr}")
-    return wall
+        if result.returncode != 0:
+            raise SystemExit(f"drake-mapp plan district failed ({result.returncode}):\n{result.stdout}{result.stderr}")
+        return wall, json.loads((Path(out) / "plan.geojson").read_text(encoding="utf-8"))
+
+
+def district_flight_clearances(written: dict) -> list[tuple[str, float, float]]:
+    """Per flight of a district ``plan.geojson``: its name, its least distance to a building of the GeoJSON (in
+    the clip; metres, a local transverse Mercator at the map's origin) and the least it must keep."""
+    import shapely
+    import yaml
+    from pyproj import Transformer
+
+    from drake_mapp.report.georef import MapExportOptions
+    from drake_mapp.scenario.examples import example_path
+
+    district = yaml.safe_load(example_path("district").read_text(encoding="utf-8"))
+    lon0, lat0 = district["map"]["origin"]
+    local = Transformer.from_crs("EPSG:4326", f"+proj=tmerc +lat_0={lat0} +lon_0={lon0} +k=1 +x_0=0 +y_0=0 "
+                                 "+ellps=WGS84 +units=m", always_xy=True)
+    data = json.loads((example_path("district").parent / district["map"]["geojson"]).read_text(encoding="utf-8"))
+    clip = shapely.box(*district["map"]["clip"])
+    buildings = [shapely.geometry.shape(feature["geometry"]) for feature in data["features"]]
+    buildings = [shapely.transform(b, lambda xy: np.column_stack(local.transform(xy[:, 0], xy[:, 1])))
+                 for b in buildings if b.intersects(clip)]
+    tree = shapely.STRtree(buildings)
+    keep = {v["name"]: v["radius"] + district["clearance"] for v in district["vehicles"]}
+    found = []
+    for feature in written["features"]:
+        if feature["geometry"]["type"] != "LineString":
+            continue
+        lonlat = np.array(feature["geometry"]["coordinates"])[:, :2]
+        line = shapely.LineString(np.column_stack(local.transform(lonlat[:, 0], lonlat[:, 1])))
+        near = tree.query(line, predicate="dwithin", distance=50.0)
+        least = float(shapely.distance(line, np.array(buildings, dtype=object)[near]).min()) if len(near) else np.inf
+        properties = feature["properties"]
+        found.append((f"{properties['vehicle']} {properties['from']}->{properties['to']}", least,
+                      keep[properties["vehicle"]] - MapExportOptions().chord_tolerance))
+    return found
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -100,9 +141,16 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     print(f"machine: {machine_description()}")
     if args.part in ("district", "both"):
-        walls = [run_district() for _ in range(args.repeats)]
+        runs = [run_district() for _ in range(args.repeats)]
+        walls = [wall for wall, _ in runs]
         print(f"\n## drake-mapp plan district (end to end, fresh process, {args.repeats} runs)\n")
         print(f"median {statistics.median(walls):.2f} s (min {min(walls):.2f}, max {max(walls):.2f}); goal <= 30 s")
+        clearances = district_flight_clearances(runs[-1][1])
+        name, least, needed = min(clearances, key=lambda found: found[1] - found[2])
+        print(f"{len(clearances)} flights of plan.geojson against the GeoJSON's buildings: the closest, {name}, "
+              f"{least:.3f} m (it must keep {needed:.3f} m)")
+        if not clearances or least < needed:
+            raise SystemExit("a written flight comes nearer a building than its body and clearance allow")
     if args.part in ("window", "both"):
         runs = [run_window() for _ in range(args.repeats)]
         last = runs[-1]

@@ -58,7 +58,8 @@ def district_clip() -> dict:
     """The bundled district (its GeoJSON, places and drones) cut to a 340 m x 560 m clip around the depot, the
     east recharge station and customer c5: 94 buildings, two drones carrying a parcel there and one back. The
     whole district (416 buildings, three drones, nine parcels) is planned by CI's wheel smoke
-    (``drake-mapp plan district``) and timed by ``benchmarks/bench_real_map.py --part district``."""
+    (``drake-mapp plan district``) and timed by ``benchmarks/bench_real_map.py --part district``, which also
+    measures its written flights against these buildings."""
     data = yaml.safe_load(example_path("district").read_text(encoding="utf-8"))
     data["map"].update(clip=[5.1235, 52.1035, 5.1285, 52.1085], origin=[5.1260, 52.1060])
     data["regions_of_interest"] = {name: place for name, place in data["regions_of_interest"].items()
