@@ -95,8 +95,8 @@ def exact_lengths_by_shapely(scenario, points: dict) -> dict:
 
 
 def test_random_world_of_50_obstacles_linear_paths_within_tolerance():
-    # 50 obstacles at the clutter of 100 on a 56 m map (the oracle's pairs grow with the square of the corners:
-    # 100 obstacles took 9 s of CPU, 6 of them the oracle's); this world needs the refinement round to get there.
+    # 50 obstacles on a 40 m map, about as dense as 100 on 56 m: the oracle's segments grow with the square of
+    # the corners (100 obstacles took 9 s of CPU, 5 of them the oracle's). This world needs the refinement round.
     # Larger worlds, against the package's own visibility graph: benchmarks/bench_scaling.py (50 to 1000).
     world = random_world(5, options=WorldOptions(map_size=40.0, obstacle_count=50, clutter=0.3, customers=5,
                                                  recharge_stations=2, max_regions=None))
