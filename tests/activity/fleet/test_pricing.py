@@ -21,11 +21,7 @@ def test_the_bound_is_never_below_the_best_real_route_and_its_routes_are_real():
         rng = random.Random(seed)
         scenario, lengths = tiny_mission(2000 + seed, vehicles=1, packages=3, stations=rng.choice([1, 2]))
         vehicle = scenario.vehicles[0]
-        alone = {}  # every set of packages: the brute-force optimum of the vehicle delivering exactly them
-        for size in range(4):
-            for subset in itertools.combinations(range(3), size):
-                chosen = [scenario.packages[p] for p in subset]
-                alone[subset] = vehicle_optimum(scenario, vehicle, chosen, lengths, max_stops=2)
+        alone = _every_set_optimum(scenario, vehicle, lengths)
         finite = [value for value in alone.values() if math.isfinite(value)]
         if len(finite) < 2:
             continue
@@ -81,11 +77,7 @@ def test_packages_between_the_same_places_carried_together_stay_within_both_boun
         scenario = dataclasses.replace(scenario, packages=packages)
         vehicle = dataclasses.replace(scenario.vehicles[0], capacity=2)
         scenario = dataclasses.replace(scenario, vehicles=(vehicle,))
-        alone = {}
-        for size in range(4):
-            for subset in itertools.combinations(range(3), size):
-                chosen = [scenario.packages[p] for p in subset]
-                alone[subset] = vehicle_optimum(scenario, vehicle, chosen, lengths, max_stops=2)
+        alone = _every_set_optimum(scenario, vehicle, lengths)
         finite = [value for value in alone.values() if math.isfinite(value)]
         if len(finite) < 3:
             continue
@@ -99,3 +91,13 @@ def test_packages_between_the_same_places_carried_together_stay_within_both_boun
             assert grid.bound >= priced.bound - 1e-9, (seed, grid.bound, priced.bound)
             checked += 1
     assert checked >= 9
+
+
+def _every_set_optimum(scenario, vehicle, lengths) -> dict[tuple[int, ...], float]:
+    """Every set of the three packages: the brute-force optimum of the vehicle delivering exactly them."""
+    alone = {}
+    for size in range(4):
+        for subset in itertools.combinations(range(3), size):
+            chosen = [scenario.packages[p] for p in subset]
+            alone[subset] = vehicle_optimum(scenario, vehicle, chosen, lengths, max_stops=2)
+    return alone
