@@ -1,14 +1,18 @@
-"""The machine: the one line every benchmark's header names it by, and whether a forked helper process can run
-on a second core (the cover's IRIS helper, the figures' helper) and finds one free now (the validation helper)."""
+"""The machine: the one line every benchmark's header names it by, whether a forked helper process can run on a
+second core (the cover's IRIS helper) and finds one free now (the validation and figures' helpers), and the fork
+of such a helper with its two pipes (:func:`fork_helper`)."""
 
 from __future__ import annotations
 
+import logging
 import os
 import platform
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
+from typing import Any
 
 CORE_PACKAGES = ("drake", "unified-planning", "pyscipopt")
 
@@ -52,3 +56,37 @@ def second_core_free() -> bool:
     if not second_core_for_a_fork():
         return False
     return not hasattr(os, "getloadavg") or os.getloadavg()[0] < (os.cpu_count() or 1)
+
+
+@dataclass(frozen=True)
+class ForkedHelper:
+    """A helper process forked by :func:`fork_helper`, and this process's ends of its two one-way pipes."""
+
+    process: Any
+    """The ``multiprocessing`` process (a daemon: it dies with this process)."""
+    requests: Any
+    """The connection this process sends the helper's work on."""
+    answers: Any
+    """The connection this process reads the helper's answers from."""
+
+
+def fork_helper(target: Callable[..., None], *args, log: logging.Logger, fallback: str,
+                name: str | None = None) -> ForkedHelper | None:
+    """Fork a daemon helper process running ``target(*args, requests, answers)`` (its ends of the two pipes),
+    this process's ends of them closed in it and its ends closed here. None where no process can be forked (a
+    platform without fork, a daemon process, which cannot have children): then ``log`` says at DEBUG level
+    ``"<fallback>: no helper (<why>)"`` and the caller does the work itself."""
+    import multiprocessing
+
+    try:
+        context = multiprocessing.get_context("fork")
+        requests_out, requests = context.Pipe(duplex=False)
+        answers, answers_in = context.Pipe(duplex=False)
+        process = context.Process(target=target, args=(*args, requests_out, answers_in), daemon=True, name=name)
+        process.start()
+    except (OSError, ValueError, AssertionError) as error:
+        log.debug("%s: no helper (%s)", fallback, error)
+        return None
+    requests_out.close()
+    answers_in.close()
+    return ForkedHelper(process, requests, answers)

@@ -42,3 +42,35 @@ def test_a_free_second_core_is_one_the_load_leaves_free(monkeypatch):
     monkeypatch.setattr(environment.sys, "platform", "darwin")
     monkeypatch.setattr(environment.os, "getloadavg", lambda: (0.1, 0.1, 0.1))
     assert not second_core_free()  # no fork, however idle
+
+
+def _echo_doubled(offset, requests, answers):
+    while (value := requests.recv()) is not None:
+        answers.send(value * 2 + offset)
+
+
+def test_a_forked_helper_answers_on_its_pipes_and_none_is_forked_where_fork_fails(monkeypatch, caplog):
+    import logging
+    import multiprocessing
+
+    import pytest
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("no fork on this platform")
+    log = logging.getLogger("drake_mapp.test_fork")
+    helper = environment.fork_helper(_echo_doubled, 1, log=log, fallback="doubled here", name="doubler")
+    assert helper is not None and helper.process.daemon and helper.process.name == "doubler"
+    for value in (3, 10):
+        helper.requests.send(value)
+        assert helper.answers.poll(30) and helper.answers.recv() == 2 * value + 1
+    helper.requests.send(None)
+    helper.process.join(30)
+    assert helper.process.exitcode == 0
+
+    def no_fork(*_):
+        raise OSError("no fork here")
+
+    monkeypatch.setattr(multiprocessing, "get_context", no_fork)
+    with caplog.at_level(logging.DEBUG, logger=log.name):
+        assert environment.fork_helper(_echo_doubled, 1, log=log, fallback="doubled here") is None
+    assert any(r.getMessage() == "doubled here: no helper (no fork here)" for r in caplog.records)

@@ -18,7 +18,6 @@ from __future__ import annotations
 import gc
 import importlib
 import logging
-import multiprocessing
 import queue
 import signal
 import threading
@@ -26,7 +25,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from drake_mapp.environment import second_core_free
+from drake_mapp.environment import fork_helper, second_core_free
 from drake_mapp.report.png import PngWriter
 
 __all__ = ["Drawing", "FigureHelper", "HELPER_TIMEOUT_S", "helper_wanted"]
@@ -89,19 +88,11 @@ class FigureHelper:
         if self._process is not None:
             raise RuntimeError("the figure helper is already running")
         self.jobs.extend(jobs)
-        try:
-            context = multiprocessing.get_context("fork")
-            requests_out, requests = context.Pipe(duplex=False)
-            answers, answers_in = context.Pipe(duplex=False)
-            process = context.Process(target=_serve, args=(list(jobs), prepare, requests_out, answers_in),
-                                      daemon=True, name="drake_mapp-figures")
-            process.start()
-        except (OSError, ValueError, AssertionError) as error:  # no fork here, or a daemon cannot have children
-            _log.debug("figures drawn in this process only: no helper (%s)", error)
+        forked = fork_helper(_serve, list(jobs), prepare, log=_log, fallback="figures drawn in this process only",
+                             name="drake_mapp-figures")
+        if forked is None:
             return False
-        requests_out.close()
-        answers_in.close()
-        self._process, self._requests, self._answers = process, requests, answers
+        self._process, self._requests, self._answers = forked.process, forked.requests, forked.answers
         return True
 
     def send(self, jobs: Sequence[tuple[Path, Drawing]]) -> None:

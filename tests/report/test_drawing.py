@@ -4,6 +4,7 @@ in the order given; a helper that cannot start, fails, dies or is sent what does
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import pickle
 import sys
@@ -82,7 +83,7 @@ def test_a_helper_that_cannot_fork_leaves_its_figures_to_this_process(tmp_path, 
     def no_fork(*_):
         raise OSError("no fork here")
 
-    monkeypatch.setattr(drawing.multiprocessing, "get_context", no_fork)
+    monkeypatch.setattr(multiprocessing, "get_context", no_fork)  # what fork_helper forks with
     marker = tmp_path / "drawn_by"
     with FigureHelper() as helper:
         assert not helper.start([(tmp_path / "n.png", lambda: marked_figure(marker))])

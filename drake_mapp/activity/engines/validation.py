@@ -19,7 +19,6 @@ from __future__ import annotations
 import gc
 import importlib
 import logging
-import multiprocessing
 import signal
 import sys
 import threading
@@ -28,7 +27,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 
 from drake_mapp.activity.engines.checks import unchecked_durative_conditions
-from drake_mapp.environment import second_core_free
+from drake_mapp.environment import fork_helper, second_core_free
 
 __all__ = ["VALIDATORS", "ValidationHelper", "helper_wanted", "validate_here", "validate_plan", "validation_helper"]
 
@@ -205,19 +204,11 @@ class ValidationHelper:
     @classmethod
     def start(cls) -> ValidationHelper | None:
         """A helper process started, or None where none can start (it is logged)."""
-        try:
-            context = multiprocessing.get_context("fork")
-            requests_out, requests = context.Pipe(duplex=False)
-            answers, answers_in = context.Pipe(duplex=False)
-            process = context.Process(target=_serve, args=(requests_out, answers_in), daemon=True)
-            process.start()
-            requests_out.close()
-            answers_in.close()
-        except (OSError, ValueError, AssertionError) as error:  # no fork here, or a daemon cannot have children
-            _log.debug("plans validated in this process: no helper (%s)", error)
+        forked = fork_helper(_serve, log=_log, fallback="plans validated in this process")
+        if forked is None:
             return None
         cls.started_before = True
-        return cls(process, requests, answers)
+        return cls(forked.process, forked.requests, forked.answers)
 
     def validate(self, problem, plan) -> tuple[bool, str] | None:
         """The helper's answer on ``(problem, plan)``, or None: the problem does not pickle (this plan is validated

@@ -16,12 +16,11 @@ is told the best of the remaining runs that nobody has grown yet (on the 200-obs
 from __future__ import annotations
 
 import logging
-import multiprocessing
 from collections.abc import Callable, Sequence
 
 from pydrake.geometry.optimization import HPolyhedron
 
-from drake_mapp.environment import second_core_for_a_fork
+from drake_mapp.environment import fork_helper, second_core_for_a_fork
 from drake_mapp.exceptions import GeometryError
 
 __all__ = ["RunRegions", "helper_wanted", "run_regions"]
@@ -68,17 +67,9 @@ class RunRegions:
             self._start()
 
     def _start(self) -> None:
-        try:
-            context = multiprocessing.get_context("fork")
-            requests_out, self.requests = context.Pipe(duplex=False)
-            self.answers, answers_in = context.Pipe(duplex=False)
-            self.process = context.Process(target=_helper, args=(self.grow, requests_out, answers_in), daemon=True)
-            self.process.start()
-            requests_out.close()
-            answers_in.close()
-        except (OSError, ValueError, AssertionError) as error:  # no fork here, or a daemon cannot have children
-            _LOG.debug("IRIS cover: no helper process (%s); every region grown here", error)
-            self.process = None
+        forked = fork_helper(_helper, self.grow, log=_LOG, fallback="IRIS cover: every region grown here")
+        if forked is not None:
+            self.process, self.requests, self.answers = forked.process, forked.requests, forked.answers
 
     def __enter__(self) -> RunRegions:
         return self
