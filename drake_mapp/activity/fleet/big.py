@@ -34,7 +34,7 @@ import time
 
 from drake_mapp.activity.fleet.master import MasterBound
 from drake_mapp.activity.fleet.neighbourhood import NeighbourhoodResult, RouteSearch
-from drake_mapp.activity.fleet.recombine import RoutePool
+from drake_mapp.activity.fleet.recombine import RoutePool, mask_of
 from drake_mapp.activity.fleet.routes import route_of
 from drake_mapp.status import BoundStatus
 
@@ -116,6 +116,6 @@ def last_route_search(run) -> None:
 
 def _offer(run, found: NeighbourhoodResult) -> None:
     run.iterations = found.iterations
-    masks = [sum(1 << p for p in {s >> 1 for s in route}) for route in found.routes]
+    masks = [mask_of(route) for route in found.routes]
     parts = [(run.routes.schedule(v, r), run.routes.value(v, r)) for v, r in enumerate(found.routes)]
     run.offer(masks, found.with_turns, found.value, parts)

@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from drake_mapp.activity.fleet.recombine import RoutePool, recombine
+from drake_mapp.activity.fleet.recombine import RoutePool, mask_of, recombine
 from drake_mapp.activity.fleet.routes import RouteModel
 
 _LOG = logging.getLogger(__name__)
@@ -376,8 +376,7 @@ class RouteSearch:
         routes, values = list(routes), list(values)
         for v in self.vehicles:
             if self.exact is not None and 0 < len(routes[v]) <= 2 * self.exact_size:
-                mask = sum(1 << p for p in {s >> 1 for s in routes[v]})
-                stops = self.exact(v, mask)
+                stops = self.exact(v, mask_of(routes[v]))
                 if stops is not None:
                     value = self.model.value(v, stops)
                     if value < values[v] - 1e-9:
