@@ -43,7 +43,7 @@ from scipy.optimize import linprog
 from scipy.sparse import coo_array
 
 from drake_mapp.activity.fleet.column_moves import ColumnMoves, elementary
-from drake_mapp.activity.fleet.pricing import Pricer
+from drake_mapp.activity.fleet.pricing import Pricer, picks_each_once
 from drake_mapp.activity.fleet.routes import RouteModel
 from drake_mapp.activity.tables import Lengths, vehicle_kind
 from drake_mapp.scenario import Scenario
@@ -125,8 +125,7 @@ class MasterBound:
         stops = tuple(stops)
         key = (self.kind_of[v], stops, False)
         if math.isfinite(duration) and (key not in self.pool or self.pool[key].duration > duration):
-            picked = [s >> 1 for s in stops if not s & 1]
-            self.pool[key] = Column(key[0], stops, duration, len(picked) == len(set(picked)))
+            self.pool[key] = Column(key[0], stops, duration, picks_each_once(stops))
 
     def add_trips(self, v: int, route: tuple[int, ...]) -> None:
         """Every run of whole trips (from empty to empty) of a real route of vehicle ``v``, timed by the route

@@ -57,6 +57,12 @@ class PricedRoute:
     elementary: bool
 
 
+def picks_each_once(stops: Sequence[int]) -> bool:
+    """Whether a route picks no package up twice (elementary; ``2 p`` picks package p up)."""
+    picked = [s >> 1 for s in stops if not s & 1]
+    return len(picked) == len(set(picked))
+
+
 @dataclass(frozen=True)
 class Pricing:
     """What one pricing search proved and met."""
@@ -247,8 +253,7 @@ class Pricer:
             if stops in seen:
                 continue
             seen.add(stops)
-            picked = [s >> 1 for s in stops if not s & 1]
-            found.append(PricedRoute(stops, -negative_time, prize, len(picked) == len(set(picked))))
+            found.append(PricedRoute(stops, -negative_time, prize, picks_each_once(stops)))
         return tuple(found[:keep])
 
 
