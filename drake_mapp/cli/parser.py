@@ -192,16 +192,25 @@ class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
         return super()._format_text(self._facts(text))
 
 
+_Commands = argparse._SubParsersAction  # what add_subparsers gives: each command's parser is added to it
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drake-mapp", description="Plan missions that mix activities with smooth, obstacle-free motion.",
         epilog=_OVERVIEW, formatter_class=_HelpFormatter)
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for add_arguments in (_plan_command, _bench_command, _solve_pddl_command, _batch_command, _simulate_command,
+                          _check_command):
+        add_arguments(commands)
+    return parser
 
-    def add_command(name: str, **options) -> argparse.ArgumentParser:
-        return commands.add_parser(name, formatter_class=_HelpFormatter, **options)
 
-    plan = add_command("plan", help="plan a mission end to end and write its files")
+def _command(commands: _Commands, name: str, **options) -> argparse.ArgumentParser:
+    return commands.add_parser(name, formatter_class=_HelpFormatter, **options)
+
+def _plan_command(commands: _Commands) -> None:
+    plan = _command(commands, "plan", help="plan a mission end to end and write its files")
     plan.add_argument("scenario", nargs="?", type=_scenario, help=_SCENARIO_HELP)
     plan.add_argument("--out", type=Path, help="output directory (default: out/<scenario name>/)")
     plan.add_argument("--method", choices=_mission_methods(), default="bezier",
@@ -236,7 +245,9 @@ def build_parser() -> argparse.ArgumentParser:
                       help="every flight starts and ends at rest (zero velocity and acceleration), joining the hovers "
                            "without a jump, as a quadrotor that stops must (bezier method, degree 5)")
 
-    bench = add_command("bench", help="time every smooth-path method on the mission's flights")
+
+def _bench_command(commands: _Commands) -> None:
+    bench = _command(commands, "bench", help="time every smooth-path method on the mission's flights")
     bench.add_argument("scenario", nargs="?", type=_scenario, help=_SCENARIO_HELP)
     bench.add_argument("--methods", nargs="+", default=None, metavar="METHOD", type=_bench_method,
                        help="methods to compare (default: all of %(bench_methods)s)")
@@ -247,7 +258,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--out", type=Path,
                        help="directory for paths.md (the Markdown tables) and paths_rows.json (default: print only)")
 
-    solve = add_command("solve-pddl", help="solve any PDDL domain and problem with the planner portfolio")
+
+def _solve_pddl_command(commands: _Commands) -> None:
+    solve = _command(commands, "solve-pddl", help="solve any PDDL domain and problem with the planner portfolio")
     solve.add_argument("domain", type=Path, help="PDDL domain file")
     solve.add_argument("problem", type=Path, help="PDDL problem file")
     solve.add_argument("--planner", action="append", metavar="NAME", type=_engine,
@@ -256,8 +269,10 @@ def build_parser() -> argparse.ArgumentParser:
                        help="time budget of the portfolio, seconds (default: %(planner_budget)s)")
     solve.add_argument("--out", type=Path, help="write the plan here (default: print it only)")
 
-    batch = add_command(
-        "batch", help="run many missions (files, globs, examples, random worlds) x a grid of options on Dask",
+
+def _batch_command(commands: _Commands) -> None:
+    batch = _command(
+        commands, "batch", help="run many missions (files, globs, examples, random worlds) x a grid of options on Dask",
         description="Run every scenario under every combination of --grid values on Dask distributed; one JSON line "
                     "per run in OUT/runs.jsonl, OUT/summary.md and OUT/summary.png. A re-run skips recorded runs.")
     batch.add_argument("sources", nargs="+", metavar="SOURCE",
@@ -278,7 +293,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help="run again the recorded runs that crashed, timed out or failed (default: skip them)")
     batch.add_argument("--no-progress", action="store_true", help="no progress bar")
 
-    simulate = add_command("simulate", help="fly a planned mission (plan.json) in a Drake simulation")
+
+def _simulate_command(commands: _Commands) -> None:
+    simulate = _command(commands, "simulate", help="fly a planned mission (plan.json) in a Drake simulation")
     simulate.add_argument("plan_dir", type=Path, metavar="PLAN_DIR", help="a directory drake-mapp plan wrote")
     simulate.add_argument("--scenario", type=Path, help="the scenario (default: the one plan.json carries)")
     simulate.add_argument("--out", type=Path, help="output directory (default: PLAN_DIR)")
@@ -288,8 +305,7 @@ def build_parser() -> argparse.ArgumentParser:
                           help="a flight closer than this to an obstacle fails (default: the vehicle's radius, or 0)")
     simulate.add_argument("--animate", action="store_true", help="also write mission.html (Meshcat, in 3D)")
 
-    check = add_command("check", help="validate a scenario file and print what it holds")
+
+def _check_command(commands: _Commands) -> None:
+    check = _command(commands, "check", help="validate a scenario file and print what it holds")
     check.add_argument("scenario", type=_scenario, help="scenario YAML, or a bundled example's name")
-    return parser
-
-
