@@ -258,22 +258,49 @@ def solve_pddl(
     """
     options = options or PortfolioOptions(engines=PDDL_ENGINES)
     started = time.monotonic()
-    pddl = pddl or read_pddl(domain, problem)
-    parsed = pddl.problem
-    names = [engine_spec(n).name for n in options.engines if engine_spec(n).name not in IN_PROCESS]
+    run = _PddlRun.of(pddl or read_pddl(domain, problem), options.engines)
+    candidates, reports = (
+        run_portfolio(run.problems, options=options, check=run.check if run.checked else None)
+        if run.problems
+        else ([], [])
+    )
+    return best_activity_plan(candidates, run.verdicts(reports, options.engines), run.schedule_of,
+                              solve_time_s=time.monotonic() - started)
 
-    planned = pddl.planning_variant or parsed
-    grounded = pddl.grounded[0] if any(engine_spec(n).grounded for n in names) else None
-    problems = {n: grounded.problem if grounded and engine_spec(n).grounded else planned for n in names}
 
-    def lifted(name, plan):
-        return grounded.lifted_plan(plan) if problems[name] is not planned else plan
+@dataclasses.dataclass(frozen=True)
+class _PddlRun:
+    """What :func:`solve_pddl` gives each engine to plan on, and how its plans are mapped back and judged."""
 
-    def check(name, plan):
-        if problems[name] is parsed:  # validated on it already
+    pddl: PddlInput
+    problems: Mapping[str, object]  # engine name -> the problem it plans on
+    grounded: object | None  # pddl.grounded[0] when an engine plans on the grounded problem
+
+    @classmethod
+    def of(cls, pddl: PddlInput, engines: Sequence[str]) -> _PddlRun:
+        names = [engine_spec(n).name for n in engines if engine_spec(n).name not in IN_PROCESS]
+        grounded = pddl.grounded[0] if any(engine_spec(n).grounded for n in names) else None
+        planned = pddl.planning_variant or pddl.problem
+        problems = {n: grounded.problem if grounded and engine_spec(n).grounded else planned for n in names}
+        return cls(pddl, problems, grounded)
+
+    @property
+    def planned(self):
+        return self.pddl.planning_variant or self.pddl.problem
+
+    @property
+    def checked(self) -> bool:
+        return bool(self.pddl.captured_actions) or self.grounded is not None
+
+    def lifted(self, name: str, plan):
+        return self.grounded.lifted_plan(plan) if self.problems[name] is not self.planned else plan
+
+    def check(self, name: str, plan) -> tuple[bool, str]:
+        parsed = self.pddl.problem
+        if self.problems[name] is parsed:  # validated on it already
             return True, ""
-        plan = lifted(name, plan)
-        overlaps = overlapping_instances(plan, pddl.captured_actions)
+        plan = self.lifted(name, plan)
+        overlaps = overlapping_instances(plan, self.pddl.captured_actions)
         if overlaps:
             return False, (
                 f"equal instances overlap in time ({', '.join(overlaps[:3])}): the ?duration rewrite cannot judge it"
@@ -282,37 +309,34 @@ def solve_pddl(
         ok, why = validate_plan(parsed, exact)
         return ok, "" if ok else f"valid as planned, not on the problem read: {why}"
 
-    checked = pddl.captured_actions or grounded is not None
-    candidates, reports = (
-        run_portfolio(problems, options=options, check=check if checked else None)
-        if names
-        else ([], [])
-    )
-    if pddl.planning_variant is not None:  # a proof on the variant is no proof on the problem
-        reports = [
-            dataclasses.replace(r, status=EngineStatus.NO_PLAN,
-                                message=f"unsolvable only as planned (variant); {r.message}")
-            if r.status is EngineStatus.UNSOLVABLE
-            else r
-            for r in reports
-        ]
-    for name in reversed([n for n in IN_PROCESS if n in [engine_spec(e).name for e in options.engines]]):
-        reports.insert(0, EngineReport(name, EngineStatus.UNSUPPORTED, 0.0, message="needs a scenario, not PDDL"))
+    def verdicts(self, reports: Sequence[EngineReport], engines: Sequence[str]) -> list[EngineReport]:
+        """The engines' reports as the problem read judges them, the in-process engines' first."""
+        if self.pddl.planning_variant is not None:  # a proof on the variant is no proof on the problem
+            reports = [
+                dataclasses.replace(r, status=EngineStatus.NO_PLAN,
+                                    message=f"unsolvable only as planned (variant); {r.message}")
+                if r.status is EngineStatus.UNSOLVABLE
+                else r
+                for r in reports
+            ]
+        asked = [engine_spec(e).name for e in engines]
+        return [
+            EngineReport(name, EngineStatus.UNSUPPORTED, 0.0, message="needs a scenario, not PDDL")
+            for name in IN_PROCESS if name in asked
+        ] + list(reports)
 
-    def schedule_of(candidate):
+    def schedule_of(self, candidate) -> tuple[ScheduledAction, ...]:
         return tuple(
             sorted(
                 (
                     ScheduledAction(
                         start=float(s),
                         duration=float(d or 0),
-                        action=pddl.original_action(a.action.name),
+                        action=self.pddl.original_action(a.action.name),
                         parameters=tuple(str(p) for p in a.actual_parameters),
                     )
-                    for s, a, d in timed_actions(lifted(candidate.engine, candidate.plan))
+                    for s, a, d in timed_actions(self.lifted(candidate.engine, candidate.plan))
                 ),
                 key=lambda x: x.start,
             )
         )
-
-    return best_activity_plan(candidates, reports, schedule_of, solve_time_s=time.monotonic() - started)
