@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
+from drake_mapp.activity.engines.registry import EngineStatus
 from drake_mapp.activity.exact.search import optimal_single_vehicle_plan
 from drake_mapp.activity.model import problem
 from drake_mapp.activity.portfolio import supervisor
@@ -11,6 +14,7 @@ from drake_mapp.activity.portfolio.options import PortfolioOptions
 from drake_mapp.exceptions import InfeasibleMission
 from drake_mapp.scenario import load_scenario
 from drake_mapp.scenario.examples import example_path
+from drake_mapp.status import ActivityStatus
 from drake_mapp.testing.builders import PAPER_LENGTHS
 from drake_mapp.testing.oracles import schedule_faults
 
@@ -59,3 +63,15 @@ def test_an_infeasible_mission_is_refused_before_any_model_is_built(paper, build
     with pytest.raises(InfeasibleMission):
         supervisor.plan_activities(paper, cut, options=PortfolioOptions(time_budget_s=2.0))
     assert builds == []
+
+
+def test_solve_pddl_says_the_in_process_engines_need_a_scenario_and_calls_no_plan_found():
+    """The exact search and the fleet optimiser plan scenarios, not PDDL: each gets its own report, in the order
+    the catalogue lists them, and with no engine left the result is unsolved, never infeasible."""
+    data = Path(__file__).resolve().parents[2] / "data" / "pddl"
+    plan = supervisor.solve_pddl(data / "either_domain.pddl", data / "either_problem.pddl",
+                                 options=PortfolioOptions(engines=("fleet", "reference"), time_budget_s=5))
+    assert [(r.engine, r.status) for r in plan.reports] == [
+        ("reference", EngineStatus.UNSUPPORTED), ("fleet", EngineStatus.UNSUPPORTED)]
+    assert all("needs a scenario" in r.message for r in plan.reports)
+    assert plan.status is ActivityStatus.UNSOLVED and plan.schedule == ()
