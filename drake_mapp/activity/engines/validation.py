@@ -27,6 +27,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 
 from drake_mapp.activity.engines.checks import unchecked_durative_conditions
+from drake_mapp.activity.engines.up_engines import import_up_engines
+from drake_mapp.activity.model.up_environment import planning_environment
 from drake_mapp.environment import fork_helper, second_core_free
 
 __all__ = ["VALIDATORS", "ValidationHelper", "helper_wanted", "validate_here", "validate_plan", "validation_helper"]
@@ -109,7 +111,10 @@ KAIROS_VALIDATOR = ("up_kairos", "KairosValidator")
 def _validator(name: str):
     """UP's plan validator ``name`` (UP's own, as its factory lists them, or Kairos'), made as UP's factory makes an
     engine asked for by name (its checks of the problem kind warn rather than raise); None when its package is not
-    installed. Made without building the factory, which would import every installed engine package."""
+    installed. Made without building the factory, which would import every installed engine package, and with
+    UP's engines imported without ConfigSpace (:func:`~drake_mapp.activity.engines.up_engines.import_up_engines`)."""
+    planning_environment()  # a process that built no model yet: UP's environment without its engine factory
+    import_up_engines()
     from unified_planning.engines.factory import DEFAULT_ENGINES
 
     module, class_name = KAIROS_VALIDATOR if name == "kairos-val" else DEFAULT_ENGINES[name]

@@ -1,0 +1,94 @@
+"""UP's engines imported without ConfigSpace: the validators work, ConfigSpace (and scipy.stats) stay out until
+something asks for them, and then they are the real ones.
+
+Each check runs in a fresh process (what is imported is the point), from this checkout.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[3]
+
+
+def _run(code: str) -> dict:
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=ROOT,
+                         timeout=120, check=False)
+    assert run.returncode == 0, run.stderr
+    return json.loads(run.stdout.strip().splitlines()[-1])
+
+
+_VALIDATED = """
+import json, sys
+from drake_mapp.activity.engines.validation import validate_plan, validation_helper
+from drake_mapp.activity.exact.search import optimal_single_vehicle_plan
+from drake_mapp.activity.model.problem import MissionModelOptions, build_mission_model
+from drake_mapp.scenario import load_scenario
+from drake_mapp.scenario.examples import example_path
+from drake_mapp.testing.builders import PAPER_LENGTHS, with_vehicle
+
+paper = load_scenario(example_path("paper_delivery"))
+answers = []
+with validation_helper(helper=False):  # validated in this process
+    for scenario, options in ((paper, MissionModelOptions()), (
+            with_vehicle(paper, energy_capacity=1000.0, initial_energy=1000.0),
+            MissionModelOptions(recharge="fixed", stations="fluent", metric=False))):
+        model = build_mission_model(scenario, PAPER_LENGTHS, options=options)
+        schedule = optimal_single_vehicle_plan(scenario, PAPER_LENGTHS, epsilon=0.001).schedule
+        answers.append(validate_plan(model.problem, model.plan_from_schedule(schedule)))
+        answers.append(validate_plan(model.problem, model.plan_from_schedule(schedule[:-1]))[0])
+imported = [n for n in ("ConfigSpace", "scipy.stats", "up_tamer", "up_lpg", "up_aries") if n in sys.modules]
+
+import unified_planning.engines.engine as engine
+from drake_mapp.activity.engines.up_engines import DeferredConfigurationSpace
+deferred = engine.ConfigurationSpace is DeferredConfigurationSpace
+space = engine.Engine.get_configuration_space()  # UP's default: now the real ConfigSpace is imported
+import ConfigSpace
+real = type(space) is ConfigSpace.ConfigurationSpace and hasattr(ConfigSpace, "__file__")
+from up_tamer.engine import EngineImpl
+tamer = sorted(EngineImpl.get_configuration_space().keys())  # up-tamer's own ConfigSpace import: the real one
+print(json.dumps({"answers": answers, "imported": imported, "deferred": deferred, "real": real, "tamer": tamer}))
+"""
+
+
+def test_plans_are_validated_without_configspace_which_comes_real_when_asked_for():
+    found = _run(_VALIDATED)
+    assert found["answers"] == [[True, "kairos-val"], False, [True, "up_time_triggered_validator"], False]
+    assert found["imported"] == [], f"validating imported {found['imported']}"
+    assert found["deferred"] and found["real"]
+    assert found["tamer"] == ["heuristic", "weight"]
+
+
+_IMPORTED_FIRST = """
+import json
+import ConfigSpace
+from drake_mapp.activity.engines.up_engines import import_up_engines
+import_up_engines()
+import unified_planning.engines.engine as engine
+print(json.dumps({"same": engine.ConfigurationSpace is ConfigSpace.ConfigurationSpace}))
+"""
+
+
+def test_with_configspace_imported_first_ups_engines_hold_the_real_class():
+    assert _run(_IMPORTED_FIRST) == {"same": True}
+
+
+_OTHER_NAME = """
+import json, sys
+from drake_mapp.activity.engines import up_engines
+stand_in = up_engines._StandIn("ConfigSpace")
+sys.modules["ConfigSpace"] = stand_in
+from ConfigSpace import Float  # a name the stand-in does not defer: the real package is imported for it
+import ConfigSpace
+print(json.dumps({"real": ConfigSpace is not stand_in and Float is ConfigSpace.Float,
+                  "no stand-in": not isinstance(sys.modules["ConfigSpace"], up_engines._StandIn)}))
+"""
+
+
+def test_any_other_name_asked_of_the_stand_in_comes_from_the_real_package():
+    assert _run(_OTHER_NAME) == {"real": True, "no stand-in": True}
