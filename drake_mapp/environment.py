@@ -60,7 +60,7 @@ def second_core_free() -> bool:
 
 @dataclass(frozen=True)
 class ForkedHelper:
-    """A helper process forked by :func:`fork_helper`, and this process's ends of its two one-way pipes."""
+    """A helper process forked by :func:`fork_helper`, and this process's ends of its one-way pipes."""
 
     process: Any
     """The ``multiprocessing`` process (a daemon: it dies with this process)."""
@@ -68,25 +68,29 @@ class ForkedHelper:
     """The connection this process sends the helper's work on."""
     answers: Any
     """The connection this process reads the helper's answers from."""
+    more: tuple[tuple[Any, Any], ...] = ()
+    """The (requests, answers) connections of the helper's further channels, for a second kind of work."""
 
 
 def fork_helper(target: Callable[..., None], *args, log: logging.Logger, fallback: str,
-                name: str | None = None) -> ForkedHelper | None:
-    """Fork a daemon helper process running ``target(*args, requests, answers)`` (its ends of the two pipes),
-    this process's ends of them closed in it and its ends closed here. None where no process can be forked (a
-    platform without fork, a daemon process, which cannot have children): then ``log`` says at DEBUG level
-    ``"<fallback>: no helper (<why>)"`` and the caller does the work itself."""
+                name: str | None = None, channels: int = 1) -> ForkedHelper | None:
+    """Fork a daemon helper process running ``target(*args, requests, answers)`` (its ends of the two pipes;
+    with ``channels`` > 1, the ends of each further channel's two pipes follow, in order), this process's ends
+    closed in it and its ends closed here. None where no process can be forked (a platform without fork, a daemon
+    process, which cannot have children): then ``log`` says at DEBUG level ``"<fallback>: no helper (<why>)"``
+    and the caller does the work itself."""
     import multiprocessing
 
     try:
         context = multiprocessing.get_context("fork")
-        requests_out, requests = context.Pipe(duplex=False)
-        answers, answers_in = context.Pipe(duplex=False)
-        process = context.Process(target=target, args=(*args, requests_out, answers_in), daemon=True, name=name)
+        pipes = [(context.Pipe(duplex=False), context.Pipe(duplex=False)) for _ in range(channels)]
+        theirs = [end for (requests_out, _), (_, answers_in) in pipes for end in (requests_out, answers_in)]
+        process = context.Process(target=target, args=(*args, *theirs), daemon=True, name=name)
         process.start()
     except (OSError, ValueError, AssertionError) as error:
         log.debug("%s: no helper (%s)", fallback, error)
         return None
-    requests_out.close()
-    answers_in.close()
-    return ForkedHelper(process, requests, answers)
+    for end in theirs:
+        end.close()
+    ours = [(requests, answers) for (_, requests), (answers, _) in pipes]
+    return ForkedHelper(process, *ours[0], more=tuple(ours[1:]))

@@ -74,3 +74,32 @@ def test_a_forked_helper_answers_on_its_pipes_and_none_is_forked_where_fork_fail
     with caplog.at_level(logging.DEBUG, logger=log.name):
         assert environment.fork_helper(_echo_doubled, 1, log=log, fallback="doubled here") is None
     assert any(r.getMessage() == "doubled here: no helper (no fork here)" for r in caplog.records)
+
+
+def _two_kinds(requests, answers, more_requests, more_answers):
+    """Doubles on the first channel, negates on the second, each until None."""
+    while (value := more_requests.recv()) is not None:
+        more_answers.send(-value)
+    while (value := requests.recv()) is not None:
+        answers.send(value * 2)
+
+
+def test_a_helper_with_two_channels_answers_each_on_its_own_pipes():
+    import logging
+
+    import pytest
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("no fork on this platform")
+    helper = environment.fork_helper(_two_kinds, log=logging.getLogger("drake_mapp.test_fork"), fallback="here",
+                                     channels=2)
+    assert helper is not None and len(helper.more) == 1
+    more_requests, more_answers = helper.more[0]
+    more_requests.send(5)
+    assert more_answers.poll(30) and more_answers.recv() == -5
+    more_requests.send(None)
+    helper.requests.send(4)
+    assert helper.answers.poll(30) and helper.answers.recv() == 8
+    helper.requests.send(None)
+    helper.process.join(30)
+    assert helper.process.exitcode == 0

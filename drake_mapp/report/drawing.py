@@ -24,9 +24,13 @@ import threading
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from drake_mapp.environment import fork_helper, second_core_free
 from drake_mapp.report.png import PngWriter
+
+if TYPE_CHECKING:
+    from drake_mapp.activity.engines.validation import ValidationHelper
 
 __all__ = ["Drawing", "FigureHelper", "HELPER_TIMEOUT_S", "helper_wanted"]
 
@@ -73,6 +77,8 @@ class FigureHelper:
     def __init__(self) -> None:
         self.jobs: list[Job] = []
         """Every figure given, in order (those to draw here if the helper does not answer)."""
+        self.validation: ValidationHelper | None = None
+        """The plans' validation helper answering from this helper's process (:meth:`start` with ``validation``)."""
         self._process = None
         self._requests = None
         self._answers = None
@@ -81,18 +87,25 @@ class FigureHelper:
     def running(self) -> bool:
         return self._process is not None
 
-    def start(self, jobs: Sequence[Job] = (), *, prepare: Callable[[], None] | None = None) -> bool:
+    def start(self, jobs: Sequence[Job] = (), *, prepare: Callable[[], None] | None = None,
+              validate: bool = False) -> bool:
         """Fork the helper; it calls ``prepare()`` first (say, imports what the figures need), then draws ``jobs``
-        (inherited, not pickled). False when no process can be forked here (then :meth:`finish` draws the figures
-        in this process)."""
+        (inherited, not pickled). ``validate``: the same process validates plans too, in a thread of its own
+        (:func:`~drake_mapp.activity.engines.validation.serve_in_thread`), for :attr:`validation`: one helper
+        process for both, so that the cover's IRIS helper keeps the second core. False when no process can be
+        forked here (then :meth:`finish` draws the figures in this process, and the plans are validated here)."""
         if self._process is not None:
             raise RuntimeError("the figure helper is already running")
         self.jobs.extend(jobs)
         forked = fork_helper(_serve, list(jobs), prepare, log=_log, fallback="figures drawn in this process only",
-                             name="drake_mapp-figures")
+                             name="drake_mapp-figures", channels=2 if validate else 1)
         if forked is None:
             return False
         self._process, self._requests, self._answers = forked.process, forked.requests, forked.answers
+        if validate:
+            from drake_mapp.activity.engines.validation import ValidationHelper
+
+            self.validation = ValidationHelper.beside(forked.process, *forked.more[0])
         return True
 
     def send(self, jobs: Sequence[tuple[Path, Drawing]]) -> None:
@@ -161,12 +174,16 @@ _DONE = object()
 """What the helper's reader thread queues when its parent has sent the last figure (or is gone)."""
 
 
-def _serve(jobs: list[Job], prepare, requests, answers) -> None:
+def _serve(jobs: list[Job], prepare, requests, answers, *validations) -> None:
     """The helper: ``prepare()``, draw ``jobs``, then each batch ``requests`` brings (read by a thread as they come,
     so the parent never waits for the helper to take them) until ``None``; answer the seconds of each, or the
-    error."""
+    error. ``validations``: the ends of the plans' validation pipes, answered by a thread of their own."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle; the parent ends this process
     gc.freeze()  # the parent's objects, inherited: never scanned here (nor their pages copied by the collector)
+    if validations:
+        from drake_mapp.activity.engines.validation import serve_in_thread
+
+        serve_in_thread(*validations)
     incoming: queue.SimpleQueue = queue.SimpleQueue()
     threading.Thread(target=_read, args=(requests, incoming), daemon=True, name="drake_mapp-requests").start()
     try:

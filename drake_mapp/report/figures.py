@@ -12,6 +12,7 @@ trajectories), so that a helper process can be sent them and this process need n
 from __future__ import annotations
 
 from collections.abc import Mapping
+from contextlib import ExitStack
 from pathlib import Path
 
 from drake_mapp.report.drawing import Drawing, FigureHelper, helper_wanted
@@ -82,7 +83,10 @@ class FiguresAhead:
     CLI's ``drake-mapp plan``). A context manager: entering it starts the helper (when one is wanted:
     :func:`~drake_mapp.report.drawing.helper_wanted`), which imports matplotlib and the plotting modules at once, on
     the second core, while this process plans, and then draws the scenario's map; leaving it stops a helper nobody
-    took.
+    took. With ``validate`` (and where a validation helper is wanted: :func:`~drake_mapp.activity.engines.
+    validation.helper_wanted`), the same process validates the plans of the block too, on a thread of its own
+    (``plan_mission``'s :func:`~drake_mapp.activity.engines.validation.validation_helper` then shares it): one helper
+    process beside the planning, not two, so that the cover's IRIS helper has the second core.
 
     Give :meth:`geometry_known` to :func:`~drake_mapp.mission.plan_mission` (``on_geometry``): the rest of the
     geometry's figures are sent to the helper then, drawn while the activities are planned. Give this object to
@@ -91,19 +95,27 @@ class FiguresAhead:
     without this object.
     """
 
-    def __init__(self, out: str | Path, scenario=None) -> None:
+    def __init__(self, out: str | Path, scenario=None, *, validate: bool = True) -> None:
         self.out = Path(out)
         self.scenario = scenario
+        self.validate = validate
+        """Whether the helper validates the plans of the block too (where a validation helper is wanted)."""
         self._helper: FigureHelper | None = None
+        self._validating = ExitStack()
+        """The block of :func:`~drake_mapp.activity.engines.validation.validation_helper` the helper validates in."""
         self._sent: set[Path] = set()
         self._drawn_from: dict = {}
         """What the figures sent so far are drawn from (a part of a geometry mapping)."""
 
     def __enter__(self) -> FiguresAhead:
         if helper_wanted():
+            from drake_mapp.activity.engines import validation
+
             helper = FigureHelper()
-            if helper.start(prepare=_import_plotting):
+            if helper.start(prepare=_import_plotting, validate=self.validate and validation.helper_wanted()):
                 self._helper = helper
+                if helper.validation is not None:  # the block's plans validated by this helper's process too
+                    self._validating.enter_context(validation.validation_helper(helper=helper.validation))
                 if self.scenario is not None:
                     self._send({"scenario": self.scenario})
         return self
@@ -139,6 +151,7 @@ class FiguresAhead:
         self._helper.send(jobs)
 
     def __exit__(self, *exc) -> None:
+        self._validating.close()
         if self._helper is not None:
             self._helper.stop()
             self._helper = None

@@ -187,3 +187,33 @@ def test_nothing_starts_ahead_when_no_helper_is_wanted(l_block_plan, tmp_path, m
         ahead.geometry_known(_geometry(l_block_plan))
         assert ahead.take(tmp_path, _geometry(l_block_plan)) is None
     assert not (tmp_path / "figures").exists()
+
+
+@forks
+def test_the_helper_ahead_validates_the_blocks_plans_in_its_own_process_as_they_are_validated_here(l_block_plan,
+                                                                                                   tmp_path,
+                                                                                                   monkeypatch):
+    from drake_mapp.activity.engines import validation
+    from drake_mapp.activity.model.problem import build_mission_model
+
+    plan = l_block_plan
+    model = build_mission_model(plan.scenario, plan.lengths)
+    plans = {"the plan": model.plan_from_schedule(plan.schedule),
+             "its last action left out": model.plan_from_schedule(plan.schedule[:-1])}
+    here = {name: validation.validate_here(model.problem, p) for name, p in plans.items()}
+    assert here["the plan"][0] and not here["its last action left out"][0]
+    _wanted(monkeypatch, True)
+    monkeypatch.setattr(validation, "helper_wanted", lambda: True)
+    with FiguresAhead(tmp_path, plan.scenario) as ahead:
+        helper = validation.ValidationHelper.current()
+        assert helper is not None and helper is ahead._helper.validation
+        assert helper.process is ahead._helper._process  # one process draws and validates
+        with validation.validation_helper() as inner:  # as plan_mission opens its own block: it shares this one
+            assert inner is helper
+            answers = {name: validation.validate_plan(model.problem, p) for name, p in plans.items()}
+        assert helper.running  # it answered both plans
+    assert validation.ValidationHelper.current() is None and not helper.running
+    assert answers == here
+    with FiguresAhead(tmp_path, plan.scenario, validate=False) as ahead:
+        assert ahead._helper is not None and ahead._helper.validation is None
+        assert validation.ValidationHelper.current() is None

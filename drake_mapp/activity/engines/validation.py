@@ -31,7 +31,8 @@ from drake_mapp.activity.engines.up_engines import import_up_engines
 from drake_mapp.activity.model.up_environment import planning_environment
 from drake_mapp.environment import fork_helper, second_core_free
 
-__all__ = ["VALIDATORS", "ValidationHelper", "helper_wanted", "validate_here", "validate_plan", "validation_helper"]
+__all__ = ["VALIDATORS", "ValidationHelper", "helper_wanted", "serve_in_thread", "validate_here", "validate_plan",
+           "validation_helper"]
 
 _log = logging.getLogger(__name__)
 
@@ -143,15 +144,26 @@ def helper_wanted() -> bool:
 
 
 @contextmanager
-def validation_helper(*, helper: bool | None = None) -> Iterator[ValidationHelper | None]:
+def validation_helper(*, helper: bool | ValidationHelper | None = None) -> Iterator[ValidationHelper | None]:
     """Validate the plans of the block (in this thread) in a forked helper process, started now (``helper``: None,
-    where :func:`helper_wanted`; False, never; True, wherever one can start); gives the helper (None: the plans are
-    validated here). Nested blocks share the outer one's helper; the helper is stopped at the end of the block that
-    started it. Usable as a decorator."""
-    if (current := ValidationHelper.current()) is not None or not (helper_wanted() if helper is None else helper):
+    where :func:`helper_wanted`; False, never; True, wherever one can start; a :class:`ValidationHelper`: that one,
+    say the figures' helper process validating too, :meth:`ValidationHelper.beside`); gives the helper (None: the
+    plans are validated here). Nested blocks share the outer one's helper (a helper given to an inner block is
+    stopped unused); a helper is stopped at the end of the block that started it or was given it. Usable as a
+    decorator."""
+    given = helper if isinstance(helper, ValidationHelper) else None
+    if (current := ValidationHelper.current()) is not None:
+        if given is not None:
+            given.stop()
         yield current
         return
-    started = ValidationHelper.start()
+    if given is not None:
+        started = given
+    elif helper_wanted() if helper is None else helper:
+        started = ValidationHelper.start()
+    else:
+        yield None
+        return
     _CURRENT.helper = started
     try:
         yield started
@@ -169,6 +181,21 @@ def _serve(requests, answers) -> None:
     gc.freeze()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     warnings.filterwarnings("ignore")
+    _answer(requests, answers)
+
+
+def serve_in_thread(requests, answers) -> threading.Thread:
+    """In a helper process forked for other work (the figures', :mod:`drake_mapp.report.drawing`): a daemon thread
+    that imports UP's validators and answers a :class:`ValidationHelper` made :meth:`~ValidationHelper.beside` that
+    process, on its own pipes (``requests``, ``answers``), while the process's main thread does its own work."""
+    thread = threading.Thread(target=_answer, args=(requests, answers), daemon=True, name="drake_mapp-validation")
+    thread.start()
+    return thread
+
+
+def _answer(requests, answers) -> None:
+    """UP's validators imported, then every (problem, plan) received validated, until None is received (or the
+    parent is gone)."""
     _load_validators()
     while True:
         try:
@@ -193,8 +220,10 @@ class ValidationHelper:
     started_before = False
     """Whether this process has started a helper before."""
 
-    def __init__(self, process, requests, answers):
+    def __init__(self, process, requests, answers, *, owns_process: bool = True):
         self.process, self.requests, self.answers = process, requests, answers
+        self.owns_process = owns_process
+        """False: the process is another helper's, which ends it (:meth:`stop` only closes this one's pipes)."""
 
     @property
     def running(self) -> bool:
@@ -214,6 +243,13 @@ class ValidationHelper:
             return None
         cls.started_before = True
         return cls(forked.process, forked.requests, forked.answers)
+
+    @classmethod
+    def beside(cls, process, requests, answers) -> ValidationHelper:
+        """A helper answering from another helper's process (which runs :func:`serve_in_thread` on these pipes'
+        other ends) and is ended by it."""
+        cls.started_before = True
+        return cls(process, requests, answers, owns_process=False)
 
     def validate(self, problem, plan) -> tuple[bool, str] | None:
         """The helper's answer on ``(problem, plan)``, or None: the problem does not pickle (this plan is validated
@@ -243,7 +279,8 @@ class ValidationHelper:
         self.stop()
 
     def stop(self) -> None:
-        """End the helper process: asked to, then terminated if it is still busy (its imports) after a moment."""
+        """End the helper process: asked to, then terminated if it is still busy (its imports) after a moment; one
+        :meth:`beside` another helper's process is only asked to (that helper ends the process)."""
         process, self.process = self.process, None
         if process is None:
             return
@@ -251,6 +288,10 @@ class ValidationHelper:
             self.requests.send(None)
         except (OSError, ValueError):
             pass
+        if not self.owns_process:
+            self.requests.close()
+            self.answers.close()
+            return
         process.join(STOP_WAIT_S)
         if process.is_alive():
             process.terminate()

@@ -150,3 +150,41 @@ def test_a_missions_plan_is_validated_without_importing_ups_engines_in_the_plann
     found = json.loads(run.stdout.strip().splitlines()[-1])
     assert found["answer"] == [True, "kairos-val"] and found["helped"]
     assert found["here"] == [], f"the planning process imported {found['here']}"
+
+
+def _hosting(requests, answers, validation_requests, validation_answers):
+    """Another helper's process: validates on a thread of its own, and runs until its own channel says None."""
+    validation.serve_in_thread(validation_requests, validation_answers)
+    while requests.recv() is not None:
+        pass
+    answers.send("ended")
+
+
+@pytest.mark.skipif(not second_core_for_a_fork(), reason="a helper needs fork")
+def test_a_helper_beside_another_helpers_process_answers_as_here_and_leaves_that_process_running(cases):
+    import logging
+
+    from drake_mapp.environment import fork_helper
+
+    host = fork_helper(_hosting, log=logging.getLogger("drake_mapp.test"), fallback="here", channels=2)
+    helper = validation.ValidationHelper.beside(host.process, *host.more[0])
+    assert not helper.owns_process
+    with validation_helper(helper=helper) as given:
+        assert given is helper and validation.ValidationHelper.current() is helper
+        answers = {name: validate_plan(problem, plan) for name, problem, plan, _ in cases}
+        assert helper.running  # every plan answered by the thread in the host process
+    assert validation.ValidationHelper.current() is None and not helper.running
+    assert answers == {name: here for name, _, _, here in cases}
+    assert host.process.is_alive()  # the host's to end
+    host.requests.send(None)
+    assert host.answers.poll(30) and host.answers.recv() == "ended"
+    host.process.join(30)
+    assert host.process.exitcode == 0
+
+
+def test_a_helper_given_to_an_inner_block_is_stopped_and_the_outer_one_kept():
+    with validation_helper(helper=True) as outer:
+        inner_helper = validation.ValidationHelper.start()
+        with validation_helper(helper=inner_helper) as inner:
+            assert inner is outer
+        assert not inner_helper.running and outer.running
