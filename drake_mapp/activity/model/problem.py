@@ -39,7 +39,6 @@ from fractions import Fraction
 from pathlib import Path
 
 import unified_planning.model as upm
-from unified_planning.io import PDDLWriter
 from unified_planning.model import Object, Problem
 from unified_planning.plans import ActionInstance, TimeTriggeredPlan
 
@@ -132,6 +131,8 @@ class MissionModel:
 
     def write_pddl(self, directory: str | Path, plan: TimeTriggeredPlan | None = None) -> dict[str, Path]:
         """Write ``domain.pddl``, ``problem.pddl`` (and ``plan.pddl`` if a plan is given) with UP's PDDLWriter."""
+        from unified_planning.io import PDDLWriter  # here: UP's io package brings its readers' grammars (pyparsing)
+
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
         writer = PDDLWriter(self.problem)

@@ -21,6 +21,7 @@ import time
 from collections.abc import Mapping, Sequence
 from multiprocessing.connection import wait
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from drake_mapp.activity.airspace import Airspace, FlightExclusion
 from drake_mapp.activity.capacity import serialise_places
@@ -43,12 +44,14 @@ from drake_mapp.activity.engines.registry import (
 from drake_mapp.activity.engines.validation import validate_plan
 from drake_mapp.activity.model.options import MissionModelOptions
 from drake_mapp.activity.model.problem import Lengths, MissionModel, build_mission_model
-from drake_mapp.activity.pddl.reader import PddlInput, read_pddl
 from drake_mapp.activity.portfolio.in_process import FLEET_FIRST, Mission, run_in_process
 from drake_mapp.activity.portfolio.judge import Check, EngineRun, best_activity_plan, judge_runs, proven_gap
 from drake_mapp.activity.portfolio.options import PortfolioOptions
 from drake_mapp.activity.schedule import ActivityPlan, ScheduledAction, replay
 from drake_mapp.status import EngineStatus
+
+if TYPE_CHECKING:  # the PDDL reader (UP's, with pyparsing's grammars) is imported by solve_pddl alone
+    from drake_mapp.activity.pddl.reader import PddlInput
 
 __all__ = ["plan_activities", "solve_pddl", "run_portfolio", "run_engines"]
 
@@ -258,6 +261,8 @@ def solve_pddl(
     """
     options = options or PortfolioOptions(engines=PDDL_ENGINES)
     started = time.monotonic()
+    from drake_mapp.activity.pddl.reader import read_pddl
+
     run = _PddlRun.of(pddl or read_pddl(domain, problem), options.engines)
     candidates, reports = (
         run_portfolio(run.problems, options=options, check=run.check if run.checked else None)

@@ -77,3 +77,36 @@ def test_a_battery_that_cannot_reach_any_recharge_station_is_diagnosed(paper):
     with pytest.raises(InfeasibleMission) as error:
         build_mission_model(weak, PAPER_LENGTHS)
     assert "quad0" in error.value.reason and "reaches no recharge station" in error.value.reason
+
+
+_FRESH_PROCESS = """
+import json, sys, tempfile
+import drake_mapp.activity.portfolio.supervisor
+from drake_mapp.activity.exact.search import optimal_single_vehicle_plan
+from drake_mapp.activity.model.problem import build_mission_model
+from drake_mapp.scenario import load_scenario
+from drake_mapp.scenario.examples import example_path
+from drake_mapp.testing.builders import PAPER_LENGTHS
+
+paper = load_scenario(example_path("paper_delivery"))
+model = build_mission_model(paper, PAPER_LENGTHS)
+plan = model.plan_from_schedule(optimal_single_vehicle_plan(paper, PAPER_LENGTHS, epsilon=0.001).schedule)
+before = [n for n in ("unified_planning.io", "pyparsing", "drake_mapp.activity.pddl.reader") if n in sys.modules]
+with tempfile.TemporaryDirectory() as out:
+    domain = model.write_pddl(out)["domain"].read_text()
+print(json.dumps({"actions": len(plan.timed_actions), "before": before, "domain": domain.startswith("(define")}))
+"""
+
+
+def test_a_model_and_its_plan_import_no_pddl_reader_nor_writer_until_the_pddl_is_written():
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    run = subprocess.run([sys.executable, "-c", _FRESH_PROCESS], capture_output=True, text=True, env=env, cwd=ROOT,
+                         timeout=120, check=False)
+    assert run.returncode == 0, run.stderr
+    found = json.loads(run.stdout.strip().splitlines()[-1])
+    assert found["actions"] > 0 and found["before"] == [] and found["domain"]
