@@ -9,7 +9,9 @@ repeats (min and max beside it) and the median of each part of a run:
 
 - ``import cli``: ``import drake_mapp.cli`` alone, in a fresh process of its own (the same repeats);
 - ``imports``: every import of a whole run, from one more run under ``python -X importtime`` (its self times
-  summed; that run is slower than the others, so this part is an upper bound), and the heaviest packages;
+  summed; that run is slower than the others, so this part is an upper bound), and the heaviest packages: those
+  of the main process (its critical path) apart from those of its forked helpers (each helper's import times
+  written to a file of its own: ``drake_mapp.environment.fork_helper`` wrapped, in that run only);
 - the planning stages and ``files and figures``, as the CLI reports them (``  name  seconds s`` lines);
 - ``rest``: the wall time less the stages (interpreter start, imports outside a stage, loading the scenario);
 - ``CPU``: user + system seconds of the run (and of the processes it waited for): on a loaded machine the wall
@@ -103,10 +105,35 @@ def children_cpu() -> float:
     return usage.ru_utime + usage.ru_stime
 
 
-def run_plan(source: Path, scenario: Path, out: Path, *extra: str
+_TRACED_RUN = """
+import os, sys
+import drake_mapp.environment as environment
+
+fork_helper, folder = environment.fork_helper, sys.argv.pop(1)
+
+
+def fork_traced(target, *args, **kwargs):  # each helper's -X importtime lines to a file of its own
+    def traced(*ends):
+        os.dup2(os.open(os.path.join(folder, f"helper-{os.getpid()}.txt"), os.O_WRONLY | os.O_CREAT), 2)
+        target(*ends)
+    return fork_helper(traced, *args, **kwargs)
+
+
+environment.fork_helper = fork_traced  # before the modules that fork import it
+from drake_mapp.cli.main import run
+sys.argv[0] = "drake-mapp"
+run()
+"""
+"""``python -X importtime -c _TRACED_RUN FOLDER plan ...``: the CLI, its helpers' import times apart."""
+
+
+def run_plan(source: Path, scenario: Path, out: Path, *, helpers_traced_in: Path | None = None
              ) -> tuple[float, float, dict[str, float], subprocess.CompletedProcess]:
-    """Wall and CPU seconds (user + system, the run and the processes it waited for) of one run, its parts."""
-    command = [sys.executable, *extra, "-m", "drake_mapp.cli", "plan", str(scenario), "--out", str(out)]
+    """Wall and CPU seconds (user + system, the run and the processes it waited for) of one run, its parts.
+    ``helpers_traced_in``: run under ``-X importtime``, each helper's import times in a file of that folder."""
+    how = (["-m", "drake_mapp.cli"] if helpers_traced_in is None else
+           ["-X", "importtime", "-c", _TRACED_RUN, str(helpers_traced_in)])
+    command = [sys.executable, *how, "plan", str(scenario), "--out", str(out)]
     started, cpu = time.perf_counter(), children_cpu()
     result = subprocess.run(command, capture_output=True, text=True, check=False, env=environment(source),
                             cwd=NEUTRAL)
@@ -182,6 +209,9 @@ class Runs:
         self.parts: dict[str, list[float]] = defaultdict(list)
         self.summary: list[str] = []
         self.total_imports, self.by_package = 0.0, {}
+        """The main process's import self times: their sum, and by top-level package."""
+        self.helper_imports, self.helper_packages = 0.0, {}
+        """The same, summed over the forked helpers."""
 
     def run(self, scenario: Path, out: Path) -> float:
         self.imports_cli.append(import_cli_seconds(self.source))
@@ -194,8 +224,12 @@ class Runs:
         return wall
 
     def trace_imports(self, scenario: Path, out: Path) -> None:
-        _, _, _, traced = run_plan(self.source, scenario, out, "-X", "importtime")
+        helpers = out.parent / f"{out.name}_helpers"
+        helpers.mkdir()
+        _, _, _, traced = run_plan(self.source, scenario, out, helpers_traced_in=helpers)
         self.total_imports, self.by_package = imports_of(traced.stderr)
+        self.helper_imports, self.helper_packages = imports_of(
+            "\n".join(path.read_text() for path in sorted(helpers.glob("helper-*.txt"))))
 
     def shown(self) -> list[str]:
         return [p for p in PARTS if any(self.parts[p])]
@@ -206,12 +240,13 @@ class Runs:
                  f"{max(self.walls):.2f}", f"{statistics.median(self.cpus):.2f}",
                  f"{statistics.median(self.imports_cli):.2f}",
                  *[f"{statistics.median(self.parts[p]):.2f}" for p in shown], f"{rest:.2f}",
-                 f"{self.total_imports:.2f}"]
+                 f"{self.total_imports:.2f}", f"{self.helper_imports:.2f}"]
         return "| " + " | ".join(cells) + " |"
 
-    def heaviest(self) -> str:
-        ranked = sorted(self.by_package.items(), key=lambda item: -item[1])[:8]
-        return ", ".join(f"{name} {seconds:.2f}" for name, seconds in ranked)
+    @staticmethod
+    def heaviest(by_package: dict[str, float]) -> str:
+        ranked = sorted(by_package.items(), key=lambda item: -item[1])[:8]
+        return ", ".join(f"{name} {seconds:.2f}" for name, seconds in ranked) or "-"
 
 
 def measure(mission: str, sources: list[Path], repeats: int, packages: int | None, figures: bool) -> None:
@@ -231,13 +266,14 @@ def measure(mission: str, sources: list[Path], repeats: int, packages: int | Non
           f"{load_average()})")
     shown = [p for p in PARTS if any(p in tree.shown() for tree in runs)]
     head = ["source", "wall s (median)", "min-max", "CPU s", "import cli s", *[f"{SHORT[p]} s" for p in shown],
-            "rest s", "all imports s"]
+            "rest s", "main imports s", "helper imports s"]
     print("\n| " + " | ".join(head) + " |\n|---|" + "---:|" * (len(head) - 1))
     for tree in runs:
         print(tree.row(shown))
     print()
     for tree in runs:
-        print(f"{tree.source}: {'; '.join(tree.summary)}; heaviest imports (self s): {tree.heaviest()}")
+        print(f"{tree.source}: {'; '.join(tree.summary)}; heaviest imports (self s) of the main process: "
+              f"{tree.heaviest(tree.by_package)}; of its helpers: {tree.heaviest(tree.helper_packages)}")
     if figures:
         import drake_mapp
 

@@ -3,15 +3,18 @@
 Takes a UP problem and a plan (time-triggered or sequential); gives ``(valid, which validator and what it said)``
 (:func:`validate_plan`). Every plan an engine or the portfolio keeps goes through it.
 
-Why a helper: UP's validators live in ``unified_planning.engines``, whose import brings ConfigSpace and
-scipy.stats: most of a second of CPU on a first run, for a validation of 0.03 s. (The validators are made as UP's
-factory makes them, without building the factory, which would import every installed engine package too.) Inside
+Why a helper: UP's validators live in ``unified_planning.engines`` (imported without ConfigSpace and scipy.stats,
+:mod:`~drake_mapp.activity.engines.up_engines`) and up-kairos: 0.23-0.27 s of CPU on a first run (load 6.7), and
+Kairos' validation of the paper mission's plan took 0.4 s more (load 8). (The validators are made as UP's factory
+makes them, without building the factory, which would import every installed engine package too.) Inside
 :func:`validation_helper` (a mission opens it before its geometric stages) a forked helper process makes those
-imports on the second core while this process computes the free space, then validates every plan of the block:
-the problem and the plan are pickled together (as UP's own ``Parallel`` engine sends problems to its processes)
-and the answer is the one :func:`validate_here` gives in the helper. Where no helper can start (one core, a
-platform that does not fork, a machine whose cores are busy, a daemon process, the engines imported here already, a
-helper run in this process before) or it fails, the plans are validated here: the same answer, later.
+imports on the second core while this process computes the free space, then validates every plan of the block: the
+problem and the plan are pickled together (as UP's own ``Parallel`` engine sends problems to its processes) and the
+answer is the one :func:`validate_here` gives in the helper. The helper may be a thread of another helper's process
+(:func:`serve_in_thread`, :meth:`ValidationHelper.beside`: the CLI's figure helper validates too, so that the
+cover's IRIS helper keeps the second core). Where no helper can start (one core, a platform that does not fork, a
+machine whose cores are busy, a daemon process, the engines imported here already, a helper run in this process
+before) or it fails, the plans are validated here: the same answer, later.
 """
 
 from __future__ import annotations

@@ -182,6 +182,21 @@ def test_a_helper_beside_another_helpers_process_answers_as_here_and_leaves_that
     assert host.process.exitcode == 0
 
 
+@pytest.mark.skipif(not second_core_for_a_fork(), reason="a helper needs fork")
+def test_a_helper_beside_a_process_that_dies_leaves_the_plans_to_this_process(cases):
+    import logging
+
+    from drake_mapp.environment import fork_helper
+
+    host = fork_helper(_hosting, log=logging.getLogger("drake_mapp.test"), fallback="here", channels=2)
+    name, problem, plan, here = cases[1]
+    with validation_helper(helper=validation.ValidationHelper.beside(host.process, *host.more[0])) as helper:
+        host.process.kill()
+        host.process.join(5)
+        assert validate_plan(problem, plan) == here
+        assert not helper.running
+
+
 def test_a_helper_given_to_an_inner_block_is_stopped_and_the_outer_one_kept():
     with validation_helper(helper=True) as outer:
         inner_helper = validation.ValidationHelper.start()
