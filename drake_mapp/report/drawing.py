@@ -8,7 +8,8 @@ and those sent to it afterwards (pickled Drawings), until :meth:`FigureHelper.fi
 it answers the seconds of each. It runs at this process's priority: at a lower one (``os.nice(10)``), on a machine
 loaded by other programs, it waited as long as the whole planning (10 s for its 0.5 s of imports) and held up the
 files. A helper that cannot start, fails or stops answering costs only time: its figures are drawn here (an error
-in a figure is raised here).
+in a figure is raised here). Started with ``validate``, the same process validates the plans of a mission too, on a
+thread of its own (:attr:`FigureHelper.validation`), so that planning needs one helper process beside it, not two.
 
 Takes ``(path, make)`` pairs (``make()`` returns a matplotlib figure); gives ``(path, seconds)`` per figure.
 """
@@ -78,7 +79,7 @@ class FigureHelper:
         self.jobs: list[Job] = []
         """Every figure given, in order (those to draw here if the helper does not answer)."""
         self.validation: ValidationHelper | None = None
-        """The plans' validation helper answering from this helper's process (:meth:`start` with ``validation``)."""
+        """The plans' validation helper answering from this helper's process (:meth:`start` with ``validate``)."""
         self._process = None
         self._requests = None
         self._answers = None
