@@ -50,12 +50,33 @@ def second_core_for_a_fork() -> bool:
 
 
 def second_core_free() -> bool:
-    """Whether a forked helper would find a core free now: :func:`second_core_for_a_fork`, and the last minute's
-    load average (which counts this process) below the number of cores. On a busy machine a helper only shares
-    this process's cores, and its work costs as much there as here."""
+    """Whether a forked helper would find a core free now: :func:`second_core_for_a_fork`, and fewer tasks running
+    now than cores (:func:`running_tasks`, which counts this process), or where that cannot be read, the last
+    minute's load average below the number of cores. On a busy machine a helper only shares this process's cores,
+    and its work costs as much there as here. The tasks running now, not the load average: the average lags a
+    minute behind, so a job that just ended (a benchmark's last run, a test) kept the helpers off an idle machine,
+    and one that just started let them onto a busy one."""
     if not second_core_for_a_fork():
         return False
-    return not hasattr(os, "getloadavg") or os.getloadavg()[0] < (os.cpu_count() or 1)
+    cores = os.cpu_count() or 1
+    running = running_tasks()
+    if running is not None:
+        return running < cores
+    return not hasattr(os, "getloadavg") or os.getloadavg()[0] < cores
+
+
+def running_tasks(samples: int = 3) -> int | None:
+    """The tasks running on the machine now, this process among them: the least of ``samples`` readings of
+    ``procs_running`` in /proc/stat (a kernel thread waking for a moment is not a busy core); None where there is
+    no such file (not Linux)."""
+    counts = []
+    for _ in range(samples):
+        try:
+            text = Path("/proc/stat").read_text()
+        except OSError:
+            return None
+        counts += [int(line.split()[1]) for line in text.splitlines() if line.startswith("procs_running ")]
+    return min(counts) if counts else None
 
 
 @dataclass(frozen=True)

@@ -5,8 +5,12 @@ from __future__ import annotations
 
 import os
 import re
+import subprocess
 import sys
+import time
 from importlib.metadata import version
+
+import pytest
 
 from drake_mapp import environment
 from drake_mapp.environment import cpu_name, machine_description, second_core_for_a_fork, second_core_free
@@ -32,9 +36,15 @@ def test_a_forked_helper_needs_a_second_core_and_a_platform_that_forks(monkeypat
     assert second_core_for_a_fork()
 
 
-def test_a_free_second_core_is_one_the_load_leaves_free(monkeypatch):
+def test_a_free_second_core_is_one_no_other_task_runs_on_now(monkeypatch):
     monkeypatch.setattr(environment.os, "cpu_count", lambda: 2)
     monkeypatch.setattr(environment.sys, "platform", "linux")
+    monkeypatch.setattr(environment.os, "getloadavg", lambda: (3.0, 3.0, 3.0))  # a busy last minute, over now
+    monkeypatch.setattr(environment, "running_tasks", lambda: 1)  # this process alone
+    assert second_core_free()
+    monkeypatch.setattr(environment, "running_tasks", lambda: 2)  # this process and one more: both cores busy
+    assert not second_core_free()
+    monkeypatch.setattr(environment, "running_tasks", lambda: None)  # not readable: the load average decides
     monkeypatch.setattr(environment.os, "getloadavg", lambda: (1.2, 3.0, 3.0))  # this process and a little
     assert second_core_free()
     monkeypatch.setattr(environment.os, "getloadavg", lambda: (2.0, 0.5, 0.5))  # both cores busy
@@ -42,6 +52,19 @@ def test_a_free_second_core_is_one_the_load_leaves_free(monkeypatch):
     monkeypatch.setattr(environment.sys, "platform", "darwin")
     monkeypatch.setattr(environment.os, "getloadavg", lambda: (0.1, 0.1, 0.1))
     assert not second_core_free()  # no fork, however idle
+
+
+def test_the_tasks_running_now_count_this_process_and_a_busy_one():
+    if environment.running_tasks() is None:
+        pytest.skip("no /proc/stat here")
+    assert environment.running_tasks() >= 1  # this process, reading it
+    busy = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        time.sleep(0.3)
+        assert environment.running_tasks(samples=5) >= 2  # the loop never sleeps: it runs at every reading
+    finally:
+        busy.kill()
+        busy.wait()
 
 
 def _echo_doubled(offset, requests, answers):

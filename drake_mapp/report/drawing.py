@@ -59,7 +59,7 @@ class Drawing:
 
 def helper_wanted() -> bool:
     """Whether a forked helper process may draw figures: a core free now (:func:`~drake_mapp.environment.
-    second_core_free`: a platform whose processes fork, and the last minute's load average below the cores), as for
+    second_core_free`: a platform whose processes fork, and fewer tasks running now than cores), as for
     the plans' validation helper. Measured on the paper mission's first write (2 cores, shared): at load 1.7-2.0
     the files took 1.20-1.60 s with a helper and 1.42-1.59 s without; at load 2.1-2.2 about the same either way
     (1.43-1.65 s against 1.45-1.70 s), the helper only competing for the cores."""

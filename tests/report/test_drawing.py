@@ -163,10 +163,10 @@ def test_a_drawing_pickles_and_makes_the_figure_it_names():
         plt.close(figure)
 
 
-@pytest.mark.parametrize(("cores", "load", "wanted"), [(2, 0.4, True), (2, 1.9, True), (2, 2.3, False),
-                                                       (1, 0.1, False)])
-def test_a_helper_is_wanted_only_with_a_second_core_to_spare(monkeypatch, cores, load, wanted):
+@pytest.mark.parametrize(("cores", "running", "wanted"), [(2, 1, True), (2, 2, False), (4, 3, True), (4, 5, False),
+                                                          (1, 1, False)])
+def test_a_helper_is_wanted_only_with_a_second_core_to_spare(monkeypatch, cores, running, wanted):
     monkeypatch.setattr(environment.os, "cpu_count", lambda: cores)
-    monkeypatch.setattr(environment.os, "getloadavg", lambda: (load, load, load))
+    monkeypatch.setattr(environment, "running_tasks", lambda: running)  # this process among them
     monkeypatch.setattr(environment.sys, "platform", "linux")
     assert drawing.helper_wanted() is wanted
