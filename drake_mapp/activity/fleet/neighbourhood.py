@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from drake_mapp.activity.fleet.destroy import Destroyers
 from drake_mapp.activity.fleet.recombine import RoutePool, mask_of, recombine
 from drake_mapp.activity.fleet.routes import RouteModel
 
@@ -47,8 +48,6 @@ _CYCLE = 400
 """Iterations per annealing cycle (each restarts from the best routes)."""
 _HEAT = 0.03
 """The annealing temperature at the start of a cycle, as a share of the best score."""
-_LARGEST = 2
-"""At most a ``1 / _LARGEST`` share of the packages is removed in one iteration."""
 _RECOMBINE = 100
 """Every this many iterations the pool's routes are recombined (with a pool)."""
 _MILP_S = 2.0
@@ -102,7 +101,7 @@ class RouteSearch:
     def __init__(self, model: RouteModel, objective: str = "makespan", *, seed: int = 0,
                  turns: Callable[[Sequence[Sequence[int]]], float] | None = None,
                  exact: Callable[[int, int], Sequence[int] | None] | None = None, exact_size: int = 5,
-                 pool: RoutePool | None = None):
+                 pool: RoutePool | None = None, adaptive: bool = True):
         self.model, self.makespan, self.pool = model, objective == "makespan", pool
         self.rng = random.Random(seed)
         self.turns, self.exact, self.exact_size = turns, exact, exact_size
@@ -119,12 +118,8 @@ class RouteSearch:
                 self.energies[kind] = _matrix(model.tables[kind][1], self.index)
         origin = [self.index[o] for o, _ in model.places]
         target = [self.index[d] for _, d in model.places]
-        any_times = next(iter(self.times.values()))
-        self.related = [  # the other packages by how near their places are to this one's
-            sorted((q for q in range(self.count) if q != p),
-                   key=lambda q, p=p: any_times[origin[p], origin[q]] + any_times[target[p], target[q]])
-            for p in range(self.count)
-        ]
+        self.destroyers = Destroyers(self.rng, next(iter(self.times.values())), origin, target,
+                                     len(self.vehicles), adaptive=adaptive)
 
     # --- values --------------------------------------------------------------------------------------------
 
@@ -210,7 +205,7 @@ class RouteSearch:
             if lower[i, j] >= best:
                 continue
             trial = (*route[:i], 2 * p, *route[i:j], 2 * p + 1, *route[j:])
-            value = model.value(v, trial, base=route, same=i)
+            value = model.value(v, trial, base=route, same=i, charges=True)
             if value < best:
                 best, chosen = value, trial
         return best, chosen
@@ -244,26 +239,9 @@ class RouteSearch:
 
     # --- removal -------------------------------------------------------------------------------------------
 
-    def removal(self, routes, values) -> list[int]:
-        rng, count = self.rng, self.count
-        k = rng.randint(min(2, count), max(2, min(count, max(4, count // _LARGEST))))
-        how = rng.random()
-        if how < 0.3:
-            return rng.sample(range(count), k)
-        if how < 0.55:  # from the slowest route (and, if it holds fewer, at random elsewhere)
-            worst = max(self.vehicles, key=lambda v: values[v])
-            own = sorted({s >> 1 for s in routes[worst]})
-            chosen = rng.sample(own, min(k, len(own)))
-            return chosen + rng.sample([p for p in range(count) if p not in chosen], k - len(chosen))
-        if how < 0.8:  # related: a package and those whose places are nearest its own
-            seed = rng.randrange(count)
-            return [seed, *self.related[seed][: k - 1]]
-        v = rng.choice([u for u in self.vehicles if routes[u]] or list(self.vehicles))
-        route = routes[v]
-        if not route:
-            return rng.sample(range(count), k)
-        start = rng.randrange(len(route))
-        return sorted({s >> 1 for s in route[start : start + 2 * k]})
+    def saving(self, v: int, route: tuple[int, ...], p: int) -> float:
+        """The flight and service time route v loses without package p (flown straight, recharges aside)."""
+        return self.model.totals(v, route)[0] - self.model.totals(v, tuple(s for s in route if s >> 1 != p))[0]
 
     # --- the search ----------------------------------------------------------------------------------------
 
@@ -311,19 +289,24 @@ class RouteSearch:
             if it % _CYCLE == 1 and it > 1:  # a new cycle: from the best
                 w.current, w.current_values = list(w.best_routes), list(w.best_values)
             temperature = _HEAT * w.best_score * (1 - (it % _CYCLE) / _CYCLE) ** 2
-            removed = self.removal(w.current, w.current_values)
+            removed, op = self.destroyers.remove(w.current, w.current_values,
+                                                 lambda v, p: self.saving(v, w.current[v], p))
             routes = [tuple(s for s in r if s >> 1 not in removed) for r in w.current]
             values = [self.model.value(v, r) for v, r in zip(self.vehicles, routes, strict=True)]
             self.rng.shuffle(removed)
             if not self.repair(routes, values, removed, regret=self.rng.random() < 0.5):
+                self.destroyers.credit(op, "rejected")
                 continue
             if self.pool is not None:
                 for v in self.vehicles:
                     self.pool.add(v, routes[v], values[v])
             score, now = self.score(values), self.score(w.current_values)
-            if score < now - 1e-9 or self.rng.random() < math.exp(-(score - now) / max(temperature, 1e-12)):
+            outcome = "better" if score < now - 1e-9 else "rejected"
+            if outcome == "better" or self.rng.random() < math.exp(-(score - now) / max(temperature, 1e-12)):
                 w.current, w.current_values = routes, values
+                outcome = "accepted" if outcome == "rejected" and score > now + 1e-9 else outcome
             if score < w.best_score - 1e-9:
+                outcome = "best"
                 routes, values = self._polish(routes, values)
                 score = self.score(values)
                 worth = self._turns(routes, values) if self.objective(values) < w.best_turns - 1e-9 else math.inf
@@ -334,6 +317,7 @@ class RouteSearch:
                         w.found.append((it, worth))
                         _LOG.info("fleet route search: plan %.2f after %d iterations", worth, it)
                     w.current, w.current_values = list(routes), list(values)
+            self.destroyers.credit(op, outcome)
         return self.result()
 
     def result(self) -> NeighbourhoodResult:

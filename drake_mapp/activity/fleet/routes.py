@@ -28,6 +28,8 @@ from drake_mapp.activity.tables import Lengths, vehicle_flights, vehicle_kind
 from drake_mapp.scenario import Scenario
 
 _EPS = 1e-9
+_NONE: dict = {}
+"""No flights from a place (the legs of a place without any)."""
 
 
 class RouteModel:
@@ -47,6 +49,12 @@ class RouteModel:
             if kind not in self.tables:
                 self.tables[kind] = vehicle_flights(vehicle, lengths, energies)
         self.flights = [self.tables[kind] for kind in self.kinds]
+        legs: dict[int, dict[str, dict[str, tuple[float, float]]]] = {}  # per kind: a -> b -> (seconds, energy)
+        for kind, (times, spent) in self.tables.items():
+            legs[kind] = {}
+            for (a, b), seconds in times.items():
+                legs[kind].setdefault(a, {})[b] = (seconds, spent[a, b])
+        self.legs = [legs[kind] for kind in self.kinds]
         self.station_set = set(self.stations)
         self.memo: dict[tuple, float] = {}
         self.prefixes: dict[tuple, list] = {}
@@ -60,13 +68,16 @@ class RouteModel:
         """Seconds from a to b flown straight (0 when a is b; inf without a flight)."""
         return 0.0 if a == b else self.flights[v][0].get((a, b), math.inf)
 
-    def value(self, v: int, stops: Sequence[int], *, base: Sequence[int] | None = None, same: int = 0) -> float:
+    def value(self, v: int, stops: Sequence[int], *, base: Sequence[int] | None = None, same: int = 0,
+              charges: bool = False) -> float:
         """The route's least makespan (or energy) with the recharges it needs; inf when it cannot be flown.
 
-        ``base``: a route whose first ``same`` stops this one shares (its timing up to there is reused)."""
+        ``base``: a route whose first ``same`` stops this one shares (its timing up to there is reused);
+        ``charges``: the caller knows the route, flown straight, needs more than the initial energy (so the
+        labels are set going at once, not after the flights straight are summed)."""
         key = (self.kinds[v], tuple(stops))
         if key not in self.memo:
-            found = self._direct(v, key[1])
+            found = None if charges else self._direct(v, key[1])
             if found is None:
                 state = self._state(v, tuple(base), same) if base is not None and same else self._start(v)
                 for stop in key[1][same if base is not None else 0:]:
@@ -164,25 +175,36 @@ class RouteModel:
 
     def _arrive(self, v: int, front, load: int, target: str):
         """The labels at ``target``: flown straight, or through a station (charging there) when nothing is on
-        board (:func:`_flown` and the settling of :meth:`_settle` written out: the route search's inner loop)."""
-        times, spent = self.flights[v]
+        board (the settling of :meth:`_settle` written out: the route search's inner loop)."""
+        legs = self.legs[v]
         vehicle = self.scenario.vehicles[v]
         rate, capacity = vehicle.recharge_rate, vehicle.energy_capacity
+        stations = () if load else self.stations
         arrived = []
         for label in front:
-            found = _flown(label, target, times, spent, rate)
-            if found is not None:
-                arrived.append(found)
-            if load:
-                continue
-            for s in self.stations:
-                if s != label[5] and s != target:
-                    through = _flown(label, s, times, spent, rate)
-                    if through is None:
-                        continue
-                    if capacity - through[2] > through[3]:
-                        through = (through[0], through[1], through[2], capacity - through[2], through[4], s)
-                    found = _flown(through, target, times, spent, rate)
+            a = label[5]
+            if a == target:
+                arrived.append(label)
+            else:
+                leg = legs.get(a, _NONE).get(target)
+                if leg is not None:
+                    found = _fly(label, a, target, leg, rate)
+                    if found is not None:
+                        arrived.append(found)
+            for s in stations:
+                if s == a or s == target:
+                    continue
+                leg = legs.get(a, _NONE).get(s)
+                if leg is None:
+                    continue
+                through = _fly(label, a, s, leg, rate)
+                if through is None:
+                    continue
+                if capacity - through[2] > through[3]:
+                    through = (through[0], through[1], through[2], capacity - through[2], through[4], s)
+                leg = legs.get(s, _NONE).get(target)
+                if leg is not None:
+                    found = _fly(through, s, target, leg, rate)
                     if found is not None:
                         arrived.append(found)
         if not load and target in self.station_set:
@@ -198,15 +220,17 @@ class RouteModel:
             return None
         if not delivering and (p in onboard or len(onboard) >= self.scenario.vehicles[v].capacity):
             return None
-        target = self.place(stop)
+        target = self.places[p][delivering]
         front = self._arrive(v, front, len(onboard), target)
         if not front:
             return None
         onboard = onboard - {p} if delivering else onboard | {p}
         action, duration = ("deliver" if delivering else "pickup"), self.service[delivering]
         move = (action, self.packages[p].name, target)
-        return [self._settle(v, (x[0] + duration, x[1], x[2], x[3], (x[4], move), target), len(onboard))
-                for x in front], onboard
+        done = [(x[0] + duration, x[1], x[2], x[3], (x[4], move), target) for x in front]
+        if onboard or target not in self.station_set:
+            return done, onboard
+        return [self._settle(v, x, 0) for x in done], onboard
 
     def _finish(self, v: int, state):
         """The best label at the vehicle's finish, or None."""
@@ -253,20 +277,15 @@ class RouteModel:
         return out
 
 
-def _flown(label, b: str, times: dict, spent: dict, rate: float):
-    """The label after flying from its place to ``b``, drawing what the battery lacks from its headroom (at the
-    recharge rate); None without a flight or when the headroom cannot cover it."""
-    a = label[5]
-    if a == b:
-        return label
-    need = spent.get((a, b))
-    if need is None:
-        return None
+def _fly(label, a: str, b: str, leg: tuple[float, float], rate: float):
+    """The label (at ``a``) after the flight ``leg`` (seconds, energy) to ``b``, drawing what the battery lacks from
+    its headroom (at the recharge rate); None when the headroom cannot cover it."""
+    need = leg[1]
     shortfall = max(0.0, need - label[2])
     if shortfall > label[3] + _EPS:
         return None
     wait = shortfall / rate if shortfall > 0 else 0.0
-    return (label[0] + wait + times[a, b], label[1] + need, label[2] + shortfall - need, label[3] - shortfall,
+    return (label[0] + wait + leg[0], label[1] + need, label[2] + shortfall - need, label[3] - shortfall,
             (label[4], ("navigate", a, b)), b)
 
 

@@ -65,7 +65,7 @@ def test_no_plan_flies_to_a_place_where_nothing_happens_where_the_old_chunking_d
     mended, mended_value = without_idle_visits(model, 1, chunked, value, "makespan")
     assert not _idle(mended, scenario) and mended_value < value
     assert sum(a.action in ("pickup", "deliver") for a in mended) == 2 * bin(mask).count("1")
-    plan = optimise_fleet(scenario, lengths, options=FleetOptions(time_limit_s=3.0))
+    plan = optimise_fleet(scenario, lengths, options=FleetOptions(time_limit_s=2.0))
     assert plan.replay.ok and not _idle(plan.schedule, scenario)
     assert math.isfinite(plan.makespan)
 

@@ -97,13 +97,13 @@ def test_the_pool_keeps_the_best_route_of_each_set():
 
 
 def test_a_walk_with_a_pool_is_the_same_walk_and_its_plan_no_worse():
-    """The route search recombines its pool every hundred iterations beside the walk: the walk is the one it makes
-    without a pool, and the plan it gives is the better of the walk's best and the recombined one."""
+    """The route search recombines its pool every hundred iterations beside the walk (twice here): the walk is the
+    one it makes without a pool, and the plan it gives is the better of the walk's best and the recombined one."""
     scenario, lengths, _ = random_fleet(3, 12, 1)
     plain = RouteSearch(RouteModel(scenario, lengths), seed=3)
     model = RouteModel(scenario, lengths)
     pooled = RouteSearch(model, seed=3, pool=RoutePool(model))
-    alone, both = plain.run(iterations=300), pooled.run(iterations=300)
+    alone, both = plain.run(iterations=200), pooled.run(iterations=200)
     assert pooled._walk.best_routes == plain._walk.best_routes and pooled.rng.random() == plain.rng.random()
     assert both.value <= alone.value + 1e-9
     assert _delivers_each_once(both.routes, 12)
