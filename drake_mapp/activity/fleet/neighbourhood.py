@@ -6,11 +6,13 @@ vehicles take turns at full places, wait out the flight exclusions and keep the 
 or an iteration cap; gives back a :class:`NeighbourhoodResult`: the best routes met, their capacity-free value
 and their value with turns, with the improvements over time.
 
-Each iteration removes a few packages (at random; from the slowest route; a package and those whose places are
-nearest its own; or a segment of one route) and puts them back by cheapest insertion or by regret insertion
-(the package whose best place beats its second best by most goes first). An insertion is chosen among the
-positions a route's flight times make cheapest and then valued exactly by the route model (battery, recharges,
-capacity; skipped where a lower bound says it cannot win), so every route is a plan the replay accepts. A new
+Each iteration removes a few packages (the destroy operators of :mod:`~drake_mapp.activity.fleet.destroy`: at
+random, from the slowest route, related (Shaw) removals, a segment of one route, the costliest packages; each drawn
+by weights that adapt to how its removals ended; ``adaptive=False``: equal odds) and puts them back by cheapest
+insertion or by regret insertion (the package whose best place beats its second best by most goes first). An
+insertion is chosen among the positions a route's flight times make cheapest and then valued exactly by the route
+model (battery, recharges, capacity; skipped where a lower bound says it cannot win), so every route is a plan the
+replay accepts. A new
 best's routes of at most ``exact_size`` packages are re-ordered by the exact single-vehicle search when one is
 given (``exact(v, mask)``: the optimum's stops).
 Walks are accepted by simulated annealing on the makespan plus a small share of the mean route value, cooled over
