@@ -12,9 +12,8 @@ by weights that adapt to how its removals ended; ``adaptive=False``: equal odds)
 insertion or by regret insertion (the package whose best place beats its second best by most goes first). An
 insertion is chosen among the positions a route's flight times make cheapest and then valued exactly by the route
 model (battery, recharges, capacity; skipped where a lower bound says it cannot win), so every route is a plan the
-replay accepts. A new
-best's routes of at most ``exact_size`` packages are re-ordered by the exact single-vehicle search when one is
-given (``exact(v, mask)``: the optimum's stops).
+replay accepts. A new best's routes of at most ``exact_size`` packages are re-ordered by the exact single-vehicle
+search when one is given (``exact(v, mask)``: the optimum's stops).
 Walks are accepted by simulated annealing on the makespan plus a small share of the mean route value, cooled over
 fixed cycles of iterations, each cycle restarted from the best. With a pool
 (:class:`~drake_mapp.activity.fleet.recombine.RoutePool`), every repaired route joins it, and every
