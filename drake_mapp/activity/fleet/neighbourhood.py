@@ -315,8 +315,9 @@ class RouteSearch:
                     w.best_routes, w.best_values, w.best_score = list(routes), list(values), score
                     if worth < w.best_turns - 1e-9:
                         w.best_turns = worth
-                        w.found.append((it, worth))
-                        _LOG.info("fleet route search: plan %.2f after %d iterations", worth, it)
+                        if w.pooled is None or worth < w.pooled[2] - 1e-9:  # a new best of the search's as well
+                            w.found.append((it, worth))
+                            _LOG.info("fleet route search: plan %.2f after %d iterations", worth, it)
                     w.current, w.current_values = list(routes), list(values)
             self.destroyers.credit(op, outcome)
         return self.result()

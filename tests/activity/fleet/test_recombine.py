@@ -106,5 +106,7 @@ def test_a_walk_with_a_pool_is_the_same_walk_and_its_plan_no_worse():
     alone, both = plain.run(iterations=200), pooled.run(iterations=200)
     assert pooled._walk.best_routes == plain._walk.best_routes and pooled.rng.random() == plain.rng.random()
     assert both.value <= alone.value + 1e-9
+    # each improvement reported is a new best of the search's, the walk's or the pool's: they only go down
+    assert all(later[1] < earlier[1] for earlier, later in zip(both.improvements, both.improvements[1:], strict=False))
     assert _delivers_each_once(both.routes, 12)
     assert abs(max(model.value(v, r) for v, r in enumerate(both.routes)) - both.value) < 1e-9
