@@ -59,7 +59,7 @@ def route_search(run) -> None:
     if run.masks is not None:
         start = [route_of(part, run.scenario) for part, _ in run._parts()]
     walker = RouteSearch(run.routes, options.objective, turns=run._with_turns, exact=run._exact_stops,
-                         pool=RoutePool(run.routes))
+                         pool=RoutePool(run.routes), adaptive=options.adaptive_destroy)
     found = walker.run(start=start, stop=stop, iterations=iterations)
     if found is None:
         return

@@ -1,5 +1,5 @@
-"""The route search's destroy operators, chosen by adaptive weights (ALNS: Ropke and Pisinger, Transportation
-Science 40(4), 2006).
+"""The route search's destroy operators, drawn with fixed odds or by adaptive weights (ALNS: Ropke and Pisinger,
+Transportation Science 40(4), 2006).
 
 Takes the search's random generator, the packages' places as indices into the flight-time matrix, the routes in
 hand and their values; :meth:`Destroyers.remove` gives the packages one iteration takes out (and which operator
@@ -17,10 +17,14 @@ The operators (each removes ``k`` packages, ``k`` drawn from 2 to half of them, 
 - ``worst``: the packages whose removal saves most, the slowest routes' first (a package's saving is the flight
   time its route loses without it, less how far its route is below the slowest), randomised as ``spread``.
 
-The weights (Ropke and Pisinger's scheme): each operator scores 33 for a new best, 9 for a better current plan
-and 13 for a worse one accepted, over segments of ``SEGMENT`` iterations; after each segment an operator's weight
-moves a ``REACTION`` share of the way to its mean score in the segment. Everything is drawn from the search's
-generator, so the walk stays seeded and counted in iterations.
+With ``adaptive`` (the fleet option ``adaptive_destroy``), an operator is drawn by weights (Ropke and Pisinger's
+scheme): each scores 33 for a new best, 9 for a better current plan and 13 for a worse one accepted, over segments
+of ``SEGMENT`` iterations; after each segment an operator's weight moves a ``REACTION`` share of the way to its
+mean score in the segment. Without (the default), the four of ``FIXED`` are drawn with its fixed odds: the
+route search's walk before the weights, draw for draw. Measured on the random fleets with recharges (2 x 20 and
+3 x 20, 60 s, load 8, seeds 0-2), the weights gave better plans on two instances and worse on four, and the same
+means over two search seeds at 10 s of CPU on 2 x 20; so they stay off by default. Everything is drawn from the
+search's generator, so the walk stays seeded and counted in iterations.
 """
 
 from __future__ import annotations
@@ -30,6 +34,9 @@ from collections.abc import Sequence
 import numpy as np
 
 OPERATORS = ("random", "slowest", "related", "spread", "segment", "worst")
+FIXED = (("random", 0.3), ("slowest", 0.55), ("related", 0.8), ("segment", 1.0))
+"""Without adaptive weights: each operator while a uniform draw is below its mark (the route search's odds before
+the weights, kept so that its walk is the same)."""
 SEGMENT = 100
 """Iterations between weight updates."""
 REACTION = 0.2
@@ -37,8 +44,6 @@ REACTION = 0.2
 SCORES = {"best": 33.0, "better": 9.0, "accepted": 13.0, "rejected": 0.0}
 _LARGEST = 2
 """At most a ``1 / _LARGEST`` share of the packages is removed in one iteration."""
-_MOST = 40
-"""At most this many packages are removed in one iteration."""
 _SKEW = 6
 """Randomised choices pick the ``y ** _SKEW``-th of the candidates in order (Ropke and Pisinger's ``p``)."""
 
@@ -47,7 +52,7 @@ class Destroyers:
     """The destroy operators and their adaptive weights (see the module docstring)."""
 
     def __init__(self, rng, times: np.ndarray, origins: Sequence[int], targets: Sequence[int],
-                 vehicles: int, adaptive: bool = True):
+                 vehicles: int, adaptive: bool = False):
         self.rng, self.times, self.vehicles, self.adaptive = rng, times, vehicles, adaptive
         self.count = len(origins)
         o, d = np.asarray(origins, dtype=int), np.asarray(targets, dtype=int)
@@ -64,7 +69,7 @@ class Destroyers:
                saving) -> tuple[list[int], int]:
         """(packages to remove, the operator's index); ``saving(v, p)``: the flight time route v loses without p."""
         rng, count = self.rng, self.count
-        k = rng.randint(min(2, count), max(2, min(count, _MOST, max(4, count // _LARGEST))))
+        k = rng.randint(min(2, count), max(2, min(count, max(4, count // _LARGEST))))
         op = self._choose()
         name = OPERATORS[op]
         if name == "random":
@@ -98,8 +103,9 @@ class Destroyers:
             self._uses = [0] * len(OPERATORS)
 
     def _choose(self) -> int:
-        if not self.adaptive:
-            return self.rng.randrange(len(OPERATORS))
+        if not self.adaptive:  # the fixed odds of FIXED
+            how = self.rng.random()
+            return next((OPERATORS.index(name) for name, below in FIXED if how < below), OPERATORS.index("segment"))
         pick = self.rng.random() * sum(self.weights)
         for i, weight in enumerate(self.weights):
             pick -= weight
@@ -120,10 +126,9 @@ class Destroyers:
         return chosen
 
     def _segment(self, routes, k: int) -> list[int]:
-        used = [u for u in range(self.vehicles) if routes[u]]
-        if not used:
+        route = routes[self.rng.choice([u for u in range(self.vehicles) if routes[u]] or list(range(self.vehicles)))]
+        if not route:
             return self.rng.sample(range(self.count), k)
-        route = routes[self.rng.choice(used)]
         start = self.rng.randrange(len(route))
         return sorted({s >> 1 for s in route[start : start + 2 * k]})
 

@@ -8,7 +8,7 @@ and their value with turns, with the improvements over time.
 
 Each iteration removes a few packages (the destroy operators of :mod:`~drake_mapp.activity.fleet.destroy`: at
 random, from the slowest route, related (Shaw) removals, a segment of one route, the costliest packages; each drawn
-by weights that adapt to how its removals ended; ``adaptive=False``: equal odds) and puts them back by cheapest
+with fixed odds or, ``adaptive``, by weights that adapt to how its removals ended) and puts them back by cheapest
 insertion or by regret insertion (the package whose best place beats its second best by most goes first). An
 insertion is chosen among the positions a route's flight times make cheapest and then valued exactly by the route
 model (battery, recharges, capacity; skipped where a lower bound says it cannot win), so every route is a plan the
@@ -102,7 +102,7 @@ class RouteSearch:
     def __init__(self, model: RouteModel, objective: str = "makespan", *, seed: int = 0,
                  turns: Callable[[Sequence[Sequence[int]]], float] | None = None,
                  exact: Callable[[int, int], Sequence[int] | None] | None = None, exact_size: int = 5,
-                 pool: RoutePool | None = None, adaptive: bool = True):
+                 pool: RoutePool | None = None, adaptive: bool = False):
         self.model, self.makespan, self.pool = model, objective == "makespan", pool
         self.rng = random.Random(seed)
         self.turns, self.exact, self.exact_size = turns, exact, exact_size

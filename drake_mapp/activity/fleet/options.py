@@ -78,6 +78,9 @@ class FleetOptions:
     search may take after the column bound (on such missions its families of sets are seldom enumerated in time);
     if it decides nothing by then, the route search resumes for the time left
     (:func:`~drake_mapp.activity.fleet.big.last_route_search`)."""
+    adaptive_destroy: bool = False
+    """The route search draws its destroy operators by adaptive weights, from six (ALNS), instead of four with
+    fixed odds (:mod:`~drake_mapp.activity.fleet.destroy`: measured, not better yet, so off)."""
     route_iterations: int | None = None
     """Cap on the route search's iterations (None: its share of the time; without a time limit, 50 a package)."""
     exact_load: int = 6

@@ -8,7 +8,7 @@ import statistics
 
 import numpy as np
 
-from drake_mapp.activity.fleet.destroy import OPERATORS, REACTION, SCORES, SEGMENT, Destroyers
+from drake_mapp.activity.fleet.destroy import FIXED, OPERATORS, REACTION, SCORES, SEGMENT, Destroyers
 from drake_mapp.testing.fleets import random_fleet
 
 
@@ -38,14 +38,15 @@ def _straight(scenario, lengths, v, route):
 def test_every_operator_removes_distinct_packages_within_the_size_rule():
     scenario, lengths, times, origins, targets, routes = _world()
     values = [_straight(scenario, lengths, v, r) for v, r in enumerate(routes)]
-    destroyers = Destroyers(random.Random(0), times, origins, targets, len(routes), adaptive=False)
-    seen = set()
-    for _ in range(300):
-        removed, op = destroyers.remove(routes, values, lambda v, p: 1.0)
-        seen.add(OPERATORS[op])
-        assert len(set(removed)) == len(removed) and set(removed) <= set(range(12))
-        assert 1 <= len(removed) <= 6  # at most half of the 12 packages
-    assert seen == set(OPERATORS)
+    for adaptive, drawn in ((False, {name for name, _ in FIXED}), (True, set(OPERATORS))):
+        destroyers = Destroyers(random.Random(0), times, origins, targets, len(routes), adaptive=adaptive)
+        seen = set()
+        for _ in range(300):
+            removed, op = destroyers.remove(routes, values, lambda v, p: 1.0)
+            seen.add(OPERATORS[op])
+            assert len(set(removed)) == len(removed) and set(removed) <= set(range(12))
+            assert 1 <= len(removed) <= 6  # at most half of the 12 packages
+        assert seen == drawn
 
 
 def test_the_worst_removal_takes_the_slowest_routes_costliest_packages_first():
@@ -57,7 +58,7 @@ def test_the_worst_removal_takes_the_slowest_routes_costliest_packages_first():
 
     slowest = max(values)
     worth = {p: saving(v, p) - (slowest - values[v]) for v, r in enumerate(routes) for p in {s >> 1 for s in r}}
-    destroyers = Destroyers(random.Random(1), times, origins, targets, len(routes))
+    destroyers = Destroyers(random.Random(1), times, origins, targets, len(routes), adaptive=True)
     destroyers.weights = [1.0 if name == "worst" else 0.0 for name in OPERATORS]
     firsts = [destroyers.remove(routes, values, saving)[0][0] for _ in range(200)]
     assert statistics.mode(firsts) == max(worth, key=worth.get)
@@ -68,7 +69,7 @@ def test_the_worst_removal_takes_the_slowest_routes_costliest_packages_first():
 def test_related_removals_take_packages_nearer_each_other_than_random_ones():
     scenario, lengths, times, origins, targets, routes = _world(3, 30, 2)
     values = [1.0, 1.0, 1.0]
-    destroyers = Destroyers(random.Random(2), times, origins, targets, len(routes))
+    destroyers = Destroyers(random.Random(2), times, origins, targets, len(routes), adaptive=True)
 
     def spread(name):
         destroyers.weights = [1.0 if n == name else 0.0 for n in OPERATORS]
@@ -88,7 +89,7 @@ def test_related_removals_take_packages_nearer_each_other_than_random_ones():
 
 def test_the_weights_follow_the_scores_of_each_segment():
     _, _, times, origins, targets, _ = _world()
-    destroyers = Destroyers(random.Random(3), times, origins, targets, 3)
+    destroyers = Destroyers(random.Random(3), times, origins, targets, 3, adaptive=True)
     best, rejected = OPERATORS.index("worst"), OPERATORS.index("random")
     for i in range(SEGMENT):
         destroyers.credit(best if i % 2 else rejected, "best" if i % 2 else "rejected")
