@@ -117,6 +117,7 @@ class RouteSearch:
             if kind not in self.times:
                 self.times[kind] = _matrix(model.tables[kind][0], self.index)
                 self.energies[kind] = _matrix(model.tables[kind][1], self.index)
+        self.both = {kind: np.stack((self.times[kind], self.energies[kind])) for kind in self.times}
         origin = [self.index[o] for o, _ in model.places]
         target = [self.index[d] for _, d in model.places]
         self.destroyers = Destroyers(self.rng, next(iter(self.times.values())), origin, target,
@@ -158,18 +159,16 @@ class RouteSearch:
     def _deltas(self, v: int, route: Sequence[int], p: int) -> tuple[np.ndarray, np.ndarray]:
         """Flight time and energy added by inserting p's pickup after stop i and its delivery after stop j
         (j >= i, counted in the route without p), as (i, j) matrices; inf where the capacity forbids it."""
-        kind = self.model.kinds[v]
         here, after, allowed, diagonal, rows, cols = self._frame(v, tuple(route))
         o, d = (self.index[q] for q in self.model.places[p])
-        found = []
-        for matrix in (self.times[kind], self.energies[kind]):
-            base = matrix[here, after]
-            to_o, from_o = matrix[here, o], matrix[o, after]
-            into_o = to_o + from_o - base
-            into_d = matrix[here, d] + matrix[d, after] - base
-            both = to_o + matrix[o, d] + matrix[d, after] - base
-            delta = np.where(diagonal, both[rows], into_o[rows] + into_d[cols])
-            found.append(np.where(allowed, delta, np.inf))
+        matrix = self.both[self.model.kinds[v]]  # times and energies at once: [0] and [1]
+        base = matrix[:, here, after]
+        to_o = matrix[:, here, o]
+        into_o = to_o + matrix[:, o, after] - base
+        into_d = matrix[:, here, d] + matrix[:, d, after] - base
+        both = to_o + matrix[:, o, d][:, None] + matrix[:, d, after] - base
+        delta = np.where(diagonal, both[:, rows], into_o[:, rows] + into_d[:, cols])
+        found = np.where(allowed, delta, np.inf)
         return found[0], found[1]
 
     def best_insertion(self, v: int, route: Sequence[int], p: int) -> tuple[float, tuple[int, ...] | None]:
