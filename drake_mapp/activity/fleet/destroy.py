@@ -53,7 +53,7 @@ class Destroyers:
 
     def __init__(self, rng, times: np.ndarray, origins: Sequence[int], targets: Sequence[int],
                  vehicles: int, adaptive: bool = False):
-        self.rng, self.times, self.vehicles, self.adaptive = rng, times, vehicles, adaptive
+        self.rng, self.vehicles, self.adaptive = rng, vehicles, adaptive
         self.count = len(origins)
         o, d = np.asarray(origins, dtype=int), np.asarray(targets, dtype=int)
         # how near two packages are: the flights between their origins and between their destinations
