@@ -21,9 +21,10 @@ With ``adaptive`` (the fleet option ``adaptive_destroy``), an operator is drawn 
 scheme): each scores 33 for a new best, 9 for a better current plan and 13 for a worse one accepted, over segments
 of ``SEGMENT`` iterations; after each segment an operator's weight moves a ``REACTION`` share of the way to its
 mean score in the segment. Without (the default), the four of ``FIXED`` are drawn with its fixed odds: the
-route search's walk before the weights, draw for draw. Measured on the random fleets with recharges (2 x 20 and
-3 x 20, 60 s, load 8, seeds 0-2), the weights gave better plans on two instances and worse on four, and the same
-means over two search seeds at 10 s of CPU on 2 x 20; so they stay off by default. Everything is drawn from the
+route search's walk before the weights, draw for draw. Measured against that walk in the same hours
+(``bench_fleet.py``, seeds 0-2, load 7-9): better plans on 10 of 21 instances and worse on 11 (with recharges:
+2 x 20 at 60 s two of three better, 3 x 20 at 60 s none, 5 x 40 at 120 s all three, by 3-4 %; recharge-free at
+10 s on 2 x 20 to 5 x 40: 5 of 12); so they stay off by default. Everything is drawn from the
 search's generator, so the walk stays seeded and counted in iterations.
 """
 

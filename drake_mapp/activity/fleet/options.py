@@ -80,7 +80,7 @@ class FleetOptions:
     (:func:`~drake_mapp.activity.fleet.big.last_route_search`)."""
     adaptive_destroy: bool = False
     """The route search draws its destroy operators by adaptive weights, from six (ALNS), instead of four with
-    fixed odds (:mod:`~drake_mapp.activity.fleet.destroy`: measured, not better yet, so off)."""
+    fixed odds (:mod:`~drake_mapp.activity.fleet.destroy`: better on 10 of 21 instances, worse on 11, so off)."""
     route_iterations: int | None = None
     """Cap on the route search's iterations (None: its share of the time; without a time limit, 50 a package)."""
     exact_load: int = 6
