@@ -31,6 +31,7 @@ exclusions) only lower the bound. The makespan objective only.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import logging
 import math
@@ -70,11 +71,16 @@ class Column:
     relaxed: bool = False
 
     def counts(self) -> dict[int, int]:
+        return dict(self.picked)
+
+    @functools.cached_property
+    def picked(self) -> tuple[tuple[int, int], ...]:
+        """(package, how many times it is picked up), in the order of first pickup (computed once)."""
         found: dict[int, int] = {}
         for stop in self.stops:
             if not stop & 1:
                 found[stop >> 1] = found.get(stop >> 1, 0) + 1
-        return found
+        return tuple(found.items())
 
 
 @dataclass(frozen=True)
@@ -204,7 +210,7 @@ class MasterBound:
         P, K, R = self.count, len(self.kinds), len(columns)
         rows, cols, data = [], [], []
         for r, column in enumerate(columns):
-            for p, times in column.counts().items():
+            for p, times in column.picked:
                 rows.append(p)
                 cols.append(1 + r)
                 data.append(-float(times))
@@ -282,7 +288,8 @@ class MasterBound:
         return "undecided"
 
     def run(self, lower: float, upper: float, stop: float | None, *, tolerance: float = 0.002, step: float = 0.06,
-            on_bound: Callable[[float], None] | None = None, label_s: float | None = None) -> ColumnBound:
+            on_bound: Callable[[float], None] | None = None, label_s: float | None = None,
+            grid_share: float = 1.0) -> ColumnBound:
         """The largest makespan the LP proves infeasible between ``lower`` (proven) and ``upper`` (a plan's
         makespan), until they are within ``tolerance`` of each other or at ``stop`` (monotonic seconds).
 
@@ -300,7 +307,8 @@ class MasterBound:
             upper, jump = ceiling, (step if not labels else step / 4)
             soft = upper  # the least makespan left undecided since (below the least open one)
             close = tolerance if labels else max(tolerance, _GRID_TOLERANCE)
-            while upper - lower > close * upper and (stop is None or time.monotonic() < stop):
+            until_stage = stop if labels or stop is None else started + grid_share * (stop - started)
+            while upper - lower > close * upper and (until_stage is None or time.monotonic() < until_stage):
                 if soft - lower <= close * soft:  # up to where it was undecided: try above it again
                     soft = upper
                 top = min(upper, soft)

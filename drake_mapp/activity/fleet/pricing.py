@@ -187,15 +187,17 @@ class Pricer:
                 headroom = battery - energy  # nothing on board at a station: it may charge up to a full battery
             if clock + self.rest(place, onboard) > limit:
                 return
-            if prize + ahead(clock, energy, place, onboard) <= cut + _EPS:
+            potential = prize + ahead(clock, energy, place, onboard)
+            if potential <= cut + _EPS:
                 return  # it cannot pass the floor nor the routes kept
-            for o in fronts.get((place, onboard), ()):  # popped before: never later
+            front = fronts.get((place, onboard), ())
+            for o in front:  # popped before: never later
                 if (o[1] >= prize - _EPS and o[2] >= energy - _EPS and o[2] + o[3] >= energy + headroom - _EPS
                         and not o[4] & ~memory):
                     return
-            created += 1
-            heapq.heappush(heap, (clock, next(counter), (clock, prize, energy, headroom, memory, place, onboard,
-                                                         trail)))
+            created += 1  # (at its pop, only the front's labels since this push are left to compare with)
+            heapq.heappush(heap, (clock, next(counter), potential, len(front),
+                                  (clock, prize, energy, headroom, memory, place, onboard, trail)))
 
         push(0.0, 0.0, float(vehicle.initial_energy), 0.0, 0, self.start, 0, None)
         popped = 0
@@ -203,13 +205,13 @@ class Pricer:
             popped += 1
             if created > max_labels or (stop is not None and popped & 255 == 0 and time.monotonic() > stop):
                 return Pricing(max(ahead.bound, floor), self._routes(done, keep), False, created)
-            _, _, label = heapq.heappop(heap)
-            clock, prize, energy, headroom, memory, place, onboard, trail = label
-            if prize + ahead(clock, energy, place, onboard) <= cut + _EPS:
+            _, _, potential, seen, label = heapq.heappop(heap)
+            if potential <= cut + _EPS:
                 continue  # the cut rose since it was pushed
+            clock, prize, energy, headroom, memory, place, onboard, trail = label
             front = fronts.setdefault((place, onboard), [])
             if any(o[1] >= prize - _EPS and o[2] >= energy - _EPS and o[2] + o[3] >= energy + headroom - _EPS
-                   and not o[4] & ~memory for o in front):
+                   and not o[4] & ~memory for o in itertools.islice(front, seen, None)):
                 continue
             front.append(label)
             if not onboard:
@@ -322,12 +324,15 @@ class _Completion:
         for place in range(n):
             rows[pad + home[place]:, place] = 0.0
         flat, offset = rows.ravel(), dst - back * states
+        at, gathered = np.empty_like(offset), np.empty(offset.size)  # each step's buffers, reused
         for k in range(steps if src.size else 0):
-            here = (pad + k) * states
-            rows[pad + k] = np.maximum(rows[pad + k], np.maximum.reduceat(prize + flat[here + offset], cuts))
+            np.add(offset, (pad + k) * states, out=at)
+            np.take(flat, at, out=gathered)
+            gathered += prize
+            np.maximum(rows[pad + k], np.maximum.reduceat(gathered, cuts), out=rows[pad + k])
         table = rows[pad:].T  # table[state, k]
         self.table, self.cuts, self.back, self.home = table, cuts, back, home
-        self.rows = table.tolist()  # for the labelling's many single look-ups
+        self._rows: list | None = None  # the table as lists, for the labelling's many single look-ups
         self.ends = np.append(cuts[1:], len(dst))
         self.given = 0.0 if pricer.free else vehicle.initial_energy / self.rate
         self.bound = max(0.0, float(table[pricer.start, steps - 1]))
@@ -395,4 +400,6 @@ class _Completion:
 
     def _at(self, state: int, budget: float) -> float:
         k = math.floor(budget / self.step)
-        return -math.inf if k < 0 else self.rows[state][min(k, self.steps - 1)]
+        if self._rows is None:
+            self._rows = self.table.tolist()
+        return -math.inf if k < 0 else self._rows[state][min(k, self.steps - 1)]
