@@ -106,7 +106,7 @@ class MasterBound:
 
     def __init__(self, scenario: Scenario, lengths: Lengths, energies: Lengths | None = None, *,
                  routes: Iterable[tuple[int, ...]] = (), neighbours: int = 8, max_labels: int = 200_000,
-                 keep: int = 20, moves: bool = True):
+                 keep: int = 20, moves: bool = True, smoothing: float = 0.5, loose: bool = True):
         groups: dict[tuple, list[int]] = {}
         for v, vehicle in enumerate(scenario.vehicles):
             groups.setdefault(vehicle_kind(vehicle), []).append(v)
@@ -116,6 +116,8 @@ class MasterBound:
                         for members in self.kinds]
         self.count = len(scenario.packages)
         self.max_labels, self.keep = max_labels, keep  # labels a pricing search may make; routes it gives back
+        self.smoothing = smoothing  # the weight of the best prizes so far in the prizes priced (0: the duals)
+        self.loose = loose  # a labelling blind to the memories before the exact one (finds columns, proves nothing)
         self.pool: dict[tuple[int, tuple[int, ...], bool], Column] = {}  # by kind, stops and whether relaxed
         self.model = RouteModel(scenario, lengths, energies, epsilon=0.0)  # real durations of the grid's routes
         self.moves = ColumnMoves(self.model) if moves else None  # cheap columns before the labelling
@@ -182,6 +184,14 @@ class MasterBound:
             added += new
             if best > floor + 1e-9:
                 continue  # a route above the floor: kind k proves nothing this round
+            if self.loose:  # a labelling blind to the ng memories first (a heuristic: far fewer labels)
+                quick = self.pricers[k].price(prizes, horizon, keep=self.keep, stop=stop, floor=floor, loose=True)
+                labels += quick.labels
+                new = self._offer(k, [route for route in quick.routes if route.prize > floor + 1e-9], price,
+                                  relaxed=False)
+                if new:  # new routes above the floor: kind k proves nothing this round
+                    added += new
+                    continue
             priced = self.pricers[k].price(prizes, horizon, max_labels=self.max_labels, keep=self.keep, stop=stop,
                                            floor=floor)
             found[k], labels, ended = min(grid.bound, priced.bound), labels + priced.labels, ended and priced.exact
@@ -263,29 +273,55 @@ class MasterBound:
                 self.add(members[0], stops, duration)
 
     def _generate(self, horizon: float, stop: float | None, *, relaxed: bool) -> str:
+        """Column generation at ``horizon`` until Farley's bound passes 1, the master reaches 1 or ``stop``.
+
+        The prizes priced are smoothed (Wentges): ``smoothing`` times the prizes (and prices) that gave the best
+        Farley's bound so far at this horizon plus the rest times the master's duals, which damps the duals'
+        swings between rounds. Farley's bound holds for any prizes, so a proof by smoothed prizes is a proof;
+        where they find no new column (a mis-price), the master's own duals are priced in the same round, so
+        the search only ends where the master's duals find nothing."""
+        center: tuple[float, np.ndarray, np.ndarray] | None = None  # the best Farley's bound, its prizes, prices
         while stop is None or time.monotonic() < stop:
             self.iterations += 1
             columns = [c for c in self.pool.values() if c.duration <= horizon and (relaxed or not c.relaxed)]
-            value, prizes, prices, uncovered = self._master(columns)
+            value, duals, kinds, uncovered = self._master(columns)
             if value <= 1 + 1e-9 and uncovered < 1e-9:
                 return "open"
-            grids = [pricer.relaxed(prizes, horizon, keep=10) for pricer in self.pricers]
-            if relaxed:
-                added = sum(self._offer(k, grid.routes, prices[k], relaxed=True) for k, grid in enumerate(grids))
-                found, labels = [grid.bound for grid in grids], 0
-                ended = all(math.isfinite(c) for c in found)
-            else:
-                added, found, labels, ended = self._price(grids, prizes, prices, horizon, stop)
-            capacity = sum(len(members) * c for members, c in zip(self.kinds, found, strict=True))
-            total = float(prizes.sum())
-            farley = math.inf if capacity <= 0 < total else total / capacity
-            _LOG.debug("column generation at %.2f (%s): master %.4f, Farley %.4f, %d labels, %d new columns",
-                       horizon, "grid" if relaxed else "labels", value, farley, labels, added)
-            if farley > 1 + _PROOF:
-                return "infeasible"
+            weight = self.smoothing if center is not None else 0.0
+            while True:
+                prizes, prices = duals, kinds
+                if weight > 0:
+                    prizes = weight * center[1] + (1 - weight) * duals
+                    prices = weight * center[2] + (1 - weight) * kinds
+                added, farley, labels, ended = self._round(prizes, prices, horizon, stop, relaxed=relaxed)
+                _LOG.debug("column generation at %.2f (%s): master %.4f, Farley %.4f (smoothed %.2f), %d labels, "
+                           "%d new columns", horizon, "grid" if relaxed else "labels", value, farley, weight,
+                           labels, added)
+                if farley > 1 + _PROOF:
+                    return "infeasible"
+                if center is None or farley > center[0]:
+                    center = farley, prizes, prices
+                if added or weight == 0:
+                    break
+                weight = 0.0  # a mis-price: the master's own duals, this round
             if not added:  # converged without passing 1 (or a search stopped with nothing new)
                 return "open" if ended else "undecided"
         return "undecided"
+
+    def _round(self, prizes, prices, horizon: float, stop: float | None, *,
+               relaxed: bool) -> tuple[int, float, int, bool]:
+        """One pricing round at these prizes and prices: how many columns were new, Farley's bound, the labels
+        made and whether every search ended."""
+        grids = [pricer.relaxed(prizes, horizon, keep=10) for pricer in self.pricers]
+        if relaxed:
+            added = sum(self._offer(k, grid.routes, prices[k], relaxed=True) for k, grid in enumerate(grids))
+            found, labels = [grid.bound for grid in grids], 0
+            ended = all(math.isfinite(c) for c in found)
+        else:
+            added, found, labels, ended = self._price(grids, prizes, prices, horizon, stop)
+        capacity = sum(len(members) * c for members, c in zip(self.kinds, found, strict=True))
+        total = float(prizes.sum())
+        return added, (math.inf if capacity <= 0 < total else total / capacity), labels, ended
 
     def run(self, lower: float, upper: float, stop: float | None, *, tolerance: float = 0.002, step: float = 0.06,
             on_bound: Callable[[float], None] | None = None, label_s: float | None = None,

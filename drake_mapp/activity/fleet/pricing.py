@@ -158,13 +158,14 @@ class Pricer:
         return Pricing(ahead.bound, tuple(ahead.routes(keep)), ahead.table is not None, 0)
 
     def price(self, prizes: Sequence[float], horizon: float, *, max_labels: int = 200_000, keep: int = 8,
-              stop: float | None = None, floor: float = 0.0) -> Pricing:
+              stop: float | None = None, floor: float = 0.0, loose: bool = False) -> Pricing:
         """The most prize a route within ``horizon`` seconds collects, and the best routes met (see the module);
         past ``max_labels`` labels or the time ``stop`` (monotonic seconds) it gives up its bound (``exact=False``).
 
         ``floor``: routes of at most this prize are of no interest; labels that cannot pass it (nor the
         ``keep``-th best route met) by the completion bound (``_Completion``) are cut, and the bound is then at
-        least ``floor``."""
+        least ``floor``. ``loose``: a heuristic, its dominance blind to the labels' memories (far fewer labels):
+        it finds routes fast and proves nothing (``exact=False``)."""
         vehicle, capacity = self.vehicle, self.vehicle.capacity
         battery = vehicle.energy_capacity
         worth = [p for p, prize in enumerate(prizes) if prize > _EPS]
@@ -193,7 +194,7 @@ class Pricer:
             front = fronts.get((place, onboard), ())
             for o in front:  # popped before: never later
                 if (o[1] >= prize - _EPS and o[2] >= energy - _EPS and o[2] + o[3] >= energy + headroom - _EPS
-                        and not o[4] & ~memory):
+                        and (loose or not o[4] & ~memory)):
                     return
             created += 1  # (at its pop, only the front's labels since this push are left to compare with)
             heapq.heappush(heap, (clock, next(counter), potential, len(front),
@@ -211,7 +212,7 @@ class Pricer:
             clock, prize, energy, headroom, memory, place, onboard, trail = label
             front = fronts.setdefault((place, onboard), [])
             if any(o[1] >= prize - _EPS and o[2] >= energy - _EPS and o[2] + o[3] >= energy + headroom - _EPS
-                   and not o[4] & ~memory for o in itertools.islice(front, seen, None)):
+                   and (loose or not o[4] & ~memory) for o in itertools.islice(front, seen, None)):
                 continue
             front.append(label)
             if not onboard:
@@ -241,7 +242,7 @@ class Pricer:
                     if flown is not None:
                         push(flown[0] + self.service[0], prize + prizes[p], flown[1], flown[2],
                              (memory & self.memory[p]) | 1 << p, self.origin[p], onboard | 1 << p, (2 * p, trail))
-        return Pricing(max(best, floor), self._routes(done, keep), True, created)
+        return Pricing(max(best, floor), self._routes(done, keep), not loose, created)
 
     def _routes(self, done, keep: int) -> tuple[PricedRoute, ...]:
         """The completed routes, most prize first, each order of stops once (at its shortest)."""
