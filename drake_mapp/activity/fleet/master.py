@@ -117,6 +117,7 @@ class MasterBound:
         self.count = len(scenario.packages)
         self.max_labels, self.keep = max_labels, keep  # labels a pricing search may make; routes it gives back
         self.smoothing = smoothing  # the weight of the best prizes so far in the prizes priced (0: the duals)
+        self.slice = 1 / 3  # the share of the time left each labelling makespan may take (without label_s)
         self.loose = loose  # a labelling blind to the memories before the exact one (finds columns, proves nothing)
         self.pool: dict[tuple[int, tuple[int, ...], bool], Column] = {}  # by kind, stops and whether relaxed
         self.model = RouteModel(scenario, lengths, energies, epsilon=0.0)  # real durations of the grid's routes
@@ -185,7 +186,8 @@ class MasterBound:
             if best > floor + 1e-9:
                 continue  # a route above the floor: kind k proves nothing this round
             if self.loose:  # a labelling blind to the ng memories first (a heuristic: far fewer labels)
-                quick = self.pricers[k].price(prizes, horizon, keep=self.keep, stop=stop, floor=floor, loose=True)
+                quick = self.pricers[k].price(prizes, horizon, max_labels=self.max_labels // 20, keep=self.keep,
+                                              stop=stop, floor=floor, loose=True)
                 labels += quick.labels
                 new = self._offer(k, [route for route in quick.routes if route.prize > floor + 1e-9], price,
                                   relaxed=False)
@@ -352,7 +354,7 @@ class MasterBound:
                 until = stop
                 if labels and stop is not None:
                     now = time.monotonic()
-                    until = min(stop, now + (label_s if label_s is not None else (stop - now) / 3))
+                    until = min(stop, now + (label_s if label_s is not None else (stop - now) * self.slice))
                 verdict = self.decide(horizon, until, labels=labels)
                 tried.append((horizon, verdict))
                 if verdict == "infeasible":

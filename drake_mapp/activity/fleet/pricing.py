@@ -164,8 +164,9 @@ class Pricer:
 
         ``floor``: routes of at most this prize are of no interest; labels that cannot pass it (nor the
         ``keep``-th best route met) by the completion bound (``_Completion``) are cut, and the bound is then at
-        least ``floor``. ``loose``: a heuristic, its dominance blind to the labels' memories (far fewer labels):
-        it finds routes fast and proves nothing (``exact=False``)."""
+        least ``floor``. ``loose``: a heuristic that proves nothing (``exact=False``): most promising label
+        first (prize and completion bound), dominance blind to the memories, done once ``keep`` routes above the
+        floor are met or after ``max_labels``."""
         vehicle, capacity = self.vehicle, self.vehicle.capacity
         battery = vehicle.energy_capacity
         worth = [p for p, prize in enumerate(prizes) if prize > _EPS]
@@ -180,7 +181,7 @@ class Pricer:
         counter = itertools.count()
         done: list[tuple[float, float, int, tuple]] = []  # (prize, -time, tie, stops as a linked list)
         best = 0.0
-        created = 0
+        created = above = 0
 
         def push(clock, prize, energy, headroom, memory, place, onboard, trail):
             nonlocal created
@@ -194,10 +195,10 @@ class Pricer:
             front = fronts.get((place, onboard), ())
             for o in front:  # popped before: never later
                 if (o[1] >= prize - _EPS and o[2] >= energy - _EPS and o[2] + o[3] >= energy + headroom - _EPS
-                        and (loose or not o[4] & ~memory)):
+                        and (o[0] <= clock + _EPS if loose else not o[4] & ~memory)):
                     return
             created += 1  # (at its pop, only the front's labels since this push are left to compare with)
-            heapq.heappush(heap, (clock, next(counter), potential, len(front),
+            heapq.heappush(heap, (-potential if loose else clock, next(counter), potential, len(front),
                                   (clock, prize, energy, headroom, memory, place, onboard, trail)))
 
         push(0.0, 0.0, float(vehicle.initial_energy), 0.0, 0, self.start, 0, None)
@@ -212,7 +213,8 @@ class Pricer:
             clock, prize, energy, headroom, memory, place, onboard, trail = label
             front = fronts.setdefault((place, onboard), [])
             if any(o[1] >= prize - _EPS and o[2] >= energy - _EPS and o[2] + o[3] >= energy + headroom - _EPS
-                   and (loose or not o[4] & ~memory) for o in itertools.islice(front, seen, None)):
+                   and (o[0] <= clock + _EPS if loose else not o[4] & ~memory)
+                   for o in (front if loose else itertools.islice(front, seen, None))):
                 continue
             front.append(label)
             if not onboard:
@@ -220,6 +222,9 @@ class Pricer:
                 if ended is not None and ended[0] <= limit:
                     best = max(best, prize)
                     heapq.heappush(done, (prize, -ended[0], next(counter), trail))
+                    above += prize > floor + _EPS
+                    if loose and above >= keep:
+                        break
                     if len(done) > 4 * keep:  # room for one order of stops met more than once
                         heapq.heappop(done)
                         cut = max(cut, done[0][0])
