@@ -117,7 +117,7 @@ class MasterBound:
         self.count = len(scenario.packages)
         self.max_labels, self.keep = max_labels, keep  # labels a pricing search may make; routes it gives back
         self.smoothing = smoothing  # the weight of the best prizes so far in the prizes priced (0: the duals)
-        self.slice = 1 / 3  # the share of the time left each labelling makespan may take (without label_s)
+        self.slice = 0.5  # the share of the time left each labelling makespan may take (without label_s)
         self.loose = loose  # a labelling blind to the memories before the exact one (finds columns, proves nothing)
         self.pool: dict[tuple[int, tuple[int, ...], bool], Column] = {}  # by kind, stops and whether relaxed
         self.model = RouteModel(scenario, lengths, energies, epsilon=0.0)  # real durations of the grid's routes

@@ -72,3 +72,23 @@ def test_with_a_deadline_and_without_the_cheap_columns_the_bound_stays_below_the
             assert found.value <= truth + 1e-7, (seed, moves, found.value, truth, found.tried)
             checked += 1
     assert checked >= 4
+
+
+def test_smoothed_prizes_and_the_loose_labelling_keep_the_bound_below_the_optimum():
+    """Farley's bound holds for any prizes, so the smoothed prizes' proofs are proofs, and the loose labelling
+    only adds columns: with both on (the default) or off, the bound never passes the brute-force optimum, and
+    with them it is as close as without on most tiny fleets."""
+    checked = same = 0
+    for seed in range(3):
+        scenario, lengths = tiny_mission(3200 + seed, vehicles=2, packages=3, stations=1 + seed % 2)
+        truth = fleet_optimum(scenario, lengths, max_stops=2)
+        if math.isinf(truth):
+            continue
+        values = {}
+        for smoothing, loose in ((0.0, False), (0.5, True)):
+            master = MasterBound(scenario, lengths, smoothing=smoothing, loose=loose)
+            values[smoothing, loose] = found = master.run(0.0, truth * 1.2, None, tolerance=0.01)
+            assert found.value <= truth + 1e-7, (seed, smoothing, loose, found.value, truth, found.tried)
+        checked += 1
+        same += values[0.5, True].value >= values[0.0, False].value * 0.99
+    assert checked >= 2 and same >= checked - 1

@@ -101,3 +101,26 @@ def _every_set_optimum(scenario, vehicle, lengths) -> dict[tuple[int, ...], floa
             chosen = [scenario.packages[p] for p in subset]
             alone[subset] = vehicle_optimum(scenario, vehicle, chosen, lengths, max_stops=2)
     return alone
+
+
+def test_the_loose_labelling_finds_real_routes_within_the_exact_bound_and_claims_none():
+    """The heuristic labelling (most promising label first, dominance blind to the memories) proves nothing:
+    its routes are within the horizon, worth what they pick up, never above the exact labelling's bound, and
+    it finds the best route's prize on most tiny missions."""
+    checked = found = 0
+    for seed in range(6):
+        rng = random.Random(seed)
+        scenario, lengths = tiny_mission(2400 + seed, vehicles=1, packages=3, stations=rng.choice([1, 2]))
+        vehicle = scenario.vehicles[0]
+        pricer = Pricer(scenario, lengths, None, vehicle, neighbours=rng.choice([0, 2]))
+        for _ in range(3):
+            prizes = [rng.uniform(0.1, 3.0) for _ in range(3)]
+            horizon = rng.uniform(20.0, 120.0)
+            exact, loose = pricer.price(prizes, horizon), pricer.price(prizes, horizon, loose=True)
+            assert exact.exact and (not loose.exact or loose.labels == 0)  # exact only by the completion bound
+            for route in loose.routes:
+                assert route.duration <= horizon + 1e-9 and route.prize <= exact.bound + 1e-9
+                assert route.prize == sum(prizes[s >> 1] for s in route.stops if not s & 1)
+            checked += 1
+            found += bool(loose.routes) and abs(loose.routes[0].prize - exact.bound) < 1e-9
+    assert checked == 18 and found >= checked // 2
