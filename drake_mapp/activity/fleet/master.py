@@ -20,10 +20,14 @@ longer than T. Once the restricted master itself reaches theta <= 1, the LP cann
 Farley's bound holds for any prizes, so the columns the master holds only decide how fast a T is proven, never
 whether the proof holds. The labelling stage prices cheapest first: :class:`~drake_mapp.activity.fleet.column_moves.
 ColumnMoves` grows real routes from the master's columns in use and the grid DP's routes; for each kind it finds
-nothing above its floor for, the exact labelling runs from that floor, the kind's price times sum_p pi_p /
-sum_k n_k price_k (the master's value when it covers every package), less a margin. It either finds routes above
-the floor (new columns) or proves c_k at most the floor; once every kind is so proven, Farley's bound passes 1,
-long before the master converges (on 2 x 20 seed 0 at T = 171.65: the master at 1.15, converged 1.098). A
+nothing above its floor for (the kind's price times sum_p pi_p / sum_k n_k price_k, the master's value when it
+covers every package, less a margin), a labelling blind to the ng memories, most promising label first, looks for
+routes above it (a heuristic: it proves nothing); where that finds none, the exact labelling runs from that floor.
+It either finds routes above the floor (new columns) or proves c_k at most the floor; once every kind is so proven,
+Farley's bound passes 1, long before the master converges (on 2 x 20 seed 0 at T = 171.65: the master at 1.15,
+converged 1.098). The prizes priced are smoothed (Wentges): half the master's duals, half the prizes of the best
+Farley's bound so far at that T, which damps the duals' swings (a mis-price prices the duals alone). On 2 x 20
+seed 0 at T = 178 the two took the proof from 12 rounds and 52.6 s to 11 rounds and 17.1 s (load 6-8). A
 bisection between the proven bound and the plan in hand finds the largest T the LP proves. Only a T whose
 every pricing search ended is claimed; the dropped relaxations (station capacity, pad clearance, flight
 exclusions) only lower the bound. The makespan objective only.
@@ -55,6 +59,10 @@ _UNCOVERED = 100.0
 """The master's cost of leaving a package uncovered (its columns may not yet cover it): caps the prizes."""
 _GRID_TOLERANCE = 0.01
 """The grid DP's bisection stops within this share of its least open makespan (the labelling's goes on)."""
+_LABEL_SLICE = 0.5
+"""The share of the time left each makespan of the labelling bisection may take (without ``label_s``). Its columns
+are mostly about as long as the makespan, so a lower one loses them: a third (as before) left 2 x 20 seed 0's
+first labelling makespan undecided in 4 s where it is proven in 6-10 s."""
 _PROOF = 1e-6
 """Farley's bound must pass 1 by this much for a makespan to count as proven infeasible."""
 
@@ -117,7 +125,6 @@ class MasterBound:
         self.count = len(scenario.packages)
         self.max_labels, self.keep = max_labels, keep  # labels a pricing search may make; routes it gives back
         self.smoothing = smoothing  # the weight of the best prizes so far in the prizes priced (0: the duals)
-        self.slice = 0.5  # the share of the time left each labelling makespan may take (without label_s)
         self.loose = loose  # a labelling blind to the memories before the exact one (finds columns, proves nothing)
         self.pool: dict[tuple[int, tuple[int, ...], bool], Column] = {}  # by kind, stops and whether relaxed
         self.model = RouteModel(scenario, lengths, energies, epsilon=0.0)  # real durations of the grid's routes
@@ -326,8 +333,7 @@ class MasterBound:
         return added, (math.inf if capacity <= 0 < total else total / capacity), labels, ended
 
     def run(self, lower: float, upper: float, stop: float | None, *, tolerance: float = 0.002, step: float = 0.06,
-            on_bound: Callable[[float], None] | None = None, label_s: float | None = None,
-            grid_share: float = 1.0) -> ColumnBound:
+            on_bound: Callable[[float], None] | None = None, label_s: float | None = None) -> ColumnBound:
         """The largest makespan the LP proves infeasible between ``lower`` (proven) and ``upper`` (a plan's
         makespan), until they are within ``tolerance`` of each other or at ``stop`` (monotonic seconds).
 
@@ -337,16 +343,16 @@ class MasterBound:
         step grows by half after each proof and halves after each open makespan); each proof goes to ``on_bound``.
         ``label_s``: seconds each makespan of the labelling bisection may take; the first one left undecided ends
         the run, so it returns once the bound stops rising (the time left is the caller's). Without it each may
-        take a third of the time left, and one left undecided (not proven either way) is a ceiling for a while:
-        the bisection goes on below it, and above it again once the bound comes within ``tolerance`` of it."""
+        take half the time left (``_LABEL_SLICE``), and one left undecided (not proven either way) is a ceiling for
+        a while: the bisection goes on below it, and above it again once the bound comes within ``tolerance`` of
+        it."""
         started = time.monotonic()
         proven, tried, ceiling = 0.0, [], upper
         for labels in (False, True):
             upper, jump = ceiling, (step if not labels else step / 4)
             soft = upper  # the least makespan left undecided since (below the least open one)
             close = tolerance if labels else max(tolerance, _GRID_TOLERANCE)
-            until_stage = stop if labels or stop is None else started + grid_share * (stop - started)
-            while upper - lower > close * upper and (until_stage is None or time.monotonic() < until_stage):
+            while upper - lower > close * upper and (stop is None or time.monotonic() < stop):
                 if soft - lower <= close * soft:  # up to where it was undecided: try above it again
                     soft = upper
                 top = min(upper, soft)
@@ -354,7 +360,7 @@ class MasterBound:
                 until = stop
                 if labels and stop is not None:
                     now = time.monotonic()
-                    until = min(stop, now + (label_s if label_s is not None else (stop - now) * self.slice))
+                    until = min(stop, now + (label_s if label_s is not None else (stop - now) * _LABEL_SLICE))
                 verdict = self.decide(horizon, until, labels=labels)
                 tried.append((horizon, verdict))
                 if verdict == "infeasible":
