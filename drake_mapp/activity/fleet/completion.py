@@ -101,11 +101,10 @@ class Completion:
         home = np.floor(cost[:, pricer.finish] / step).astype(int)
         for place in range(n):
             rows[pad + home[place]:, place] = 0.0
-        flat, offset = rows.ravel(), dst - back * states
-        at, gathered = np.empty_like(offset), np.empty(offset.size)  # each step's buffers, reused
+        flat, at = rows.ravel(), (pad - back) * states + dst  # step k's values: flat[k * states + at]
+        gathered = np.empty(at.size)  # each step's buffer, reused
         for k in range(steps if src.size else 0):
-            np.add(offset, (pad + k) * states, out=at)
-            np.take(flat, at, out=gathered)
+            np.take(flat[k * states:], at, out=gathered)
             gathered += prize
             np.maximum(rows[pad + k], np.maximum.reduceat(gathered, cuts), out=rows[pad + k])
         table = rows[pad:].T  # table[state, k]
