@@ -26,9 +26,10 @@ routes above it (a heuristic: it proves nothing); where that finds none, the exa
 It either finds routes above the floor (new columns) or proves c_k at most the floor; once every kind is so proven,
 Farley's bound passes 1, long before the master converges (on 2 x 20 seed 0 at T = 171.65: the master at 1.15,
 converged 1.098). The prizes priced are smoothed (Wentges): half the master's duals, half the prizes of the best
-Farley's bound so far at that T, which damps the duals' swings (a mis-price prices the duals alone). On 2 x 20
-seed 0 at T = 178 the two took the proof from 12 rounds and 52.6 s to 11 rounds and 17.1 s (load 6-8). A
-bisection between the proven bound and the plan in hand finds the largest T the LP proves. Only a T whose
+Farley's bound so far at that T, which damps the duals' swings (a mis-price prices the duals alone). From the
+grid's columns at T, 2 x 20 seed 0 proves T = 178 in 12 rounds, 78,206 labels and 29.8 s, against 12 rounds,
+161,746 labels and 89.1 s before (load 7-8); seed 1 proves T = 235 in 5 rounds and 57 s, where it was undecided
+after 240 s. A bisection between the proven bound and the plan in hand finds the largest T the LP proves. Only a T whose
 every pricing search ended is claimed; the dropped relaxations (station capacity, pad clearance, flight
 exclusions) only lower the bound. The makespan objective only.
 """
