@@ -178,7 +178,7 @@ class Pricer:
             if potential <= cut + _EPS:
                 return  # it cannot pass the floor nor the routes kept
             front = fronts.get((place, onboard), ())
-            for o in front:  # popped before: never later
+            for o in front:  # popped before: never later (but in the loose search, by its clock)
                 if (o[1] >= prize - _EPS and o[2] >= energy - _EPS and o[2] + o[3] >= energy + headroom - _EPS
                         and (o[0] <= clock + _EPS if loose else not o[4] & ~memory)):
                     return
@@ -207,9 +207,10 @@ class Pricer:
                 if ended is not None and ended[0] <= limit:
                     best = max(best, prize)
                     heapq.heappush(done, (prize, -ended[0], next(counter), trail))
-                    above += prize > floor + _EPS
-                    if loose and above >= keep:
-                        break
+                    if loose:
+                        above += prize > floor + _EPS
+                        if above >= keep:
+                            break
                     if len(done) > 4 * keep:  # room for one order of stops met more than once
                         heapq.heappop(done)
                         cut = max(cut, done[0][0])
