@@ -346,7 +346,9 @@ class MasterBound:
         the run, so it returns once the bound stops rising (the time left is the caller's). Without it each may
         take half the time left (``_LABEL_SLICE``), and one left undecided (not proven either way) is a ceiling for
         a while: the bisection goes on below it, and above it again once the bound comes within ``tolerance`` of
-        it."""
+        it. Each makespan of the grid's bisection may take half the time left too, and one it stopped is such a
+        ceiling (a bold step, 20 % above the bound on 5 x 40 seed 2, took 19 s of 36 to prove: where the time ran
+        out first, the whole share ended with the bound before it, 135.5 against 162.9)."""
         started = time.monotonic()
         proven, tried, ceiling = 0.0, [], upper
         for labels in (False, True):
@@ -359,9 +361,10 @@ class MasterBound:
                 top = min(upper, soft)
                 horizon = min(0.5 * (lower + top), lower * (1 + jump)) if lower > 0 else 0.5 * top
                 until = stop
-                if labels and stop is not None:
+                if stop is not None:
                     now = time.monotonic()
-                    until = min(stop, now + (label_s if label_s is not None else (stop - now) * _LABEL_SLICE))
+                    capped = labels and label_s is not None
+                    until = min(stop, now + (label_s if capped else (stop - now) * _LABEL_SLICE))
                 verdict = self.decide(horizon, until, labels=labels)
                 tried.append((horizon, verdict))
                 if verdict == "infeasible":
@@ -373,8 +376,8 @@ class MasterBound:
                         on_bound(horizon)
                 elif verdict == "open":
                     upper, jump = horizon, 0.5 * jump
-                elif labels and label_s is None and stop is not None:
-                    soft, jump = horizon, 0.5 * jump
+                elif stop is not None and (labels and label_s is None or not labels and time.monotonic() >= until):
+                    soft, jump = horizon, 0.5 * jump  # (the grid's: only one stopped by its time)
                 else:
                     break
         status = BoundStatus.PROVEN if proven > 0 else BoundStatus.UNSOLVED
