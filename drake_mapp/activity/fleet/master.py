@@ -20,17 +20,23 @@ longer than T. Once the restricted master itself reaches theta <= 1, the LP cann
 Farley's bound holds for any prizes, so the columns the master holds only decide how fast a T is proven, never
 whether the proof holds. The labelling stage prices cheapest first: :class:`~drake_mapp.activity.fleet.column_moves.
 ColumnMoves` grows real routes from the master's columns in use and the grid DP's routes; for each kind it finds
-nothing above its floor for, the exact labelling runs from that floor, the kind's price times sum_p pi_p /
-sum_k n_k price_k (the master's value when it covers every package), less a margin. It either finds routes above
-the floor (new columns) or proves c_k at most the floor; once every kind is so proven, Farley's bound passes 1,
-long before the master converges (on 2 x 20 seed 0 at T = 171.65: the master at 1.15, converged 1.098). A
-bisection between the proven bound and the plan in hand finds the largest T the LP proves. Only a T whose
+nothing above its floor for (the kind's price times sum_p pi_p / sum_k n_k price_k, the master's value when it
+covers every package, less a margin), a labelling blind to the ng memories, most promising label first, looks for
+routes above it (a heuristic: it proves nothing); where that finds none, the exact labelling runs from that floor.
+It either finds routes above the floor (new columns) or proves c_k at most the floor; once every kind is so proven,
+Farley's bound passes 1, long before the master converges (on 2 x 20 seed 0 at T = 171.65: the master at 1.15,
+converged 1.098). The prizes priced are smoothed (Wentges): half the master's duals, half the prizes of the best
+Farley's bound so far at that T, which damps the duals' swings (a mis-price prices the duals alone). From the
+grid's columns at T, 2 x 20 seed 0 proves T = 178 in 12 rounds, 78,206 labels and 29.8 s, against 12 rounds,
+161,746 labels and 89.1 s before (load 7-8); seed 1 proves T = 235 in 5 rounds and 57 s, where it was undecided
+after 240 s. A bisection between the proven bound and the plan in hand finds the largest T the LP proves. Only a T whose
 every pricing search ended is claimed; the dropped relaxations (station capacity, pad clearance, flight
 exclusions) only lower the bound. The makespan objective only.
 """
 
 from __future__ import annotations
 
+import functools
 import itertools
 import logging
 import math
@@ -54,6 +60,10 @@ _UNCOVERED = 100.0
 """The master's cost of leaving a package uncovered (its columns may not yet cover it): caps the prizes."""
 _GRID_TOLERANCE = 0.01
 """The grid DP's bisection stops within this share of its least open makespan (the labelling's goes on)."""
+_LABEL_SLICE = 0.5
+"""The share of the time left each makespan of the labelling bisection may take (without ``label_s``). Its columns
+are mostly about as long as the makespan, so a lower one loses them: a third (as before) left 2 x 20 seed 0's
+first labelling makespan undecided in 4 s where it is proven in 6-10 s."""
 _PROOF = 1e-6
 """Farley's bound must pass 1 by this much for a makespan to count as proven infeasible."""
 
@@ -70,11 +80,16 @@ class Column:
     relaxed: bool = False
 
     def counts(self) -> dict[int, int]:
+        return dict(self.picked)
+
+    @functools.cached_property
+    def picked(self) -> tuple[tuple[int, int], ...]:
+        """(package, how many times it is picked up), in the order of first pickup (computed once)."""
         found: dict[int, int] = {}
         for stop in self.stops:
             if not stop & 1:
                 found[stop >> 1] = found.get(stop >> 1, 0) + 1
-        return found
+        return tuple(found.items())
 
 
 @dataclass(frozen=True)
@@ -100,7 +115,7 @@ class MasterBound:
 
     def __init__(self, scenario: Scenario, lengths: Lengths, energies: Lengths | None = None, *,
                  routes: Iterable[tuple[int, ...]] = (), neighbours: int = 8, max_labels: int = 200_000,
-                 keep: int = 20, moves: bool = True):
+                 keep: int = 20, moves: bool = True, smoothing: float = 0.5, loose: bool = True):
         groups: dict[tuple, list[int]] = {}
         for v, vehicle in enumerate(scenario.vehicles):
             groups.setdefault(vehicle_kind(vehicle), []).append(v)
@@ -110,6 +125,8 @@ class MasterBound:
                         for members in self.kinds]
         self.count = len(scenario.packages)
         self.max_labels, self.keep = max_labels, keep  # labels a pricing search may make; routes it gives back
+        self.smoothing = smoothing  # the weight of the best prizes so far in the prizes priced (0: the duals)
+        self.loose = loose  # a labelling blind to the memories before the exact one (finds columns, proves nothing)
         self.pool: dict[tuple[int, tuple[int, ...], bool], Column] = {}  # by kind, stops and whether relaxed
         self.model = RouteModel(scenario, lengths, energies, epsilon=0.0)  # real durations of the grid's routes
         self.moves = ColumnMoves(self.model) if moves else None  # cheap columns before the labelling
@@ -176,6 +193,15 @@ class MasterBound:
             added += new
             if best > floor + 1e-9:
                 continue  # a route above the floor: kind k proves nothing this round
+            if self.loose:  # a labelling blind to the ng memories first (a heuristic: far fewer labels)
+                quick = self.pricers[k].price(prizes, horizon, max_labels=self.max_labels // 20, keep=self.keep,
+                                              stop=stop, floor=floor, loose=True)
+                labels += quick.labels
+                new = self._offer(k, [route for route in quick.routes if route.prize > floor + 1e-9], price,
+                                  relaxed=False)
+                if new:  # new routes above the floor: kind k proves nothing this round
+                    added += new
+                    continue
             priced = self.pricers[k].price(prizes, horizon, max_labels=self.max_labels, keep=self.keep, stop=stop,
                                            floor=floor)
             found[k], labels, ended = min(grid.bound, priced.bound), labels + priced.labels, ended and priced.exact
@@ -204,7 +230,7 @@ class MasterBound:
         P, K, R = self.count, len(self.kinds), len(columns)
         rows, cols, data = [], [], []
         for r, column in enumerate(columns):
-            for p, times in column.counts().items():
+            for p, times in column.picked:
                 rows.append(p)
                 cols.append(1 + r)
                 data.append(-float(times))
@@ -257,29 +283,55 @@ class MasterBound:
                 self.add(members[0], stops, duration)
 
     def _generate(self, horizon: float, stop: float | None, *, relaxed: bool) -> str:
+        """Column generation at ``horizon`` until Farley's bound passes 1, the master reaches 1 or ``stop``.
+
+        The prizes priced are smoothed (Wentges): ``smoothing`` times the prizes (and prices) that gave the best
+        Farley's bound so far at this horizon plus the rest times the master's duals, which damps the duals'
+        swings between rounds. Farley's bound holds for any prizes, so a proof by smoothed prizes is a proof;
+        where they find no new column (a mis-price), the master's own duals are priced in the same round, so
+        the search only ends where the master's duals find nothing."""
+        center: tuple[float, np.ndarray, np.ndarray] | None = None  # the best Farley's bound, its prizes, prices
         while stop is None or time.monotonic() < stop:
             self.iterations += 1
             columns = [c for c in self.pool.values() if c.duration <= horizon and (relaxed or not c.relaxed)]
-            value, prizes, prices, uncovered = self._master(columns)
+            value, duals, kinds, uncovered = self._master(columns)
             if value <= 1 + 1e-9 and uncovered < 1e-9:
                 return "open"
-            grids = [pricer.relaxed(prizes, horizon, keep=10) for pricer in self.pricers]
-            if relaxed:
-                added = sum(self._offer(k, grid.routes, prices[k], relaxed=True) for k, grid in enumerate(grids))
-                found, labels = [grid.bound for grid in grids], 0
-                ended = all(math.isfinite(c) for c in found)
-            else:
-                added, found, labels, ended = self._price(grids, prizes, prices, horizon, stop)
-            capacity = sum(len(members) * c for members, c in zip(self.kinds, found, strict=True))
-            total = float(prizes.sum())
-            farley = math.inf if capacity <= 0 < total else total / capacity
-            _LOG.debug("column generation at %.2f (%s): master %.4f, Farley %.4f, %d labels, %d new columns",
-                       horizon, "grid" if relaxed else "labels", value, farley, labels, added)
-            if farley > 1 + _PROOF:
-                return "infeasible"
+            weight = self.smoothing if center is not None else 0.0
+            while True:
+                prizes, prices = duals, kinds
+                if weight > 0:
+                    prizes = weight * center[1] + (1 - weight) * duals
+                    prices = weight * center[2] + (1 - weight) * kinds
+                added, farley, labels, ended = self._round(prizes, prices, horizon, stop, relaxed=relaxed)
+                _LOG.debug("column generation at %.2f (%s): master %.4f, Farley %.4f (smoothed %.2f), %d labels, "
+                           "%d new columns", horizon, "grid" if relaxed else "labels", value, farley, weight,
+                           labels, added)
+                if farley > 1 + _PROOF:
+                    return "infeasible"
+                if center is None or farley > center[0]:
+                    center = farley, prizes, prices
+                if added or weight == 0:
+                    break
+                weight = 0.0  # a mis-price: the master's own duals, this round
             if not added:  # converged without passing 1 (or a search stopped with nothing new)
                 return "open" if ended else "undecided"
         return "undecided"
+
+    def _round(self, prizes, prices, horizon: float, stop: float | None, *,
+               relaxed: bool) -> tuple[int, float, int, bool]:
+        """One pricing round at these prizes and prices: how many columns were new, Farley's bound, the labels
+        made and whether every search ended."""
+        grids = [pricer.relaxed(prizes, horizon, keep=10) for pricer in self.pricers]
+        if relaxed:
+            added = sum(self._offer(k, grid.routes, prices[k], relaxed=True) for k, grid in enumerate(grids))
+            found, labels = [grid.bound for grid in grids], 0
+            ended = all(math.isfinite(c) for c in found)
+        else:
+            added, found, labels, ended = self._price(grids, prizes, prices, horizon, stop)
+        capacity = sum(len(members) * c for members, c in zip(self.kinds, found, strict=True))
+        total = float(prizes.sum())
+        return added, (math.inf if capacity <= 0 < total else total / capacity), labels, ended
 
     def run(self, lower: float, upper: float, stop: float | None, *, tolerance: float = 0.002, step: float = 0.06,
             on_bound: Callable[[float], None] | None = None, label_s: float | None = None) -> ColumnBound:
@@ -292,8 +344,11 @@ class MasterBound:
         step grows by half after each proof and halves after each open makespan); each proof goes to ``on_bound``.
         ``label_s``: seconds each makespan of the labelling bisection may take; the first one left undecided ends
         the run, so it returns once the bound stops rising (the time left is the caller's). Without it each may
-        take a third of the time left, and one left undecided (not proven either way) is a ceiling for a while:
-        the bisection goes on below it, and above it again once the bound comes within ``tolerance`` of it."""
+        take half the time left (``_LABEL_SLICE``), and one left undecided (not proven either way) is a ceiling for
+        a while: the bisection goes on below it, and above it again once the bound comes within ``tolerance`` of
+        it. Each makespan of the grid's bisection may take half the time left too, and one it stopped is such a
+        ceiling (a bold step, 20 % above the bound on 5 x 40 seed 2, took 19 s of 36 to prove: where the time ran
+        out first, the whole share ended with the bound before it, 135.5 against 162.9)."""
         started = time.monotonic()
         proven, tried, ceiling = 0.0, [], upper
         for labels in (False, True):
@@ -306,9 +361,10 @@ class MasterBound:
                 top = min(upper, soft)
                 horizon = min(0.5 * (lower + top), lower * (1 + jump)) if lower > 0 else 0.5 * top
                 until = stop
-                if labels and stop is not None:
+                if stop is not None:
                     now = time.monotonic()
-                    until = min(stop, now + (label_s if label_s is not None else (stop - now) / 3))
+                    capped = labels and label_s is not None
+                    until = min(stop, now + (label_s if capped else (stop - now) * _LABEL_SLICE))
                 verdict = self.decide(horizon, until, labels=labels)
                 tried.append((horizon, verdict))
                 if verdict == "infeasible":
@@ -320,8 +376,8 @@ class MasterBound:
                         on_bound(horizon)
                 elif verdict == "open":
                     upper, jump = horizon, 0.5 * jump
-                elif labels and label_s is None and stop is not None:
-                    soft, jump = horizon, 0.5 * jump
+                elif stop is not None and (labels and label_s is None or not labels and time.monotonic() >= until):
+                    soft, jump = horizon, 0.5 * jump  # (the grid's: only one stopped by its time)
                 else:
                     break
         status = BoundStatus.PROVEN if proven > 0 else BoundStatus.UNSOLVED
