@@ -1,10 +1,20 @@
-"""The drake-mapp command: the paper mission's files, and bad input answered in one line, no traceback."""
+"""The drake-mapp command: the paper mission's files, and bad input answered in one line, no traceback.
+
+Each mission is planned once for the module (the paper mission; two quadcopters twice, with and without the figure
+helper; a mission refused after its geometry, over a directory holding a plan; one refused by a geometric stage) and
+the tests read what those runs wrote, printed and drew: a ``drake-mapp plan`` costs seconds, most of it in the
+figures."""
 
 from __future__ import annotations
 
+import io
 import json
+import os
+import shutil
 import subprocess
 import sys
+from contextlib import redirect_stderr, redirect_stdout
+from dataclasses import dataclass
 from math import comb
 from pathlib import Path
 
@@ -103,17 +113,6 @@ def test_the_installed_command_exits_non_zero_without_a_traceback(tmp_path):
     assert "Traceback" not in result.stderr + result.stdout
 
 
-def test_an_infeasible_mission_exits_non_zero_and_keeps_the_geometry(tmp_path, capsys):
-    source = example_path("paper_delivery").read_text()
-    weak = tmp_path / "weak.yaml"
-    weak.write_text(source.replace("initial_energy: 20", "initial_energy: 5"))
-    code = main(["plan", str(weak), "--out", str(tmp_path / "out")])
-    captured = capsys.readouterr()
-    assert code == 1, captured.out + captured.err
-    assert "recharge station" in captured.err and "Traceback" not in captured.err
-    assert (tmp_path / "out" / "regions.npz").is_file() and (tmp_path / "out" / "linear_paths.json").is_file()
-
-
 def test_check_describes_a_valid_scenario(capsys):
     assert main(["check", str(example_path("paper_delivery"))]) == 0
     out = capsys.readouterr().out
@@ -137,26 +136,6 @@ def test_an_output_path_that_is_a_file_is_refused_before_planning(tmp_path, caps
     blocker.write_text("")
     assert main(["plan", str(example_path("two_rooms")), "--out", str(blocker)]) == 2
     assert "not a directory" in capsys.readouterr().err
-
-
-def test_a_failed_run_removes_the_previous_plan_and_keeps_its_own_geometry(tmp_path):
-    out = tmp_path / "out"
-    assert main(["plan", str(example_path("two_rooms")), "--out", str(out)]) == 0
-    assert (out / "plan.json").is_file()
-    assert main(["plan", str(example_path("unreachable_customer")), "--out", str(out)]) == 1
-    assert not (out / "plan.json").exists() and not (out / "plan.txt").exists()
-    assert (out / "regions.npz").is_file()
-
-
-def test_the_same_scenario_gives_the_same_plan_json_apart_from_timings(tmp_path):
-    documents = []
-    for run in ("first", "second"):
-        assert main(["plan", str(example_path("two_quadcopters")), "--out", str(tmp_path / run)]) == 0
-        document = json.loads((tmp_path / run / "plan.json").read_text())
-        document.pop("stage_times_s")
-        documents.append(document)
-    assert documents[0] == documents[1]
-    assert (tmp_path / "first" / "plan.txt").read_bytes() == (tmp_path / "second" / "plan.txt").read_bytes()
 
 
 def test_help_names_the_engines_methods_examples_and_every_default():
@@ -196,41 +175,108 @@ def test_bench_writes_the_files_under_the_names_they_have_in_docs(tmp_path):
     assert "bezier_time_scaled" in (tmp_path / "paths.md").read_text()
 
 
-def test_a_cover_reports_its_phases_as_progress_on_stderr(tmp_path, capsys):
-    assert main(["plan", "two_rooms", "--out", str(tmp_path)]) == 0
-    captured = capsys.readouterr()
-    phases = [line for line in captured.err.splitlines() if line.startswith("  IRIS cover:")]
-    assert [p.split(":")[1].split(" phase")[0].strip() for p in phases if "phase done" in p] == [
-        "regions of interest", "extra seeds", "shortest paths", "coverage", "connection"]
-    assert "IRIS cover" not in captured.out  # the plan's own lines stay on stdout, progress on stderr
+@dataclass(frozen=True)
+class Run:
+    """One ``drake-mapp plan`` in this process: its exit code, what it printed, and each figure it drew with the
+    id of the process that drew it."""
+
+    out: Path
+    code: int
+    stdout: str
+    stderr: str
+    drawn: tuple[tuple[int, str], ...]
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="no forked helper on this platform")
-def test_plan_draws_every_figure_in_its_helper_planned_or_failed(tmp_path, monkeypatch):
-    import os
-
+def _plan(scenario: Path, out: Path, *, helper: bool) -> Run:
+    """``drake-mapp plan SCENARIO --out OUT``, the figure helper wanted (as on an idle machine with two cores) or
+    not, every figure drawn (in whichever process) leaving that process's id and the file's name."""
     import drake_mapp.report.drawing as drawing
     import drake_mapp.report.figures as figures
+    import drake_mapp.report.files as files
     from drake_mapp.report.png import PngWriter
 
-    for module in (drawing, figures):
-        monkeypatch.setattr(module, "helper_wanted", lambda: True)  # as on an idle machine with two cores
-    marker, write = tmp_path / "drawn_by", PngWriter.write
+    marker, write = out.with_name(f"{out.name}.drawn_by"), PngWriter.write
 
-    def recorded(self, path, make):  # every figure drawn, in whichever process, leaves that process's id
+    def recorded(self, path, make):
         with open(marker, "a", encoding="utf-8") as handle:
             handle.write(f"{os.getpid()} {Path(path).name}\n")
         return write(self, path, make)
 
-    monkeypatch.setattr(PngWriter, "write", recorded)
-    weak = tmp_path / "weak.yaml"  # no energy to reach anything: refused by the activity stage, after the geometry
+    stdout, stderr = io.StringIO(), io.StringIO()
+    with pytest.MonkeyPatch.context() as patch, redirect_stdout(stdout), redirect_stderr(stderr):
+        for module in (drawing, figures, files):
+            patch.setattr(module, "helper_wanted", lambda: helper)
+        patch.setattr(PngWriter, "write", recorded)
+        code = main(["plan", str(scenario), "--out", str(out)])
+    lines = marker.read_text(encoding="utf-8").splitlines() if marker.exists() else []
+    drawn = tuple((int(pid), name) for pid, name in (line.split() for line in lines))
+    return Run(out, code, stdout.getvalue(), stderr.getvalue(), drawn)
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory) -> dict[str, Run]:
+    """Four runs: two quadcopters planned with the figure helper and again without it; the two-room mission with
+    no energy to reach anything (refused by the activity stage, after the geometry) written over a copy of the
+    second run's directory; and a customer walled in (refused by a geometric stage)."""
+    folder = tmp_path_factory.mktemp("runs")
+    weak = folder / "weak.yaml"
     weak.write_text(example_path("two_rooms").read_text().replace("initial_energy: 50", "initial_energy: 0.5"))
+    found = {"fleet": _plan(example_path("two_quadcopters"), folder / "fleet", helper=True),
+             "fleet again": _plan(example_path("two_quadcopters"), folder / "fleet_again", helper=False)}
+    shutil.copytree(folder / "fleet_again", folder / "weak")
+    found["weak"] = _plan(weak, folder / "weak", helper=True)
+    found["walled in"] = _plan(example_path("unreachable_customer"), folder / "walled_in", helper=True)
+    return found
+
+
+def test_the_same_scenario_gives_the_same_plan_json_apart_from_timings(runs):
+    first, second = runs["fleet"], runs["fleet again"]
+    assert first.code == second.code == 0, first.stderr + second.stderr
+    documents = []
+    for run in (first, second):
+        document = json.loads((run.out / "plan.json").read_text())
+        document.pop("stage_times_s")
+        documents.append(document)
+    assert documents[0] == documents[1]
+    assert (first.out / "plan.txt").read_bytes() == (second.out / "plan.txt").read_bytes()
+
+
+def test_an_infeasible_mission_exits_non_zero_and_keeps_the_geometry(runs):
+    run = runs["weak"]
+    assert run.code == 1, run.stdout + run.stderr
+    assert "recharge station" in run.stderr and "Traceback" not in run.stderr + run.stdout
+    assert (run.out / "regions.npz").is_file() and (run.out / "linear_paths.json").is_file()
+
+
+def test_a_failed_run_removes_the_previous_plan_and_keeps_its_own_geometry(runs):
+    from drake_mapp.report.files import MISSION_FILES
+
+    run = runs["weak"]  # written over the directory of a planned mission (two quadcopters)
+    assert run.code == 1
+    assert not [name for name in MISSION_FILES if (run.out / name).exists()]
+    assert not [*run.out.glob("setpoints_*.csv")], "a vehicle's setpoints of the earlier plan are left"
+    pairs = {(path["from"], path["to"]) for path in json.loads((run.out / "linear_paths.json").read_text())}
+    places = {"depot", "a", "station"}  # the two rooms' own, not the two quadcopters' depot, c1 ... c4
+    assert pairs == {(a, b) for a in places for b in places if a != b}
+
+
+def test_a_cover_reports_its_phases_as_progress_on_stderr(runs):
+    run = runs["fleet"]
+    phases = [line for line in run.stderr.splitlines() if line.startswith("  IRIS cover:")]
+    assert [p.split(":")[1].split(" phase")[0].strip() for p in phases if "phase done" in p] == [
+        "regions of interest", "extra seeds", "shortest paths", "coverage", "connection"]
+    assert "IRIS cover" not in run.stdout  # the plan's own lines stay on stdout, progress on stderr
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="no forked helper on this platform")
+def test_plan_draws_every_figure_in_its_helper_planned_or_failed(runs):
+    geometry = ["linear_paths.png", "region_graph.png", "regions.png", "scenario.png"]
     # planned; refused after the geometry (the activities); refused by a geometric stage (only the map is drawn)
-    for scenario, code, count in ((example_path("two_rooms"), 0, 6), (weak, 1, 4),
-                                  (example_path("unreachable_customer"), 1, 1)):
-        out = tmp_path / scenario.stem
-        assert main(["plan", str(scenario), "--out", str(out)]) == code
-        drawn = [line.split() for line in marker.read_text().splitlines()]
-        assert len(drawn) == count and all(int(pid) != os.getpid() for pid, _ in drawn), drawn
-        assert sorted(name for _, name in drawn) == sorted(p.name for p in (out / "figures").iterdir())
-        marker.unlink()
+    for case, names in (("fleet", [*geometry, "mission.png", "schedule.png"]), ("weak", geometry),
+                        ("walled in", ["scenario.png"])):
+        run = runs[case]
+        assert run.code == (0 if case == "fleet" else 1), run.stderr
+        assert sorted(name for _, name in run.drawn) == sorted(names), run.drawn  # each once
+        assert all(pid != os.getpid() for pid, _ in run.drawn), run.drawn  # by the helper: none here
+        assert sorted(p.name for p in (run.out / "figures").iterdir()) == sorted(names), case
+    assert {pid for pid, _ in runs["fleet again"].drawn} == {os.getpid()}  # no helper wanted: every one here
