@@ -36,7 +36,10 @@ def paper():
 
 @pytest.fixture(scope="module")
 def paper_plan(paper):
-    return plan_activities(paper, PAPER_LENGTHS, options=PortfolioOptions(engines=("kairos",), time_budget_s=BUDGET))
+    """Kairos and Tamer on the paper mission, side by side within one budget (each engine's own run would take the
+    whole budget too: Kairos is anytime, Tamer overruns it until its process is ended)."""
+    return plan_activities(paper, PAPER_LENGTHS,
+                           options=PortfolioOptions(engines=("kairos", "tamer"), time_budget_s=BUDGET))
 
 
 def test_the_paper_mission_meets_every_goal_without_an_empty_battery(paper, paper_plan):
@@ -49,14 +52,12 @@ def test_the_paper_mission_meets_every_goal_without_an_empty_battery(paper, pape
     # no engine can beat the exact optimum of the same model
     optimum = optimal_single_vehicle_plan(paper, PAPER_LENGTHS).makespan
     assert paper_plan.makespan >= optimum - 1e-6
-    (report,) = paper_plan.reports
-    assert report.engine == "kairos" and report.plans_valid >= 1 and report.makespan == paper_plan.makespan
+    kairos = {r.engine: r for r in paper_plan.reports}["kairos"]  # Kairos solves it (Tamer may not, in time)
+    assert kairos.plans_valid >= 1 and kairos.makespan >= paper_plan.makespan
 
 
-def test_the_portfolio_keeps_the_shortest_valid_plan_across_engines(paper):
-    plan = plan_activities(
-        paper, PAPER_LENGTHS, options=PortfolioOptions(engines=("kairos", "tamer"), time_budget_s=BUDGET)
-    )
+def test_the_portfolio_keeps_the_shortest_valid_plan_across_engines(paper, paper_plan):
+    plan = paper_plan
     assert plan.status == "solved" and not schedule_faults(paper, plan.schedule, PAPER_LENGTHS)
     solved = [r for r in plan.reports if r.makespan is not None]
     assert solved and plan.makespan == min(r.makespan for r in solved)
@@ -147,6 +148,9 @@ def register():
 
 
 def test_a_hung_engine_ends_as_a_timeout_and_leaves_no_process(paper, monkeypatch, tmp_path):
+    from drake_mapp.activity.portfolio import supervisor
+
+    monkeypatch.setattr(supervisor, "GRACE_S", 0.5)  # the overrun allowed before its group is killed (2 s)
     pid_file = tmp_path / "pid"
     monkeypatch.setenv("SLEEPING_ENGINE_PID_FILE", str(pid_file))
     monkeypatch.setitem(
@@ -166,7 +170,7 @@ def test_a_hung_engine_ends_as_a_timeout_and_leaves_no_process(paper, monkeypatc
     assert plan.status == "unsolved" and plan.schedule == ()
     assert reports["sleeping"].status == "timeout"
     assert reports["missing"].status == "unavailable" and "no_such_planner_module" in reports["missing"].message
-    assert elapsed < 1.0 + engines.GRACE_S + 3.0
+    assert elapsed < 1.0 + supervisor.GRACE_S + 3.0
     pid = int(pid_file.read_text())
     with pytest.raises(ProcessLookupError):
         os.kill(pid, 0)
