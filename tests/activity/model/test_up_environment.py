@@ -1,8 +1,8 @@
 """The planning environment: UP's Environment with its engine factory built on first use.
 
-A model is written, exported and turned into plans without importing any engine (checked in a fresh process, where
-nothing else imported them first); the factory, when asked for, is UP's full one; the environment has every
-attribute UP's own has (so a UP release that adds one is noticed here).
+A model is written, exported and turned into plans without importing any engine and without building the factory
+(checked in a fresh process, where nothing else imported them first); the factory, when asked for, is UP's full one;
+the environment has every attribute UP's own has (so a UP release that adds one is noticed here).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ _FRESH_PROCESS = """
 import json, sys, tempfile
 from drake_mapp.activity.exact.search import optimal_single_vehicle_plan
 from drake_mapp.activity.model.problem import MissionModelOptions, build_mission_model
-from drake_mapp.activity.model.up_environment import engine_factory, planning_environment
+from drake_mapp.activity.model.up_environment import planning_environment
 from drake_mapp.scenario import load_scenario
 from drake_mapp.scenario.examples import example_path
 from drake_mapp.testing.builders import PAPER_LENGTHS
@@ -40,23 +40,28 @@ for options in (MissionModelOptions(), MissionModelOptions(recharge="fixed", sta
     model.write_pddl(tempfile.mkdtemp(), plan)
 loaded = [name for name in json.loads(sys.argv[1]) if name in sys.modules]
 lazy = type(planning_environment()).__name__
-engines = sorted(engine_factory().engines)
-print(json.dumps({"loaded": loaded, "environment": lazy, "engines": engines,
-                  "after": [name for name in json.loads(sys.argv[1]) if name in sys.modules]}))
+print(json.dumps({"loaded": loaded, "environment": lazy, "built": planning_environment().factory_built}))
 """
 
 
-def test_a_model_is_written_and_exported_without_importing_an_engine_and_the_factory_is_full_when_asked_for():
+def test_a_model_is_written_and_exported_without_importing_an_engine():
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
     run = subprocess.run([sys.executable, "-c", _FRESH_PROCESS, json.dumps(ENGINE_MODULES)], capture_output=True,
                          text=True, env=env, cwd=ROOT, timeout=120, check=False)
     assert run.returncode == 0, run.stderr
     found = json.loads(run.stdout.strip().splitlines()[-1])
     assert found["loaded"] == [], f"building and exporting a model imported {found['loaded']}"
-    assert found["environment"] == "LazyFactoryEnvironment"
-    # asked for, the factory is UP's own with every installed engine: its validators and the packages' planners
-    assert {"up_time_triggered_validator", "sequential_plan_validator"} <= set(found["engines"])
-    assert "unified_planning.engines" in found["after"]
+    assert found["environment"] == "LazyFactoryEnvironment" and not found["built"]
+
+
+def test_asked_for_the_factory_is_ups_own_with_every_installed_engine():
+    """(Here, not in the fresh process above: building the factory imports every engine package, about 3 s.)"""
+    from unified_planning.engines.factory import Factory
+
+    factory = LazyFactoryEnvironment().factory
+    assert type(factory) is Factory
+    assert {"up_time_triggered_validator", "sequential_plan_validator"} <= set(factory.engines)
+    assert "unified_planning.engines" in sys.modules
 
 
 def test_the_environment_has_every_attribute_of_ups_own():
