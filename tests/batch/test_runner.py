@@ -15,10 +15,28 @@ from drake_mapp.scenario.examples import get_example
 distributed = pytest.importorskip("distributed")
 
 
+PLANNING_STACK = ["distributed", "drake_mapp.batch.task", "drake_mapp.mission.plan", "drake_mapp.activity.exact.search",
+                  "drake_mapp.activity.engines.validation", "unified_planning.engines", "up_kairos"]
+"""What a worker's first run imports (Drake, unified-planning and its engines, scipy, ...). Measured (this module's
+first test's batch, load 8-10): spawned workers 16-17 s of CPU for the two; forked from a server that imported
+these, 4.3-5.2 s, and the server 4.1-4.3 s."""
+
+
 @pytest.fixture(scope="module")
 def scheduler():
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster:
+    """A LocalCluster of two worker processes, forked from a server process that imported the planning stack once
+    (Dask's ``forkserver`` method): spawned (Dask's default), each worker started a fresh interpreter (1.2 s of CPU)
+    and imported the stack on its first run."""
+    import multiprocessing
+
+    import dask
+    from distributed.utils import get_mp_context
+
+    with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
+        get_mp_context()  # Dask sets its own preload of the forkserver the first time; ours replaces it
+        multiprocessing.get_context("forkserver").set_forkserver_preload(PLANNING_STACK)
+        cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+    with cluster:
         yield cluster.scheduler_address
 
 
