@@ -73,7 +73,6 @@ NOT_YET_MIRRORED: dict[str, str] = {
     # tested inside the test file of the module that drives it (to be split out)
     "drake_mapp/activity/engines/lpg.py": "engines/test_checks.py (needs up-lpg)",
     "drake_mapp/activity/model/domain.py": "model/test_problem.py",
-    "drake_mapp/bench/paths.py": "cli/test_commands.py (drake-mapp bench)",
     "drake_mapp/geometry/cover/coverage.py": "geometry/cover/test_builder.py",
     "drake_mapp/geometry/cover/shortcuts.py": "geometry/cover/test_builder.py",
     "drake_mapp/plotting/flight.py": "cli/test_commands.py (the figures of a run)",

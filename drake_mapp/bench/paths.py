@@ -129,12 +129,14 @@ def navigate_pairs(scenario: Scenario) -> list[tuple[str, str]]:
 
 def run_path_benchmark(scenario_path: str | Path | Scenario, *, methods: Sequence[str] = DEFAULT_METHODS,
                        repeats: int = 5, time_limit_s: float = 60.0, pairs: Sequence[tuple[str, str]] | None = None,
-                       progress=None, adaptive: bool = False) -> list[BenchmarkRow]:
+                       progress=None, adaptive: bool = False, cover=None, table=None) -> list[BenchmarkRow]:
     """Run every method on every navigate pair; returns one row per (pair, method).
 
     ``adaptive``: the regions and linear paths of the mission's geometric stage (grown until every linear path
     is within 1 % of the exact shortest free path, :func:`~drake_mapp.geometry.stage.build_geometry`) instead
     of the scenario's plain cover. Either way each row's ``shortest_ratio`` is against the exact oracle (2D).
+    ``cover`` and ``table``: the scenario's plain cover and its distance table when they are built already (a
+    notebook's), instead of building them again here; give both or neither.
     """
     from drake_mapp.geometry import build_distance_table, build_region_cover, build_region_graph
     from drake_mapp.geometry.free_space import free_space_oracle
@@ -143,14 +145,16 @@ def run_path_benchmark(scenario_path: str | Path | Scenario, *, methods: Sequenc
     unknown = [m for m in methods if m not in METHODS]
     if unknown:
         raise ValueError(f"unknown method(s) {unknown}; known: {', '.join(METHODS)}")
+    if (cover is None) != (table is None) or (adaptive and cover is not None):
+        raise ValueError("give the plain cover and its distance table together, and neither with adaptive=True")
     scenario = scenario_path if isinstance(scenario_path, Scenario) else load_scenario(scenario_path)
     if adaptive:
         geometry = build_geometry(scenario)
         cover, table, free_space = geometry.cover, geometry.distances, geometry.free_space
     else:
-        cover = build_region_cover(scenario)
-        graph = build_region_graph(scenario, cover)
-        table = build_distance_table(scenario, cover, graph)
+        if cover is None:
+            cover = build_region_cover(scenario)
+            table = build_distance_table(scenario, cover, build_region_graph(scenario, cover))
         free_space = free_space_oracle(scenario, points=cover.roi_points) if scenario.dimension == 2 else None
     shortest = free_space.lengths if free_space is not None and free_space.exact else {}
     speed = scenario.vehicles[0].speed if scenario.vehicles else 1.0
