@@ -9,6 +9,8 @@ whichever worker is free."""
 
 from __future__ import annotations
 
+import gc
+
 import pytest
 
 from drake_mapp.geometry.cover.builder import RegionCover, build_region_cover
@@ -20,9 +22,23 @@ PAPER = example_path("paper_delivery")
 
 
 def pytest_configure(config):
-    """Hand out the modules in the order below (an option of pytest-xdist, when it is there)."""
+    """Hand out the modules in the order below (an option of pytest-xdist, when it is there); collect the youngest
+    generation every 10,000 allocations, not 700, as a ``drake-mapp`` process does
+    (:data:`drake_mapp.cli.main.YOUNG_COLLECTION_THRESHOLD`). A test process holds Drake, unified-planning, scipy
+    and every module's fixtures, and its full collections traversed all of it: measured on tests/activity/pddl,
+    tests/report and two engine modules (load 8-9), 7.0 s of their 36 s of CPU went to the collector, 4.2 s with
+    this threshold, 3.8 s with the freeze below as well."""
     if hasattr(config.option, "loadscopereorder"):
         config.option.loadscopereorder = False
+    gc.set_threshold(10_000, *gc.get_threshold()[1:])
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_collection_finish(session):
+    """Every object left after collecting (the imported modules, the test functions) moved to the collector's
+    permanent generation: later collections do not traverse them again. Objects still go by reference counting."""
+    gc.collect()
+    gc.freeze()
 
 
 def pytest_collection_modifyitems(config, items):
