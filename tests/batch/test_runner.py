@@ -16,10 +16,11 @@ distributed = pytest.importorskip("distributed")
 
 
 PLANNING_STACK = ["distributed", "drake_mapp.batch.task", "drake_mapp.mission.plan", "drake_mapp.activity.exact.search",
-                  "drake_mapp.activity.engines.validation", "unified_planning.engines", "up_kairos"]
-"""What a worker's first run imports (Drake, unified-planning and its engines, scipy, ...). Measured (this module's
-first test's batch, load 8-10): spawned workers 16-17 s of CPU for the two; forked from a server that imported
-these, 4.3-5.2 s, and the server 4.1-4.3 s."""
+                  "drake_mapp.activity.engines.validation"]
+"""What a worker's first run imports (Drake, unified-planning, scipy, ...; UP's engines are left to the validation's
+own way of importing them). Measured on this module's first batch (load 6.5): spawned workers, 10.2 s of CPU for
+the two and the four runs done after 31 s; forked from a server that imported these, 4.1 s and the server 2.0 s,
+done after 19 s."""
 
 
 @pytest.fixture(scope="module")
