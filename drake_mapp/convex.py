@@ -15,7 +15,14 @@ import numpy as np
 GEOMETRY_TOLERANCE = 1e-9
 """Relative: how far inside a face a point must be to count as strictly inside."""
 
-__all__ = ["GEOMETRY_TOLERANCE", "halfspaces", "convex_hull", "contains", "strictly_inside", "free_point"]
+__all__ = ["GEOMETRY_TOLERANCE", "next_vertices", "halfspaces", "convex_hull", "contains", "strictly_inside",
+           "free_point", "HullStack"]
+
+
+def next_vertices(vertices: np.ndarray) -> np.ndarray:
+    """Each vertex's successor around the closed polygon: ``np.roll(vertices, -1, axis=0)``, the same array,
+    without its generality (a sixth of its time; the scenario's validation calls it for every shape)."""
+    return np.concatenate((vertices[1:], vertices[:1]))
 
 
 def halfspaces(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -25,10 +32,9 @@ def halfspaces(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """
     vertices = np.asarray(vertices, dtype=float)
     if vertices.shape[1] == 2:
-        edges = np.roll(vertices, -1, axis=0) - vertices
-        signed_area = float(
-            np.sum(vertices[:, 0] * np.roll(vertices[:, 1], -1) - np.roll(vertices[:, 0], -1) * vertices[:, 1])
-        )
+        following = next_vertices(vertices)
+        edges = following - vertices
+        signed_area = float(np.sum(vertices[:, 0] * following[:, 1] - following[:, 0] * vertices[:, 1]))
         normals = np.column_stack([edges[:, 1], -edges[:, 0]]) * (1.0 if signed_area > 0 else -1.0)
     else:
         from pydrake.geometry.optimization import HPolyhedron, VPolytope
@@ -92,6 +98,28 @@ def contains(hull: tuple[np.ndarray, np.ndarray], points: np.ndarray) -> bool:
     a, b = hull
     tolerance = 1e-9 * max(1.0, float(np.abs(b).max(initial=0.0)))
     return bool(np.all(np.atleast_2d(points) @ a.T <= b + tolerance))
+
+
+class HullStack:
+    """Many convex sets ``{x : A_i x <= b_i}`` stacked, to ask at once which of them may hold a point."""
+
+    def __init__(self, hulls: list[tuple[np.ndarray, np.ndarray]]):
+        self.count = len(hulls)
+        if hulls:
+            self._a = np.vstack([a for a, _ in hulls])
+            self._b = np.concatenate([b for _, b in hulls])
+            self._starts = np.cumsum([0] + [len(b) for _, b in hulls[:-1]])
+            self._scale = max(1.0, float(np.abs(self._b).max(initial=0.0)))
+
+    def candidates(self, point: np.ndarray) -> list[int]:
+        """The indices of the sets that hold ``point`` or nearly (within a relative 1e-6, far above rounding):
+        a superset of the sets :func:`contains` accepts it in, for it to test exactly."""
+        if not self.count:
+            return []
+        point = np.asarray(point, dtype=float)
+        margin = 1e-6 * max(self._scale, float(np.abs(point).sum()))
+        near = np.logical_and.reduceat(self._a @ point <= self._b + margin, self._starts)
+        return np.flatnonzero(near).tolist()
 
 
 def convex_hull(points: np.ndarray) -> np.ndarray:

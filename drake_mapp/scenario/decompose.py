@@ -22,6 +22,8 @@ import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.polygon import orient
 
+from drake_mapp.convex import next_vertices
+
 __all__ = ["clean_polygon", "convex_pieces", "merge_touching", "is_convex"]
 
 _COLLINEAR = 1e-12
@@ -38,8 +40,8 @@ def clean_polygon(polygon: Polygon) -> Polygon:
 def is_convex(vertices: np.ndarray, *, tolerance: float = _COLLINEAR) -> bool:
     """Whether the closed polygon ``vertices`` (in order, either orientation, not repeated) is convex."""
     vertices = np.asarray(vertices, dtype=float)
-    edges = np.roll(vertices, -1, axis=0) - vertices
-    nexts = np.roll(edges, -1, axis=0)
+    edges = next_vertices(vertices) - vertices
+    nexts = next_vertices(edges)
     cross = edges[:, 0] * nexts[:, 1] - edges[:, 1] * nexts[:, 0]
     scale = float(np.ptp(vertices, axis=0).max()) ** 2
     return bool(np.all(cross >= -tolerance * scale) or np.all(cross <= tolerance * scale))

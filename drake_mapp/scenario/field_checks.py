@@ -18,7 +18,15 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from drake_mapp.convex import GEOMETRY_TOLERANCE, contains, convex_hull, free_point, halfspaces, strictly_inside
+from drake_mapp.convex import (
+    GEOMETRY_TOLERANCE,
+    contains,
+    convex_hull,
+    free_point,
+    halfspaces,
+    next_vertices,
+    strictly_inside,
+)
 from drake_mapp.exceptions import ScenarioProblem
 
 # the convex geometry the checks use, importable from here as before
@@ -251,17 +259,17 @@ class Checker:
             raise self.fail(name, vertices, f"needs at least {dimension + 1} vertices in {dimension}D")
         centered = vertices - vertices.mean(axis=0)
         scale = max(1.0, float(np.abs(centered).max()))
-        if np.linalg.matrix_rank(centered / scale, tol=1e-9) < dimension:
+        # np.linalg.matrix_rank(centered / scale, tol=1e-9) without its checks: singular values above tol
+        if np.count_nonzero(np.linalg.svd(centered / scale, compute_uv=False) > 1e-9) < dimension:
             raise self.fail(name, vertices, f"is degenerate: its vertices must span {dimension}D (non-zero area)")
         if dimension != 2:
             return  # in 3D and above the shape is the convex hull of its vertices
-        edges = np.roll(vertices, -1, axis=0) - vertices
+        following = next_vertices(vertices)
+        edges = following - vertices
         if np.any(np.linalg.norm(edges, axis=1) <= GEOMETRY_TOLERANCE * scale):
             raise self.fail(name, vertices, "has repeated consecutive vertices")
-        signed_area = 0.5 * float(
-            np.sum(vertices[:, 0] * np.roll(vertices[:, 1], -1) - np.roll(vertices[:, 0], -1) * vertices[:, 1])
-        )
-        nexts = np.roll(edges, -1, axis=0)
+        signed_area = 0.5 * float(np.sum(vertices[:, 0] * following[:, 1] - following[:, 0] * vertices[:, 1]))
+        nexts = next_vertices(edges)
         cross = edges[:, 0] * nexts[:, 1] - edges[:, 1] * nexts[:, 0]
         sign = 1.0 if signed_area > 0 else -1.0
         if np.any(sign * cross < -1e-12 * scale**2):

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from drake_mapp.convex import HullStack
 from drake_mapp.exceptions import ScenarioError
 from drake_mapp.scenario.field_checks import (
     MAX_ITEMS,
@@ -220,6 +221,7 @@ class ScenarioValidator(VehicleChecks):
             return [], set()
         rois, names, lowered = [], set(), {}
         obstacle_halfspaces = [halfspaces(o.vertices) for o in obstacles]
+        stacked = HullStack(obstacle_halfspaces)  # to test only the obstacles holding the first vertex
         for key, item in data.items():
             where = child_field("regions_of_interest", key)
             try:
@@ -264,7 +266,8 @@ class ScenarioValidator(VehicleChecks):
                     f"lies outside the map bounds {bounds[0].tolist()}..{bounds[1].tolist()}",
                 )
                 continue
-            inside = [o.name for o, h in zip(obstacles, obstacle_halfspaces, strict=True) if contains(h, vertices)]
+            inside = [obstacles[i].name for i in stacked.candidates(vertices[0])
+                      if contains(obstacle_halfspaces[i], vertices)]
             if inside:
                 self.fail(
                     where,

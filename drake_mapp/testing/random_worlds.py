@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from drake_mapp.convex import convex_hull
+from drake_mapp.convex import convex_hull, next_vertices
 from drake_mapp.exceptions import GeometryError
 from drake_mapp.scenario import Scenario, scenario_from_dict, scenario_to_dict
 
@@ -382,7 +382,7 @@ def _point_box_distance(point, box) -> float:
 
 def _point_polygon_distance(point, polygon: np.ndarray) -> float:
     """Distance from a point to a counter-clockwise convex polygon (0 inside)."""
-    edges = np.roll(polygon, -1, axis=0) - polygon
+    edges = next_vertices(polygon) - polygon
     rel = point - polygon
     if np.all(edges[:, 0] * rel[:, 1] - edges[:, 1] * rel[:, 0] >= 0):
         return 0.0

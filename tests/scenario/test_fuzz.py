@@ -44,6 +44,10 @@ FUZZ = settings(
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.filter_too_much],
 )
 BASES = base_scenario_dicts()
+# The characters of ``st.text()``'s default alphabet (``characters(codec="utf-8")``: every code point but the
+# surrogates), the same set and so the same examples, without hypothesis building its UTF-8 table from every
+# code point (6.5 s of CPU on a fresh checkout, before it is cached in .hypothesis/).
+UNICODE = st.characters(exclude_categories=("Cs",))
 
 
 def _paths(node, prefix=()):
@@ -67,9 +71,9 @@ ANY_VALUE = st.recursive(
     | st.booleans()
     | st.integers()
     | st.floats(allow_nan=True, allow_infinity=True)
-    | st.text(max_size=12),
+    | st.text(UNICODE, max_size=12),
     lambda children: (
-        st.lists(children, max_size=4) | st.dictionaries(st.text(max_size=6), children, max_size=3)
+        st.lists(children, max_size=4) | st.dictionaries(st.text(UNICODE, max_size=6), children, max_size=3)
     ),
     max_leaves=8,
 )
@@ -120,7 +124,7 @@ def test_any_value_anywhere_ends_well(where, value, also):
 
 
 @FUZZ
-@given(text=st.lists(st.sampled_from(YAML_TOKENS), max_size=40).map("".join) | st.text(max_size=200))
+@given(text=st.lists(st.sampled_from(YAML_TOKENS), max_size=40).map("".join) | st.text(UNICODE, max_size=200))
 def test_garbage_text_ends_well(text):
     _load_text(text)
 
