@@ -228,19 +228,11 @@ def _place_obstacles(
     box_high = np.array([box[1] for box in keep_out]).reshape(-1, 2)
     for index in range(count):
         radius = mean_radius * rng.uniform(0.7, 1.3)
-        for _ in range(300):
-            if half - gap - radius <= -half + gap + radius:
-                break
-            centre = rng.uniform(-half + gap + radius, half - gap - radius, size=2)
-            placed = len(discs)
-            to_boxes = np.linalg.norm(np.maximum(np.maximum(box_low - centre, centre - box_high), 0.0), axis=1)
-            if np.all(np.linalg.norm(centres[:placed] - centre, axis=1) - radii[:placed] - radius >= gap) and np.all(
-                to_boxes - radius >= gap
-            ):
-                break
-        else:
-            continue
         if half - gap - radius <= -half + gap + radius:
+            continue
+        centre = _first_free_centre(rng, (-half + gap + radius, half - gap - radius), radius, gap,
+                                    (box_low, box_high), (centres[: len(discs)], radii[: len(discs)]))
+        if centre is None:
             continue
         while True:  # sorted angles with no gap >= pi: a convex polygon around the centre
             angles = np.sort(rng.uniform(0, 2 * math.pi, size=int(rng.integers(3, 8))))
@@ -251,6 +243,24 @@ def _place_obstacles(
         discs.append((centre, radius))
         obstacles.append({"name": f"o{index + 1}", "vertices": vertices.tolist()})
     return discs, obstacles
+
+
+def _first_free_centre(rng, span, radius: float, gap: float, boxes, discs, tries: int = 300):
+    """The first of up to ``tries`` uniform centres whose disc keeps ``gap`` from every box and placed disc,
+    or None; ``rng`` is left as if they were drawn one by one up to it (they are drawn at once, then that
+    many drawn again from the saved state: the same numbers, the same worlds)."""
+    state = rng.bit_generator.state
+    candidates = rng.uniform(*span, size=(tries, 2))
+    low, high = boxes
+    centres, radii = discs
+    outside = np.maximum(np.maximum(low[None] - candidates[:, None], candidates[:, None] - high[None]), 0.0)
+    free = np.all(np.linalg.norm(outside, axis=2) - radius >= gap, axis=1)
+    apart = np.linalg.norm(centres[None] - candidates[:, None], axis=2) - radii[None] - radius >= gap
+    free &= np.all(apart, axis=1)
+    first = int(np.argmax(free)) if free.any() else None
+    rng.bit_generator.state = state
+    rng.uniform(*span, size=(tries if first is None else first + 1, 2))
+    return None if first is None else candidates[first]
 
 
 def _packages(rng, options: WorldOptions, names: list[str]) -> list[tuple[str, str, str]]:
@@ -310,20 +320,20 @@ def _battery(options, packages, stations, bounds) -> tuple[float, float, float]:
 def _length_bounds(box_of, discs, grow: float) -> dict[tuple[str, str], float]:
     """Upper bound on the shortest free path between any points of two boxes (see the module docstring)."""
     bounds = {}
-    for a, box_a in box_of.items():
-        for b, box_b in box_of.items():
-            if a == b:
-                continue
-            corners = np.vstack([_corners(box_a), _corners(box_b)])
-            hull = convex_hull(corners)
-            detour = sum(
-                math.pi * (r + grow) for c, r in discs if _point_polygon_distance(c, hull) <= r + grow
-            )
+    centres = np.array([c for c, _ in discs]).reshape(-1, 2)
+    reach = np.array([r + grow for _, r in discs])
+    names = list(box_of)
+    for i, a in enumerate(names):
+        for b in names[i + 1 :]:  # the bound is symmetric: the same hull, discs and farthest corners
+            box_a, box_b = box_of[a], box_of[b]
+            hull = convex_hull(np.vstack([_corners(box_a), _corners(box_b)]))
+            near = _points_polygon_distance(centres, hull) <= reach
+            detour = sum(math.pi * float(r) for r in reach[near])
             farthest = float(
                 np.linalg.norm(np.maximum(np.abs(box_b[1] - box_a[0]), np.abs(box_a[1] - box_b[0])))
             )
-            bounds[(a, b)] = farthest + detour
-    return bounds
+            bounds[(a, b)] = bounds[(b, a)] = farthest + detour
+    return {(a, b): bounds[(a, b)] for a in names for b in names if a != b}
 
 
 def world_to_dict(world: World) -> dict[str, Any]:
@@ -380,14 +390,14 @@ def _point_box_distance(point, box) -> float:
     return float(np.linalg.norm(np.maximum(0.0, np.maximum(box[0] - point, point - box[1]))))
 
 
-def _point_polygon_distance(point, polygon: np.ndarray) -> float:
-    """Distance from a point to a counter-clockwise convex polygon (0 inside)."""
+def _points_polygon_distance(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
+    """Distance from each of ``points`` (m, 2) to a counter-clockwise convex polygon (0 inside)."""
     edges = next_vertices(polygon) - polygon
-    rel = point - polygon
-    if np.all(edges[:, 0] * rel[:, 1] - edges[:, 1] * rel[:, 0] >= 0):
-        return 0.0
-    t = np.clip(np.sum(rel * edges, axis=1) / np.sum(edges * edges, axis=1), 0.0, 1.0)
-    return float(np.min(np.linalg.norm(rel - t[:, None] * edges, axis=1)))
+    rel = points[:, None, :] - polygon[None, :, :]  # (m, k, 2)
+    inside = np.all(edges[:, 0] * rel[..., 1] - edges[:, 1] * rel[..., 0] >= 0, axis=1)
+    t = np.clip(np.sum(rel * edges, axis=2) / np.sum(edges * edges, axis=1), 0.0, 1.0)
+    distance = np.min(np.linalg.norm(rel - t[..., None] * edges, axis=2), axis=1, initial=np.inf)
+    return np.where(inside, 0.0, distance)
 
 
 __all__ = ["UNSOLVABLE_REASONS", "WorldOptions", "World", "random_scenario", "random_world", "world_to_dict",
