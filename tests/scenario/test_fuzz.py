@@ -14,8 +14,10 @@ the same mutations), or ``DRAKE_MAPP_FUZZ_EXAMPLES=5000 pytest tests/scenario/te
 
 from __future__ import annotations
 
+import atexit
 import copy
 import os
+import shutil
 import tempfile
 from functools import partial
 from pathlib import Path
@@ -86,11 +88,16 @@ def assert_ends_well(load) -> str:
     return outcome
 
 
+# One folder for every case file, each written over the last (a folder made and removed per example cost
+# 4-8 ms here: more than most cases take to load).
+CASES = Path(tempfile.mkdtemp(prefix="drake_mapp_fuzz_"))
+atexit.register(shutil.rmtree, CASES, ignore_errors=True)
+
+
 def _load_text(text: str, suffix: str = ".yaml") -> str:
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / f"case{suffix}"
-        path.write_text(text, encoding="utf-8")
-        return assert_ends_well(partial(load_scenario, path))
+    path = CASES / f"case{suffix}"
+    path.write_text(text, encoding="utf-8")
+    return assert_ends_well(partial(load_scenario, path))
 
 
 @FUZZ
