@@ -23,6 +23,7 @@ from drake_mapp.activity.portfolio.options import PortfolioOptions
 from drake_mapp.activity.schedule import ScheduledAction, replay
 from drake_mapp.flight.separation import SeparationOptions, separate_flights
 from drake_mapp.flight.separation_check import sampled_separation
+from drake_mapp.geometry.stage import build_geometry
 from drake_mapp.mission import MissionOptions, plan_mission
 from drake_mapp.mission.separation_rounds import POST_HOC, learn_exclusions
 from drake_mapp.report.files import plan_to_json
@@ -73,13 +74,22 @@ def _separated_and_replayed(plan, separation):
     return document
 
 
-def test_the_planner_aware_round_beats_the_post_hoc_waits_and_both_are_separated():
+@pytest.fixture(scope="module")
+def shuttle_cover():
+    """The shuttle world's region cover, grown once (IRIS sees the map and the regions of interest only)."""
+    return build_geometry(shuttle_world()).cover
+
+
+def test_the_planner_aware_round_beats_the_post_hoc_waits_and_both_are_separated(shuttle_cover):
     scenario = shuttle_world()
-    post_hoc = plan_mission(scenario, options=replace(OPTIONS, separation=SeparationOptions(planner_rounds=0)))
-    aware = plan_mission(scenario, options=OPTIONS)
+    post_hoc = plan_mission(scenario, options=replace(OPTIONS, separation=SeparationOptions(planner_rounds=0)),
+                            cover=shuttle_cover)
+    aware = plan_mission(scenario, options=OPTIONS, cover=shuttle_cover)
     assert post_hoc.ok and aware.ok
     assert post_hoc.separation_rounds is None
-    _separated_and_replayed(post_hoc, SEPARATION)
+    post_hoc_document = _separated_and_replayed(post_hoc, SEPARATION)
+    assert post_hoc_document["separation_resolution"] is None  # as `plan --separation-rounds 0` writes it
+    assert post_hoc_document["separation"]["makespan_cost_s"] > 1.0
     document = _separated_and_replayed(aware, SEPARATION)
     # the post-hoc waits cost makespan (the corridor is flown one way at a time), the planner-aware plan less
     assert post_hoc.separation.makespan_cost_s > 1.0
@@ -98,7 +108,7 @@ def test_the_planner_aware_round_beats_the_post_hoc_waits_and_both_are_separated
     assert any(it["flight_exclusions"] for it in document["iterations"])
 
 
-def test_the_cli_prints_which_resolution_won_and_its_plan_is_a_plan_of_the_pddl(tmp_path, capsys):
+def test_the_cli_prints_which_resolution_won_and_its_plan_is_a_plan_of_the_pddl(tmp_path, capsys, monkeypatch):
     from unified_planning.io import PDDLReader
 
     from drake_mapp.activity.engines.registry import validate_plan
@@ -114,20 +124,24 @@ def test_the_cli_prints_which_resolution_won_and_its_plan_is_a_plan_of_the_pddl(
     problem = PDDLReader().parse_problem(str(out / "domain.pddl"), str(out / "problem.pddl"))
     ok, why = validate_plan(problem, PDDLReader().parse_plan_string(problem, (out / "plan.txt").read_text()))
     assert ok, why
-    # --separation-rounds 0: the waits after the fact only
-    assert main(["plan", str(scenario_file), "--out", str(tmp_path / "post"), "--planner-time", "5",
-                 "--separation-rounds", "0"]) == 0
-    post_hoc = json.loads((tmp_path / "post" / "plan.json").read_text())
-    assert post_hoc["separation_resolution"] is None
-    assert post_hoc["separation"]["makespan_cost_s"] > 1.0
+    # --separation-rounds 0 plans with the waits after the fact only: what such a plan is and writes is the
+    # first test's post-hoc plan; here, that the option reaches plan_mission (stopped there, nothing planned)
+    import drake_mapp.mission as mission
 
-    def end(plan_json):
-        return max(row["start_s"] + row["duration_s"] for row in plan_json["schedule"])
+    class Stopped(Exception):
+        pass
 
-    assert end(post_hoc) > end(document) + 1.0
+    def stop(scenario, *, options, **_):
+        raise Stopped(options)
+
+    monkeypatch.setattr(mission, "plan_mission", stop)
+    with pytest.raises(Stopped) as stopped:
+        main(["plan", str(scenario_file), "--out", str(tmp_path / "post"), "--separation-rounds", "0"])
+    assert stopped.value.args[0].separation.planner_rounds == 0
+    assert stopped.value.args[0].separation == replace(OPTIONS.separation, planner_rounds=0)
 
 
-def test_a_planner_aware_round_without_a_plan_keeps_the_post_hoc_schedule(monkeypatch):
+def test_a_planner_aware_round_without_a_plan_keeps_the_post_hoc_schedule(monkeypatch, shuttle_cover):
     import drake_mapp.mission.loop as loop
     from drake_mapp.activity.schedule import ActivityPlan
 
@@ -139,7 +153,7 @@ def test_a_planner_aware_round_without_a_plan_keeps_the_post_hoc_schedule(monkey
         return planned(*args, **kwargs)
 
     monkeypatch.setattr(loop, "plan_activities", no_plan_with_exclusions)
-    plan = plan_mission(shuttle_world(), options=OPTIONS)
+    plan = plan_mission(shuttle_world(), options=OPTIONS, cover=shuttle_cover)
     assert plan.ok and plan.separation_rounds.winner == POST_HOC
     assert plan.makespan == pytest.approx(plan.separation_rounds.post_hoc_makespan_s)
     assert plan.separation_rounds.planner_aware_makespan_s is None
