@@ -35,25 +35,25 @@ def _halfspaces(polygon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return normals, np.sum(normals * polygon, axis=1)
 
 
-def _crosses_interior(p, q, halfspaces, eps=1e-9) -> bool:
-    """Whether segment pq passes through the open interior of {A x <= b} (Cyrus-Beck clipping)."""
-    a, b = halfspaces
-    t0, t1 = 0.0, 1.0
-    d = q - p
-    for normal, offset in zip(a, b, strict=True):
-        num, den = offset - eps - normal @ p, normal @ d
-        if abs(den) < 1e-15:
-            if num < 0:
-                return False
-            continue
+def _visible(p, nodes, faces, eps=1e-9) -> np.ndarray:
+    """Per node q, whether segment pq keeps out of the open interior of every polygon {A x <= b} (Cyrus-Beck
+    clipping against all their faces at once). ``faces`` is (A, b, starts): the polygons' rows stacked, and the
+    row each polygon starts at."""
+    a, b, starts = faces
+    if not len(a):
+        return np.ones(len(nodes), dtype=bool)
+    num = b - eps - a @ p  # (faces,)
+    den = (nodes - p) @ a.T  # (nodes, faces)
+    parallel = np.abs(den) < 1e-15
+    with np.errstate(divide="ignore", invalid="ignore"):
         t = num / den
-        if den > 0:
-            t1 = min(t1, t)
-        else:
-            t0 = max(t0, t)
-        if t1 - t0 <= 1e-12:
-            return False
-    return True
+    entering = np.where(~parallel & (den < 0), t, 0.0)  # the segment enters the polygon after all of these
+    leaving = np.where(~parallel & (den > 0), t, 1.0)  # and leaves it before all of these
+    t0 = np.maximum(np.maximum.reduceat(entering, starts, axis=1), 0.0)
+    t1 = np.minimum(np.minimum.reduceat(leaving, starts, axis=1), 1.0)
+    outside_a_face = np.logical_or.reduceat(parallel & (num < 0), starts, axis=1)  # parallel, beyond one face
+    crosses = (t1 - t0 > 1e-12) & ~outside_a_face
+    return ~crosses.any(axis=1)
 
 
 def shortest_free_paths(scenario, start, goals) -> list[float]:
@@ -64,12 +64,16 @@ def shortest_free_paths(scenario, start, goals) -> list[float]:
         centre = obstacle.vertices.mean(axis=0)
         grown = centre + (obstacle.vertices - centre) * (1 + 1e-7) + np.sign(obstacle.vertices - centre) * 1e-9
         polygons.append((grown, _halfspaces(obstacle.vertices)))
+    faces = (np.vstack([a for _, (a, _) in polygons]).reshape(-1, 2),
+             np.concatenate([b for _, (_, b) in polygons] + [np.zeros(0)]),
+             np.cumsum([0] + [len(b) for _, (_, b) in polygons[:-1]]))
     nodes = [np.asarray(start, float), *(np.asarray(goal, float) for goal in goals)]
     ends = range(1, len(nodes))
     for grown, _ in polygons:
         inside = np.all(grown >= scenario.bounds_min) and np.all(grown <= scenario.bounds_max)
         nodes += [v for v in grown if inside or (np.all(v >= scenario.bounds_min) and np.all(v <= scenario.bounds_max))]
     count = len(nodes)
+    points = np.array(nodes)
     best = [math.inf] * count
     best[0] = 0.0
     queue = [(0.0, 0)]
@@ -81,13 +85,12 @@ def shortest_free_paths(scenario, start, goals) -> list[float]:
         if i in ends:
             left.discard(i)
             continue
-        for j in range(count):
+        visible = _visible(nodes[i], points, faces)
+        for j in np.flatnonzero(visible).tolist():
             if j == i:
                 continue
             step = float(np.linalg.norm(nodes[j] - nodes[i]))
             if distance + step >= best[j]:
-                continue
-            if any(_crosses_interior(nodes[i], nodes[j], h) for _, h in polygons):
                 continue
             best[j] = distance + step
             heapq.heappush(queue, (best[j], j))
