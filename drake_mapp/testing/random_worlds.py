@@ -249,14 +249,11 @@ def _first_free_centre(rng, span, radius: float, gap: float, boxes, discs, tries
     """The first of up to ``tries`` uniform centres whose disc keeps ``gap`` from every box and placed disc,
     or None; ``rng`` is left as if they were drawn one by one up to it (they are drawn at once, then that
     many drawn again from the saved state: the same numbers, the same worlds)."""
-    state = rng.bit_generator.state
+    state, (low, high), (centres, radii) = rng.bit_generator.state, boxes, discs
     candidates = rng.uniform(*span, size=(tries, 2))
-    low, high = boxes
-    centres, radii = discs
     outside = np.maximum(np.maximum(low[None] - candidates[:, None], candidates[:, None] - high[None]), 0.0)
     free = np.all(np.linalg.norm(outside, axis=2) - radius >= gap, axis=1)
-    apart = np.linalg.norm(centres[None] - candidates[:, None], axis=2) - radii[None] - radius >= gap
-    free &= np.all(apart, axis=1)
+    free &= np.all(np.linalg.norm(centres[None] - candidates[:, None], axis=2) - radii[None] - radius >= gap, axis=1)
     first = int(np.argmax(free)) if free.any() else None
     rng.bit_generator.state = state
     rng.uniform(*span, size=(tries if first is None else first + 1, 2))
@@ -319,10 +316,8 @@ def _battery(options, packages, stations, bounds) -> tuple[float, float, float]:
 
 def _length_bounds(box_of, discs, grow: float) -> dict[tuple[str, str], float]:
     """Upper bound on the shortest free path between any points of two boxes (see the module docstring)."""
-    bounds = {}
-    centres = np.array([c for c, _ in discs]).reshape(-1, 2)
-    reach = np.array([r + grow for _, r in discs])
-    names = list(box_of)
+    bounds, names = {}, list(box_of)
+    centres, reach = np.array([c for c, _ in discs]).reshape(-1, 2), np.array([r + grow for _, r in discs])
     for i, a in enumerate(names):
         for b in names[i + 1 :]:  # the bound is symmetric: the same hull, discs and farthest corners
             box_a, box_b = box_of[a], box_of[b]
