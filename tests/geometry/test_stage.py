@@ -82,10 +82,12 @@ def exact_lengths_by_shapely(scenario, points: dict) -> dict:
     nodes = np.array(nodes)
     i, j = np.triu_indices(len(nodes), k=1)
     segments = shapely.linestrings(np.stack([nodes[i], nodes[j]], axis=1))
-    # the pattern is tested on the (segment, obstacle) pairs that meet at all (an STRtree query): half the time of
-    # testing every segment against the union of the obstacles, and the same answer
+    # the interiors meet ("T********") on the (segment, obstacle) pairs that meet at all (an STRtree query): half
+    # the time of testing every segment against the union of the obstacles, and the same answer. Of two shapes
+    # that meet, the interiors meet unless they only touch (DE-9IM), and touches takes a third of the time of
+    # relate_pattern
     pair_segment, pair_obstacle = shapely.STRtree(polygons).query(segments, predicate="intersects")
-    met = shapely.relate_pattern(segments[pair_segment], polygons[pair_obstacle], "T********")
+    met = ~shapely.touches(segments[pair_segment], polygons[pair_obstacle])
     free = np.ones(len(segments), dtype=bool)
     free[pair_segment[met]] = False
     weights = np.linalg.norm(nodes[j[free]] - nodes[i[free]], axis=1)
