@@ -105,20 +105,21 @@ class HullStack:
 
     def __init__(self, hulls: list[tuple[np.ndarray, np.ndarray]]):
         self.count = len(hulls)
-        if hulls:
-            self._a = np.vstack([a for a, _ in hulls])
-            self._b = np.concatenate([b for _, b in hulls])
-            self._starts = np.cumsum([0] + [len(b) for _, b in hulls[:-1]])
+        self._faced = np.array([i for i, (_, b) in enumerate(hulls) if len(b)], dtype=int)  # no face: all space
+        if len(self._faced):
+            self._a = np.vstack([hulls[i][0] for i in self._faced])
+            self._b = np.concatenate([hulls[i][1] for i in self._faced])
+            self._starts = np.cumsum([0] + [len(hulls[i][1]) for i in self._faced[:-1]])
             self._scale = max(1.0, float(np.abs(self._b).max(initial=0.0)))
 
     def candidates(self, point: np.ndarray) -> list[int]:
         """The indices of the sets that hold ``point`` or nearly (within a relative 1e-6, far above rounding):
         a superset of the sets :func:`contains` accepts it in, for it to test exactly."""
-        if not self.count:
-            return []
-        point = np.asarray(point, dtype=float)
-        margin = 1e-6 * max(self._scale, float(np.abs(point).sum()))
-        near = np.logical_and.reduceat(self._a @ point <= self._b + margin, self._starts)
+        near = np.ones(self.count, dtype=bool)
+        if len(self._faced):
+            point = np.asarray(point, dtype=float)
+            margin = 1e-6 * max(self._scale, float(np.abs(point).sum()))
+            near[self._faced] = np.logical_and.reduceat(self._a @ point <= self._b + margin, self._starts)
         return np.flatnonzero(near).tolist()
 
 

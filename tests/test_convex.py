@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from drake_mapp.convex import contains, convex_hull, halfspaces, strictly_inside
+from drake_mapp.convex import HullStack, contains, convex_hull, halfspaces, next_vertices, strictly_inside
 
 
 @pytest.mark.parametrize("seed", range(20))
@@ -41,3 +41,26 @@ def test_halfspaces_are_qhulls_facets(dimension):
         assert np.array_equal(strictly_inside(queries[inside | (expected > 1e-6)], normals, offsets),
                               inside[inside | (expected > 1e-6)])
         assert contains((normals, offsets), points) and not contains((normals, offsets), queries[expected > 1e-6])
+
+
+@pytest.mark.parametrize("dimension", [2, 3])
+def test_a_hull_stack_offers_every_set_a_point_lies_in_and_none_it_is_far_from(dimension):
+    rng = np.random.default_rng(dimension)
+    hulls = [halfspaces(rng.normal(size=(8, dimension)) + rng.uniform(-3, 3, size=dimension)) for _ in range(12)]
+    hulls.insert(5, (np.zeros((0, dimension)), np.zeros(0)))  # no face: the whole space holds every point
+    stack = HullStack(hulls)
+    on_faces = [a[0] * b[0] for a, b in hulls if len(b)]  # on the plane of a face (rows are unit normals)
+    points = np.vstack([rng.uniform(-4, 4, size=(300, dimension)), *on_faces])
+    for point in points:
+        offered = set(stack.candidates(point))
+        assert {i for i, hull in enumerate(hulls) if contains(hull, point)} <= offered
+        for i in offered:  # each one offered holds the point, or nearly (the stack's relative 1e-6)
+            a, b = hulls[i]
+            assert np.all(a @ point <= b + 1e-6 * max(1.0, np.abs(b).max(initial=0.0), np.abs(point).sum()) + 1e-12)
+    assert HullStack([]).candidates(np.zeros(dimension)) == []
+
+
+def test_next_vertices_is_a_roll_by_one():
+    vertices = np.arange(10.0).reshape(5, 2)
+    assert np.array_equal(next_vertices(vertices), np.roll(vertices, -1, axis=0))
+    assert np.array_equal(next_vertices(vertices[:, 0]), np.roll(vertices[:, 0], -1))
