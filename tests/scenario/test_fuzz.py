@@ -22,7 +22,6 @@ import tempfile
 from functools import partial
 from pathlib import Path
 
-import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -36,6 +35,7 @@ from drake_mapp.testing.fuzz import (
     garbage_yaml,
     mutate_scenario,
 )
+from drake_mapp.testing.mutations import dump_yaml
 
 EXAMPLES = int(os.environ.get("DRAKE_MAPP_FUZZ_EXAMPLES", "100"))
 FUZZ = settings(
@@ -111,7 +111,7 @@ def test_mutated_scenarios_end_well(base, rng):
 @given(base=st.sampled_from(range(len(BASES))), rng=st.randoms(use_true_random=False))
 def test_mutated_scenario_files_end_well(base, rng):
     data, _ = mutate_scenario(BASES[base], rng)
-    _load_text(yaml.safe_dump(data, sort_keys=False, allow_unicode=True))
+    _load_text(dump_yaml(data))  # libyaml's emitter, as the loader parses with libyaml: a quarter of the time
 
 
 @FUZZ
