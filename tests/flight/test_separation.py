@@ -25,7 +25,6 @@ from drake_mapp.flight.separation import (
     separate_flights,
 )
 from drake_mapp.flight.separation_check import sampled_separation
-from drake_mapp.geometry.stage import build_geometry
 from drake_mapp.mission import MissionOptions, plan_mission
 from drake_mapp.report.files import plan_to_json
 from drake_mapp.scenario import scenario_from_dict, scenario_to_dict
@@ -115,24 +114,17 @@ def _document(plan) -> dict:
 # ---- missions ------------------------------------------------------------------------------------------------
 
 
-@pytest.fixture(scope="module")
-def cover():
-    """The crossing worlds' region cover, grown once: IRIS sees the map and the regions of interest, the same in
-    every variant, not the separation, vehicles or packages (each variant's own cover is this one, bit for bit)."""
-    return build_geometry(crossing_world()).cover
-
-
-def test_without_separation_the_crossing_routes_meet_at_the_same_moment(cover):
-    plan = plan_mission(crossing_world(separation=0.0), options=OPTIONS, cover=cover)
+def test_without_separation_the_crossing_routes_meet_at_the_same_moment():
+    plan = plan_mission(crossing_world(separation=0.0), options=OPTIONS)
     assert plan.ok
     assert sampled_closest_approach(_document(plan)) < 1e-2  # the fixture is a real conflict
     assert sampled_separation(_document(plan)).closest < 1e-2
     assert plan.separation.waits == ()
 
 
-def test_crossing_vehicles_keep_the_separation_apart(cover):
+def test_crossing_vehicles_keep_the_separation_apart():
     separation = 1.0
-    plan = plan_mission(crossing_world(separation=separation), options=OPTIONS, cover=cover)
+    plan = plan_mission(crossing_world(separation=separation), options=OPTIONS)
     assert plan.ok, plan.iterations[-1].violations
     document = _document(plan)
     assert sampled_closest_approach(document) >= separation - 1e-9
@@ -153,17 +145,17 @@ def test_crossing_vehicles_keep_the_separation_apart(cover):
     assert check.ok and check.goals_met, check.violations
 
 
-def test_three_vehicles_crossing_at_the_centre_are_all_kept_apart(cover):
+def test_three_vehicles_crossing_at_the_centre_are_all_kept_apart():
     separation = 0.8
-    plan = plan_mission(crossing_world(separation=separation, third=True), options=OPTIONS, cover=cover)
+    plan = plan_mission(crossing_world(separation=separation, third=True), options=OPTIONS)
     assert plan.ok, plan.iterations[-1].violations
     assert sampled_closest_approach(_document(plan)) >= separation - 1e-9
     assert len(plan.separation.conflicts) >= 2
     assert plan.separation.makespan_cost_s > 0
 
 
-def test_head_on_vehicles_on_one_corridor_do_not_fly_it_together(cover):
-    plan = plan_mission(crossing_world(separation=0.5, head_on=True), options=OPTIONS, cover=cover)
+def test_head_on_vehicles_on_one_corridor_do_not_fly_it_together():
+    plan = plan_mission(crossing_world(separation=0.5, head_on=True), options=OPTIONS)
     assert plan.ok, plan.iterations[-1].violations
     document = _document(plan)
     flights = [a for a in plan.schedule if a.action == "navigate"]

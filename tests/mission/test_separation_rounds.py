@@ -23,7 +23,6 @@ from drake_mapp.activity.portfolio.options import PortfolioOptions
 from drake_mapp.activity.schedule import ScheduledAction, replay
 from drake_mapp.flight.separation import SeparationOptions, separate_flights
 from drake_mapp.flight.separation_check import sampled_separation
-from drake_mapp.geometry.stage import build_geometry
 from drake_mapp.mission import MissionOptions, plan_mission
 from drake_mapp.mission.separation_rounds import POST_HOC, learn_exclusions
 from drake_mapp.report.files import plan_to_json
@@ -74,17 +73,10 @@ def _separated_and_replayed(plan, separation):
     return document
 
 
-@pytest.fixture(scope="module")
-def shuttle_cover():
-    """The shuttle world's region cover, grown once (IRIS sees the map and the regions of interest only)."""
-    return build_geometry(shuttle_world()).cover
-
-
-def test_the_planner_aware_round_beats_the_post_hoc_waits_and_both_are_separated(shuttle_cover):
+def test_the_planner_aware_round_beats_the_post_hoc_waits_and_both_are_separated():
     scenario = shuttle_world()
-    post_hoc = plan_mission(scenario, options=replace(OPTIONS, separation=SeparationOptions(planner_rounds=0)),
-                            cover=shuttle_cover)
-    aware = plan_mission(scenario, options=OPTIONS, cover=shuttle_cover)
+    post_hoc = plan_mission(scenario, options=replace(OPTIONS, separation=SeparationOptions(planner_rounds=0)))
+    aware = plan_mission(scenario, options=OPTIONS)
     assert post_hoc.ok and aware.ok
     assert post_hoc.separation_rounds is None
     post_hoc_document = _separated_and_replayed(post_hoc, SEPARATION)
@@ -141,7 +133,7 @@ def test_the_cli_prints_which_resolution_won_and_its_plan_is_a_plan_of_the_pddl(
     assert stopped.value.args[0].separation == replace(OPTIONS.separation, planner_rounds=0)
 
 
-def test_a_planner_aware_round_without_a_plan_keeps_the_post_hoc_schedule(monkeypatch, shuttle_cover):
+def test_a_planner_aware_round_without_a_plan_keeps_the_post_hoc_schedule(monkeypatch):
     import drake_mapp.mission.loop as loop
     from drake_mapp.activity.schedule import ActivityPlan
 
@@ -153,7 +145,7 @@ def test_a_planner_aware_round_without_a_plan_keeps_the_post_hoc_schedule(monkey
         return planned(*args, **kwargs)
 
     monkeypatch.setattr(loop, "plan_activities", no_plan_with_exclusions)
-    plan = plan_mission(shuttle_world(), options=OPTIONS, cover=shuttle_cover)
+    plan = plan_mission(shuttle_world(), options=OPTIONS)
     assert plan.ok and plan.separation_rounds.winner == POST_HOC
     assert plan.makespan == pytest.approx(plan.separation_rounds.post_hoc_makespan_s)
     assert plan.separation_rounds.planner_aware_makespan_s is None
