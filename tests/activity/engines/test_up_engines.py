@@ -6,22 +6,7 @@ Each check runs in a fresh process (what is imported is the point), from this ch
 
 from __future__ import annotations
 
-import json
-import os
-import subprocess
-import sys
-from pathlib import Path
-
-ROOT = Path(__file__).resolve().parents[3]
-
-
-def _run(code: str) -> dict:
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=ROOT,
-                         timeout=120, check=False)
-    assert run.returncode == 0, run.stderr
-    return json.loads(run.stdout.strip().splitlines()[-1])
-
+from drake_mapp.testing.processes import run_fresh
 
 _VALIDATED = """
 import json, sys
@@ -57,7 +42,7 @@ print(json.dumps({"answers": answers, "imported": imported, "deferred": deferred
 
 
 def test_plans_are_validated_without_configspace_which_comes_real_when_asked_for():
-    found = _run(_VALIDATED)
+    found = run_fresh(_VALIDATED)
     assert found["answers"] == [[True, "kairos-val"], False, [True, "up_time_triggered_validator"], False]
     assert found["imported"] == [], f"validating imported {found['imported']}"
     assert found["deferred"] and found["real"]
@@ -75,7 +60,7 @@ print(json.dumps({"same": engine.ConfigurationSpace is ConfigSpace.Configuration
 
 
 def test_with_configspace_imported_first_ups_engines_hold_the_real_class():
-    assert _run(_IMPORTED_FIRST) == {"same": True}
+    assert run_fresh(_IMPORTED_FIRST) == {"same": True}
 
 
 _OTHER_NAME = """
@@ -91,4 +76,4 @@ print(json.dumps({"real": ConfigSpace is not stand_in and Float is ConfigSpace.F
 
 
 def test_any_other_name_asked_of_the_stand_in_comes_from_the_real_package():
-    assert _run(_OTHER_NAME) == {"real": True, "no stand-in": True}
+    assert run_fresh(_OTHER_NAME) == {"real": True, "no stand-in": True}

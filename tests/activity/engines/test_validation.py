@@ -10,12 +10,8 @@ plan leave UP's engines (and ConfigSpace) out of the planning process: the helpe
 from __future__ import annotations
 
 import dataclasses
-import json
 import multiprocessing
-import os
-import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
@@ -27,8 +23,8 @@ from drake_mapp.environment import second_core_for_a_fork
 from drake_mapp.scenario import load_scenario
 from drake_mapp.scenario.examples import example_path
 from drake_mapp.testing.builders import PAPER_LENGTHS, with_vehicle
+from drake_mapp.testing.processes import run_fresh
 
-ROOT = Path(__file__).resolve().parents[3]
 FIXED = MissionModelOptions(recharge="fixed", stations="fluent", metric=False)
 
 
@@ -143,11 +139,7 @@ print(json.dumps({"answer": answer, "helped": helped, "here": [n for n in names 
 
 @pytest.mark.skipif(not second_core_for_a_fork(), reason="a helper needs fork (and a second core to gain)")
 def test_a_missions_plan_is_validated_without_importing_ups_engines_in_the_planning_process():
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-    run = subprocess.run([sys.executable, "-c", _FRESH_PROCESS], capture_output=True, text=True, env=env, cwd=ROOT,
-                         timeout=120, check=False)
-    assert run.returncode == 0, run.stderr
-    found = json.loads(run.stdout.strip().splitlines()[-1])
+    found = run_fresh(_FRESH_PROCESS)
     assert found["answer"] == [True, "kairos-val"] and found["helped"]
     assert found["here"] == [], f"the planning process imported {found['here']}"
 

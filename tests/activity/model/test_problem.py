@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
 import pytest
 from unified_planning.io import PDDLReader
@@ -15,8 +14,7 @@ from drake_mapp.exceptions import InfeasibleMission
 from drake_mapp.scenario import load_scenario
 from drake_mapp.scenario.examples import example_path
 from drake_mapp.testing.builders import PAPER_LENGTHS, with_vehicle
-
-ROOT = Path(__file__).resolve().parents[3]
+from drake_mapp.testing.processes import run_fresh
 
 
 @pytest.fixture(scope="module")
@@ -99,14 +97,5 @@ print(json.dumps({"actions": len(plan.timed_actions), "before": before, "domain"
 
 
 def test_a_model_and_its_plan_import_no_pddl_reader_nor_writer_until_the_pddl_is_written():
-    import json
-    import os
-    import subprocess
-    import sys
-
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-    run = subprocess.run([sys.executable, "-c", _FRESH_PROCESS], capture_output=True, text=True, env=env, cwd=ROOT,
-                         timeout=120, check=False)
-    assert run.returncode == 0, run.stderr
-    found = json.loads(run.stdout.strip().splitlines()[-1])
+    found = run_fresh(_FRESH_PROCESS)
     assert found["actions"] > 0 and found["before"] == [] and found["domain"]

@@ -8,16 +8,12 @@ the environment has every attribute UP's own has (so a UP release that adds one 
 from __future__ import annotations
 
 import json
-import os
-import subprocess
 import sys
-from pathlib import Path
 
 from unified_planning.environment import Environment
 
 from drake_mapp.activity.model.up_environment import LazyFactoryEnvironment, planning_environment
-
-ROOT = Path(__file__).resolve().parents[3]
+from drake_mapp.testing.processes import run_fresh
 
 ENGINE_MODULES = ("unified_planning.engines", "ConfigSpace", "scipy.stats", "up_kairos", "up_tamer", "up_aries",
                   "up_lpg")
@@ -45,11 +41,7 @@ print(json.dumps({"loaded": loaded, "environment": lazy, "built": planning_envir
 
 
 def test_a_model_is_written_and_exported_without_importing_an_engine():
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-    run = subprocess.run([sys.executable, "-c", _FRESH_PROCESS, json.dumps(ENGINE_MODULES)], capture_output=True,
-                         text=True, env=env, cwd=ROOT, timeout=120, check=False)
-    assert run.returncode == 0, run.stderr
-    found = json.loads(run.stdout.strip().splitlines()[-1])
+    found = run_fresh(_FRESH_PROCESS, json.dumps(ENGINE_MODULES))
     assert found["loaded"] == [], f"building and exporting a model imported {found['loaded']}"
     assert found["environment"] == "LazyFactoryEnvironment" and not found["built"]
 
