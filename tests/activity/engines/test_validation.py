@@ -10,6 +10,7 @@ plan leave UP's engines (and ConfigSpace) out of the planning process: the helpe
 from __future__ import annotations
 
 import dataclasses
+import logging
 import multiprocessing
 import sys
 
@@ -19,7 +20,7 @@ from drake_mapp.activity.engines import validation
 from drake_mapp.activity.engines.validation import validate_here, validate_plan, validation_helper
 from drake_mapp.activity.exact.search import optimal_single_vehicle_plan
 from drake_mapp.activity.model.problem import MissionModelOptions, build_mission_model
-from drake_mapp.environment import second_core_for_a_fork
+from drake_mapp.environment import fork_helper, second_core_for_a_fork
 from drake_mapp.scenario import load_scenario
 from drake_mapp.scenario.examples import example_path
 from drake_mapp.testing.builders import PAPER_LENGTHS, with_vehicle
@@ -68,15 +69,6 @@ def test_the_helper_answers_as_the_validators_do_here(cases):
         assert helper.running  # it answered every plan: none was left to this process
     assert not helper.running
     assert answers == {name: here for name, _, _, here in cases}
-
-
-def test_a_helper_that_dies_leaves_the_plans_to_this_process(cases):
-    name, problem, plan, here = cases[1]
-    with validation_helper(helper=True) as helper:
-        helper.process.kill()
-        helper.process.join(5)
-        assert validate_plan(problem, plan) == here
-        assert not helper.running
 
 
 def test_nested_blocks_share_one_helper_and_helper_false_starts_none():
@@ -152,14 +144,16 @@ def _hosting(requests, answers, validation_requests, validation_answers):
     answers.send("ended")
 
 
+def _hosted():
+    """Another helper's process with a second channel (as the figures' helper has), and a validation helper
+    answering from it."""
+    host = fork_helper(_hosting, log=logging.getLogger("drake_mapp.test"), fallback="here", channels=2)
+    return host, validation.ValidationHelper.beside(host.process, *host.more[0])
+
+
 @pytest.mark.skipif(not second_core_for_a_fork(), reason="a helper needs fork")
 def test_a_helper_beside_another_helpers_process_answers_as_here_and_leaves_that_process_running(cases):
-    import logging
-
-    from drake_mapp.environment import fork_helper
-
-    host = fork_helper(_hosting, log=logging.getLogger("drake_mapp.test"), fallback="here", channels=2)
-    helper = validation.ValidationHelper.beside(host.process, *host.more[0])
+    host, helper = _hosted()
     assert not helper.owns_process
     with validation_helper(helper=helper) as given:
         assert given is helper and validation.ValidationHelper.current() is helper
@@ -174,19 +168,20 @@ def test_a_helper_beside_another_helpers_process_answers_as_here_and_leaves_that
     assert host.process.exitcode == 0
 
 
-@pytest.mark.skipif(not second_core_for_a_fork(), reason="a helper needs fork")
-def test_a_helper_beside_a_process_that_dies_leaves_the_plans_to_this_process(cases):
-    import logging
-
-    from drake_mapp.environment import fork_helper
-
-    host = fork_helper(_hosting, log=logging.getLogger("drake_mapp.test"), fallback="here", channels=2)
+@pytest.mark.parametrize("where", [
+    "its own process",
+    pytest.param("another helper's process",
+                 marks=pytest.mark.skipif(not second_core_for_a_fork(), reason="a helper needs fork")),
+])
+def test_a_helper_whose_process_dies_leaves_the_plans_to_this_process(cases, where):
     name, problem, plan, here = cases[1]
-    with validation_helper(helper=validation.ValidationHelper.beside(host.process, *host.more[0])) as helper:
-        host.process.kill()
-        host.process.join(5)
+    given = True if where == "its own process" else _hosted()[1]
+    with validation_helper(helper=given) as helper:
+        helper.process.kill()
+        helper.process.join(5)
         assert validate_plan(problem, plan) == here
         assert not helper.running
+
 
 
 def test_a_helper_given_to_an_inner_block_is_stopped_and_the_outer_one_kept():
