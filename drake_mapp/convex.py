@@ -57,29 +57,24 @@ def strictly_inside(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndar
 
 def free_point(
     vertices: np.ndarray,
-    obstacle_halfspaces: list[tuple[np.ndarray, np.ndarray]],
+    obstacle_halfspaces: list[tuple[np.ndarray, np.ndarray]] | HullStack,
     *,
     samples_per_axis: int | None = None,
 ) -> np.ndarray | None:
     """A point of the region's interior outside every obstacle's interior, or None if none was found.
 
     Tries the centroid, then a regular grid over the region's bounding box (cell centres inside the region).
+    ``obstacle_halfspaces``: the obstacles' half-spaces, or their :class:`HullStack` (built once for many regions).
     """
     vertices = np.asarray(vertices, dtype=float)
     dimension = vertices.shape[1]
     centroid = vertices.mean(axis=0, keepdims=True)
-    if not obstacle_halfspaces:
+    stack = obstacle_halfspaces if isinstance(obstacle_halfspaces, HullStack) else HullStack(obstacle_halfspaces)
+    if not stack.count:
         return centroid[0]
-    a_all = np.vstack([a for a, _ in obstacle_halfspaces])
-    b_all = np.concatenate(
-        [b - GEOMETRY_TOLERANCE * max(1.0, float(np.abs(b).max(initial=0.0))) for _, b in obstacle_halfspaces]
-    )
-    starts = np.cumsum([0] + [len(b) for _, b in obstacle_halfspaces[:-1]])
 
     def free(points: np.ndarray) -> np.ndarray:
-        inside_rows = points @ a_all.T < b_all  # (points, all half-spaces)
-        blocked = np.logical_and.reduceat(inside_rows, starts, axis=1).any(axis=1)
-        return points[~blocked]
+        return points[stack.outside(points)]
 
     found = free(centroid)
     if len(found):
@@ -111,6 +106,9 @@ class HullStack:
             self._b = np.concatenate([hulls[i][1] for i in self._faced])
             self._starts = np.cumsum([0] + [len(hulls[i][1]) for i in self._faced[:-1]])
             self._scale = max(1.0, float(np.abs(self._b).max(initial=0.0)))
+            self._b_inner = np.concatenate([  # each set's faces moved in by its own relative tolerance
+                b - GEOMETRY_TOLERANCE * max(1.0, float(np.abs(b).max(initial=0.0)))
+                for b in (hulls[i][1] for i in self._faced)])
 
     def candidates(self, point: np.ndarray) -> list[int]:
         """The indices of the sets that hold ``point`` or nearly (within a relative 1e-6, far above rounding):
@@ -121,6 +119,17 @@ class HullStack:
             margin = 1e-6 * max(self._scale, float(np.abs(point).sum()))
             near[self._faced] = np.logical_and.reduceat(self._a @ point <= self._b + margin, self._starts)
         return np.flatnonzero(near).tolist()
+
+    def outside(self, points: np.ndarray) -> np.ndarray:
+        """For each of ``points`` (shape (n, d)), whether it lies outside the interior of every set (strictly inside
+        one: inside all its faces moved in by a relative :data:`GEOMETRY_TOLERANCE`; a set of no face is all space)."""
+        points = np.atleast_2d(np.asarray(points, dtype=float))
+        if len(self._faced) < self.count:
+            return np.zeros(len(points), dtype=bool)
+        if not self.count:
+            return np.ones(len(points), dtype=bool)
+        inside_rows = points @ self._a.T < self._b_inner  # (points, every face)
+        return ~np.logical_and.reduceat(inside_rows, self._starts, axis=1).any(axis=1)
 
 
 def convex_hull(points: np.ndarray) -> np.ndarray:

@@ -64,3 +64,17 @@ def test_next_vertices_is_a_roll_by_one():
     vertices = np.arange(10.0).reshape(5, 2)
     assert np.array_equal(next_vertices(vertices), np.roll(vertices, -1, axis=0))
     assert np.array_equal(next_vertices(vertices[:, 0]), np.roll(vertices[:, 0], -1))
+
+
+@pytest.mark.parametrize("dimension", [2, 3])
+def test_a_point_is_outside_a_hull_stack_when_it_is_strictly_inside_none_of_its_sets(dimension):
+    rng = np.random.default_rng(10 + dimension)
+    clouds = [rng.normal(size=(8, dimension)) + rng.uniform(-3, 3, size=dimension) for _ in range(12)]
+    hulls = [halfspaces(convex_hull(c) if dimension == 2 else c) for c in clouds]  # 2D: vertices in order
+    points = np.vstack([rng.uniform(-4, 4, size=(500, dimension)), *[a[0] * b[0] for a, b in hulls]])
+    expected = ~np.any([strictly_inside(points, a, b) for a, b in hulls], axis=0)  # set by set
+    assert np.array_equal(HullStack(hulls).outside(points), expected)
+    assert expected.any() and not expected.all()
+    assert HullStack([]).outside(points).all()
+    no_face = (np.zeros((0, dimension)), np.zeros(0))  # all space: every point strictly inside it
+    assert not HullStack([*hulls, no_face]).outside(points).any()

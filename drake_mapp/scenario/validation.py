@@ -221,7 +221,7 @@ class ScenarioValidator(VehicleChecks):
             return [], set()
         rois, names, lowered = [], set(), {}
         obstacle_halfspaces = [halfspaces(o.vertices) for o in obstacles]
-        stacked = HullStack(obstacle_halfspaces)  # to test only the obstacles holding the first vertex
+        stacked = HullStack(obstacle_halfspaces)  # once for every region: its candidates, its free points
         for key, item in data.items():
             where = child_field("regions_of_interest", key)
             try:
@@ -275,7 +275,7 @@ class ScenarioValidator(VehicleChecks):
                     f"lies wholly inside obstacle {inside[0]}; it must have free space",
                 )
                 continue
-            if free_point(vertices, obstacle_halfspaces) is None:
+            if free_point(vertices, stacked) is None:
                 self.fail(
                     where,
                     vertices.tolist(),
