@@ -15,14 +15,23 @@ import numpy as np
 GEOMETRY_TOLERANCE = 1e-9
 """Relative: how far inside a face a point must be to count as strictly inside."""
 
-__all__ = ["GEOMETRY_TOLERANCE", "next_vertices", "halfspaces", "convex_hull", "contains", "strictly_inside",
-           "free_point", "HullStack"]
+__all__ = ["GEOMETRY_TOLERANCE", "next_vertices", "signed_area", "halfspaces", "convex_hull", "contains",
+           "strictly_inside", "free_point", "HullStack"]
 
 
 def next_vertices(vertices: np.ndarray) -> np.ndarray:
     """Each vertex's successor around the closed polygon: ``np.roll(vertices, -1, axis=0)``, the same array,
     without its generality (a sixth of its time; the scenario's validation calls it for every shape)."""
     return np.concatenate((vertices[1:], vertices[:1]))
+
+
+def signed_area(vertices: np.ndarray, following: np.ndarray | None = None) -> float:
+    """The shoelace area of the closed 2D polygon ``vertices``: positive when they run counter-clockwise.
+
+    ``following`` is ``next_vertices(vertices)`` when the caller already has it."""
+    if following is None:
+        following = next_vertices(vertices)
+    return 0.5 * float(np.sum(vertices[:, 0] * following[:, 1] - following[:, 0] * vertices[:, 1]))
 
 
 def halfspaces(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -34,8 +43,7 @@ def halfspaces(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if vertices.shape[1] == 2:
         following = next_vertices(vertices)
         edges = following - vertices
-        signed_area = float(np.sum(vertices[:, 0] * following[:, 1] - following[:, 0] * vertices[:, 1]))
-        normals = np.column_stack([edges[:, 1], -edges[:, 0]]) * (1.0 if signed_area > 0 else -1.0)
+        normals = np.column_stack([edges[:, 1], -edges[:, 0]]) * (1.0 if signed_area(vertices, following) > 0 else -1.0)
     else:
         from pydrake.geometry.optimization import HPolyhedron, VPolytope
 

@@ -4,7 +4,15 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from drake_mapp.convex import HullStack, contains, convex_hull, halfspaces, next_vertices, strictly_inside
+from drake_mapp.convex import (
+    HullStack,
+    contains,
+    convex_hull,
+    halfspaces,
+    next_vertices,
+    signed_area,
+    strictly_inside,
+)
 
 
 @pytest.mark.parametrize("seed", range(20))
@@ -58,6 +66,16 @@ def test_a_hull_stack_offers_every_set_a_point_lies_in_and_none_it_is_far_from(d
             a, b = hulls[i]
             assert np.all(a @ point <= b + 1e-6 * max(1.0, np.abs(b).max(initial=0.0), np.abs(point).sum()) + 1e-12)
     assert HullStack([]).candidates(np.zeros(dimension)) == []
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_the_signed_area_is_shapelys_area_positive_counter_clockwise(seed):
+    from shapely.geometry import Polygon
+
+    hull = convex_hull(np.random.default_rng(seed).normal(size=(12, 2)))  # counter-clockwise
+    assert signed_area(hull) == pytest.approx(Polygon(hull).area, rel=1e-12)
+    assert signed_area(hull[::-1]) == pytest.approx(-Polygon(hull).area, rel=1e-12)
+    assert signed_area(hull, next_vertices(hull)) == signed_area(hull)
 
 
 def test_next_vertices_is_a_roll_by_one():

@@ -25,6 +25,7 @@ from drake_mapp.convex import (
     free_point,
     halfspaces,
     next_vertices,
+    signed_area,
     strictly_inside,
 )
 from drake_mapp.exceptions import ScenarioProblem
@@ -268,17 +269,17 @@ class Checker:
         edges = following - vertices
         if np.any(np.linalg.norm(edges, axis=1) <= GEOMETRY_TOLERANCE * scale):
             raise self.fail(name, vertices, "has repeated consecutive vertices")
-        signed_area = 0.5 * float(np.sum(vertices[:, 0] * following[:, 1] - following[:, 0] * vertices[:, 1]))
+        area = signed_area(vertices, following)
         nexts = next_vertices(edges)
         cross = edges[:, 0] * nexts[:, 1] - edges[:, 1] * nexts[:, 0]
-        sign = 1.0 if signed_area > 0 else -1.0
+        sign = 1.0 if area > 0 else -1.0
         if np.any(sign * cross < -1e-12 * scale**2):
             raise self.fail(name, vertices, "is not convex: list the vertices of a convex polygon in order")
         # A convex polygon's edges turn through exactly one full circle (no self-overlap).
         angles = np.arctan2(cross, np.sum(edges * nexts, axis=1))
         if abs(abs(float(np.sum(angles))) - 2 * math.pi) > 1e-6:
             raise self.fail(name, vertices, "is not convex (it winds more than once): list its vertices in order")
-        if abs(signed_area) <= 1e-9 * scale**2:
+        if abs(area) <= 1e-9 * scale**2:
             raise self.fail(name, vertices, "is degenerate: its area is (nearly) zero")
 
     def object_name(self, value, field_name: str, pddl_names: dict[str, str], what: str) -> str:
