@@ -171,67 +171,101 @@ def plan_activities(
     Raises:
         InfeasibleMission: the data shows the mission cannot be done (before any engine runs).
     """
-    options = options or PortfolioOptions()
-    started = time.monotonic()
-    names = [engine_spec(name).name for name in options.engines]
-    diagnose_mission(scenario, lengths, energies=energies)
-    built: dict[MissionModelOptions, MissionModel] = {}
+    run = _MissionRun(scenario, lengths, energies, options or PortfolioOptions(), airspace)
+    run.run_in_process()
+    stop = run.why_not_up_engines()
+    if stop is not None:
+        run.reports.update({n: EngineReport(n, EngineStatus.NOT_RUN, 0.0, message=stop) for n in run.up_engines})
+    elif run.up_engines:
+        run.run_up_engines()
+    return run.best()
 
-    def model_of(name: str) -> MissionModel:
+
+class _MissionRun:
+    """One :func:`plan_activities` call: its engines' model variants (each built when an engine first needs it,
+    once), the plans found so far and a report per engine, in the steps the portfolio takes them."""
+
+    def __init__(self, scenario, lengths: Lengths, energies: Lengths | None, options: PortfolioOptions,
+                 airspace: Airspace | Sequence[FlightExclusion] | None):
+        self.scenario, self.lengths, self.energies = scenario, lengths, energies
+        self.options, self.airspace = options, airspace
+        self.started = time.monotonic()
+        self.names = [engine_spec(name).name for name in options.engines]
+        self.up_engines = [n for n in self.names if n not in IN_PROCESS]
+        diagnose_mission(scenario, lengths, energies=energies)
+        self.built: dict[MissionModelOptions, MissionModel] = {}
+        self.candidates: list[Candidate] = []
+        self.reports: dict[str, EngineReport] = {}
+
+    def left_s(self) -> float:
+        return self.options.time_budget_s - (time.monotonic() - self.started)
+
+    def model_of(self, name: str) -> MissionModel:
         """The model variant engine ``name`` reads, built when an engine first needs it (engines that are not
         run need none), once per variant (engines reading the same variant share it)."""
         variant = engine_spec(name).model
-        if variant not in built:
-            built[variant] = build_mission_model(scenario, lengths, energies=energies, options=variant,
-                                                 diagnose=False)
-        return built[variant]
+        if variant not in self.built:
+            self.built[variant] = build_mission_model(self.scenario, self.lengths, energies=self.energies,
+                                                      options=variant, diagnose=False)
+        return self.built[variant]
 
-    def check(name, plan):
-        result = replay(scenario, model_of(name).schedule_from_plan(plan), lengths, energies=energies)
+    def replay(self, schedule):
+        return replay(self.scenario, schedule, self.lengths, energies=self.energies)
+
+    def check(self, name: str, plan) -> tuple[bool, str]:
+        """The independent replay of engine ``name``'s plan, beyond UP's validator."""
+        result = self.replay(self.model_of(name).schedule_from_plan(plan))
         return result.ok, "; ".join(result.violations[:3])
 
-    candidates, reports = [], {}
-    mission = Mission(scenario=scenario, lengths=lengths, energies=energies, airspace=airspace)
-    for name in [n for n in IN_PROCESS if n in names]:
-        if any(r.status in _PROOFS for r in reports.values()):
-            reports[name] = EngineReport(name, EngineStatus.NOT_RUN, 0.0,
-                                         message="an exact engine already proved the answer")
-            continue
-        if name == "reference" and len(scenario.vehicles) > 1 and "fleet" in names:
-            reports[name] = EngineReport(name, EngineStatus.NOT_RUN, 0.0, message=FLEET_FIRST)
-            continue
-        left = options.time_budget_s - (time.monotonic() - started)
-        candidate, reports[name] = run_in_process(name, mission, model_of(name), time_limit_s=left / 2, check=check)
-        candidates += [candidate] if candidate else []
-    engines = [n for n in names if n not in IN_PROCESS]
-    proved = any(r.status in _PROOFS for r in reports.values())
-    gap = proven_gap(reports.values())
-    close = gap is not None and gap <= options.stop_within_gap
-    if (proved or close) and options.stop_when_optimal:
-        why = ("an exact engine proved " + ("the optimum" if candidates else "that no plan exists") if proved else
-               f"a plan is proven within {gap:.1%} of the optimum (PortfolioOptions.stop_within_gap "
-               f"{options.stop_within_gap:g}; 0 runs the UP engines until a proof)")
-        reports.update({n: EngineReport(n, EngineStatus.NOT_RUN, 0.0, message=why) for n in engines})
-    elif engines:
-        left = max(0.1, options.time_budget_s - (time.monotonic() - started))
+    def run_in_process(self) -> None:
+        """The exact search and the fleet optimiser, in this process, each for at most half the time left;
+        none once another proved the answer, and not the exact search on a fleet the fleet optimiser takes."""
+        mission = Mission(scenario=self.scenario, lengths=self.lengths, energies=self.energies,
+                          airspace=self.airspace)
+        for name in [n for n in IN_PROCESS if n in self.names]:
+            if any(r.status in _PROOFS for r in self.reports.values()):
+                self.reports[name] = EngineReport(name, EngineStatus.NOT_RUN, 0.0,
+                                                  message="an exact engine already proved the answer")
+            elif name == "reference" and len(self.scenario.vehicles) > 1 and "fleet" in self.names:
+                self.reports[name] = EngineReport(name, EngineStatus.NOT_RUN, 0.0, message=FLEET_FIRST)
+            else:
+                candidate, self.reports[name] = run_in_process(name, mission, self.model_of(name),
+                                                               time_limit_s=self.left_s() / 2, check=self.check)
+                self.candidates += [candidate] if candidate else []
+
+    def why_not_up_engines(self) -> str | None:
+        """Why the UP engines are not started (a proof, or a plan proven close enough), or None."""
+        if not self.options.stop_when_optimal:
+            return None
+        if any(r.status in _PROOFS for r in self.reports.values()):
+            return "an exact engine proved " + ("the optimum" if self.candidates else "that no plan exists")
+        gap = proven_gap(self.reports.values())
+        if gap is not None and gap <= self.options.stop_within_gap:
+            return (f"a plan is proven within {gap:.1%} of the optimum (PortfolioOptions.stop_within_gap "
+                    f"{self.options.stop_within_gap:g}; 0 runs the UP engines until a proof)")
+        return None
+
+    def run_up_engines(self) -> None:
+        """The UP engines, each in its own process, for the time left."""
         found, ran = run_portfolio(
-            {n: model_of(n).problem for n in engines},
-            options=dataclasses.replace(options, time_budget_s=left),
-            check=check,
+            {n: self.model_of(n).problem for n in self.up_engines},
+            options=dataclasses.replace(self.options, time_budget_s=max(0.1, self.left_s())),
+            check=self.check,
         )
-        candidates += found
-        reports.update({r.engine: r for r in ran})
+        self.candidates += found
+        self.reports.update({r.engine: r for r in ran})
 
-    def schedule_of(candidate):
-        return model_of(candidate.engine).schedule_from_plan(candidate.plan)
+    def schedule_of(self, candidate: Candidate):
+        return self.model_of(candidate.engine).schedule_from_plan(candidate.plan)
 
-    def rank(candidate):  # a UP engine's plan, compared once it waits for the exclusions (as it will, post hoc)
-        return serialise_places(scenario, schedule_of(candidate), airspace=airspace).makespan
+    def rank(self, candidate: Candidate) -> float:
+        """A plan's makespan once it waits for the exclusions (as a UP engine's plan will, post hoc)."""
+        return serialise_places(self.scenario, self.schedule_of(candidate), airspace=self.airspace).makespan
 
-    return best_activity_plan(candidates, [reports[n] for n in names], schedule_of,
-                              solve_time_s=time.monotonic() - started,
-                              replay_of=lambda s: replay(scenario, s, lengths, energies=energies),
-                              rank=rank if airspace else None)
+    def best(self) -> ActivityPlan:
+        return best_activity_plan(self.candidates, [self.reports[n] for n in self.names], self.schedule_of,
+                                  solve_time_s=time.monotonic() - self.started, replay_of=self.replay,
+                                  rank=self.rank if self.airspace else None)
 
 
 def solve_pddl(
