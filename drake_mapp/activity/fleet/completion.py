@@ -94,20 +94,34 @@ class Completion:
         cuts = np.searchsorted(src, np.arange(states))
         span = limit + (0.0 if pricer.free else vehicle.initial_energy / self.rate)
         steps = self.steps = int(span / step) + 1
-        # by step then state, after ``pad`` rows of -inf (a move that takes more steps than are left: -inf), so
+        # Step by step, only the states some move reaches and the start ('inner': no move leaves them for any
+        # other state), first in the rows' order (``at``: a state's column); the others (the stations, a package
+        # carried where it was neither picked up nor any delivered) are finished when first asked (``_finish``).
+        inner = np.zeros(states, dtype=bool)
+        inner[dst] = True
+        inner[pricer.start] = True
+        kept = inner[src]
+        sources, groups = np.unique(src[kept], return_index=True)
+        column = np.empty(states, dtype=int)
+        column[sources] = np.arange(sources.size)
+        column[~np.isin(np.arange(states), sources)] = np.arange(sources.size, states)
+        # by step then column, after ``pad`` rows of -inf (a move that takes more steps than are left: -inf), so
         # each step's values are one gather at fixed offsets from its row
         pad = int(back.max()) if back.size else 0
         rows = np.full((pad + steps, states), -np.inf)
         home = np.floor(cost[:, pricer.finish] / step).astype(int)
         for place in range(n):
-            rows[pad + home[place]:, place] = 0.0
-        flat, at = rows.ravel(), (pad - back) * states + dst  # step k's values: flat[k * states + at]
-        gathered = np.empty(at.size)  # each step's buffer, reused
-        for k in range(steps if src.size else 0):
+            rows[pad + home[place]:, column[place]] = 0.0
+        flat = rows.ravel()
+        at, gains = ((pad - back) * states + column[dst])[kept], prize[kept]  # step k's: flat[k * states + at]
+        gathered, m = np.empty(at.size), sources.size  # each step's buffer, reused
+        for k in range(steps if m else 0):
             np.take(flat[k * states:], at, out=gathered)
-            gathered += prize
-            np.maximum(rows[pad + k], np.maximum.reduceat(gathered, cuts), out=rows[pad + k])
-        table = rows[pad:].T  # table[state, k]
+            gathered += gains
+            row = rows[pad + k, :m]
+            np.maximum(row, np.maximum.reduceat(gathered, groups), out=row)
+        table = rows[pad:, column].T  # table[state, k]
+        self.pending = set(np.flatnonzero(~inner).tolist())  # the others, not yet finished
         self.table, self.cuts, self.back, self.home = table, cuts, back, home
         self._rows: list | None = None  # the table as lists, for the labelling's many single look-ups
         self.ends = np.append(cuts[1:], len(dst))
@@ -159,23 +173,44 @@ class Completion:
         """The most prize still to collect from a label (an upper bound; -inf: it cannot end in time)."""
         if self.table is None:
             return math.inf
-        budget = self.limit - clock + (0.0 if math.isinf(self.rate) else energy / self.rate)
+        rows = self._rows if self._rows is not None else self._lists()
+        budget = self.limit - clock + energy / self.rate  # (an infinite rate: energy buys no time)
         if not onboard:
-            return self._at(place, budget)
+            return -math.inf if budget < 0 else rows[place][min(int(budget / self.step), self.steps - 1)]
         carried = self.carried.get(onboard)
         if carried is None:
             carried = self.carried[onboard] = [self.local[p] for p in self.local if onboard >> p & 1]
         if len(carried) == 1:
             return self._at(self.n + place * self.w + carried[0], budget)
         best = -math.inf  # full: deliver one of the two first
-        drop = self.pricer.service[1]
+        drop, cost = self.pricer.service[1], self._costs[place]
         for a, b in (carried, carried[::-1]):
             d = self.pricer.destination[self.worth[a]]
-            best = max(best, self._at(self.n + d * self.w + b, budget - self.cost[place, d] - drop))
+            best = max(best, self._at(self.n + d * self.w + b, budget - cost[d] - drop))
         return best
 
+    def _lists(self) -> list:
+        """The table as lists, for the labelling's many single look-ups, every empty state finished."""
+        for state in sorted(s for s in self.pending if s < self.n):
+            self._finish(state)
+        self._rows, self._costs = self.table.tolist(), self.cost.tolist()
+        return self._rows
+
     def _at(self, state: int, budget: float) -> float:
-        k = math.floor(budget / self.step)
         if self._rows is None:
-            self._rows = self.table.tolist()
-        return -math.inf if k < 0 else self._rows[state][min(k, self.steps - 1)]
+            self._lists()
+        if state in self.pending:
+            self._finish(state)
+        return -math.inf if budget < 0 else self._rows[state][min(int(budget / self.step), self.steps - 1)]
+
+    def _finish(self, state: int) -> None:
+        """The row of a state no move reaches, every step at once from its moves (they lead to inner states)."""
+        self.pending.discard(state)
+        span = slice(self.cuts[state], self.ends[state])
+        dst, prize = self.moves[0][span], self.moves[1][span]
+        before = np.arange(self.steps)[None, :] - self.back[span][:, None]
+        values = np.where(before >= 0, prize[:, None] + self.table[dst[:, None], np.maximum(before, 0)], -np.inf)
+        row = np.maximum(self.table[state], values.max(axis=0, initial=-np.inf))
+        self.table[state] = row
+        if self._rows is not None:
+            self._rows[state] = row.tolist()

@@ -129,6 +129,7 @@ class MasterBound:
         self.loose = loose  # a labelling blind to the memories before the exact one (finds columns, proves nothing)
         self.pool: dict[tuple[int, tuple[int, ...], bool], Column] = {}  # by kind, stops and whether relaxed
         self.model = RouteModel(scenario, lengths, energies, epsilon=0.0)  # real durations of the grid's routes
+        self.timed: dict[tuple[int, tuple[int, ...]], float] = {}  # the grid's routes made real, by kind and stops
         self.moves = ColumnMoves(self.model) if moves else None  # cheap columns before the labelling
         self.solution: list[tuple[Column, float]] = []  # the last master's columns in use, their weights, prizes
         self.last_prizes = np.zeros(self.count)
@@ -166,9 +167,11 @@ class MasterBound:
             if route.prize > price + 1e-9 and (known is None or known.duration > route.duration + 1e-9):
                 self.pool[k, route.stops, relaxed] = Column(k, route.stops, route.duration, route.elementary, relaxed)
                 new += 1
-                if relaxed:  # without its second pickups: a real route for the labelling stage
+                if relaxed:  # without its second pickups: a real route for the labelling stage (timed once)
                     stops = elementary(route.stops)
-                    self.add(self.kinds[k][0], stops, self.model.value(self.kinds[k][0], stops))
+                    if (k, stops) not in self.timed:
+                        self.timed[k, stops] = self.model.value(self.kinds[k][0], stops)
+                        self.add(self.kinds[k][0], stops, self.timed[k, stops])
         return new
 
     def _price(self, grids, prizes, prices, horizon: float,
