@@ -355,13 +355,15 @@ class MasterBound:
         started = time.monotonic()
         proven, tried, ceiling = 0.0, [], upper
         for labels in (False, True):
+            first = upper if labels else ceiling  # the labelling's first try: at most halfway to the grid's open one
             upper, jump = ceiling, (step if not labels else step / 4)
             soft = upper  # the least makespan left undecided since (below the least open one)
             close = tolerance if labels else max(tolerance, _GRID_TOLERANCE)
             while upper - lower > close * upper and (stop is None or time.monotonic() < stop):
                 if soft - lower <= close * soft:  # up to where it was undecided: try above it again
                     soft = upper
-                top = min(upper, soft)
+                top = min(upper, soft, first if first > lower else upper)
+                first = upper
                 horizon = min(0.5 * (lower + top), lower * (1 + jump)) if lower > 0 else 0.5 * top
                 until = stop
                 if stop is not None:

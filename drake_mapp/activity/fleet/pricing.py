@@ -162,6 +162,7 @@ class Pricer:
         if ahead.bound <= floor + _EPS:  # nothing can pass the floor: no search needed
             return Pricing(max(ahead.bound, floor), (), True, 0)
         fronts: dict[tuple[int, int], list] = {}
+        rests = self._rest  # (the least time to finish from a place and load, computed once)
         heap: list = []
         counter = itertools.count()
         done: list[tuple[float, float, int, tuple]] = []  # (prize, -time, tie, stops as a linked list)
@@ -172,12 +173,14 @@ class Pricer:
             nonlocal created
             if not onboard and place in station_set and battery - energy > headroom:
                 headroom = battery - energy  # nothing on board at a station: it may charge up to a full battery
-            if clock + self.rest(place, onboard) > limit:
+            key = (place, onboard)
+            least = rests.get(key)
+            if clock + (least if least is not None else self.rest(place, onboard)) > limit:
                 return
             potential = prize + ahead(clock, energy, place, onboard)
             if potential <= cut + _EPS:
                 return  # it cannot pass the floor nor the routes kept
-            front = fronts.get((place, onboard), ())
+            front = fronts.get(key, ())
             for o in front:  # popped before: never later (but in the loose search, by its clock)
                 if (o[1] >= prize - _EPS and o[2] >= energy - _EPS and o[2] + o[3] >= energy + headroom - _EPS
                         and (o[0] <= clock + _EPS if loose else not o[4] & ~memory)):
