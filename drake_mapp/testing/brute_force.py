@@ -47,9 +47,17 @@ def _stop_choices(gaps: int, stations, max_stops: int):
     per_gap = [()]
     for count in range(1, max_stops + 1):
         per_gap += list(itertools.product(stations, repeat=count))
-    for choice in itertools.product(per_gap, repeat=gaps):
-        if sum(len(c) for c in choice) <= max_stops:
-            yield choice
+
+    def rest(gaps: int, left: int):  # (the product's order, only the choices within the visits left)
+        if gaps == 0:
+            yield ()
+            return
+        for visits in per_gap:
+            if len(visits) <= left:
+                for tail in rest(gaps - 1, left - len(visits)):
+                    yield (visits, *tail)
+
+    yield from rest(gaps, max_stops)
 
 
 def _shortest_chains(lengths):
@@ -109,10 +117,11 @@ def vehicle_optimum(scenario: Scenario, vehicle, packages, lengths, *, objective
     return best
 
 
-def fleet_optimum(scenario: Scenario, lengths, *, objective="makespan", max_stops=3):
-    """The least makespan (slowest vehicle) or total energy over every assignment (places never full)."""
+def fleet_optimum(scenario: Scenario, lengths, *, objective="makespan", max_stops=3, memo: dict | None = None):
+    """The least makespan (slowest vehicle) or total energy over every assignment (places never full).
+    ``memo``: filled with each vehicle's optimum by (vehicle, package indices), for a caller's own look-ups."""
     vehicles, packages = scenario.vehicles, scenario.packages
-    memo = {}
+    memo = {} if memo is None else memo
 
     def alone(v, subset):
         if (v, subset) not in memo:

@@ -51,11 +51,12 @@ class Completion:
 
     def __init__(self, pricer: Pricer, prizes, worth, limit: float):
         self.pricer, self.limit, self.free = pricer, limit, pricer.free
-        self.carried: dict[int, list[int]] = {}
+        self.carried: dict[int, tuple] = {}  # by load: what it needs looked up (``_plan``)
         vehicle = pricer.vehicle
         self.rate = math.inf if pricer.free else vehicle.recharge_rate
         self.table, self.bound = None, math.inf
         pick, drop = pricer.service
+        self.drop = drop
         step = min(pricer.step, pick, drop)
         if vehicle.capacity > 2 or step < 1e-3:
             return
@@ -177,17 +178,27 @@ class Completion:
         budget = self.limit - clock + energy / self.rate  # (an infinite rate: energy buys no time)
         if not onboard:
             return -math.inf if budget < 0 else rows[place][min(int(budget / self.step), self.steps - 1)]
-        carried = self.carried.get(onboard)
-        if carried is None:
-            carried = self.carried[onboard] = [self.local[p] for p in self.local if onboard >> p & 1]
-        if len(carried) == 1:
-            return self._at(self.n + place * self.w + carried[0], budget)
-        best = -math.inf  # full: deliver one of the two first
-        drop, cost = self.pricer.service[1], self._costs[place]
-        for a, b in (carried, carried[::-1]):
-            d = self.pricer.destination[self.worth[a]]
-            best = max(best, self._at(self.n + d * self.w + b, budget - cost[d] - drop))
+        plan = self.carried.get(onboard)
+        if plan is None:
+            plan = self._plan(onboard)
+        if len(plan) == 1:  # one on board: its state at this place
+            return self._at(self.n + place * self.w + plan[0], budget)
+        best, cost, drop = -math.inf, self._costs[place], self.drop  # full: deliver one of the two first
+        for d, state in plan:
+            best = max(best, self._at(state, budget - cost[d] - drop))
         return best
+
+    def _plan(self, onboard: int) -> tuple:
+        """What a load needs looked up: (the package's index,) for one package; for two, each one's destination
+        and the state after delivering it there (carrying the other)."""
+        carried = [self.local[p] for p in self.local if onboard >> p & 1]
+        if len(carried) == 1:
+            plan = (carried[0],)
+        else:
+            plan = tuple((d, self.n + d * self.w + b) for a, b in (carried, carried[::-1])
+                         for d in (self.pricer.destination[self.worth[a]],))
+        self.carried[onboard] = plan
+        return plan
 
     def _lists(self) -> list:
         """The table as lists, for the labelling's many single look-ups, every empty state finished."""
@@ -197,8 +208,7 @@ class Completion:
         return self._rows
 
     def _at(self, state: int, budget: float) -> float:
-        if self._rows is None:
-            self._lists()
+        """A state's value within ``budget`` seconds (the lists made)."""
         if state in self.pending:
             self._finish(state)
         return -math.inf if budget < 0 else self._rows[state][min(int(budget / self.step), self.steps - 1)]

@@ -29,19 +29,20 @@ def test_the_relaxation_never_exceeds_the_brute_force_optimum_and_counts_shared_
             scenario = dataclasses.replace(
                 scenario, vehicles=tuple(dataclasses.replace(first, name=f"twin{i}") for i in range(vehicles))
             )
-        truth = fleet_optimum(scenario, lengths, objective=objective, max_stops=2)
+        memo = {}  # each vehicle's optimum for a set of packages (by their indices), shared with the brute force
+        truth = fleet_optimum(scenario, lengths, objective=objective, max_stops=2, memo=memo)
         if math.isinf(truth):
             continue
         feasible += 1
-        # each vehicle's optimum for a set of packages, by the brute force too (apart from the optimiser's oracle)
-        memo = {}
 
+        # each vehicle's optimum for a set of packages, by the brute force too (apart from the optimiser's oracle)
         def exact(v, mask, scenario=scenario, objective=objective, memo=memo, lengths=lengths):
-            if (v, mask) not in memo:
-                chosen = [p for i, p in enumerate(scenario.packages) if mask >> i & 1]
+            subset = tuple(i for i in range(len(scenario.packages)) if mask >> i & 1)
+            if (v, subset) not in memo:
+                chosen = [scenario.packages[i] for i in subset]
                 vehicle = scenario.vehicles[v]
-                memo[v, mask] = vehicle_optimum(scenario, vehicle, chosen, lengths, objective=objective, max_stops=2)
-            return memo[v, mask]
+                memo[v, subset] = vehicle_optimum(scenario, vehicle, chosen, lengths, objective=objective, max_stops=2)
+            return memo[v, subset]
 
         alone = {(v, p): exact(v, 1 << p) for v in range(vehicles) for p in range(packages)}
         for pooled in (True, False):
