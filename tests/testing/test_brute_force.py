@@ -5,12 +5,13 @@ sharing the work."""
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 
 import pytest
 
 from drake_mapp.scenario import scenario_from_dict
-from drake_mapp.testing.brute_force import fleet_optimum, vehicle_optimum
+from drake_mapp.testing.brute_force import _stop_choices, fleet_optimum, vehicle_optimum
 from drake_mapp.testing.builders import box
 
 LENGTHS = {("depot", "x"): 10.0, ("depot", "s"): 5.0, ("x", "s"): 5.0}
@@ -62,3 +63,13 @@ def test_two_vehicles_split_the_parcels_and_the_fleet_takes_the_longer_share():
     # together: v fetches p (24 s), w fetches q: depot -> s 5, pickup 2, s -> depot 5, deliver 2 = 14 s
     assert fleet_optimum(two, LENGTHS) == pytest.approx(24.0) and alone > 24.0 + 1.0
     assert fleet_optimum(one, LENGTHS) == pytest.approx(alone)
+
+
+@pytest.mark.parametrize("gaps, stations, most",
+                         [(0, ["s"], 2), (3, ["s"], 2), (4, ["a", "b"], 2), (2, ["a", "b", "c"], 3)])
+def test_the_station_choices_are_every_way_to_make_at_most_so_many_visits(gaps, stations, most):
+    """Each gap gets a sequence of station visits, at most ``most`` in all: the same choices (in the same order) as
+    every combination of per-gap sequences filtered by their total."""
+    per_gap = [visits for count in range(most + 1) for visits in itertools.product(stations, repeat=count)]
+    every = [c for c in itertools.product(per_gap, repeat=gaps) if sum(len(visits) for visits in c) <= most]
+    assert list(_stop_choices(gaps, stations, most)) == every

@@ -8,10 +8,13 @@ import itertools
 import math
 import random
 
+import numpy as np
+
 from drake_mapp.activity.fleet.completion import picks_each_once
 from drake_mapp.activity.fleet.pricing import Pricer
 from drake_mapp.testing.brute_force import vehicle_optimum
 from drake_mapp.testing.builders import tiny_mission
+from drake_mapp.testing.fleets import random_fleet
 
 
 def test_the_completion_bound_is_never_below_the_best_real_route_nor_the_labelling():
@@ -47,3 +50,33 @@ def test_the_completion_bound_is_never_below_the_best_real_route_nor_the_labelli
 def test_picks_each_once_tells_a_second_pickup():
     assert picks_each_once((0, 1, 2, 3)) and picks_each_once(())
     assert not picks_each_once((0, 1, 0, 1)) and not picks_each_once((0, 2, 3, 1, 2, 3))
+
+
+def test_the_grid_table_solves_its_recursion_at_every_state_and_step_the_late_ones_too():
+    """The DP steps only the states some move reaches (and the start) and finishes the others (the stations, a
+    package carried where no move leaves one) when first asked. Once all are finished, each value is the most of
+    going home and each move's prize plus the value where it ends, as many steps earlier as it takes: checked
+    state by state and step by step, with every package prized and with some at 0 (fewer states reached)."""
+    scenario, lengths, _ = random_fleet(2, 8, 0)
+    vehicle = scenario.vehicles[0]
+    pricer = Pricer(scenario, lengths, None, vehicle)
+    rng = random.Random(5)
+    for horizon, share in ((45.0, 1.0), (90.0, 0.6)):
+        prizes = [rng.uniform(0.1, 2.0) if rng.random() < share else 0.0 for _ in range(8)]
+        ahead = pricer._completion(prizes, horizon)
+        assert set(pricer.stations) <= ahead.pending  # no move ends at a station
+        asked = {s: ahead(1.0, 30.0, s, 0) for s in pricer.stations}  # finished when first asked
+        for state in sorted(ahead.pending):
+            ahead._finish(state)
+        table, (dst, prize), back, steps = ahead.table, ahead.moves[:2], ahead.back, ahead.steps
+        src = np.repeat(np.arange(table.shape[0]), ahead.ends - ahead.cuts)
+        before = np.arange(steps)[None, :] - back[:, None]
+        moves = np.where(before >= 0, prize[:, None] + table[dst[:, None], np.maximum(before, 0)], -np.inf)
+        expect = np.full(table.shape, -np.inf)
+        np.maximum.at(expect, src, moves)
+        for place in range(ahead.n):
+            expect[place, ahead.home[place]:] = np.maximum(expect[place, ahead.home[place]:], 0.0)
+        assert np.array_equal(expect, table)
+        budget = ahead.limit - 1.0 + 30.0 / ahead.rate
+        for station, value in asked.items():
+            assert value == table[station, min(math.floor(budget / ahead.step), steps - 1)]
