@@ -65,10 +65,11 @@ class FleetOptions:
     """Share of the time limit (of 30 s without one) for the large neighbourhood search over routes
     (:mod:`~drake_mapp.activity.fleet.neighbourhood`) on missions of more than ``exact_load`` packages a vehicle;
     a tenth of it on smaller ones (whose optimum the threshold search or the tree then decides); 0: none."""
-    column_share: float = 0.3
+    column_share: float = 0.4
     """Makespan, on missions of more than ``exact_load`` packages a vehicle: share of the time limit (of 30 s
     without one) for the column generation bound (:mod:`~drake_mapp.activity.fleet.master`), after the route
-    search; 0: none."""
+    search; 0: none. Its labelling stage gains most from more time: on 5 x 40 seed 0 (load 9) the grid stage took
+    21 s, and the labelling's bound rose 163.6 -> 164.1 -> 167.8 -> 173.4 in the next 28 s (0.3 of 120 s: 163.9)."""
     label_share: float | None = None
     """Share of the time limit (of 30 s without one) each makespan the column bound's labelling bisection may
     take; the first left undecided ends the column bound (None: no cap but the column bound's share). Whatever
