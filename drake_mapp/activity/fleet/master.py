@@ -341,17 +341,19 @@ class MasterBound:
         """The largest makespan the LP proves infeasible between ``lower`` (proven) and ``upper`` (a plan's
         makespan), until they are within ``tolerance`` of each other or at ``stop`` (monotonic seconds).
 
-        Two bisections: priced by the grid DP alone (fast), then from the bound it proved with the labelling
-        search too. Each makespan tried is halfway between the proven bound and the least open one, but at most
-        ``step`` above the bound (a low one is proven fast, so the bound rises steadily when time is short; the
-        step grows by half after each proof and halves after each open makespan); each proof goes to ``on_bound``.
-        ``label_s``: seconds each makespan of the labelling bisection may take; the first one left undecided ends
-        the run, so it returns once the bound stops rising (the time left is the caller's). Without it each may
-        take half the time left (``_LABEL_SLICE``), and one left undecided (not proven either way) is a ceiling for
-        a while: the bisection goes on below it, and above it again once the bound comes within ``tolerance`` of
-        it. Each makespan of the grid's bisection may take half the time left too, and one it stopped is such a
-        ceiling (a bold step, 20 % above the bound on 5 x 40 seed 2, took 19 s of 36 to prove: where the time ran
-        out first, the whole share ended with the bound before it, 135.5 against 162.9)."""
+        Two bisections: priced by the grid DP alone (fast), then from the bound it proved with the labelling search
+        too. Each makespan tried is halfway between the proven bound and the least open one, but at most ``step``
+        above the bound (a low one is proven fast, so the bound rises steadily when time is short; the step grows by
+        half after each proof and halves after each open makespan); each proof goes to ``on_bound``. The labelling's
+        first makespan is at most halfway to the grid's least open one (its first proof is the slow one: on 5 x 40
+        seed 0, 164.06 took 13-22 s where 166.1 was left undecided). ``label_s``: seconds each makespan of the
+        labelling bisection may take; the first one left undecided ends the run, so it returns once the bound stops
+        rising (the time left is the caller's). Without it each may take half the time left (``_LABEL_SLICE``), and
+        one left undecided (not proven either way) is a ceiling for a while: the bisection goes on below it, and above
+        it again once the bound comes within ``tolerance`` of it. Each makespan of the grid's bisection may take half
+        the time left too, and one it stopped is such a ceiling (a bold step, 20 % above the bound on 5 x 40 seed 2,
+        took 19 s of 36 to prove: where the time ran out first, the whole share ended with the bound before it, 135.5
+        against 162.9)."""
         started = time.monotonic()
         proven, tried, ceiling = 0.0, [], upper
         for labels in (False, True):
