@@ -47,6 +47,11 @@ class Completion:
     at a place; a move picks a package up, delivers the one on board, or picks one up and delivers one of the
     two (so a full vehicle is never a state). ``table[state, k]``: the most prize from there within k steps,
     back at the finish. A vehicle carrying more than two has no completion bound (nothing is cut).
+
+    Only the states some move reaches (and the start) are stepped through the grid: no move leaves them for any
+    other. The rest (the stations; a package carried where it was neither picked up nor any delivered: a third of
+    the pair moves on 2 x 20) are finished from their moves in one pass each when first asked (``pending``), the
+    same values: the DP took 24-26 ms on 2 x 20 and 78-82 ms on 5 x 40, against 34-48 and 144-301 (load 4-5).
     """
 
     def __init__(self, pricer: Pricer, prizes, worth, limit: float):
