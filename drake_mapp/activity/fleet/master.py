@@ -129,6 +129,7 @@ class MasterBound:
         self.loose = loose  # a labelling blind to the memories before the exact one (finds columns, proves nothing)
         self.pool: dict[tuple[int, tuple[int, ...], bool], Column] = {}  # by kind, stops and whether relaxed
         self.model = RouteModel(scenario, lengths, energies, epsilon=0.0)  # real durations of the grid's routes
+        self.timed: dict[tuple[int, tuple[int, ...]], float] = {}  # the grid's routes made real, by kind and stops
         self.moves = ColumnMoves(self.model) if moves else None  # cheap columns before the labelling
         self.solution: list[tuple[Column, float]] = []  # the last master's columns in use, their weights, prizes
         self.last_prizes = np.zeros(self.count)
@@ -166,9 +167,11 @@ class MasterBound:
             if route.prize > price + 1e-9 and (known is None or known.duration > route.duration + 1e-9):
                 self.pool[k, route.stops, relaxed] = Column(k, route.stops, route.duration, route.elementary, relaxed)
                 new += 1
-                if relaxed:  # without its second pickups: a real route for the labelling stage
+                if relaxed:  # without its second pickups: a real route for the labelling stage (timed once)
                     stops = elementary(route.stops)
-                    self.add(self.kinds[k][0], stops, self.model.value(self.kinds[k][0], stops))
+                    if (k, stops) not in self.timed:
+                        self.timed[k, stops] = self.model.value(self.kinds[k][0], stops)
+                        self.add(self.kinds[k][0], stops, self.timed[k, stops])
         return new
 
     def _price(self, grids, prizes, prices, horizon: float,
@@ -338,27 +341,31 @@ class MasterBound:
         """The largest makespan the LP proves infeasible between ``lower`` (proven) and ``upper`` (a plan's
         makespan), until they are within ``tolerance`` of each other or at ``stop`` (monotonic seconds).
 
-        Two bisections: priced by the grid DP alone (fast), then from the bound it proved with the labelling
-        search too. Each makespan tried is halfway between the proven bound and the least open one, but at most
-        ``step`` above the bound (a low one is proven fast, so the bound rises steadily when time is short; the
-        step grows by half after each proof and halves after each open makespan); each proof goes to ``on_bound``.
-        ``label_s``: seconds each makespan of the labelling bisection may take; the first one left undecided ends
-        the run, so it returns once the bound stops rising (the time left is the caller's). Without it each may
-        take half the time left (``_LABEL_SLICE``), and one left undecided (not proven either way) is a ceiling for
-        a while: the bisection goes on below it, and above it again once the bound comes within ``tolerance`` of
-        it. Each makespan of the grid's bisection may take half the time left too, and one it stopped is such a
-        ceiling (a bold step, 20 % above the bound on 5 x 40 seed 2, took 19 s of 36 to prove: where the time ran
-        out first, the whole share ended with the bound before it, 135.5 against 162.9)."""
+        Two bisections: priced by the grid DP alone (fast), then from the bound it proved with the labelling search
+        too. Each makespan tried is halfway between the proven bound and the least open one, but at most ``step``
+        above the bound (a low one is proven fast, so the bound rises steadily when time is short; the step grows by
+        half after each proof and halves after each open makespan); each proof goes to ``on_bound``. The labelling's
+        first makespan is at most halfway to the grid's least open one (its first proof is the slow one: on 5 x 40
+        seed 0, 164.06 took 13-22 s where 166.1 was left undecided). ``label_s``: seconds each makespan of the
+        labelling bisection may take; the first one left undecided ends the run, so it returns once the bound stops
+        rising (the time left is the caller's). Without it each may take half the time left (``_LABEL_SLICE``), and
+        one left undecided (not proven either way) is a ceiling for a while: the bisection goes on below it, and above
+        it again once the bound comes within ``tolerance`` of it. Each makespan of the grid's bisection may take half
+        the time left too, and one it stopped is such a ceiling (a bold step, 20 % above the bound on 5 x 40 seed 2,
+        took 19 s of 36 to prove: where the time ran out first, the whole share ended with the bound before it, 135.5
+        against 162.9)."""
         started = time.monotonic()
         proven, tried, ceiling = 0.0, [], upper
         for labels in (False, True):
+            first = upper if labels else ceiling  # the labelling's first try: at most halfway to the grid's open one
             upper, jump = ceiling, (step if not labels else step / 4)
             soft = upper  # the least makespan left undecided since (below the least open one)
             close = tolerance if labels else max(tolerance, _GRID_TOLERANCE)
             while upper - lower > close * upper and (stop is None or time.monotonic() < stop):
                 if soft - lower <= close * soft:  # up to where it was undecided: try above it again
                     soft = upper
-                top = min(upper, soft)
+                top = min(upper, soft, first if first > lower else upper)
+                first = upper
                 horizon = min(0.5 * (lower + top), lower * (1 + jump)) if lower > 0 else 0.5 * top
                 until = stop
                 if stop is not None:
