@@ -217,6 +217,7 @@ def write_mission_files(plan, out: str | Path, *, setpoints=None, exports=None,
 def _mission_data(plan, out: Path, setpoints, exports) -> tuple[list[Path], Mapping]:
     """The mission's data files, written (the geometry's too: ``regions.npz``, ``linear_paths.json``), and the
     setpoint streams of the CSV files per vehicle (the inputs figure draws them)."""
+    from drake_mapp.activity.engines.up_core import import_up_io
     from drake_mapp.activity.model.problem import build_mission_model
     from drake_mapp.activity.schedule import markdown_table, plan_text
     from drake_mapp.flight.setpoints import mission_setpoints, write_setpoints_csv
@@ -233,6 +234,7 @@ def _mission_data(plan, out: Path, setpoints, exports) -> tuple[list[Path], Mapp
     maps = write_map_files(plan, out, exports)
     written.extend(_logged(path, out, started, share=len(maps)) for path in maps)
     started = time.perf_counter()
+    import_up_io()  # the model's PDDL writer's package, imported without networkx (up_core)
     model = build_mission_model(plan.scenario, plan.lengths)
     with warnings.catch_warnings():
         # UP warns for every real constant it prints as a decimal; the written files are validated together

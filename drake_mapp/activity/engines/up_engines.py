@@ -23,6 +23,8 @@ import sys
 import types
 from typing import Any
 
+from drake_mapp.activity.engines.up_core import networkx_deferred
+
 __all__ = ["DeferredConfigurationSpace", "import_up_engines"]
 
 _NAME = "ConfigSpace"
@@ -30,19 +32,21 @@ _NAME = "ConfigSpace"
 
 def import_up_engines() -> None:
     """Import ``unified_planning.engines`` (as UP's own import would, but without ConfigSpace when nothing imported
-    it yet: see the module doc). Nothing to do when its ``engine`` module is imported already."""
+    it yet: see the module doc, nor networkx: :mod:`~drake_mapp.activity.engines.up_core`). Nothing to do when its
+    ``engine`` module is imported already."""
     if "unified_planning.engines.engine" in sys.modules:
         return
-    if _NAME in sys.modules:
-        importlib.import_module("unified_planning.engines")
-        return
-    stand_in = _StandIn(_NAME)
-    sys.modules[_NAME] = stand_in
-    try:
-        importlib.import_module("unified_planning.engines")
-    finally:
-        if sys.modules.get(_NAME) is stand_in:
-            del sys.modules[_NAME]
+    with networkx_deferred():  # the engines import UP's io package, whose ANML reader imports networkx
+        if _NAME in sys.modules:
+            importlib.import_module("unified_planning.engines")
+            return
+        stand_in = _StandIn(_NAME)
+        sys.modules[_NAME] = stand_in
+        try:
+            importlib.import_module("unified_planning.engines")
+        finally:
+            if sys.modules.get(_NAME) is stand_in:
+                del sys.modules[_NAME]
 
 
 def _real_configspace() -> types.ModuleType:

@@ -29,10 +29,13 @@ import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 
-from drake_mapp.activity.engines.checks import unchecked_durative_conditions
-from drake_mapp.activity.engines.up_engines import import_up_engines
-from drake_mapp.activity.model.up_environment import planning_environment
-from drake_mapp.environment import fork_helper, second_core_free
+from drake_mapp.activity.engines.up_core import import_up_core
+
+import_up_core()  # the first import of UP on a plan's way (here, before the next lines): without networkx
+from drake_mapp.activity.engines.checks import unchecked_durative_conditions  # noqa: E402
+from drake_mapp.activity.engines.up_engines import import_up_engines  # noqa: E402
+from drake_mapp.activity.model.up_environment import planning_environment  # noqa: E402
+from drake_mapp.environment import fork_helper, second_core_free  # noqa: E402
 
 __all__ = ["VALIDATORS", "ValidationHelper", "helper_wanted", "serve_in_thread", "validate_here", "validate_plan",
            "validation_helper"]
