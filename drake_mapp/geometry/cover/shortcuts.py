@@ -140,7 +140,7 @@ def seed_along(state: CoverState, polylines: Sequence[np.ndarray]) -> int:
             region = regions.region((first, last), runs)
             if region is None:  # IRIS failed along it
                 continue
-            state.add(region, 0.5 * (points[first] + points[last]), "shortcut")
+            state.add(region, 0.5 * (points[first] + points[last]), "shortcut", box=regions.boxes.get((first, last)))
             added += 1
             share(len(state.regions) - 1)
 

@@ -18,10 +18,12 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable, Sequence
 
+import numpy as np
 from pydrake.geometry.optimization import HPolyhedron
 
 from drake_mapp.environment import fork_helper, second_core_for_a_fork
 from drake_mapp.exceptions import GeometryError
+from drake_mapp.geometry.cover.state import bounding_box
 
 __all__ = ["RunRegions", "helper_wanted", "run_regions"]
 
@@ -33,6 +35,11 @@ Run = tuple[int, int]
 MIN_RUNS = 8
 """Fewer runs to close than this: no helper (starting one costs about what a region does)."""
 
+QUEUED = 2
+"""Runs the helper is given at a time: with one it waited while this process took each region in (its overlaps,
+the check points it joins, the runs left: a third of a region's time on the 200-obstacle world); with two it
+starts the next as soon as it has sent one."""
+
 
 def helper_wanted(workers: int, runs: int) -> bool:
     """Whether a helper process is worth starting: two workers asked for, enough runs, a second core, and a
@@ -41,13 +48,14 @@ def helper_wanted(workers: int, runs: int) -> bool:
 
 
 def _helper(grow: Callable[[Run], HPolyhedron], requests, answers) -> None:
-    """The forked helper: grow the region of every run asked for, until asked for None."""
+    """The forked helper: grow the region of every run asked for (and find its bounding box, which this process
+    would find next), in the order asked, until asked for None."""
     while (run := requests.recv()) is not None:
         try:
             region = grow(run)
-            answers.send((run, region.A(), region.b(), ""))
+            answers.send((run, region.A(), region.b(), bounding_box(region), ""))
         except GeometryError as error:
-            answers.send((run, None, None, str(error)))
+            answers.send((run, None, None, None, str(error)))
 
 
 class RunRegions:
@@ -60,8 +68,11 @@ class RunRegions:
     def __init__(self, grow: Callable[[Run], HPolyhedron], *, helper: bool):
         self.grow = grow
         self.found: dict[Run, HPolyhedron | None] = {}
-        self.asked: Run | None = None
-        """The run the helper is growing (None: it is idle, or there is none)."""
+        self.boxes: dict[Run, tuple[np.ndarray, np.ndarray]] = {}
+        """The bounding boxes of the regions the helper grew (:func:`~drake_mapp.geometry.cover.state.bounding_box`,
+        found there)."""
+        self.asked: list[Run] = []
+        """The runs the helper is growing, in the order it answers them (empty: it is idle, or there is none)."""
         self.process = self.requests = self.answers = None
         if helper:
             self._start()
@@ -94,9 +105,10 @@ class RunRegions:
     def region(self, run: Run, ranked: Sequence[Run]) -> HPolyhedron | None:
         """The region grown along ``run`` (None: IRIS failed there), the phase's choice among ``ranked`` (the
         runs still open, best first): the helper's if it grew it, else grown here, while the helper grows the
-        best run after it that nobody has grown."""
-        self._receive(block=False)
-        here = run if run not in self.found and run != self.asked else None
+        best runs after it that nobody has grown (:data:`QUEUED` at a time)."""
+        while self._receive(block=False):
+            pass
+        here = run if run not in self.found and run not in self.asked else None
         if here is None and run not in self.found:  # the helper is growing it: grow the next one meanwhile
             here = self._next(ranked, besides=run)
         self._ask(ranked, besides=here)
@@ -115,34 +127,36 @@ class RunRegions:
 
     def _next(self, ranked: Sequence[Run], besides: Run | None) -> Run | None:
         """The best run nobody has grown or is growing, other than ``besides``."""
-        return next((r for r in ranked if r not in self.found and r != self.asked and r != besides), None)
+        return next((r for r in ranked if r not in self.found and r not in self.asked and r != besides), None)
 
     def _ask(self, ranked: Sequence[Run], besides: Run | None) -> None:
-        """Give an idle helper the best run nobody has grown or is growing."""
-        if self.process is None or self.asked is not None:
-            return
-        run = self._next(ranked, besides)
-        if run is None:
-            return
-        try:
-            self.requests.send(run)
-            self.asked = run
-        except OSError:
-            self._lost()
+        """Give the helper the best runs nobody has grown or is growing, up to :data:`QUEUED` in its hands."""
+        while self.process is not None and len(self.asked) < QUEUED:
+            run = self._next(ranked, besides)
+            if run is None:
+                return
+            try:
+                self.requests.send(run)
+                self.asked.append(run)
+            except OSError:
+                self._lost()
 
     def _receive(self, *, block: bool) -> bool:
-        """Take the helper's answer if there is one (``block``: wait for it). False: no helper to wait for."""
-        if self.process is None or self.asked is None:
+        """Take the helper's next answer if there is one (``block``: wait for it). False: none was taken (no
+        helper, nothing asked of it, or, not blocking, no answer yet)."""
+        if self.process is None or not self.asked:
             return False
         try:
             if not block and not self.answers.poll():
-                return True
-            run, A, b, _ = self.answers.recv()
+                return False
+            run, A, b, box, _ = self.answers.recv()
         except (EOFError, OSError):
             self._lost()
             return False
         self.found[run] = None if A is None else HPolyhedron(A, b)
-        self.asked = None
+        if box is not None:
+            self.boxes[run] = box
+        self.asked.remove(run)
         return True
 
     def _lost(self) -> None:
@@ -150,7 +164,7 @@ class RunRegions:
         if self.process is not None:
             self.process.kill()
             self.process.join()
-        self.process, self.asked = None, None
+        self.process, self.asked = None, []
 
 
 def run_regions(grow: Callable[[Run], HPolyhedron], runs: int, workers: int) -> RunRegions:

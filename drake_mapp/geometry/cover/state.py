@@ -32,7 +32,7 @@ from drake_mapp.geometry.polytopes import (
 )
 from drake_mapp.scenario import Scenario
 
-__all__ = ["CoverState", "IrisCall"]
+__all__ = ["CoverState", "IrisCall", "bounding_box"]
 
 _LOG = logging.getLogger(__name__)
 """Progress of a long cover (a line every 25 regions); the CLI shows it on stderr."""
@@ -227,11 +227,12 @@ class CoverState:
             return False
         return True
 
-    def add(self, region: HPolyhedron, seed: np.ndarray, kind: str) -> None:
+    def add(self, region: HPolyhedron, seed: np.ndarray, kind: str,
+            box: tuple[np.ndarray, np.ndarray] | None = None) -> None:
         """Add ``region`` (grown at ``seed``, a seed of ``kind``): its overlaps, the samples it covers, and the
-        samples' clearance from it."""
+        samples' clearance from it. ``box``: its :func:`bounding_box`, if found already (by a helper)."""
         index = len(self.regions)
-        low, high = _bounding_box(region)
+        low, high = bounding_box(region) if box is None else box
         if self.box_low is None:
             self.box_low, self.box_high = np.zeros((0, len(low))), np.zeros((0, len(low)))
         # bounding boxes apart: no overlap (cheaper than Drake's LP); only the other regions are solved
@@ -261,7 +262,7 @@ class CoverState:
             self.clearance[near] = np.minimum(self.clearance[near], bound)
 
 
-def _bounding_box(region: HPolyhedron) -> tuple[np.ndarray, np.ndarray]:
+def bounding_box(region: HPolyhedron) -> tuple[np.ndarray, np.ndarray]:
     """The axis-aligned bounding box of a bounded region (from its vertices)."""
     vertices = VPolytope(region).vertices()
     return vertices.min(axis=1), vertices.max(axis=1)
