@@ -60,6 +60,7 @@ from drake_mapp.exceptions import GeometryError
 from drake_mapp.geometry.cover.coverage import connected, seed_for_connection, seed_for_coverage
 from drake_mapp.geometry.cover.options import RegionCoverOptions, check_options
 from drake_mapp.geometry.cover.shortcuts import seed_along, seed_for_shortcuts
+from drake_mapp.geometry.cover.speculation import run_regions
 from drake_mapp.geometry.cover.state import CoverState
 from drake_mapp.geometry.polytopes import (
     bounds_polyhedron,
@@ -122,14 +123,36 @@ class RegionCover:
 
 
 def seed_rois(state: CoverState) -> None:
-    """One region per region of interest, grown from its free point (the region's anchor)."""
-    for roi in state.scenario.regions_of_interest:
+    """One region per region of interest, grown from its free point (the region's anchor). The regions do not depend
+    on each other: with ``workers >= 2`` a forked helper grows some of them (:mod:`~drake_mapp.geometry.cover.
+    speculation`), and they are added in the same order, so the cover is the same. The first region of interest
+    without a free point, or whose region IRIS cannot grow, raises GeometryError, as when grown one by one."""
+    rois, points, missing = state.scenario.regions_of_interest, [], None
+    for roi in rois:
         point = state.known_points.get(roi.name)
         if point is None:
-            point = free_point_in_roi(roi, state.obstacles, samples=state.options.roi_samples)
-        state.roi_points[roi.name] = point
-        state.roi_anchor[roi.name] = len(state.regions)
-        state.add(state.call.grow(point, f"region of interest {roi.name!r}"), point, f"roi:{roi.name}")
+            try:
+                point = free_point_in_roi(roi, state.obstacles, samples=state.options.roi_samples)
+            except GeometryError as error:  # raised once the regions of interest before it have their regions
+                missing = error
+                break
+        points.append(point)
+
+    def grow(key: tuple[int, int]) -> HPolyhedron:  # a function of the key alone (see speculation.py)
+        return state.call.grow(points[key[0]], f"region of interest {rois[key[0]].name!r}")
+
+    keys = [(index, index) for index in range(len(points))]
+    with run_regions(grow, len(keys), state.options.workers) as regions:
+        for index, (key, point) in enumerate(zip(keys, points, strict=True)):
+            region = regions.region(key, keys[index:])
+            if region is None:
+                raise GeometryError(regions.errors[key])
+            name = rois[index].name
+            state.roi_points[name] = point
+            state.roi_anchor[name] = len(state.regions)
+            state.add(region, point, f"roi:{name}", box=regions.boxes.get(key))
+    if missing is not None:
+        raise missing
 
 
 def seed_extra(state: CoverState) -> None:

@@ -1,9 +1,10 @@
 """The shortcut phase's IRIS calls on two cores: while this process grows the region the phase asks for, a forked
-helper grows the one it will most likely ask for next, so the cover is the same as when grown one region at a time.
+helper grows the ones it will most likely ask for next, so the cover is the same as when grown one region at a time.
+The regions of interest's phase uses it too (its regions, one per region of interest, depend on nothing else).
 
 Takes the cover's :class:`~drake_mapp.geometry.cover.state.CoverState`, the check points along the polylines and
 their clearance; gives :class:`RunRegions`, which answers "the region grown along the run of check points
-``first..last``" (or None when IRIS failed there), from the helper when it has it.
+``first..last``" (or None when IRIS failed there, with the reason in ``errors``), from the helper when it has it.
 
 Why the same cover: a region grown along a run depends only on the run's two end points and their clearance from
 the obstacles (:func:`~drake_mapp.geometry.cover.shortcuts.grow_along`: Drake's ``Iris`` is deterministic), never
@@ -68,6 +69,8 @@ class RunRegions:
     def __init__(self, grow: Callable[[Run], HPolyhedron], *, helper: bool):
         self.grow = grow
         self.found: dict[Run, HPolyhedron | None] = {}
+        self.errors: dict[Run, str] = {}
+        """Why IRIS failed along the runs whose region is None (the GeometryError's message, wherever it was raised)."""
         self.boxes: dict[Run, tuple[np.ndarray, np.ndarray]] = {}
         """The bounding boxes of the regions the helper grew (:func:`~drake_mapp.geometry.cover.state.bounding_box`,
         found there)."""
@@ -122,7 +125,8 @@ class RunRegions:
     def _grow_here(self, run: Run) -> HPolyhedron | None:
         try:
             return self.grow(run)
-        except GeometryError:
+        except GeometryError as error:
+            self.errors[run] = str(error)
             return None
 
     def _next(self, ranked: Sequence[Run], besides: Run | None) -> Run | None:
@@ -149,11 +153,13 @@ class RunRegions:
         try:
             if not block and not self.answers.poll():
                 return False
-            run, A, b, box, _ = self.answers.recv()
+            run, A, b, box, error = self.answers.recv()
         except (EOFError, OSError):
             self._lost()
             return False
         self.found[run] = None if A is None else HPolyhedron(A, b)
+        if A is None:
+            self.errors[run] = error
         if box is not None:
             self.boxes[run] = box
         self.asked.remove(run)

@@ -69,7 +69,64 @@ def test_the_cover_is_the_same_grown_by_one_worker_or_two(rounds, monkeypatch):
     options = RegionCoverOptions.from_scenario(scenario)
     one = CoverBuilder(scenario, replace(options, workers=1), free_space.guides).build()
     two = CoverBuilder(scenario, replace(options, workers=2), free_space.guides).build()
-    assert helpers == [False, True]
+    assert helpers == [False, False, False, True]  # per build, the phases of the regions of interest and shortcuts
+    # (with two workers: too few regions of interest here for a helper of their own, enough runs for one)
     assert one.seed_kinds == two.seed_kinds and len(one.regions) == len(two.regions)
     for a, b in zip(one.regions, two.regions, strict=True):
         assert np.array_equal(a.A(), b.A()) and np.array_equal(a.b(), b.b())
+
+
+@pytest.fixture(scope="module")
+def paper_body():
+    from drake_mapp.geometry.inflation import inflate_scenario
+    from drake_mapp.scenario import load_scenario
+    from drake_mapp.scenario.examples import example_path
+
+    return inflate_scenario(load_scenario(example_path("paper_delivery")))
+
+
+def _regions_of_interest_phase(scenario, workers: int):
+    """The state after the first phase (eight regions of interest on the paper map: enough for a helper)."""
+    from drake_mapp.geometry.cover.builder import seed_rois
+    from drake_mapp.geometry.cover.state import CoverState
+
+    state = CoverState.start(scenario, replace(RegionCoverOptions.from_scenario(scenario), workers=workers))
+    seed_rois(state)
+    return state
+
+
+def test_the_regions_of_interest_are_grown_on_two_cores_into_the_same_regions(paper_body, monkeypatch):
+    helpers = []
+    real = RunRegions.__init__
+
+    def recorded(self, grow, *, helper):
+        helpers.append(helper)
+        real(self, grow, helper=helper)
+
+    monkeypatch.setattr(RunRegions, "__init__", recorded)
+    one, two = (_regions_of_interest_phase(paper_body, workers) for workers in (1, 2))
+    assert helpers == [False, True] and len(one.regions) == len(paper_body.regions_of_interest) == 8
+    assert one.kinds == two.kinds and one.roi_anchor == two.roi_anchor and one.neighbours == two.neighbours
+    for a, b in zip(one.regions, two.regions, strict=True):
+        assert np.array_equal(a.A(), b.A()) and np.array_equal(a.b(), b.b())
+    assert np.array_equal(one.box_low, two.box_low) and np.array_equal(one.covered, two.covered)
+
+
+def test_a_region_of_interest_iris_fails_on_is_named_as_when_grown_one_by_one(paper_body, monkeypatch):
+    from drake_mapp.geometry.cover.state import IrisCall
+
+    failing = paper_body.regions_of_interest[5].name
+    real = IrisCall.grow
+
+    def grow(self, seed, what):  # inherited by the helper's fork
+        if failing in what:
+            raise GeometryError(f"IRIS failed to grow a region from {what}: on purpose")
+        return real(self, seed, what)
+
+    monkeypatch.setattr(IrisCall, "grow", grow)
+    messages = []
+    for workers in (1, 2):
+        with pytest.raises(GeometryError) as raised:
+            _regions_of_interest_phase(paper_body, workers)
+        messages.append(str(raised.value))
+    assert messages[0] == messages[1] and failing in messages[0]
