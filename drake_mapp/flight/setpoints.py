@@ -160,9 +160,13 @@ def write_setpoints_csv(stream: SetpointStream, path: str | Path, *, scenario_na
     with path.open("w", newline="", encoding="utf-8") as handle:
         handle.write("\n".join(header) + "\n")
         csv.writer(handle).writerow(stream.columns)
-        line = "%.6f,%s," + ",".join(["%.9g"] * stream.values.shape[1]) + "\n"
-        table = np.empty((len(stream.times), stream.values.shape[1] + 2), dtype=object)
-        table[:, 0], table[:, 1], table[:, 2:] = stream.times, stream.phases, stream.values + 0.0  # + 0.0: no "-0"
+        values = stream.values + 0.0  # + 0.0: no "-0"
+        # a column of one value (a 2D mission's z, vz, az, jz) is written as text once, in the row's format
+        fields = [f"{column[0]:.9g}" if len(column) and np.all(column == column[0]) else "%.9g" for column in values.T]
+        varying = [j for j, field in enumerate(fields) if field == "%.9g"]
+        line = "%.6f,%s," + ",".join(fields) + "\n"
+        table = np.empty((len(stream.times), len(varying) + 2), dtype=object)
+        table[:, 0], table[:, 1], table[:, 2:] = stream.times, stream.phases, values[:, varying]
         for first in range(0, len(table), _ROWS_PER_WRITE):  # one % per block, not per row: ~20 % less CPU
             block = table[first:first + _ROWS_PER_WRITE]
             handle.write((line * len(block)) % tuple(block.ravel().tolist()))
