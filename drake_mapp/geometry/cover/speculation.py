@@ -50,13 +50,17 @@ def helper_wanted(workers: int, runs: int) -> bool:
 
 def _helper(grow: Callable[[Run], HPolyhedron], requests, answers) -> None:
     """The forked helper: grow the region of every run asked for (and find its bounding box, which this process
-    would find next), in the order asked, until asked for None."""
-    while (run := requests.recv()) is not None:
-        try:
-            region = grow(run)
-            answers.send((run, region.A(), region.b(), bounding_box(region), ""))
-        except GeometryError as error:
-            answers.send((run, None, None, None, str(error)))
+    would find next), in the order asked, until asked for None or this process is gone (it is ended otherwise:
+    :meth:`RunRegions.close`)."""
+    try:
+        while (run := requests.recv()) is not None:
+            try:
+                region = grow(run)
+                answers.send((run, region.A(), region.b(), bounding_box(region), ""))
+            except GeometryError as error:
+                answers.send((run, None, None, None, str(error)))
+    except (EOFError, OSError):
+        pass
 
 
 class RunRegions:
@@ -92,18 +96,15 @@ class RunRegions:
         self.close()
 
     def close(self) -> None:
-        """Stop the helper (it finishes the region it is growing, which is dropped)."""
+        """Stop the helper: the regions it is growing are not wanted (the phase is over), so it is ended at once
+        rather than waited for."""
         if self.process is None:
             return
-        try:
-            self.requests.send(None)
-        except OSError:
-            pass
-        self.process.join(timeout=30)
-        if self.process.is_alive():
-            self.process.kill()
-            self.process.join()
-        self.process = None
+        self.process.kill()
+        self.process.join()
+        for connection in (self.requests, self.answers):
+            connection.close()
+        self.process, self.asked = None, []
 
     def region(self, run: Run, ranked: Sequence[Run]) -> HPolyhedron | None:
         """The region grown along ``run`` (None: IRIS failed there), the phase's choice among ``ranked`` (the
