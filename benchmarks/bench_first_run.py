@@ -15,7 +15,9 @@ repeats (min and max beside it) and the median of each part of a run:
 - the planning stages and ``files and figures``, as the CLI reports them (``  name  seconds s`` lines);
 - ``rest``: the wall time less the stages (interpreter start, imports outside a stage, loading the scenario);
 - ``CPU``: user + system seconds of the run (and of the processes it waited for): on a loaded machine the wall
-  time grows with the load, the CPU time much less.
+  time grows with the load, the CPU time much less; ``main CPU``: those of the main process alone (its critical
+  path, without its helpers), which it reports as it exits (the run is ``python -c`` running the module
+  ``drake_mapp.cli`` as ``-m`` does, with an exit handler that prints it).
 
 The 200-obstacle mission is ``benchmarks/bench_scaling.py --mission 200``'s world (random world, seed 1, 183
 obstacles after the culling, 13 regions of interest, 3 vehicles), written as a YAML file first. ``--figures``
@@ -127,11 +129,23 @@ run()
 """``python -X importtime -c _TRACED_RUN FOLDER plan ...``: the CLI, its helpers' import times apart."""
 
 
+_RUN = """
+import atexit, os, runpy, sys, time
+
+pid = os.getpid()  # a forked helper that exits through this handler prints nothing
+atexit.register(lambda: os.getpid() == pid and print(f"main-process CPU {time.process_time():.3f} s", file=sys.stderr))
+runpy.run_module("drake_mapp.cli", run_name="__main__", alter_sys=True)
+"""
+"""``python -c _RUN plan ...``: ``python -m drake_mapp.cli plan ...``, the main process's CPU seconds printed last."""
+MAIN_CPU = re.compile(r"^main-process CPU (?P<seconds>\d+\.\d+) s$", re.MULTILINE)
+
+
 def run_plan(source: Path, scenario: Path, out: Path, *, helpers_traced_in: Path | None = None
              ) -> tuple[float, float, dict[str, float], subprocess.CompletedProcess]:
-    """Wall and CPU seconds (user + system, the run and the processes it waited for) of one run, its parts.
-    ``helpers_traced_in``: run under ``-X importtime``, each helper's import times in a file of that folder."""
-    how = (["-m", "drake_mapp.cli"] if helpers_traced_in is None else
+    """Wall and CPU seconds (user + system, the run and the processes it waited for) of one run, its parts (and the
+    main process's CPU seconds, ``main CPU``). ``helpers_traced_in``: run under ``-X importtime``, each helper's
+    import times in a file of that folder."""
+    how = (["-c", _RUN] if helpers_traced_in is None else
            ["-X", "importtime", "-c", _TRACED_RUN, str(helpers_traced_in)])
     command = [sys.executable, *how, "plan", str(scenario), "--out", str(out)]
     started, cpu = time.perf_counter(), children_cpu()
@@ -145,6 +159,8 @@ def run_plan(source: Path, scenario: Path, out: Path, *, helpers_traced_in: Path
         match = STAGE_LINE.match(line)
         if match and (part := part_of(match["name"])) is not None:
             parts[part] += float(match["seconds"])
+    if (main := MAIN_CPU.search(result.stderr)) is not None:
+        parts["main CPU"] = float(main["seconds"])
     return wall, cpu, dict(parts), result
 
 
@@ -205,6 +221,7 @@ class Runs:
         self.source = source
         self.walls: list[float] = []
         self.cpus: list[float] = []
+        self.main_cpus: list[float] = []
         self.imports_cli: list[float] = []
         self.parts: dict[str, list[float]] = defaultdict(list)
         self.summary: list[str] = []
@@ -218,6 +235,7 @@ class Runs:
         wall, cpu, found, result = run_plan(self.source, scenario, out)
         self.walls.append(wall)
         self.cpus.append(cpu)
+        self.main_cpus.append(found.pop("main CPU", float("nan")))
         for part in PARTS:
             self.parts[part].append(found.get(part, 0.0))
         self.summary = [line for line in result.stdout.splitlines() if line.startswith("consistent plan")]
@@ -238,6 +256,7 @@ class Runs:
         rest = statistics.median(w - sum(self.parts[p][i] for p in PARTS) for i, w in enumerate(self.walls))
         cells = [str(self.source), f"{statistics.median(self.walls):.2f}", f"{min(self.walls):.2f}-"
                  f"{max(self.walls):.2f}", f"{statistics.median(self.cpus):.2f}",
+                 f"{statistics.median(self.main_cpus):.2f}",
                  f"{statistics.median(self.imports_cli):.2f}",
                  *[f"{statistics.median(self.parts[p]):.2f}" for p in shown], f"{rest:.2f}",
                  f"{self.total_imports:.2f}", f"{self.helper_imports:.2f}"]
@@ -257,16 +276,16 @@ def measure(mission: str, sources: list[Path], repeats: int, packages: int | Non
         for index in range(repeats):
             for number, tree in enumerate(runs):
                 wall = tree.run(scenario, folder / f"out{number}_{index}")
-                print(f"  {mission}: {tree.source}: run {index + 1}: {wall:.2f} s (CPU {tree.cpus[-1]:.2f} s, load "
-                      f"{load_average()})", flush=True)
+                print(f"  {mission}: {tree.source}: run {index + 1}: {wall:.2f} s (CPU {tree.cpus[-1]:.2f} s, main "
+                      f"process {tree.main_cpus[-1]:.2f} s, load {load_average()})", flush=True)
         for number, tree in enumerate(runs):
             tree.trace_imports(scenario, folder / f"out{number}_importtime")
         per_file = figure_times(scenario, repeats) if figures else {}
     print(f"\n## {mission}: {scenario.name}, {repeats} fresh processes per source (load average now "
           f"{load_average()})")
     shown = [p for p in PARTS if any(p in tree.shown() for tree in runs)]
-    head = ["source", "wall s (median)", "min-max", "CPU s", "import cli s", *[f"{SHORT[p]} s" for p in shown],
-            "rest s", "main imports s", "helper imports s"]
+    head = ["source", "wall s (median)", "min-max", "CPU s", "main CPU s", "import cli s",
+            *[f"{SHORT[p]} s" for p in shown], "rest s", "main imports s", "helper imports s"]
     print("\n| " + " | ".join(head) + " |\n|---|" + "---:|" * (len(head) - 1))
     for tree in runs:
         print(tree.row(shown))
