@@ -82,8 +82,8 @@ class _DeferredDiGraph:
 
 
 class DeferredNetworkx(types.ModuleType):
-    """The module ``networkx`` while UP's model and plans are imported: ``DiGraph`` is deferred, any other name comes
-    from the real package (imported then)."""
+    """The module ``networkx`` while UP's modules are imported (:func:`networkx_deferred`): ``DiGraph`` is deferred,
+    any other name comes from the real package (imported then)."""
 
     DiGraph = _DeferredDiGraph
 
