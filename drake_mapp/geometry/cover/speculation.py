@@ -112,7 +112,8 @@ class RunRegions:
         best runs after it that nobody has grown (:data:`QUEUED` at a time)."""
         while self._receive(block=False):
             pass
-        here = run if run not in self.found and run not in self.asked else None
+        growing = self.asked[0] if self.asked else None  # the run the helper is growing now; the others wait there
+        here = run if run not in self.found and run != growing else None  # one waiting its turn is grown here
         if here is None and run not in self.found:  # the helper is growing it: grow the next one meanwhile
             here = self._next(ranked, besides=run)
         self._ask(ranked, besides=here)
@@ -158,12 +159,14 @@ class RunRegions:
         except (EOFError, OSError):
             self._lost()
             return False
+        self.asked.remove(run)
+        if run in self.found:  # grown here meanwhile (it waited its turn there): the same region
+            return True
         self.found[run] = None if A is None else HPolyhedron(A, b)
         if A is None:
             self.errors[run] = error
         if box is not None:
             self.boxes[run] = box
-        self.asked.remove(run)
         return True
 
     def _lost(self) -> None:

@@ -4,6 +4,7 @@ helper that stops costs nothing but time; the cover is the same with one worker 
 from __future__ import annotations
 
 import os
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -42,6 +43,31 @@ def test_every_region_taken_is_its_runs_and_the_helper_grows_some_of_them():
             growers.add(int(round(region.b()[np.argmax(region.A()[:, 2])])))
     assert os.getpid() in growers and len(growers) == 2  # this process and the helper both grew regions
     assert regions.process is None  # stopped
+
+
+def test_a_run_waiting_its_turn_in_the_helper_is_grown_here_not_waited_for():
+    parent = os.getpid()
+
+    def slow_there(run):  # the helper takes a while over each region; this process none
+        if os.getpid() != parent:
+            time.sleep(0.5)
+        return box_of(run)
+
+    runs = [(k, k + 10) for k in range(6)]
+    grower = {}
+    with RunRegions(slow_there, helper=True) as regions:
+        regions.region(runs[0], runs)  # grown here; the helper is given the next two
+        assert regions.asked == [runs[1], runs[2]]
+        started = time.perf_counter()
+        third = regions.region(runs[2], [runs[2], runs[1], *runs[3:]])  # waiting behind runs[1] there
+        assert time.perf_counter() - started < 0.4  # not waited for (the helper would take 0.5 s more)
+        grower[runs[2]] = int(round(third.b()[np.argmax(third.A()[:, 2])]))
+        second = regions.region(runs[1], [runs[1], *runs[3:]])  # the helper's, waited for
+        grower[runs[1]] = int(round(second.b()[np.argmax(second.A()[:, 2])]))
+        while regions.asked:  # the helper's answer for runs[2] too: it does not replace the region taken
+            assert regions._receive(block=True)
+        assert regions.found[runs[2]] is third
+    assert grower[runs[2]] == parent and grower[runs[1]] != parent
 
 
 def test_a_helper_that_stops_leaves_the_rest_to_this_process():
