@@ -36,10 +36,11 @@ Run = tuple[int, int]
 MIN_RUNS = 8
 """Fewer runs to close than this: no helper (starting one costs about what a region does)."""
 
-QUEUED = 2
-"""Runs the helper is given at a time: with one it waited while this process took each region in (its overlaps,
-the check points it joins, the runs left: a third of a region's time on the 200-obstacle world); with two it
-starts the next as soon as it has sent one."""
+QUEUED = 1
+"""Runs the helper is given at a time. With one it waits while this process takes each region in (its overlaps, the
+check points it joins, the runs left); with two it never waited, but on the paper map (load 8) it spent 0.86-0.90 s
+of CPU instead of 0.59-0.69 s (regions grown ahead that the phase never took, or took from here first) for 0.02 s
+less in this process: on a loaded machine, where a helper only shares this process's cores, that was slower."""
 
 
 def helper_wanted(workers: int, runs: int) -> bool:

@@ -45,7 +45,8 @@ def test_every_region_taken_is_its_runs_and_the_helper_grows_some_of_them():
     assert regions.process is None  # stopped
 
 
-def test_a_run_waiting_its_turn_in_the_helper_is_grown_here_not_waited_for():
+def test_a_run_waiting_its_turn_in_the_helper_is_grown_here_not_waited_for(monkeypatch):
+    monkeypatch.setattr(speculation, "QUEUED", 2)  # the helper is given two runs at a time
     parent = os.getpid()
 
     def slow_there(run):  # the helper takes a while over each region; this process none
