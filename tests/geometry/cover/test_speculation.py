@@ -4,6 +4,7 @@ helper that stops costs nothing but time; the cover is the same with one worker 
 from __future__ import annotations
 
 import os
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -44,6 +45,32 @@ def test_every_region_taken_is_its_runs_and_the_helper_grows_some_of_them():
     assert regions.process is None  # stopped
 
 
+def test_a_run_waiting_its_turn_in_the_helper_is_grown_here_not_waited_for(monkeypatch):
+    monkeypatch.setattr(speculation, "QUEUED", 2)  # the helper is given two runs at a time
+    parent = os.getpid()
+
+    def slow_there(run):  # the helper takes a while over each region; this process none
+        if os.getpid() != parent:
+            time.sleep(0.5)
+        return box_of(run)
+
+    runs = [(k, k + 10) for k in range(6)]
+    grower = {}
+    with RunRegions(slow_there, helper=True) as regions:
+        regions.region(runs[0], runs)  # grown here; the helper is given the next two
+        assert regions.asked == [runs[1], runs[2]]
+        started = time.perf_counter()
+        third = regions.region(runs[2], [runs[2], runs[1], *runs[3:]])  # waiting behind runs[1] there
+        assert time.perf_counter() - started < 0.4  # not waited for (the helper would take 0.5 s more)
+        grower[runs[2]] = int(round(third.b()[np.argmax(third.A()[:, 2])]))
+        second = regions.region(runs[1], [runs[1], *runs[3:]])  # the helper's, waited for
+        grower[runs[1]] = int(round(second.b()[np.argmax(second.A()[:, 2])]))
+        while regions.asked:  # the helper's answer for runs[2] too: it does not replace the region taken
+            assert regions._receive(block=True)
+        assert regions.found[runs[2]] is third
+    assert grower[runs[2]] == parent and grower[runs[1]] != parent
+
+
 def test_a_helper_that_stops_leaves_the_rest_to_this_process():
     runs = [(k, k + 10) for k in range(12)]
     with RunRegions(box_of, helper=True) as regions:
@@ -69,7 +96,64 @@ def test_the_cover_is_the_same_grown_by_one_worker_or_two(rounds, monkeypatch):
     options = RegionCoverOptions.from_scenario(scenario)
     one = CoverBuilder(scenario, replace(options, workers=1), free_space.guides).build()
     two = CoverBuilder(scenario, replace(options, workers=2), free_space.guides).build()
-    assert helpers == [False, True]
+    assert helpers == [False, False, False, True]  # per build, the phases of the regions of interest and shortcuts
+    # (with two workers: too few regions of interest here for a helper of their own, enough runs for one)
     assert one.seed_kinds == two.seed_kinds and len(one.regions) == len(two.regions)
     for a, b in zip(one.regions, two.regions, strict=True):
         assert np.array_equal(a.A(), b.A()) and np.array_equal(a.b(), b.b())
+
+
+@pytest.fixture(scope="module")
+def paper_body():
+    from drake_mapp.geometry.inflation import inflate_scenario
+    from drake_mapp.scenario import load_scenario
+    from drake_mapp.scenario.examples import example_path
+
+    return inflate_scenario(load_scenario(example_path("paper_delivery")))
+
+
+def _regions_of_interest_phase(scenario, workers: int):
+    """The state after the first phase (eight regions of interest on the paper map: enough for a helper)."""
+    from drake_mapp.geometry.cover.builder import seed_rois
+    from drake_mapp.geometry.cover.state import CoverState
+
+    state = CoverState.start(scenario, replace(RegionCoverOptions.from_scenario(scenario), workers=workers))
+    seed_rois(state)
+    return state
+
+
+def test_the_regions_of_interest_are_grown_on_two_cores_into_the_same_regions(paper_body, monkeypatch):
+    helpers = []
+    real = RunRegions.__init__
+
+    def recorded(self, grow, *, helper):
+        helpers.append(helper)
+        real(self, grow, helper=helper)
+
+    monkeypatch.setattr(RunRegions, "__init__", recorded)
+    one, two = (_regions_of_interest_phase(paper_body, workers) for workers in (1, 2))
+    assert helpers == [False, True] and len(one.regions) == len(paper_body.regions_of_interest) == 8
+    assert one.kinds == two.kinds and one.roi_anchor == two.roi_anchor and one.neighbours == two.neighbours
+    for a, b in zip(one.regions, two.regions, strict=True):
+        assert np.array_equal(a.A(), b.A()) and np.array_equal(a.b(), b.b())
+    assert np.array_equal(one.box_low, two.box_low) and np.array_equal(one.covered, two.covered)
+
+
+def test_a_region_of_interest_iris_fails_on_is_named_as_when_grown_one_by_one(paper_body, monkeypatch):
+    from drake_mapp.geometry.cover.state import IrisCall
+
+    failing = paper_body.regions_of_interest[5].name
+    real = IrisCall.grow
+
+    def grow(self, seed, what):  # inherited by the helper's fork
+        if failing in what:
+            raise GeometryError(f"IRIS failed to grow a region from {what}: on purpose")
+        return real(self, seed, what)
+
+    monkeypatch.setattr(IrisCall, "grow", grow)
+    messages = []
+    for workers in (1, 2):
+        with pytest.raises(GeometryError) as raised:
+            _regions_of_interest_phase(paper_body, workers)
+        messages.append(str(raised.value))
+    assert messages[0] == messages[1] and failing in messages[0]
