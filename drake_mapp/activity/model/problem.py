@@ -39,11 +39,12 @@ from fractions import Fraction
 from pathlib import Path
 
 import unified_planning.model as upm
-from unified_planning.model import Object, Problem
+from unified_planning.model import Object
 from unified_planning.plans import ActionInstance, TimeTriggeredPlan
 
 from drake_mapp.activity.diagnosis import diagnose_mission
 from drake_mapp.activity.model.domain import Vocabulary, domain_actions
+from drake_mapp.activity.model.frozen import FrozenProblem
 from drake_mapp.activity.model.options import MissionModelOptions
 from drake_mapp.activity.model.up_environment import planning_environment
 from drake_mapp.activity.schedule import ScheduledAction
@@ -90,7 +91,8 @@ _RESERVED = {
 class MissionModel:
     """A UP problem for a scenario, with the maps between UP names and scenario names."""
 
-    problem: Problem
+    problem: FrozenProblem
+    """UP's problem, frozen: it refuses changes and computes its kind once (see :mod:`.frozen`)."""
     scenario: Scenario
     options: MissionModelOptions
     flight_time: Mapping[tuple[str, str, str], float]
@@ -202,7 +204,7 @@ def build_mission_model(
     tables = _Tables(lengths=lengths, times=times, spent=spent, limits=place_capacities(scenario))
     words = Vocabulary(options, places_limited=bool(tables.limits))
     units = _Units.of(options)
-    problem = Problem(scenario.name, environment=planning_environment())
+    problem = FrozenProblem(scenario.name, environment=planning_environment())
     for name, fluent in words.fluents.items():
         problem.add_fluent(fluent, default_initial_value=words.defaults[name])
     objects = {}
@@ -219,7 +221,7 @@ def build_mission_model(
     if options.metric:
         problem.add_quality_metric(upm.metrics.MinimizeMakespan())
     return MissionModel(
-        problem=problem,
+        problem=problem.freeze(),
         scenario=scenario,
         options=options,
         flight_time=times,
