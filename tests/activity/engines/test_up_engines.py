@@ -49,31 +49,23 @@ def test_plans_are_validated_without_configspace_which_comes_real_when_asked_for
     assert found["tamer"] == ["heuristic", "weight"]
 
 
-_IMPORTED_FIRST = """
-import json
-import ConfigSpace
-from drake_mapp.activity.engines.up_engines import import_up_engines
-import_up_engines()
-import unified_planning.engines.engine as engine
-print(json.dumps({"same": engine.ConfigurationSpace is ConfigSpace.ConfigurationSpace}))
-"""
-
-
-def test_with_configspace_imported_first_ups_engines_hold_the_real_class():
-    assert run_fresh(_IMPORTED_FIRST) == {"same": True}
-
-
-_OTHER_NAME = """
+_OTHER_NAME_THEN_ENGINES = """
 import json, sys
 from drake_mapp.activity.engines import up_engines
 stand_in = up_engines._StandIn("ConfigSpace")
 sys.modules["ConfigSpace"] = stand_in
 from ConfigSpace import Float  # a name the stand-in does not defer: the real package is imported for it
 import ConfigSpace
-print(json.dumps({"real": ConfigSpace is not stand_in and Float is ConfigSpace.Float,
-                  "no stand-in": not isinstance(sys.modules["ConfigSpace"], up_engines._StandIn)}))
+other = {"real": ConfigSpace is not stand_in and Float is ConfigSpace.Float,
+         "no stand-in": not isinstance(sys.modules["ConfigSpace"], up_engines._StandIn)}
+up_engines.import_up_engines()  # the real ConfigSpace is imported now, as when a program imported it first
+import unified_planning.engines.engine as engine
+print(json.dumps({**other, "same": engine.ConfigurationSpace is ConfigSpace.ConfigurationSpace}))
 """
 
 
-def test_any_other_name_asked_of_the_stand_in_comes_from_the_real_package():
-    assert run_fresh(_OTHER_NAME) == {"real": True, "no stand-in": True}
+def test_any_other_name_asked_of_the_stand_in_comes_from_the_real_package_which_ups_engines_then_hold():
+    """One process (each fresh one imports ConfigSpace, with scipy.stats: about 2.5 s): the stand-in, asked for
+    a name it does not defer, imports the real package and leaves ``sys.modules``; UP's engines imported after
+    that (ConfigSpace imported first, the stand-in's other branch) hold the real ``ConfigurationSpace``."""
+    assert run_fresh(_OTHER_NAME_THEN_ENGINES) == {"real": True, "no stand-in": True, "same": True}
