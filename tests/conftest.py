@@ -13,6 +13,7 @@ import gc
 
 import pytest
 
+from drake_mapp.activity.engines.up_engines import import_up_engines
 from drake_mapp.geometry.cover.builder import RegionCover, build_region_cover
 from drake_mapp.geometry.graph import RegionGraph, build_region_graph
 from drake_mapp.scenario import Scenario, load_scenario
@@ -27,10 +28,17 @@ def pytest_configure(config):
     (:data:`drake_mapp.cli.main.YOUNG_COLLECTION_THRESHOLD`). A test process holds Drake, unified-planning, scipy
     and every module's fixtures, and its full collections traversed all of it: measured on tests/activity/pddl,
     tests/report and two engine modules (load 8-9), 7.0 s of their 36 s of CPU went to the collector, 4.2 s with
-    this threshold, 3.8 s with the freeze below as well."""
+    this threshold, 3.8 s with the freeze below as well.
+
+    And UP's engines imported as the project imports them (:func:`~drake_mapp.activity.engines.up_engines.
+    import_up_engines`: ConfigSpace left out until an engine package such as up-tamer imports it) before any test
+    module: three modules import ``unified_planning.engines`` at their top, and with it ConfigSpace and scipy.stats
+    cost every test process 2.4 s of CPU while it collected the tests, where only the processes that build UP's
+    engine factory need them."""
     if hasattr(config.option, "loadscopereorder"):
         config.option.loadscopereorder = False
     gc.set_threshold(10_000, *gc.get_threshold()[1:])
+    import_up_engines()
 
 
 @pytest.hookimpl(trylast=True)

@@ -4,6 +4,7 @@ recorded, and the summary files. Outcomes are judged against the examples regist
 
 from __future__ import annotations
 
+import importlib.util
 import json
 
 import pytest
@@ -12,7 +13,9 @@ from drake_mapp.batch import BatchOptions, BatchStatus, RunStatus, expand_grid, 
 from drake_mapp.exceptions import ScenarioError
 from drake_mapp.scenario.examples import get_example
 
-distributed = pytest.importorskip("distributed")
+pytestmark = pytest.mark.skipif(importlib.util.find_spec("distributed") is None, reason="needs Dask's distributed")
+"""Dask is imported by the cluster's fixture: importing it while every module is collected cost each test process
+1.4 s of CPU, and only this module's tests run on it."""
 
 
 PLANNING_STACK = ["distributed", "drake_mapp.batch.task", "drake_mapp.mission.plan", "drake_mapp.activity.exact.search",
@@ -31,6 +34,7 @@ def scheduler():
     import multiprocessing
 
     import dask
+    import distributed
     from distributed.utils import get_mp_context
 
     with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):

@@ -19,7 +19,7 @@ import pytest
 from unified_planning.plans import ActionInstance, SequentialPlan, TimeTriggeredPlan
 
 from drake_mapp.activity.engines.checks import val_verdict
-from drake_mapp.activity.engines.registry import engine_available, validate_plan
+from drake_mapp.activity.engines.registry import engine_available, validate_plan  # noqa: F401 - in a skipif string
 from drake_mapp.activity.pddl.reader import read_pddl
 from drake_mapp.activity.pddl.sexpr import parse_sexpr
 from drake_mapp.activity.pddl.types import TypeHierarchy
@@ -121,7 +121,7 @@ def test_a_type_under_two_parents_on_one_chain_needs_no_facts():
     assert types.redeclared and types.tree_parent["area"] == "surface" and types.widened() == {}
 
 
-@pytest.mark.skipif(not engine_available("kairos")[0], reason="up-kairos is not installed")
+@pytest.mark.skipif("not engine_available('kairos')[0]", reason="up-kairos is not installed")
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_solved_on_the_rewrite_and_written_back_in_the_original_names(case):
     domain, problem = _files(case)

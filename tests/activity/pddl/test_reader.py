@@ -17,13 +17,16 @@ import unified_planning.shortcuts as up_shortcuts
 from unified_planning.plans import ActionInstance, TimeTriggeredPlan
 
 from drake_mapp.activity.engines.checks import overlapping_instances
-from drake_mapp.activity.engines.registry import engine_available, validate_plan
+from drake_mapp.activity.engines.registry import engine_available, validate_plan  # noqa: F401 - in a skipif string
 from drake_mapp.activity.pddl.reader import PddlInputError, format_sexpr, parse_sexpr, read_pddl, rewrite_pddl
 from drake_mapp.activity.portfolio.options import PortfolioOptions
 from drake_mapp.activity.portfolio.supervisor import solve_pddl
 
 DATA = Path(__file__).resolve().parents[2] / "data" / "pddl"
-KAIROS = pytest.mark.skipif(not engine_available("kairos")[0], reason="up-kairos is not installed")
+# A condition written as a string is evaluated when the test is set up: engine_available builds UP's engine
+# factory, which imports every engine package (ConfigSpace and scipy.stats with them), and evaluated while the
+# modules were collected it cost every test process 2.4 s of CPU.
+KAIROS = pytest.mark.skipif("not engine_available('kairos')[0]", reason="up-kairos is not installed")
 
 
 def _plan(problem, rows):

@@ -19,7 +19,7 @@ import pytest
 from unified_planning.plans import ActionInstance, TimeTriggeredPlan
 
 from drake_mapp.activity.engines.checks import val_verdict
-from drake_mapp.activity.engines.registry import engine_available, validate_plan
+from drake_mapp.activity.engines.registry import engine_available, validate_plan  # noqa: F401 - in a skipif string
 from drake_mapp.activity.pddl.reader import read_pddl
 from drake_mapp.activity.pddl.relevance import prune_problem
 from drake_mapp.activity.portfolio.options import PortfolioOptions
@@ -153,7 +153,7 @@ def test_quantified_effects_are_not_grounded(tmp_path):
     assert pruned is None and "quantified effects" in note
 
 
-@pytest.mark.skipif(not engine_available("aries")[0], reason="up-aries is not installed")
+@pytest.mark.skipif("not engine_available('aries')[0]", reason="up-aries is not installed")
 def test_solved_on_the_pruned_problem_and_valid_on_the_original(read):
     result = solve_pddl(DOMAIN, PROBLEM, options=PortfolioOptions(engines=("aries",), time_budget_s=20), pddl=read)
     assert result.ok, result.reports
