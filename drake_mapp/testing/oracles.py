@@ -14,13 +14,18 @@ from drake_mapp.scenario import Scenario
 
 
 def strictly_inside_polygon(vertices: np.ndarray, points: np.ndarray, margin: float = 1e-6) -> np.ndarray:
-    """Independent 2D test (cross products, no Drake): which points lie in a convex polygon's interior."""
-    edges = np.roll(vertices, -1, axis=0) - vertices
-    area = np.sum(vertices[:, 0] * np.roll(vertices[:, 1], -1) - np.roll(vertices[:, 0], -1) * vertices[:, 1])
+    """Independent 2D test (cross products, no Drake): which points lie in a convex polygon's interior.
+
+    (The next vertices by slicing and the edge lengths by ``sqrt``: ``np.roll`` and ``np.linalg.norm`` took
+    most of the time of the tests' many calls on small arrays; the same numbers.)"""
+    following = np.concatenate([vertices[1:], vertices[:1]])
+    edges = following - vertices
+    area = np.sum(vertices[:, 0] * following[:, 1] - following[:, 0] * vertices[:, 1])
     sign = 1.0 if area > 0 else -1.0
     rel = points[:, None, :] - vertices[None, :, :]
     cross = edges[None, :, 0] * rel[:, :, 1] - edges[None, :, 1] * rel[:, :, 0]
-    return np.all(sign * cross / np.linalg.norm(edges, axis=1)[None, :] > margin, axis=1)
+    lengths = np.sqrt(edges[:, 0] * edges[:, 0] + edges[:, 1] * edges[:, 1])
+    return np.all(sign * cross / lengths[None, :] > margin, axis=1)
 
 
 def shortest_free_lengths(scenario: Scenario, points: dict[str, np.ndarray]) -> dict[tuple[str, str], float]:

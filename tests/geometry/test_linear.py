@@ -49,14 +49,17 @@ def assert_path_is_safe(scenario: Scenario, cover: RegionCover, graph: RegionGra
             np.testing.assert_allclose(waypoints[0], cover.roi_points[origin], atol=1e-6)
             np.testing.assert_allclose(waypoints[-1], cover.roi_points[destination], atol=1e-6)
         assert all(graph.adjacency[i, j] for i, j in itertools.pairwise(path.region_path))
-        # every segment, sampled, in its region and out of every obstacle
+        # every segment, sampled, in its region and out of every obstacle (each obstacle asked once for the
+        # samples of every segment)
         t = np.linspace(0.0, 1.0, 41)[:, None]
+        segments = np.stack([(1 - t) * waypoints[k] + t * waypoints[k + 1] for k in range(len(path.region_path))])
         for k, region_index in enumerate(path.region_path):
-            points = (1 - t) * waypoints[k] + t * waypoints[k + 1]
             region = cover.regions[region_index]
-            assert np.all(points @ region.A().T <= region.b() + 1e-6), (origin, destination, k)
-            for obstacle in scenario.obstacles:
-                assert not strictly_inside_polygon(obstacle.vertices, points).any(), (origin, destination, k)
+            assert np.all(segments[k] @ region.A().T <= region.b() + 1e-6), (origin, destination, k)
+        for obstacle in scenario.obstacles:
+            hits = strictly_inside_polygon(obstacle.vertices, segments.reshape(-1, segments.shape[-1]))
+            entering = hits.reshape(len(segments), -1).any(axis=1)
+            assert not entering.any(), (origin, destination, obstacle.name, np.flatnonzero(entering))
         polyline = float(np.sum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1)))
         assert path.length == pytest.approx(polyline, rel=1e-9)
         assert table.length(origin, destination) == pytest.approx(table.length(destination, origin), rel=1e-9)
