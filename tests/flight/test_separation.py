@@ -9,12 +9,14 @@ from __future__ import annotations
 import itertools
 import json
 import math
+from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from pydrake.trajectories import BezierCurve, CompositeTrajectory
 
+from drake_mapp.activity.engines.catalogue import IN_PROCESS
 from drake_mapp.activity.portfolio.options import PortfolioOptions
 from drake_mapp.activity.schedule import ScheduledAction, replay
 from drake_mapp.exceptions import ScenarioError
@@ -155,7 +157,11 @@ def test_three_vehicles_crossing_at_the_centre_are_all_kept_apart():
 
 
 def test_head_on_vehicles_on_one_corridor_do_not_fly_it_together():
-    plan = plan_mission(crossing_world(separation=0.5, head_on=True), options=OPTIONS)
+    # the project's own planners only: here the fleet optimiser's plan is not proven within the portfolio's gap,
+    # so Kairos and Tamer ran to the end of the budget (3.8 s with Tamer's overrun) and UP's engine factory was
+    # built for them, with no bearing on how the two flights share the corridor
+    in_process = replace(OPTIONS, planner=replace(OPTIONS.planner, engines=IN_PROCESS))
+    plan = plan_mission(crossing_world(separation=0.5, head_on=True), options=in_process)
     assert plan.ok, plan.iterations[-1].violations
     document = _document(plan)
     flights = [a for a in plan.schedule if a.action == "navigate"]
