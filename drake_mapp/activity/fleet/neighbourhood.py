@@ -136,8 +136,9 @@ class RouteSearch:
     # --- insertion -----------------------------------------------------------------------------------------
 
     def _frame(self, v: int, route: tuple[int, ...]):
-        """What every insertion into this route shares: its places in order, where the capacity allows the
-        pickup-delivery pair (i, j), and the diagonal (i == j); cached per vehicle kind and route."""
+        """What every insertion into this route shares: its places in order, where the capacity forbids the
+        pickup-delivery pair (i, j), and the positions (for the diagonal i == j); cached per vehicle kind and
+        route."""
         key = (self.model.kinds[v], route)
         if key not in self.frames:
             if len(self.frames) > 20000:
@@ -152,23 +153,23 @@ class RouteSearch:
             for k in range(n - 1, -1, -1):
                 stops[k] = k if full[k] else (stops[k + 1] if k + 1 < n else n)
             rows, cols = np.indices((n, n))
-            self.frames[key] = (places[:-1], places[1:], (cols >= rows) & (cols < stops[rows]), rows == cols,
-                                rows, cols)
+            self.frames[key] = (places[:-1], places[1:], ~((cols >= rows) & (cols < stops[rows])), np.arange(n))
         return self.frames[key]
 
     def _deltas(self, v: int, route: Sequence[int], p: int) -> tuple[np.ndarray, np.ndarray]:
         """Flight time and energy added by inserting p's pickup after stop i and its delivery after stop j
         (j >= i, counted in the route without p), as (i, j) matrices; inf where the capacity forbids it."""
-        here, after, allowed, diagonal, rows, cols = self._frame(v, tuple(route))
+        here, after, blocked, diagonal = self._frame(v, tuple(route))
         o, d = (self.index[q] for q in self.model.places[p])
         matrix = self.both[self.model.kinds[v]]  # times and energies at once: [0] and [1]
         base = matrix[:, here, after]
         to_o = matrix[:, here, o]
+        from_d = matrix[:, d, after]
         into_o = to_o + matrix[:, o, after] - base
-        into_d = matrix[:, here, d] + matrix[:, d, after] - base
-        both = to_o + matrix[:, o, d][:, None] + matrix[:, d, after] - base
-        delta = np.where(diagonal, both[:, rows], into_o[:, rows] + into_d[:, cols])
-        found = np.where(allowed, delta, np.inf)
+        into_d = matrix[:, here, d] + from_d - base
+        found = into_o[:, :, None] + into_d[:, None, :]  # pickup after stop i, delivery after stop j > i
+        found[:, diagonal, diagonal] = to_o + matrix[:, o, d][:, None] + from_d - base  # both after stop i
+        found[:, blocked] = np.inf
         return found[0], found[1]
 
     def best_insertion(self, v: int, route: Sequence[int], p: int) -> tuple[float, tuple[int, ...] | None]:

@@ -26,27 +26,31 @@ def _idle(schedule, scenario):
     return found
 
 
-def test_more_iterations_never_give_worse_routes_and_the_search_repeats_itself():
+def test_more_iterations_never_give_worse_routes_and_a_resumed_walk_is_the_longer_walk():
+    """Seeded and counted in iterations: 30 iterations, then 60 more resumed (as the fleet optimiser does after the
+    column bound), are the first 30 and the whole of a fresh 90-iteration walk, and no worse than the 30."""
     scenario, lengths, _ = random_fleet(2, 12, 0)
-    values = []
-    for iterations in (30, 30, 90):
-        model = RouteModel(scenario, lengths)
-        found = RouteSearch(model, seed=0).run(iterations=iterations)
-        assert found.iterations == iterations
-        values.append(found.value)
-        # the routes are a plan: the replay (apart from the route model) accepts them, once vehicles take turns
-        parts = [a for v, route in enumerate(found.routes) for a in model.schedule(v, route)]
-        assert max(a.end for a in parts) <= found.value + 0.001 * len(parts)
-        checked = replay(scenario, serialise_places(scenario, parts).schedule, lengths)
-        assert checked.ok, checked.violations
-    assert values[0] == values[1]  # seeded and counted in iterations: the same walk
-    assert values[2] <= values[0] + 1e-9
+    search = RouteSearch(RouteModel(scenario, lengths), seed=0)
+    first = search.run(iterations=30)
+    resumed = search.resume(iterations=60)
+    model = RouteModel(scenario, lengths)
+    whole = RouteSearch(model, seed=0).run(iterations=90)
+    assert first.iterations == 30 and resumed.iterations == whole.iterations == 90
+    assert resumed.routes == whole.routes and resumed.value == whole.value
+    assert first.improvements == tuple(x for x in whole.improvements if x[0] <= 30)  # the same walk
+    assert whole.value <= first.value + 1e-9 and resumed.with_turns <= first.with_turns + 1e-9
+    # the routes are a plan: the replay (apart from the route model) accepts them, once vehicles take turns
+    parts = [a for v, route in enumerate(whole.routes) for a in model.schedule(v, route)]
+    assert max(a.end for a in parts) <= whole.value + 0.001 * len(parts)
+    checked = replay(scenario, serialise_places(scenario, parts).schedule, lengths)
+    assert checked.ok, checked.violations
 
 
 def test_the_optimiser_with_more_time_is_never_worse_and_reports_its_bound():
     scenario, lengths, _ = random_fleet(2, 14, 1)  # 7 packages a vehicle: the route search's missions
-    # both budgets reach the route search (it made 18 rounds in 0.5 s at load 7); the longer run continues the walk
-    budgets = (1.0, 2.0)  # at 0.75 s and load 8 the route search sometimes had no time left for an iteration
+    # both budgets reach the route search; the longer run continues the walk. At 0.75 s and load 8 the route search
+    # sometimes had no time left for an iteration; at 1 s and load 8, 0-2 iterations (once no plan at all)
+    budgets = (1.5, 2.0)
     plans = [optimise_fleet(scenario, lengths, options=FleetOptions(time_limit_s=budget)) for budget in budgets]
     for plan in plans:
         assert plan.replay.ok, plan.replay.violations
@@ -65,18 +69,6 @@ def test_no_plan_flies_to_a_place_where_nothing_happens_where_the_old_chunking_d
     mended, mended_value = without_idle_visits(model, 1, chunked, value, "makespan")
     assert not _idle(mended, scenario) and mended_value < value
     assert sum(a.action in ("pickup", "deliver") for a in mended) == 2 * bin(mask).count("1")
-    plan = optimise_fleet(scenario, lengths, options=FleetOptions(time_limit_s=2.0))
+    plan = optimise_fleet(scenario, lengths, options=FleetOptions(time_limit_s=1.0))
     assert plan.replay.ok and not _idle(plan.schedule, scenario)
     assert math.isfinite(plan.makespan)
-
-
-def test_a_resumed_walk_is_the_longer_walk():
-    """The fleet optimiser resumes the route search after the column bound: 30 + 60 iterations are the 90's."""
-    scenario, lengths, _ = random_fleet(2, 12, 0)
-    whole = RouteSearch(RouteModel(scenario, lengths), seed=0).run(iterations=90)
-    search = RouteSearch(RouteModel(scenario, lengths), seed=0)
-    first = search.run(iterations=30)
-    resumed = search.resume(iterations=60)
-    assert resumed.iterations == whole.iterations == 90
-    assert resumed.routes == whole.routes and resumed.value == whole.value
-    assert resumed.with_turns <= first.with_turns + 1e-9

@@ -129,11 +129,11 @@ def test_a_plan_proven_within_the_gap_spares_the_up_engines_and_zero_runs_them()
     scenario, lengths = _one_charger()  # turns at the charger: the fleet optimiser proves a gap, not the optimum
     engines = ("fleet", "kairos")  # the fleet optimiser's search closes in 0.1 s; kairos, run, runs to the budget
     close = plan_activities(scenario, lengths,
-                            options=PortfolioOptions(engines=engines, time_budget_s=2, stop_within_gap=0.3))
+                            options=PortfolioOptions(engines=engines, time_budget_s=1, stop_within_gap=0.3))
     assert close.engine == "fleet" and 0 < close.gap <= 0.3  # measured 21.4 %
     assert close.reports[1].status == "not-run" and "stop_within_gap" in close.reports[1].message
     strict = plan_activities(scenario, lengths,
-                             options=PortfolioOptions(engines=engines, time_budget_s=2, stop_within_gap=0.0))
+                             options=PortfolioOptions(engines=engines, time_budget_s=1, stop_within_gap=0.0))
     assert strict.reports[1].status != "not-run" and strict.makespan <= close.makespan + 1e-9
     with pytest.raises(ValueError, match="stop_within_gap"):
         PortfolioOptions(stop_within_gap=1.0)

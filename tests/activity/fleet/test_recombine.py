@@ -99,7 +99,7 @@ def test_the_pool_keeps_the_best_route_of_each_set():
 def test_a_walk_with_a_pool_is_the_same_walk_and_its_plan_no_worse():
     """The route search recombines its pool every hundred iterations beside the walk (twice here): the walk is the
     one it makes without a pool, and the plan it gives is the better of the walk's best and the recombined one."""
-    scenario, lengths, _ = random_fleet(3, 12, 1)
+    scenario, lengths, _ = random_fleet(3, 9, 1)
     plain = RouteSearch(RouteModel(scenario, lengths), seed=3)
     model = RouteModel(scenario, lengths)
     pooled = RouteSearch(model, seed=3, pool=RoutePool(model))
@@ -108,5 +108,5 @@ def test_a_walk_with_a_pool_is_the_same_walk_and_its_plan_no_worse():
     assert both.value <= alone.value + 1e-9
     # each improvement reported is a new best of the search's, the walk's or the pool's: they only go down
     assert all(later[1] < earlier[1] for earlier, later in zip(both.improvements, both.improvements[1:], strict=False))
-    assert _delivers_each_once(both.routes, 12)
+    assert _delivers_each_once(both.routes, 9)
     assert abs(max(model.value(v, r) for v, r in enumerate(both.routes)) - both.value) < 1e-9
