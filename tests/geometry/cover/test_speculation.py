@@ -83,16 +83,22 @@ def test_a_helper_that_stops_leaves_the_rest_to_this_process():
         assert regions.process is None
 
 
-def test_the_cover_is_the_same_grown_by_one_worker_or_two(rounds, monkeypatch):
-    scenario, free_space, _, _, _ = rounds
-    helpers = []
+@pytest.fixture
+def helpers(monkeypatch):
+    """Whether each RunRegions made in the test was given a helper, in order."""
+    made = []
     real = RunRegions.__init__
 
     def recorded(self, grow, *, helper):
-        helpers.append(helper)
+        made.append(helper)
         real(self, grow, helper=helper)
 
     monkeypatch.setattr(RunRegions, "__init__", recorded)
+    return made
+
+
+def test_the_cover_is_the_same_grown_by_one_worker_or_two(rounds, helpers):
+    scenario, free_space, _, _, _ = rounds
     options = RegionCoverOptions.from_scenario(scenario)
     one = CoverBuilder(scenario, replace(options, workers=1), free_space.guides).build()
     two = CoverBuilder(scenario, replace(options, workers=2), free_space.guides).build()
@@ -122,15 +128,7 @@ def _regions_of_interest_phase(scenario, workers: int):
     return state
 
 
-def test_the_regions_of_interest_are_grown_on_two_cores_into_the_same_regions(paper_body, monkeypatch):
-    helpers = []
-    real = RunRegions.__init__
-
-    def recorded(self, grow, *, helper):
-        helpers.append(helper)
-        real(self, grow, helper=helper)
-
-    monkeypatch.setattr(RunRegions, "__init__", recorded)
+def test_the_regions_of_interest_are_grown_on_two_cores_into_the_same_regions(paper_body, helpers):
     one, two = (_regions_of_interest_phase(paper_body, workers) for workers in (1, 2))
     assert helpers == [False, True] and len(one.regions) == len(paper_body.regions_of_interest) == 8
     assert one.kinds == two.kinds and one.roi_anchor == two.roi_anchor and one.neighbours == two.neighbours
