@@ -20,11 +20,11 @@ from __future__ import annotations
 import importlib
 import sys
 import types
-from collections.abc import Iterator
-from contextlib import contextmanager
+from collections.abc import Callable, Iterator
+from contextlib import AbstractContextManager, contextmanager
 from typing import Any
 
-__all__ = ["DeferredNetworkx", "import_up_core", "import_up_io", "networkx_deferred"]
+__all__ = ["DeferredNetworkx", "import_up_core", "import_up_io", "module_stand_in", "networkx_deferred"]
 
 _NAME = "networkx"
 
@@ -43,19 +43,25 @@ def import_up_io() -> None:
         importlib.import_module("unified_planning.io")
 
 
-@contextmanager
-def networkx_deferred() -> Iterator[None]:
+def networkx_deferred() -> AbstractContextManager[None]:
     """The stand-in as ``networkx`` inside the block, when networkx is not imported yet (nor deferred already)."""
-    if _NAME in sys.modules:
+    return module_stand_in(_NAME, DeferredNetworkx)
+
+
+@contextmanager
+def module_stand_in(name: str, make: Callable[[str], types.ModuleType]) -> Iterator[None]:
+    """``make(name)`` as the module ``name`` inside the block, when nothing named so is imported yet (a stand-in
+    neither); it leaves ``sys.modules`` at the block's end, unless the real package took its place meanwhile."""
+    if name in sys.modules:
         yield
         return
-    stand_in = DeferredNetworkx(_NAME)
-    sys.modules[_NAME] = stand_in
+    stand_in = make(name)
+    sys.modules[name] = stand_in
     try:
         yield
     finally:
-        if sys.modules.get(_NAME) is stand_in:
-            del sys.modules[_NAME]
+        if sys.modules.get(name) is stand_in:
+            del sys.modules[name]
 
 
 def _real_networkx() -> types.ModuleType:

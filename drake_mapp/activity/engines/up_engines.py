@@ -23,7 +23,7 @@ import sys
 import types
 from typing import Any
 
-from drake_mapp.activity.engines.up_core import networkx_deferred
+from drake_mapp.activity.engines.up_core import module_stand_in, networkx_deferred
 
 __all__ = ["DeferredConfigurationSpace", "import_up_engines"]
 
@@ -36,17 +36,9 @@ def import_up_engines() -> None:
     ``engine`` module is imported already."""
     if "unified_planning.engines.engine" in sys.modules:
         return
-    with networkx_deferred():  # the engines import UP's io package, whose ANML reader imports networkx
-        if _NAME in sys.modules:
-            importlib.import_module("unified_planning.engines")
-            return
-        stand_in = _StandIn(_NAME)
-        sys.modules[_NAME] = stand_in
-        try:
-            importlib.import_module("unified_planning.engines")
-        finally:
-            if sys.modules.get(_NAME) is stand_in:
-                del sys.modules[_NAME]
+    # the engines import UP's io package, whose ANML reader imports networkx
+    with networkx_deferred(), module_stand_in(_NAME, _StandIn):
+        importlib.import_module("unified_planning.engines")
 
 
 def _real_configspace() -> types.ModuleType:
